@@ -1,0 +1,278 @@
+//! Reading configuration files (bridges, vehicles, pipelines, wind and road settings).
+//!
+//! One mechanism for every TOML file wvbi reads, so that every error looks the same: the file, the
+//! line and column, the field path (`members[3].section`), the value and what was expected.
+//!
+//! Parsing is two steps, in the style of ripgrep's flags: the raw, serde-derived form with
+//! `deny_unknown_fields` (this module reports its errors), then a validated form built by the
+//! owning module, whose cross-check errors are located in the file with [`SourceFile::error_at`].
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use serde::de::DeserializeOwned;
+use toml::de::{DeTable, DeValue};
+
+/// A configuration file's text with the name it is reported under.
+#[derive(Clone, Debug)]
+pub struct SourceFile {
+    /// The path as the user gave it (or a pseudo-name such as `<embedded quick.toml>`).
+    pub path: PathBuf,
+    /// The whole text.
+    pub text: String,
+}
+
+/// A location in a configuration file.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Location {
+    /// 1-based line.
+    pub line: usize,
+    /// 1-based column (in characters).
+    pub column: usize,
+}
+
+/// Why a configuration file was refused.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// The file could not be read at all.
+    #[error("cannot read {}: {source}", path.display())]
+    Read {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file was read but a field is wrong (syntax, type, unknown field, failed cross-check).
+    #[error("{}", FieldDisplay(self))]
+    Field {
+        /// The file.
+        path: PathBuf,
+        /// Where in the file, when it could be located.
+        location: Option<Location>,
+        /// The field path, e.g. `members[3].section`; empty for the document itself.
+        field: String,
+        /// What is wrong: the value found and what was expected.
+        message: String,
+    },
+}
+
+struct FieldDisplay<'a>(&'a ConfigError);
+
+impl fmt::Display for FieldDisplay<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let ConfigError::Field {
+            path,
+            location,
+            field,
+            message,
+        } = self.0
+        else {
+            unreachable!("FieldDisplay is only built for ConfigError::Field");
+        };
+        write!(f, "{}", path.display())?;
+        if let Some(loc) = location {
+            write!(f, ":{}:{}", loc.line, loc.column)?;
+        }
+        if !field.is_empty() {
+            write!(f, ": field `{field}`")?;
+        }
+        write!(f, ": {message}")
+    }
+}
+
+impl ConfigError {
+    /// The field path the error names (empty for the document or a read error).
+    pub fn field(&self) -> &str {
+        match self {
+            ConfigError::Read { .. } => "",
+            ConfigError::Field { field, .. } => field,
+        }
+    }
+}
+
+impl SourceFile {
+    /// Reads a file from disk.
+    pub fn read(path: impl AsRef<Path>) -> Result<SourceFile, ConfigError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Ok(SourceFile {
+            path: path.to_path_buf(),
+            text,
+        })
+    }
+
+    /// A file held in memory (embedded defaults, tests).
+    pub fn from_text(name: impl Into<PathBuf>, text: impl Into<String>) -> SourceFile {
+        SourceFile {
+            path: name.into(),
+            text: text.into(),
+        }
+    }
+
+    /// Deserialises the raw form `T`. Unknown fields are errors when `T` says
+    /// `#[serde(deny_unknown_fields)]` (every wvbi configuration type does).
+    pub fn parse<T: DeserializeOwned>(&self) -> Result<T, ConfigError> {
+        let deserializer = toml::de::Deserializer::parse(&self.text)
+            .map_err(|e| self.toml_error(&e, String::new()))?;
+        serde_path_to_error::deserialize(deserializer).map_err(|e| {
+            let field = e.path().to_string();
+            let field = if field == "." { String::new() } else { field };
+            self.toml_error(e.inner(), field)
+        })
+    }
+
+    fn toml_error(&self, error: &toml::de::Error, field: String) -> ConfigError {
+        let location = error.span().map(|span| self.location_of(span.start));
+        ConfigError::Field {
+            path: self.path.clone(),
+            location,
+            field,
+            message: error.message().trim().to_string(),
+        }
+    }
+
+    /// The 1-based line and column of a byte offset.
+    pub fn location_of(&self, offset: usize) -> Location {
+        let offset = offset.min(self.text.len());
+        let before = &self.text[..offset];
+        let line = before.matches('\n').count() + 1;
+        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+        let column = before[line_start..].chars().count() + 1;
+        Location { line, column }
+    }
+
+    /// The location of a field path (`members[3].section`, `deck.control_points[0]`) in the file:
+    /// the value's span when the field is there, else the deepest parent that is.
+    pub fn locate(&self, field: &str) -> Option<Location> {
+        let doc = DeTable::parse(&self.text).ok()?;
+        let mut span = doc.span();
+        let mut value: Option<&DeValue<'_>> = None;
+        let mut table: Option<&DeTable<'_>> = Some(doc.get_ref());
+        for segment in parse_path(field) {
+            let next = match (&segment, table, value) {
+                (Segment::Key(key), Some(t), _) => t
+                    .iter()
+                    .find(|(k, _)| k.get_ref().as_ref() == key.as_str())
+                    .map(|(_, v)| v),
+                (Segment::Index(i), _, Some(DeValue::Array(a))) => a.iter().nth(*i),
+                _ => None,
+            };
+            let Some(next) = next else { break };
+            span = next.span();
+            value = Some(next.get_ref());
+            table = next.get_ref().as_table();
+        }
+        Some(self.location_of(span.start))
+    }
+
+    /// A cross-check error at a field: located in the file when the field path can be found.
+    pub fn error_at(&self, field: impl Into<String>, message: impl Into<String>) -> ConfigError {
+        let field = field.into();
+        ConfigError::Field {
+            path: self.path.clone(),
+            location: self.locate(&field),
+            field,
+            message: message.into(),
+        }
+    }
+}
+
+enum Segment {
+    Key(String),
+    Index(usize),
+}
+
+/// Splits `a.b[3].c` into keys and indices.
+fn parse_path(field: &str) -> Vec<Segment> {
+    let mut out = Vec::new();
+    for part in field.split('.').filter(|p| !p.is_empty()) {
+        let mut rest = part;
+        if let Some(open) = rest.find('[') {
+            if open > 0 {
+                out.push(Segment::Key(rest[..open].to_string()));
+            }
+            rest = &rest[open..];
+            while let Some(stripped) = rest.strip_prefix('[') {
+                let Some(close) = stripped.find(']') else {
+                    break;
+                };
+                if let Ok(i) = stripped[..close].parse() {
+                    out.push(Segment::Index(i));
+                }
+                rest = &stripped[close + 1..];
+            }
+        } else {
+            out.push(Segment::Key(rest.to_string()));
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde::Deserialize;
+
+    #[derive(Debug, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    #[allow(dead_code)]
+    struct Raw {
+        name: String,
+        #[serde(default)]
+        items: Vec<Item>,
+    }
+
+    #[derive(Debug, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    #[allow(dead_code)]
+    struct Item {
+        length_m: f64,
+    }
+
+    #[test]
+    fn unknown_field_names_path_line_and_column() {
+        let src = SourceFile::from_text(
+            "t.toml",
+            "name = \"a\"\n\n[[items]]\nlength_m = 1.0\n\n[[items]]\nlenght_m = 2.0\n",
+        );
+        let err = src.parse::<Raw>().unwrap_err();
+        let text = err.to_string();
+        assert!(text.starts_with("t.toml:7:1"), "{text}");
+        assert!(text.contains("items[1]"), "{text}");
+        assert!(text.contains("lenght_m"), "{text}");
+    }
+
+    #[test]
+    fn wrong_type_names_the_field() {
+        let src = SourceFile::from_text("t.toml", "name = \"a\"\n[[items]]\nlength_m = \"long\"\n");
+        let err = src.parse::<Raw>().unwrap_err();
+        let text = err.to_string();
+        assert!(text.contains("t.toml:3:12"), "{text}");
+        assert!(text.contains("items[0].length_m"), "{text}");
+    }
+
+    #[test]
+    fn syntax_error_is_located() {
+        let src = SourceFile::from_text("t.toml", "name = \"a\"\nitems = [\n");
+        let text = src.parse::<Raw>().unwrap_err().to_string();
+        assert!(text.starts_with("t.toml:"), "{text}");
+    }
+
+    #[test]
+    fn cross_check_errors_are_located() {
+        let src = SourceFile::from_text(
+            "t.toml",
+            "name = \"a\"\n[[items]]\nlength_m = 1.0\n[[items]]\nlength_m = -2.0\n",
+        );
+        let err = src.error_at("items[1].length_m", "value -2 must be positive");
+        assert_eq!(
+            err.to_string(),
+            "t.toml:5:12: field `items[1].length_m`: value -2 must be positive"
+        );
+        // A path that is not in the file falls back to its deepest present parent.
+        let err = src.error_at("items[1].width_m", "missing");
+        assert!(err.to_string().starts_with("t.toml:4:1"), "{err}");
+    }
+}

@@ -1,0 +1,1 @@
+//! Reserved module; see ARCHITECTURE.md.
