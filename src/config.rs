@@ -156,7 +156,7 @@ impl SourceFile {
                     .iter()
                     .find(|(k, _)| k.get_ref().as_ref() == key.as_str())
                     .map(|(_, v)| v),
-                (Segment::Index(i), _, Some(DeValue::Array(a))) => a.iter().nth(*i),
+                (Segment::Index(i), _, Some(DeValue::Array(a))) => a.get(*i),
                 _ => None,
             };
             let Some(next) = next else { break };
