@@ -1,18 +1,84 @@
-//! `wvbi mesh`: the expanded finite-element model of a bridge file as JSON.
+//! `wvbi mesh`: the expanded finite-element model as JSON, complete enough to rebuild it elsewhere.
+
+use std::path::PathBuf;
 
 use clap::Args as ClapArgs;
+use wvbi::config::SourceFile;
+use wvbi::model::Bridge;
+use wvbi::model::bridge::DOF_NAMES;
 
 /// Arguments of `wvbi mesh`.
 #[derive(Debug, ClapArgs)]
 pub struct Args {
-    /// Input file.
-    pub input: std::path::PathBuf,
+    /// The bridge description (TOML).
+    pub bridge: PathBuf,
+    /// Print JSON (the only format so far; accepted for symmetry with the other commands).
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Runs `wvbi mesh`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    anyhow::bail!(
-        "`wvbi mesh` is not built yet (issue 2); nothing was done with {}",
-        args.input.display()
-    )
+    let source = SourceFile::read(&args.bridge)?;
+    let bridge = Bridge::from_source(&source)?;
+    let id = |i: usize| bridge.nodes[i].id.clone();
+    let members: Vec<_> = bridge
+        .members
+        .iter()
+        .map(|m| {
+            let [x, y, z] = m.axes.axes;
+            serde_json::json!({
+                "id": m.id, "nodes": [id(m.nodes[0]), id(m.nodes[1])], "group": m.group,
+                "section": m.section, "material": m.material, "properties": m.properties,
+                "length_m": m.axes.length_m,
+                "local_x": [x.x, x.y, x.z], "local_y": [y.x, y.y, y.z], "local_z": [z.x, z.y, z.z],
+            })
+        })
+        .collect();
+    let supports: Vec<_> = bridge
+        .fixed
+        .iter()
+        .enumerate()
+        .filter(|(_, f)| f.iter().any(|x| *x))
+        .map(|(n, f)| {
+            let fixed: Vec<&str> = (0..6).filter(|d| f[*d]).map(|d| DOF_NAMES[d]).collect();
+            serde_json::json!({ "node": id(n), "fixed": fixed })
+        })
+        .collect();
+    let springs: Vec<_> = bridge
+        .springs
+        .iter()
+        .map(|s| serde_json::json!({ "node": id(s.node), "to_node": s.to_node.map(id), "stiffness": {
+            "kx_npm": s.stiffness[0], "ky_npm": s.stiffness[1], "kz_npm": s.stiffness[2],
+            "krx_nmprad": s.stiffness[3], "kry_nmprad": s.stiffness[4], "krz_nmprad": s.stiffness[5] } }))
+        .collect();
+    let links: Vec<_> = bridge
+        .rigid_links
+        .iter()
+        .map(|l| serde_json::json!({ "master": id(l.master), "slaves": l.slaves.iter().map(|s| id(*s)).collect::<Vec<_>>() }))
+        .collect();
+    let masses: Vec<_> = bridge
+        .masses
+        .iter()
+        .map(|m| serde_json::json!({ "node": id(m.node), "mass_kg": m.mass_kg, "rotary_inertia_kgm2": m.rotary_inertia_kgm2 }))
+        .collect();
+    let out = serde_json::json!({
+        "name": bridge.name,
+        "units": "SI (m, kg, s, N, Pa)",
+        "element": "two-node 3D frame, Euler-Bernoulli (Timoshenko where shear areas are given), consistent mass",
+        "nodes": bridge.nodes,
+        "members": members,
+        "supports": supports,
+        "springs": springs,
+        "rigid_links": links,
+        "lumped_masses": masses,
+        "damping": bridge.damping,
+        "deck": bridge.deck.as_ref().map(|d| serde_json::json!({
+            "path": d.path.iter().map(|n| id(*n)).collect::<Vec<_>>(), "lanes": d.lanes,
+            "sidewalk_offset_m": d.sidewalk_offset_m, "half_width_m": d.half_width_m,
+            "control_points": d.control_points, "approach_west_length_m": d.approach_west_length_m,
+            "approach_east_length_m": d.approach_east_length_m })),
+    });
+    println!("{}", serde_json::to_string_pretty(&out)?);
+    Ok(())
 }

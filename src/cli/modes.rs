@@ -1,18 +1,76 @@
-//! `wvbi modes`: modal analysis: frequencies, kinds and effective masses of a bridge file.
+//! `wvbi modes`: modal analysis of a bridge file.
 
+use std::path::PathBuf;
+
+use anyhow::Context;
 use clap::Args as ClapArgs;
+use wvbi::config::SourceFile;
+use wvbi::model::{self, Bridge, ModalParams, ModeRequest};
 
 /// Arguments of `wvbi modes`.
 #[derive(Debug, ClapArgs)]
 pub struct Args {
-    /// Input file.
-    pub input: std::path::PathBuf,
+    /// The bridge description (TOML).
+    pub bridge: PathBuf,
+    /// How many of the lowest modes (default 10).
+    #[arg(long, conflicts_with = "below_hz")]
+    pub count: Option<usize>,
+    /// All modes below this frequency, Hz.
+    #[arg(long)]
+    pub below_hz: Option<f64>,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Runs `wvbi modes`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    anyhow::bail!(
-        "`wvbi modes` is not built yet (issue 2); nothing was done with {}",
-        args.input.display()
-    )
+    let request = match (args.count, args.below_hz) {
+        (Some(0), _) => anyhow::bail!("--count 0 asks for no modes: give a positive count"),
+        (Some(n), _) => ModeRequest::Count(n),
+        (None, Some(f)) if f > 0.0 && f.is_finite() => ModeRequest::BelowHz(f),
+        (None, Some(f)) => anyhow::bail!("--below-hz {f} must be a positive frequency in Hz"),
+        (None, None) => ModeRequest::Count(10),
+    };
+    let source = SourceFile::read(&args.bridge)?;
+    let bridge = Bridge::from_source(&source)?;
+    let (_, _, summary) = model::analyse_modes(&bridge, request, ModalParams::default())
+        .with_context(|| format!("modal analysis of {}", args.bridge.display()))?;
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::json!({ "modes": summary }))?
+        );
+        return Ok(());
+    }
+    println!(
+        "{} ({} nodes, {} members)",
+        if bridge.name.is_empty() {
+            "bridge"
+        } else {
+            &bridge.name
+        },
+        bridge.nodes.len(),
+        bridge.members.len()
+    );
+    println!(
+        "{:>4} {:>10}  {:<12} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6}",
+        "mode", "freq_hz", "kind", "m_x", "m_y", "m_z", "m_rx", "m_ry", "m_rz"
+    );
+    for m in &summary {
+        let f = &m.effective_mass_fraction;
+        println!(
+            "{:>4} {:>10.4}  {:<12} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.3}",
+            m.index,
+            m.frequency_hz,
+            m.kind.as_str(),
+            f.x,
+            f.y,
+            f.z,
+            f.rx,
+            f.ry,
+            f.rz
+        );
+    }
+    Ok(())
 }

@@ -1,1 +1,38 @@
-//! Reserved module; see ARCHITECTURE.md.
+//! The bridge: description file -> validated bridge -> finite-element model -> modes.
+//!
+//! - [`input`]: the raw TOML form (serde, unknown fields are errors);
+//! - [`arch`]: expansion of the parametric arch bridge;
+//! - [`bridge`]: validation and cross-checks, resolved properties ([`Bridge`]);
+//! - [`element`]: the 12-DOF frame element;
+//! - [`assembly`]: sparse K and M in reduced coordinates (supports removed, rigid links eliminated);
+//! - [`modal`]: shift-invert subspace iteration, static solves;
+//! - [`classify`]: mode kinds and effective masses;
+//! - [`calibrate`]: modal updating of declared parameters.
+//!
+//! No IO here: callers read files into [`crate::config::SourceFile`].
+
+pub mod arch;
+pub mod assembly;
+pub mod bridge;
+pub mod calibrate;
+pub mod classify;
+pub mod element;
+pub mod input;
+pub mod modal;
+
+pub use assembly::{FeModel, assemble};
+pub use bridge::Bridge;
+pub use classify::{ModeKind, ModeSummary};
+pub use modal::{ModalError, ModalParams, ModeRequest, Modes};
+
+/// Modes of a bridge with their kinds and effective masses.
+pub fn analyse_modes(
+    bridge: &Bridge,
+    request: ModeRequest,
+    params: ModalParams,
+) -> Result<(FeModel, Modes, Vec<ModeSummary>), ModalError> {
+    let model = assemble(bridge);
+    let modes = modal::solve(&model, request, params, |i| model.dof_name(bridge, i))?;
+    let summary = classify::summarize(bridge, &model, &modes);
+    Ok((model, modes, summary))
+}

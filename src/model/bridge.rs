@@ -1,0 +1,803 @@
+//! The validated bridge: references resolved, properties computed, every cross-check done.
+
+use std::collections::{BTreeMap, HashMap};
+
+use nalgebra::Vector3;
+use serde::Serialize;
+
+use super::arch;
+use super::element::{AxesError, FrameProperties, LocalAxes};
+use super::input::{RawBearing, RawBridge, RawDamping};
+use crate::config::{ConfigError, SourceFile};
+
+/// DOF names in order: the index of a DOF within a node.
+pub const DOF_NAMES: [&str; 6] = ["ux", "uy", "uz", "rx", "ry", "rz"];
+
+/// What a member is, for wind loading and reports.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MemberGroup {
+    Deck,
+    Arch,
+    Pier,
+    Column,
+    Other,
+}
+
+impl MemberGroup {
+    fn parse(text: &str) -> Option<MemberGroup> {
+        Some(match text {
+            "deck" => MemberGroup::Deck,
+            "arch" => MemberGroup::Arch,
+            "pier" => MemberGroup::Pier,
+            "column" => MemberGroup::Column,
+            "other" => MemberGroup::Other,
+            _ => return None,
+        })
+    }
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Node {
+    pub id: String,
+    pub x_m: f64,
+    pub y_m: f64,
+    pub z_m: f64,
+}
+
+impl Node {
+    pub fn position(&self) -> Vector3<f64> {
+        Vector3::new(self.x_m, self.y_m, self.z_m)
+    }
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Member {
+    pub id: String,
+    /// Node indices i, j.
+    pub nodes: [usize; 2],
+    pub section: String,
+    pub material: String,
+    pub group: MemberGroup,
+    pub properties: FrameProperties,
+    /// Local x, y, z axes (global components) and length.
+    #[serde(skip)]
+    pub axes: LocalAxes,
+}
+
+/// A linear spring between a node and ground, or between two nodes, per global DOF.
+#[derive(Clone, Debug, Serialize)]
+pub struct Spring {
+    pub node: usize,
+    pub to_node: Option<usize>,
+    /// [kx, ky, kz] N/m, then [krx, kry, krz] N m/rad.
+    pub stiffness: [f64; 6],
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct RigidLink {
+    pub master: usize,
+    pub slaves: Vec<usize>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct LumpedMass {
+    pub node: usize,
+    pub mass_kg: f64,
+    pub rotary_inertia_kgm2: [f64; 3],
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Offset {
+    pub name: String,
+    pub offset_m: f64,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct ControlPoint {
+    pub name: String,
+    pub x_m: f64,
+    pub offset_m: f64,
+}
+
+/// The road line over the deck.
+#[derive(Clone, Debug, Serialize)]
+pub struct Deck {
+    /// Deck node indices, west to east.
+    pub path: Vec<usize>,
+    pub lanes: Vec<Offset>,
+    pub sidewalk_offset_m: Option<f64>,
+    pub half_width_m: f64,
+    pub control_points: Vec<ControlPoint>,
+    pub approach_west_length_m: f64,
+    pub approach_east_length_m: f64,
+}
+
+/// Rayleigh damping C = alpha M + beta K.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Rayleigh {
+    pub mass_coefficient_per_s: f64,
+    pub stiffness_coefficient_s: f64,
+}
+
+impl Rayleigh {
+    /// Coefficients giving damping ratios zeta_1, zeta_2 at f_1, f_2:
+    /// zeta = alpha / (2 omega) + beta omega / 2.
+    pub fn from_ratios(zeta_1: f64, f1_hz: f64, zeta_2: f64, f2_hz: f64) -> Rayleigh {
+        let (w1, w2) = (
+            2.0 * std::f64::consts::PI * f1_hz,
+            2.0 * std::f64::consts::PI * f2_hz,
+        );
+        let beta = 2.0 * (zeta_2 * w2 - zeta_1 * w1) / (w2 * w2 - w1 * w1);
+        let alpha = 2.0 * zeta_1 * w1 - beta * w1 * w1;
+        Rayleigh {
+            mass_coefficient_per_s: alpha,
+            stiffness_coefficient_s: beta,
+        }
+    }
+
+    /// The damping ratio at a frequency.
+    pub fn ratio_at(&self, freq_hz: f64) -> f64 {
+        let w = 2.0 * std::f64::consts::PI * freq_hz;
+        self.mass_coefficient_per_s / (2.0 * w) + self.stiffness_coefficient_s * w / 2.0
+    }
+}
+
+/// A parameter `wvbi calibrate` may vary.
+#[derive(Clone, Debug, Serialize)]
+pub struct CalibrationParameter {
+    pub path: String,
+    pub min: f64,
+    pub max: f64,
+}
+
+/// A bridge, validated.
+#[derive(Clone, Debug, Serialize)]
+pub struct Bridge {
+    pub name: String,
+    pub nodes: Vec<Node>,
+    pub members: Vec<Member>,
+    /// Per node, which of its 6 DOFs are fixed.
+    pub fixed: Vec<[bool; 6]>,
+    pub springs: Vec<Spring>,
+    pub rigid_links: Vec<RigidLink>,
+    pub masses: Vec<LumpedMass>,
+    pub deck: Option<Deck>,
+    pub damping: Rayleigh,
+    pub calibration: Vec<CalibrationParameter>,
+}
+
+/// Field path of the i-th item of a list that may start with generated items: generated items
+/// are reported at `generated_at` (the parametric section), explicit ones at their own index.
+fn item_path(list: &str, i: usize, generated: usize, generated_at: &str) -> String {
+    if i < generated {
+        generated_at.to_string()
+    } else {
+        format!("{list}[{}]", i - generated)
+    }
+}
+
+impl Bridge {
+    /// Reads, expands and validates a bridge file.
+    pub fn from_source(source: &SourceFile) -> Result<Bridge, ConfigError> {
+        let raw: RawBridge = source.parse()?;
+        Bridge::from_raw(raw, source)
+    }
+
+    /// Expands and validates a raw description; errors are located in `source`.
+    pub fn from_raw(mut raw: RawBridge, source: &SourceFile) -> Result<Bridge, ConfigError> {
+        let err = |field: &str, message: String| source.error_at(field, message);
+        let original = (
+            raw.nodes.len(),
+            raw.members.len(),
+            raw.supports.len(),
+            raw.springs.len(),
+            raw.rigid_links.len(),
+        );
+        if let Some(a) = &raw.arch_bridge {
+            for (field, name) in [
+                ("deck_section", &a.deck_section),
+                ("arch_section", &a.arch_section),
+                ("column_section", &a.column_section),
+                ("pier_section", &a.pier_section),
+            ] {
+                if !raw.sections.contains_key(name) {
+                    return Err(err(
+                        &format!("arch_bridge.{field}"),
+                        format!("section `{name}` is not defined in [sections]"),
+                    ));
+                }
+            }
+            for (field, name) in [
+                ("deck_material", &a.deck_material),
+                ("arch_material", &a.arch_material),
+                ("column_material", &a.column_material),
+                ("pier_material", &a.pier_material),
+            ] {
+                if !raw.materials.contains_key(name) {
+                    return Err(err(
+                        &format!("arch_bridge.{field}"),
+                        format!("material `{name}` is not defined in [materials]"),
+                    ));
+                }
+            }
+        }
+        arch::expand(&mut raw).map_err(|(field, message)| err(&field, message))?;
+        let generated = (
+            raw.nodes.len() - original.0,
+            raw.members.len() - original.1,
+            raw.supports.len() - original.2,
+            raw.springs.len() - original.3,
+            raw.rigid_links.len() - original.4,
+        );
+
+        // Materials and sections.
+        let mut shear_moduli = BTreeMap::new();
+        for (name, m) in &raw.materials {
+            let at = |f: &str| format!("materials.{name}.{f}");
+            positive(&err, &at("elastic_modulus_pa"), m.elastic_modulus_pa)?;
+            non_negative(&err, &at("density_kgpm3"), m.density_kgpm3)?;
+            let g = match (m.shear_modulus_pa, m.poisson_ratio) {
+                (Some(g), None) => {
+                    positive(&err, &at("shear_modulus_pa"), g)?;
+                    g
+                }
+                (None, Some(nu)) => {
+                    if !(nu > -1.0 && nu < 0.5) {
+                        return Err(err(
+                            &at("poisson_ratio"),
+                            format!("value {nu} must lie in (-1, 0.5)"),
+                        ));
+                    }
+                    m.elastic_modulus_pa / (2.0 * (1.0 + nu))
+                }
+                _ => {
+                    return Err(err(
+                        &format!("materials.{name}"),
+                        "give exactly one of shear_modulus_pa and poisson_ratio".to_string(),
+                    ));
+                }
+            };
+            shear_moduli.insert(name.clone(), g);
+        }
+        for (name, s) in &raw.sections {
+            let at = |f: &str| format!("sections.{name}.{f}");
+            positive(&err, &at("area_m2"), s.area_m2)?;
+            positive(&err, &at("second_moment_y_m4"), s.second_moment_y_m4)?;
+            positive(&err, &at("second_moment_z_m4"), s.second_moment_z_m4)?;
+            positive(&err, &at("torsion_constant_m4"), s.torsion_constant_m4)?;
+            if let Some(a) = s.shear_area_y_m2 {
+                positive(&err, &at("shear_area_y_m2"), a)?;
+            }
+            if let Some(a) = s.shear_area_z_m2 {
+                positive(&err, &at("shear_area_z_m2"), a)?;
+            }
+            non_negative(
+                &err,
+                &at("nonstructural_mass_kgpm"),
+                s.nonstructural_mass_kgpm,
+            )?;
+            non_negative(
+                &err,
+                &at("nonstructural_rotary_inertia_kgm2pm"),
+                s.nonstructural_rotary_inertia_kgm2pm,
+            )?;
+        }
+
+        // Nodes.
+        let mut index: HashMap<&str, usize> = HashMap::new();
+        let mut nodes = Vec::with_capacity(raw.nodes.len());
+        for (i, n) in raw.nodes.iter().enumerate() {
+            let at = item_path("nodes", i, generated.0, "arch_bridge");
+            for (f, v) in [("x_m", n.x_m), ("y_m", n.y_m), ("z_m", n.z_m)] {
+                if !v.is_finite() {
+                    return Err(err(
+                        &format!("{at}.{f}"),
+                        format!("value {v} must be finite"),
+                    ));
+                }
+            }
+            if index.insert(n.id.as_str(), i).is_some() {
+                return Err(err(
+                    &format!("{at}.id"),
+                    format!("node id `{}` is defined twice", n.id),
+                ));
+            }
+            nodes.push(Node {
+                id: n.id.clone(),
+                x_m: n.x_m,
+                y_m: n.y_m,
+                z_m: n.z_m,
+            });
+        }
+        let lookup = |field: &str, id: &str| -> Result<usize, ConfigError> {
+            index
+                .get(id)
+                .copied()
+                .ok_or_else(|| err(field, format!("node `{id}` is not defined in [[nodes]]")))
+        };
+
+        // Members.
+        let mut member_ids = HashMap::new();
+        let mut members = Vec::with_capacity(raw.members.len());
+        for (i, m) in raw.members.iter().enumerate() {
+            let at = item_path("members", i, generated.1, "arch_bridge");
+            if member_ids.insert(m.id.as_str(), i).is_some() {
+                return Err(err(
+                    &format!("{at}.id"),
+                    format!("member id `{}` is defined twice", m.id),
+                ));
+            }
+            let a = lookup(&format!("{at}.nodes[0]"), &m.nodes[0])?;
+            let b = lookup(&format!("{at}.nodes[1]"), &m.nodes[1])?;
+            let section = raw.sections.get(&m.section).ok_or_else(|| {
+                err(
+                    &format!("{at}.section"),
+                    format!("section `{}` is not defined in [sections]", m.section),
+                )
+            })?;
+            let material = raw.materials.get(&m.material).ok_or_else(|| {
+                err(
+                    &format!("{at}.material"),
+                    format!("material `{}` is not defined in [materials]", m.material),
+                )
+            })?;
+            let group = MemberGroup::parse(&m.group).ok_or_else(|| {
+                err(
+                    &format!("{at}.group"),
+                    format!(
+                        "value `{}` is not one of deck, arch, pier, column, other",
+                        m.group
+                    ),
+                )
+            })?;
+            let (xi, xj) = (nodes[a].position(), nodes[b].position());
+            let reference = match m.reference_vector {
+                Some(v) => Vector3::new(v[0], v[1], v[2]),
+                None => LocalAxes::default_reference(xi, xj),
+            };
+            if !(reference.norm() > 0.0 && reference.iter().all(|c| c.is_finite())) {
+                return Err(err(
+                    &format!("{at}.reference_vector"),
+                    format!("value {:?} must be a non-zero vector", m.reference_vector),
+                ));
+            }
+            let axes = LocalAxes::new(xi, xj, reference, m.roll_deg.to_radians()).map_err(|e| match e {
+                AxesError::ZeroLength => err(
+                    &format!("{at}.nodes"),
+                    format!(
+                        "member `{}` has coincident nodes `{}` and `{}` (zero length)",
+                        m.id, m.nodes[0], m.nodes[1]
+                    ),
+                ),
+                AxesError::ReferenceParallel => err(
+                    &format!("{at}.reference_vector"),
+                    format!(
+                        "reference vector {:?} of member `{}` is parallel to the member axis; give one that is not",
+                        [reference.x, reference.y, reference.z],
+                        m.id
+                    ),
+                ),
+            })?;
+            let properties = FrameProperties {
+                elastic_modulus_pa: material.elastic_modulus_pa,
+                shear_modulus_pa: shear_moduli[&m.material],
+                density_kgpm3: material.density_kgpm3,
+                area_m2: section.area_m2,
+                second_moment_y_m4: section.second_moment_y_m4,
+                second_moment_z_m4: section.second_moment_z_m4,
+                torsion_constant_m4: section.torsion_constant_m4,
+                shear_area_y_m2: section.shear_area_y_m2,
+                shear_area_z_m2: section.shear_area_z_m2,
+                nonstructural_mass_kgpm: section.nonstructural_mass_kgpm,
+                nonstructural_rotary_inertia_kgm2pm: section.nonstructural_rotary_inertia_kgm2pm,
+            };
+            members.push(Member {
+                id: m.id.clone(),
+                nodes: [a, b],
+                section: m.section.clone(),
+                material: m.material.clone(),
+                group,
+                properties,
+                axes,
+            });
+        }
+
+        // Supports.
+        let mut fixed = vec![[false; 6]; nodes.len()];
+        for (i, s) in raw.supports.iter().enumerate() {
+            let at = item_path("supports", i, generated.2, "arch_bridge");
+            let node = lookup(&format!("{at}.node"), &s.node)?;
+            for (k, name) in s.fixed.iter().enumerate() {
+                if name == "all" {
+                    fixed[node] = [true; 6];
+                } else if let Some(d) = DOF_NAMES.iter().position(|n| n == name) {
+                    fixed[node][d] = true;
+                } else {
+                    return Err(err(
+                        &format!("{at}.fixed[{k}]"),
+                        format!(
+                            "value `{name}` is not a DOF: expected ux, uy, uz, rx, ry, rz or all"
+                        ),
+                    ));
+                }
+            }
+        }
+
+        // Springs.
+        let mut springs = Vec::with_capacity(raw.springs.len());
+        for (i, s) in raw.springs.iter().enumerate() {
+            let at = item_path("springs", i, generated.3, "arch_bridge.abutment_bearing");
+            let node = lookup(&format!("{at}.node"), &s.node)?;
+            let to_node = match &s.to_node {
+                Some(id) => Some(lookup(&format!("{at}.to_node"), id)?),
+                None => None,
+            };
+            if to_node == Some(node) {
+                return Err(err(
+                    &format!("{at}.to_node"),
+                    format!("a spring from node `{}` to itself does nothing", s.node),
+                ));
+            }
+            let stiffness = spring_stiffness(
+                &err,
+                &at,
+                s.translational_npm,
+                s.rotational_nmprad,
+                s.bearing.as_ref(),
+                s.count,
+            )?;
+            springs.push(Spring {
+                node,
+                to_node,
+                stiffness,
+            });
+        }
+
+        // Rigid links.
+        let mut slave_of: HashMap<usize, usize> = HashMap::new();
+        let mut rigid_links = Vec::new();
+        for (i, l) in raw.rigid_links.iter().enumerate() {
+            let at = item_path("rigid_links", i, generated.4, "arch_bridge");
+            let master = lookup(&format!("{at}.master"), &l.master)?;
+            let mut slaves = Vec::new();
+            for (k, id) in l.slaves.iter().enumerate() {
+                let field = format!("{at}.slaves[{k}]");
+                let slave = lookup(&field, id)?;
+                if slave == master {
+                    return Err(err(
+                        &field,
+                        format!("node `{id}` cannot be a slave of itself"),
+                    ));
+                }
+                if slave_of.insert(slave, master).is_some() {
+                    return Err(err(
+                        &field,
+                        format!("node `{id}` is a slave in two rigid links"),
+                    ));
+                }
+                if fixed[slave].iter().any(|f| *f) {
+                    return Err(err(
+                        &field,
+                        format!(
+                            "node `{id}` is a rigid-link slave and also has a support: support its master instead"
+                        ),
+                    ));
+                }
+                slaves.push(slave);
+            }
+            rigid_links.push(RigidLink { master, slaves });
+        }
+        for (i, l) in rigid_links.iter().enumerate() {
+            if slave_of.contains_key(&l.master) {
+                let at = item_path("rigid_links", i, generated.4, "arch_bridge");
+                return Err(err(
+                    &format!("{at}.master"),
+                    format!(
+                        "master node `{}` is itself a slave of another link: chain links through one master",
+                        nodes[l.master].id
+                    ),
+                ));
+            }
+        }
+
+        // Lumped masses.
+        let mut masses = Vec::new();
+        for (i, m) in raw.masses.iter().enumerate() {
+            let at = format!("masses[{i}]");
+            let node = lookup(&format!("{at}.node"), &m.node)?;
+            positive(&err, &format!("{at}.mass_kg"), m.mass_kg)?;
+            for (k, v) in m.rotary_inertia_kgm2.iter().enumerate() {
+                non_negative(&err, &format!("{at}.rotary_inertia_kgm2[{k}]"), *v)?;
+            }
+            masses.push(LumpedMass {
+                node,
+                mass_kg: m.mass_kg,
+                rotary_inertia_kgm2: m.rotary_inertia_kgm2,
+            });
+        }
+
+        // Deck.
+        let deck = match &raw.deck {
+            None => None,
+            Some(d) => {
+                let path = if d.path.is_empty() {
+                    let mut on_deck: Vec<usize> = members
+                        .iter()
+                        .filter(|m| m.group == MemberGroup::Deck)
+                        .flat_map(|m| m.nodes)
+                        .collect();
+                    on_deck.sort_by(|a, b| nodes[*a].x_m.total_cmp(&nodes[*b].x_m).then(a.cmp(b)));
+                    on_deck.dedup();
+                    on_deck
+                } else {
+                    d.path
+                        .iter()
+                        .enumerate()
+                        .map(|(k, id)| lookup(&format!("deck.path[{k}]"), id))
+                        .collect::<Result<_, _>>()?
+                };
+                if path.len() < 2 {
+                    return Err(err(
+                        "deck.path",
+                        "the deck path needs at least two nodes (list them, or mark members with group = \"deck\")".into(),
+                    ));
+                }
+                for k in 1..path.len() {
+                    if nodes[path[k]].x_m <= nodes[path[k - 1]].x_m {
+                        return Err(err(
+                            &format!("deck.path[{k}]"),
+                            format!(
+                                "node `{}` at x = {} m does not lie east of the previous deck node (x must increase)",
+                                nodes[path[k]].id, nodes[path[k]].x_m
+                            ),
+                        ));
+                    }
+                }
+                let (x0, x1) = (
+                    nodes[path[0]].x_m,
+                    nodes[*path.last().unwrap_or(&path[0])].x_m,
+                );
+                for (k, c) in d.control_points.iter().enumerate() {
+                    if !(c.x_m >= x0 && c.x_m <= x1) {
+                        return Err(err(
+                            &format!("deck.control_points[{k}].x_m"),
+                            format!("value {} lies outside the deck path [{x0}, {x1}] m", c.x_m),
+                        ));
+                    }
+                }
+                non_negative(
+                    &err,
+                    "deck.approach_west_length_m",
+                    d.approach_west_length_m,
+                )?;
+                non_negative(
+                    &err,
+                    "deck.approach_east_length_m",
+                    d.approach_east_length_m,
+                )?;
+                let half_width_m = d.half_width_m.unwrap_or(1.0);
+                positive(&err, "deck.half_width_m", half_width_m)?;
+                Some(Deck {
+                    path,
+                    lanes: d
+                        .lanes
+                        .iter()
+                        .map(|l| Offset {
+                            name: l.name.clone(),
+                            offset_m: l.offset_m,
+                        })
+                        .collect(),
+                    sidewalk_offset_m: d.sidewalk_offset_m,
+                    half_width_m,
+                    control_points: d
+                        .control_points
+                        .iter()
+                        .map(|c| ControlPoint {
+                            name: c.name.clone(),
+                            x_m: c.x_m,
+                            offset_m: c.offset_m,
+                        })
+                        .collect(),
+                    approach_west_length_m: d.approach_west_length_m,
+                    approach_east_length_m: d.approach_east_length_m,
+                })
+            }
+        };
+
+        let damping = match &raw.damping {
+            None => Rayleigh::default(),
+            Some(d) => rayleigh(&err, d)?,
+        };
+        let calibration = raw
+            .calibration
+            .as_ref()
+            .map(|c| {
+                c.parameters
+                    .iter()
+                    .enumerate()
+                    .map(|(k, p)| {
+                        if !(p.min > 0.0 && p.max > p.min) {
+                            return Err(err(
+                                &format!("calibration.parameters[{k}]"),
+                                format!("bounds [{}, {}] must satisfy 0 < min < max", p.min, p.max),
+                            ));
+                        }
+                        Ok(CalibrationParameter {
+                            path: p.path.clone(),
+                            min: p.min,
+                            max: p.max,
+                        })
+                    })
+                    .collect::<Result<Vec<_>, _>>()
+            })
+            .transpose()?
+            .unwrap_or_default();
+
+        Ok(Bridge {
+            name: raw.name.clone(),
+            nodes,
+            members,
+            fixed,
+            springs,
+            rigid_links,
+            masses,
+            deck,
+            damping,
+            calibration,
+        })
+    }
+
+    /// Index of a node by id.
+    pub fn node_index(&self, id: &str) -> Option<usize> {
+        self.nodes.iter().position(|n| n.id == id)
+    }
+}
+
+fn positive(
+    err: &impl Fn(&str, String) -> ConfigError,
+    field: &str,
+    value: f64,
+) -> Result<(), ConfigError> {
+    if value > 0.0 && value.is_finite() {
+        Ok(())
+    } else {
+        Err(err(
+            field,
+            format!("value {value} must be a positive number"),
+        ))
+    }
+}
+
+fn non_negative(
+    err: &impl Fn(&str, String) -> ConfigError,
+    field: &str,
+    value: f64,
+) -> Result<(), ConfigError> {
+    if value >= 0.0 && value.is_finite() {
+        Ok(())
+    } else {
+        Err(err(
+            field,
+            format!("value {value} must be zero or positive"),
+        ))
+    }
+}
+
+fn spring_stiffness(
+    err: &impl Fn(&str, String) -> ConfigError,
+    at: &str,
+    translational: Option<[f64; 3]>,
+    rotational: Option<[f64; 3]>,
+    bearing: Option<&RawBearing>,
+    count: f64,
+) -> Result<[f64; 6], ConfigError> {
+    positive(err, &format!("{at}.count"), count)?;
+    let mut k = [0.0; 6];
+    match (translational.is_some() || rotational.is_some(), bearing) {
+        (true, None) => {
+            for (d, v) in translational.unwrap_or_default().iter().enumerate() {
+                non_negative(err, &format!("{at}.translational_npm[{d}]"), *v)?;
+                k[d] = *v;
+            }
+            for (d, v) in rotational.unwrap_or_default().iter().enumerate() {
+                non_negative(err, &format!("{at}.rotational_nmprad[{d}]"), *v)?;
+                k[3 + d] = *v;
+            }
+        }
+        (false, Some(b)) => {
+            let bat = format!("{at}.bearing");
+            for (f, v) in [
+                ("length_m", b.length_m),
+                ("width_m", b.width_m),
+                ("layer_thickness_m", b.layer_thickness_m),
+                ("shear_modulus_pa", b.shear_modulus_pa),
+                ("bulk_modulus_pa", b.bulk_modulus_pa),
+            ] {
+                positive(err, &format!("{bat}.{f}"), v)?;
+            }
+            if b.layer_count == 0 {
+                return Err(err(
+                    &format!("{bat}.layer_count"),
+                    "value 0 must be at least 1".into(),
+                ));
+            }
+            let [kh, kv] = bearing_stiffness(b);
+            k[0] = kh;
+            k[1] = kh;
+            k[2] = kv;
+        }
+        _ => {
+            return Err(err(
+                at,
+                "give the stiffness either as translational_npm / rotational_nmprad or as a bearing, not both or neither".into(),
+            ));
+        }
+    }
+    if k.iter().all(|v| *v == 0.0) {
+        return Err(err(
+            at,
+            "all stiffness values are zero: the spring does nothing".into(),
+        ));
+    }
+    Ok(k.map(|v| v * count))
+}
+
+/// Horizontal and vertical stiffness of a laminated elastomeric bearing, EN 1337-3:
+/// k_h = G A / T_e with T_e = n t; shape factor S = A / (l_p t) with the force-free perimeter
+/// l_p = 2 (a + b); vertical deflection v = sum F t / A (1 / (5 G S^2) + 1 / E_b), so
+/// k_v = A / (n t (1 / (5 G S^2) + 1 / E_b)). (Plan area used for both, no reduced area.)
+pub fn bearing_stiffness(b: &RawBearing) -> [f64; 2] {
+    let area = b.length_m * b.width_m;
+    let t = b.layer_thickness_m;
+    let n = b.layer_count as f64;
+    let shape = area / (2.0 * (b.length_m + b.width_m) * t);
+    let kh = b.shear_modulus_pa * area / (n * t);
+    let kv = area
+        / (n * t * (1.0 / (5.0 * b.shear_modulus_pa * shape * shape) + 1.0 / b.bulk_modulus_pa));
+    [kh, kv]
+}
+
+fn rayleigh(
+    err: &impl Fn(&str, String) -> ConfigError,
+    d: &RawDamping,
+) -> Result<Rayleigh, ConfigError> {
+    match (d.mass_coefficient_per_s, d.stiffness_coefficient_s, d.target_ratios) {
+        (a, b, None) if a.is_some() || b.is_some() => {
+            let (a, b) = (a.unwrap_or(0.0), b.unwrap_or(0.0));
+            non_negative(err, "damping.mass_coefficient_per_s", a)?;
+            non_negative(err, "damping.stiffness_coefficient_s", b)?;
+            Ok(Rayleigh {
+                mass_coefficient_per_s: a,
+                stiffness_coefficient_s: b,
+            })
+        }
+        (None, None, Some([[z1, f1], [z2, f2]])) => {
+            for (k, (z, f)) in [(z1, f1), (z2, f2)].iter().enumerate() {
+                if !(*z >= 0.0 && *z < 1.0) {
+                    return Err(err(&format!("damping.target_ratios[{k}]"), format!("ratio {z} must lie in [0, 1)")));
+                }
+                positive(err, &format!("damping.target_ratios[{k}]"), *f)?;
+            }
+            if (f1 - f2).abs() < 1e-9 * f1.max(f2) {
+                return Err(err("damping.target_ratios", format!("the two frequencies must differ (both {f1} Hz)")));
+            }
+            let r = Rayleigh::from_ratios(z1, f1, z2, f2);
+            if r.mass_coefficient_per_s < 0.0 || r.stiffness_coefficient_s < 0.0 {
+                return Err(err(
+                    "damping.target_ratios",
+                    format!(
+                        "these ratios give negative Rayleigh coefficients (alpha = {:.4e}, beta = {:.4e}): \
+                         negative damping at some frequencies",
+                        r.mass_coefficient_per_s, r.stiffness_coefficient_s
+                    ),
+                ));
+            }
+            Ok(r)
+        }
+        _ => Err(err(
+            "damping",
+            "give either mass_coefficient_per_s / stiffness_coefficient_s or target_ratios, not both".into(),
+        )),
+    }
+}

@@ -1,0 +1,1 @@
+//! Modal updating (being built).

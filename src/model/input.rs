@@ -1,0 +1,328 @@
+//! The bridge description file (TOML): the raw, serde form. Every field is documented in
+//! `data/bridges/FORMAT.md`; units are in the names. Unknown fields are errors.
+//!
+//! A file lists nodes, members, sections, materials, supports, springs, rigid links and lumped
+//! masses explicitly, or describes an arch bridge parametrically (`[arch_bridge]`, expanded by
+//! [`super::arch`]), or both (the explicit items are added to the expanded ones).
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+/// The whole file.
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawBridge {
+    /// A human name for reports.
+    #[serde(default)]
+    pub name: String,
+    /// Materials by name.
+    #[serde(default)]
+    pub materials: BTreeMap<String, RawMaterial>,
+    /// Sections by name.
+    #[serde(default)]
+    pub sections: BTreeMap<String, RawSection>,
+    #[serde(default)]
+    pub nodes: Vec<RawNode>,
+    #[serde(default)]
+    pub members: Vec<RawMember>,
+    #[serde(default)]
+    pub supports: Vec<RawSupport>,
+    #[serde(default)]
+    pub springs: Vec<RawSpring>,
+    #[serde(default)]
+    pub rigid_links: Vec<RawRigidLink>,
+    #[serde(default)]
+    pub masses: Vec<RawMass>,
+    /// The road line, its transverse offsets and control points.
+    #[serde(default)]
+    pub deck: Option<RawDeck>,
+    #[serde(default)]
+    pub damping: Option<RawDamping>,
+    /// A parametric arch bridge, expanded into nodes and members.
+    #[serde(default)]
+    pub arch_bridge: Option<RawArchBridge>,
+    /// Parameters `wvbi calibrate` may vary, with bounds.
+    #[serde(default)]
+    pub calibration: Option<RawCalibration>,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawMaterial {
+    pub elastic_modulus_pa: f64,
+    /// Either the shear modulus or Poisson's ratio.
+    #[serde(default)]
+    pub shear_modulus_pa: Option<f64>,
+    #[serde(default)]
+    pub poisson_ratio: Option<f64>,
+    pub density_kgpm3: f64,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSection {
+    pub area_m2: f64,
+    /// Second moment about local y (bending in the local x-z plane; vertical for a deck).
+    pub second_moment_y_m4: f64,
+    /// Second moment about local z (bending in the local x-y plane; lateral for a deck).
+    pub second_moment_z_m4: f64,
+    pub torsion_constant_m4: f64,
+    #[serde(default)]
+    pub shear_area_y_m2: Option<f64>,
+    #[serde(default)]
+    pub shear_area_z_m2: Option<f64>,
+    #[serde(default)]
+    pub nonstructural_mass_kgpm: f64,
+    #[serde(default)]
+    pub nonstructural_rotary_inertia_kgm2pm: f64,
+    /// Wind-loading class of the section (deck, arch, pier, other); used by the aerodynamics.
+    #[serde(default)]
+    pub aero_class: Option<String>,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawNode {
+    pub id: String,
+    pub x_m: f64,
+    pub y_m: f64,
+    pub z_m: f64,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawMember {
+    pub id: String,
+    /// Node i and node j.
+    pub nodes: [String; 2],
+    pub section: String,
+    pub material: String,
+    /// deck, arch, pier, column or other (for wind loading and reports).
+    #[serde(default = "default_group")]
+    pub group: String,
+    /// Reference vector in the local x-z plane (global components); default global Z, or global X
+    /// for vertical members.
+    #[serde(default)]
+    pub reference_vector: Option<[f64; 3]>,
+    /// Roll of the local y and z axes about the member axis, degrees.
+    #[serde(default)]
+    pub roll_deg: f64,
+}
+
+fn default_group() -> String {
+    "other".to_string()
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSupport {
+    pub node: String,
+    /// Fixed DOFs: any of ux, uy, uz, rx, ry, rz, or "all".
+    pub fixed: Vec<String>,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSpring {
+    pub node: String,
+    /// The other end: a node, or ground when absent.
+    #[serde(default)]
+    pub to_node: Option<String>,
+    /// Stiffness per global DOF: [kx, ky, kz] in N/m and [krx, kry, krz] in N m/rad.
+    #[serde(default)]
+    pub translational_npm: Option<[f64; 3]>,
+    #[serde(default)]
+    pub rotational_nmprad: Option<[f64; 3]>,
+    /// Or an elastomeric bearing (EN 1337-3), from which the stiffness is derived.
+    #[serde(default)]
+    pub bearing: Option<RawBearing>,
+    /// How many identical springs act in parallel.
+    #[serde(default = "one")]
+    pub count: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// A laminated elastomeric bearing (EN 1337-3). Vertical stiffness from the compression formula
+/// v_c = sum_i F t_i / A' (1 / (5 G S_i^2) + 1 / E_b), horizontal k = G A / T_e.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawBearing {
+    /// Plan dimension along the bridge, m.
+    pub length_m: f64,
+    /// Plan dimension across the bridge, m.
+    pub width_m: f64,
+    /// Thickness of one internal elastomer layer, m.
+    pub layer_thickness_m: f64,
+    /// Number of internal elastomer layers.
+    pub layer_count: u32,
+    /// Shear modulus of the elastomer, Pa (EN 1337-3: 0.9 MPa nominal).
+    pub shear_modulus_pa: f64,
+    /// Bulk modulus of the elastomer, Pa (EN 1337-3: 2000 MPa).
+    pub bulk_modulus_pa: f64,
+    /// Rotation about the bridge axis and the others: the bearing's rotational stiffness is ignored.
+    #[serde(default)]
+    pub vertical_axis: Option<String>,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRigidLink {
+    pub master: String,
+    pub slaves: Vec<String>,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawMass {
+    pub node: String,
+    pub mass_kg: f64,
+    /// Mass moments of inertia about global x, y, z through the node, kg m2.
+    #[serde(default)]
+    pub rotary_inertia_kgm2: [f64; 3],
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawDeck {
+    /// Deck node ids in order along the road, west to east. Default: the nodes of the members
+    /// in group `deck`, sorted by x.
+    #[serde(default)]
+    pub path: Vec<String>,
+    /// Transverse offsets of the road lines from the deck axis (positive y), m.
+    #[serde(default)]
+    pub lanes: Vec<RawOffset>,
+    /// The sidewalk line.
+    #[serde(default)]
+    pub sidewalk_offset_m: Option<f64>,
+    /// Half the deck width, m: the lever arm of torsion for mode classification.
+    #[serde(default)]
+    pub half_width_m: Option<f64>,
+    /// Named points on the deck surface (e.g. C1).
+    #[serde(default)]
+    pub control_points: Vec<RawControlPoint>,
+    /// Rigid approach platforms before and after the bridge, m.
+    #[serde(default)]
+    pub approach_west_length_m: f64,
+    #[serde(default)]
+    pub approach_east_length_m: f64,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawOffset {
+    pub name: String,
+    pub offset_m: f64,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawControlPoint {
+    pub name: String,
+    pub x_m: f64,
+    #[serde(default)]
+    pub offset_m: f64,
+}
+
+/// Rayleigh damping C = alpha M + beta K: either the coefficients or two target ratios.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawDamping {
+    #[serde(default)]
+    pub mass_coefficient_per_s: Option<f64>,
+    #[serde(default)]
+    pub stiffness_coefficient_s: Option<f64>,
+    /// Target damping ratios at two frequencies: [[ratio, frequency_hz], [ratio, frequency_hz]].
+    #[serde(default)]
+    pub target_ratios: Option<[[f64; 2]; 2]>,
+}
+
+/// A parametric arch bridge: a deck spine on abutment bearings and approach piers, carried over the
+/// arch span by columns standing on the knee nodes of two polygonal arch ribs.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawArchBridge {
+    /// Deck length between the abutment bearings, m.
+    pub deck_length_m: f64,
+    /// Arch span between springings, m (centred on the deck).
+    pub arch_span_m: f64,
+    /// Arch rise from springing to crown centreline, m.
+    pub arch_rise_m: f64,
+    /// Straight bars per rib (the knee nodes between them carry columns).
+    pub arch_segments: u32,
+    /// Transverse distance between the two ribs, m.
+    pub rib_spacing_m: f64,
+    /// Height of the deck axis above the springings, m.
+    pub deck_height_above_springing_m: f64,
+    /// Height of the deck axis above the pier foundations, m (approach piers).
+    pub pier_height_m: f64,
+    /// x positions of the approach piers from the west abutment, m.
+    pub pier_positions_m: Vec<f64>,
+    /// Maximum deck element length, m.
+    pub deck_element_length_m: f64,
+    /// Elements per arch bar, per column and per pier.
+    #[serde(default = "two")]
+    pub arch_elements_per_bar: u32,
+    #[serde(default = "two")]
+    pub column_elements: u32,
+    #[serde(default = "four")]
+    pub pier_elements: u32,
+    /// Sections and materials by name (defined in [sections] / [materials]).
+    pub deck_section: String,
+    pub deck_material: String,
+    pub arch_section: String,
+    pub arch_material: String,
+    pub column_section: String,
+    pub column_material: String,
+    pub pier_section: String,
+    pub pier_material: String,
+    /// Abutment bearings: springs from the deck end nodes to ground.
+    pub abutment_bearing: RawSpringSpec,
+    /// Fix the deck's torsion at the abutments (two bearings side by side resist it).
+    #[serde(default = "yes")]
+    pub abutment_torsion_fixed: bool,
+}
+
+fn two() -> u32 {
+    2
+}
+fn four() -> u32 {
+    4
+}
+fn yes() -> bool {
+    true
+}
+
+/// A spring's stiffness without its nodes (for generated springs).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSpringSpec {
+    #[serde(default)]
+    pub translational_npm: Option<[f64; 3]>,
+    #[serde(default)]
+    pub rotational_nmprad: Option<[f64; 3]>,
+    #[serde(default)]
+    pub bearing: Option<RawBearing>,
+    #[serde(default = "one")]
+    pub count: f64,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawCalibration {
+    pub parameters: Vec<RawCalibrationParameter>,
+}
+
+/// A parameter `wvbi calibrate` may vary: a numeric field of this file by its path.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawCalibrationParameter {
+    /// Field path, e.g. `sections.deck.second_moment_z_m4` or
+    /// `arch_bridge.abutment_bearing.translational_npm[1]`.
+    pub path: String,
+    pub min: f64,
+    pub max: f64,
+}
