@@ -1,1 +1,363 @@
-//! Modal updating (being built).
+//! Modal updating: vary the numeric fields a bridge file declares in `[calibration]` (within their
+//! bounds) so that the computed modes match target frequencies.
+//!
+//! Pairing: the k-th target of a kind is paired with the k-th computed mode of that kind (modes in
+//! ascending frequency). Objective: the sum of squared relative frequency errors of the pairs, plus
+//! 1 for every target without a partner, plus, for every computed mode that is not paired but lies
+//! below the highest target, its squared relative distance below 1.05 times that target (so that
+//! modes of other kinds are pushed out of the band and the targets keep their order). The
+//! parameters move in log space, normalised to [0, 1] between their bounds, by a deterministic
+//! Nelder-Mead search with restarts.
+//!
+//! The search edits the file's text (toml_edit, comments kept) and re-validates it at every
+//! evaluation, so any numeric field, of the explicit or the parametric description, can be a
+//! parameter. No IO: the caller reads and writes files.
+
+use toml_edit::{DocumentMut, Item, Value};
+
+use super::bridge::Bridge;
+use super::classify::{ModeKind, ModeSummary};
+use super::modal::{ModalParams, ModeRequest};
+use crate::config::{ConfigError, SourceFile};
+
+/// A target mode.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TargetMode {
+    pub frequency_hz: f64,
+    pub kind: ModeKind,
+}
+
+/// Why calibration failed.
+#[derive(Debug, thiserror::Error)]
+pub enum CalibrationError {
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    #[error("{file}: {message}")]
+    Targets { file: String, message: String },
+    #[error("the bridge file declares no [calibration] parameters: nothing to vary")]
+    NoParameters,
+    #[error("calibration parameter `{path}`: {message}")]
+    Parameter { path: String, message: String },
+    #[error("modal analysis of the starting model failed")]
+    Modal(#[from] super::modal::ModalError),
+}
+
+/// Search settings.
+#[derive(Clone, Copy, Debug)]
+pub struct CalibrationParams {
+    /// Objective evaluations at most.
+    pub max_evaluations: usize,
+    /// Stop when the simplex's objective spread falls below this.
+    pub tolerance: f64,
+    /// Nelder-Mead restarts from the best point.
+    pub restarts: usize,
+}
+
+impl Default for CalibrationParams {
+    fn default() -> Self {
+        CalibrationParams {
+            max_evaluations: 1500,
+            tolerance: 1e-12,
+            restarts: 3,
+        }
+    }
+}
+
+/// One target and its partner.
+#[derive(Clone, Debug)]
+pub struct Pair {
+    pub target: TargetMode,
+    /// The computed mode paired with it, if any.
+    pub computed: Option<ModeSummary>,
+}
+
+impl Pair {
+    /// Relative frequency error, when paired.
+    pub fn relative_error(&self) -> Option<f64> {
+        self.computed
+            .as_ref()
+            .map(|c| (c.frequency_hz - self.target.frequency_hz) / self.target.frequency_hz)
+    }
+}
+
+/// The outcome.
+#[derive(Clone, Debug)]
+pub struct Calibration {
+    /// (path, value before, value after) per parameter.
+    pub parameters: Vec<(String, f64, f64)>,
+    pub before: Vec<Pair>,
+    pub after: Vec<Pair>,
+    pub objective_before: f64,
+    pub objective_after: f64,
+    pub evaluations: usize,
+    /// The bridge file with the calibrated values (comments kept).
+    pub calibrated_text: String,
+}
+
+/// Parses a targets CSV: `#` comment lines, a header with `frequency_hz` and `kind` columns (and
+/// optionally `mode`), one target per line.
+pub fn parse_targets(name: &str, text: &str) -> Result<Vec<TargetMode>, CalibrationError> {
+    let err = |line: usize, message: String| CalibrationError::Targets {
+        file: format!("{name}:{line}"),
+        message,
+    };
+    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let (header_line, header) = lines.next().ok_or_else(|| err(1, "no header line (expected `mode,frequency_hz,kind`)".into()))?;
+    let columns: Vec<&str> = header.split(',').map(str::trim).collect();
+    let col = |c: &str| columns.iter().position(|x| *x == c);
+    let (Some(fc), Some(kc)) = (col("frequency_hz"), col("kind")) else {
+        return Err(err(header_line + 1, format!("header `{header}` must name the columns frequency_hz and kind")));
+    };
+    let mut targets = Vec::new();
+    for (i, line) in lines {
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        let f: f64 = cells
+            .get(fc)
+            .and_then(|c| c.parse().ok())
+            .filter(|f: &f64| *f > 0.0 && f.is_finite())
+            .ok_or_else(|| err(i + 1, format!("frequency_hz `{}` must be a positive number", cells.get(fc).unwrap_or(&""))))?;
+        let kind_text = cells.get(kc).copied().unwrap_or("");
+        let kind = ModeKind::parse(kind_text)
+            .ok_or_else(|| err(i + 1, format!("kind `{kind_text}` is not one of lateral, vertical, torsional, longitudinal, mixed")))?;
+        targets.push(TargetMode { frequency_hz: f, kind });
+    }
+    if targets.is_empty() {
+        return Err(err(header_line + 1, "no targets after the header".into()));
+    }
+    Ok(targets)
+}
+
+/// Pairs targets with computed modes by kind and order.
+pub fn pair(targets: &[TargetMode], computed: &[ModeSummary]) -> (Vec<Pair>, Vec<ModeSummary>) {
+    let mut used = vec![false; computed.len()];
+    let pairs = targets
+        .iter()
+        .map(|t| {
+            let found = computed.iter().enumerate().position(|(i, c)| !used[i] && c.kind == t.kind);
+            if let Some(i) = found {
+                used[i] = true;
+            }
+            Pair {
+                target: t.clone(),
+                computed: found.map(|i| computed[i].clone()),
+            }
+        })
+        .collect();
+    let unpaired = computed.iter().zip(&used).filter(|(_, u)| !**u).map(|(c, _)| c.clone()).collect();
+    (pairs, unpaired)
+}
+
+fn objective(targets: &[TargetMode], computed: &[ModeSummary]) -> f64 {
+    let (pairs, unpaired) = pair(targets, computed);
+    let top = targets.iter().map(|t| t.frequency_hz).fold(0.0, f64::max);
+    let mut total: f64 = pairs.iter().map(|p| p.relative_error().map_or(1.0, |e| e * e)).sum();
+    for c in unpaired {
+        if c.frequency_hz < 1.05 * top {
+            total += ((1.05 * top - c.frequency_hz) / top).powi(2);
+        }
+    }
+    total
+}
+
+/// Reads the numeric value at a field path of a TOML document.
+fn get_path(doc: &DocumentMut, path: &str) -> Option<f64> {
+    let (item, index) = walk(doc.as_item(), path)?;
+    let value = match index {
+        None => item.as_value()?,
+        Some(i) => item.as_array()?.get(i)?,
+    };
+    value.as_float().or_else(|| value.as_integer().map(|i| i as f64))
+}
+
+fn walk<'a>(root: &'a Item, path: &str) -> Option<(&'a Item, Option<usize>)> {
+    let (keys, index) = split_index(path)?;
+    let mut item = root;
+    for key in keys.split('.') {
+        item = item.get(key)?;
+    }
+    Some((item, index))
+}
+
+fn split_index(path: &str) -> Option<(&str, Option<usize>)> {
+    match path.strip_suffix(']') {
+        Some(rest) => {
+            let open = rest.rfind('[')?;
+            Some((&rest[..open], Some(rest[open + 1..].parse().ok()?)))
+        }
+        None => Some((path, None)),
+    }
+}
+
+/// Sets the numeric value at a field path, keeping the value's comments.
+fn set_path(doc: &mut DocumentMut, path: &str, x: f64) -> Option<()> {
+    let (keys, index) = split_index(path)?;
+    let mut item = doc.as_item_mut();
+    for key in keys.split('.') {
+        item = item.get_mut(key)?;
+    }
+    let slot: &mut Value = match index {
+        None => item.as_value_mut()?,
+        Some(i) => item.as_array_mut()?.get_mut(i)?,
+    };
+    let decor = slot.decor().clone();
+    *slot = Value::from(round_significant(x, 6));
+    *slot.decor_mut() = decor;
+    Some(())
+}
+
+fn round_significant(x: f64, digits: i32) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let scale = 10f64.powi(digits - 1 - x.abs().log10().floor() as i32);
+    (x * scale).round() / scale
+}
+
+/// Runs the calibration of `source` against `targets`.
+pub fn calibrate(source: &SourceFile, targets: &[TargetMode], params: CalibrationParams) -> Result<Calibration, CalibrationError> {
+    let bridge = Bridge::from_source(source)?;
+    if bridge.calibration.is_empty() {
+        return Err(CalibrationError::NoParameters);
+    }
+    let mut doc: DocumentMut = source.text.parse().map_err(|e: toml_edit::TomlError| ConfigError::Field {
+        path: source.path.clone(),
+        location: None,
+        field: String::new(),
+        message: e.to_string(),
+    })?;
+    let mut start = Vec::new();
+    for p in &bridge.calibration {
+        let value = get_path(&doc, &p.path).ok_or_else(|| CalibrationError::Parameter {
+            path: p.path.clone(),
+            message: "no numeric value at that path in the file (parameters of the parametric description or of [sections] / [materials] are reachable)".into(),
+        })?;
+        if !(value >= p.min && value <= p.max) {
+            return Err(CalibrationError::Parameter {
+                path: p.path.clone(),
+                message: format!("the file's value {value} lies outside the bounds [{}, {}]", p.min, p.max),
+            });
+        }
+        start.push(value);
+    }
+    let count = (3 * targets.len()).max(targets.len() + 12);
+    let bounds: Vec<(f64, f64)> = bridge.calibration.iter().map(|p| (p.min.ln(), p.max.ln())).collect();
+    let to_values = |u: &[f64]| -> Vec<f64> {
+        u.iter()
+            .zip(&bounds)
+            .map(|(ui, (lo, hi))| round_significant((lo + ui.clamp(0.0, 1.0) * (hi - lo)).exp(), 6))
+            .collect()
+    };
+    let text_for = |values: &[f64], doc: &mut DocumentMut| -> String {
+        for (p, v) in bridge.calibration.iter().zip(values) {
+            set_path(doc, &p.path, *v).expect("every path was read above");
+        }
+        doc.to_string()
+    };
+    let summary_of = |text: String| -> Option<Vec<ModeSummary>> {
+        let b = Bridge::from_source(&SourceFile::from_text(source.path.clone(), text)).ok()?;
+        super::analyse_modes(&b, ModeRequest::Count(count.min(b.nodes.len() * 6)), ModalParams::default())
+            .ok()
+            .map(|(_, _, s)| s)
+    };
+    let before_modes = {
+        let b = Bridge::from_source(source)?;
+        let n = count.min(b.nodes.len() * 6);
+        super::analyse_modes(&b, ModeRequest::Count(n), ModalParams::default())?.2
+    };
+    let mut evaluations = 0;
+    let mut eval = |u: &[f64]| -> f64 {
+        evaluations += 1;
+        let text = text_for(&to_values(u), &mut doc.clone());
+        summary_of(text).map_or(1e6, |s| objective(targets, &s))
+    };
+    let u0: Vec<f64> = start
+        .iter()
+        .zip(&bounds)
+        .map(|(v, (lo, hi))| ((v.ln() - lo) / (hi - lo)).clamp(0.0, 1.0))
+        .collect();
+    let mut best = u0.clone();
+    let mut best_f = eval(&best);
+    let budget = params.max_evaluations / (params.restarts + 1).max(1);
+    for round in 0..=params.restarts {
+        let step = 0.15 / (1.0 + round as f64);
+        let (u, f) = nelder_mead(&mut eval, &best, step, budget, params.tolerance);
+        if f < best_f {
+            best = u;
+            best_f = f;
+        }
+    }
+    let values = to_values(&best);
+    let calibrated_text = text_for(&values, &mut doc);
+    let after_modes = summary_of(calibrated_text.clone()).ok_or_else(|| CalibrationError::Parameter {
+        path: String::new(),
+        message: "the calibrated model failed its modal analysis".into(),
+    })?;
+    Ok(Calibration {
+        parameters: bridge.calibration.iter().zip(start.iter().zip(&values)).map(|(p, (a, b))| (p.path.clone(), *a, *b)).collect(),
+        objective_before: objective(targets, &before_modes),
+        objective_after: objective(targets, &after_modes),
+        before: pair(targets, &before_modes).0,
+        after: pair(targets, &after_modes).0,
+        evaluations,
+        calibrated_text,
+    })
+}
+
+/// Nelder-Mead on [0, 1]^n (points clamped), deterministic.
+fn nelder_mead(f: &mut impl FnMut(&[f64]) -> f64, start: &[f64], step: f64, budget: usize, tolerance: f64) -> (Vec<f64>, f64) {
+    let n = start.len();
+    let clamp = |x: Vec<f64>| -> Vec<f64> { x.into_iter().map(|v| v.clamp(0.0, 1.0)).collect() };
+    let mut simplex: Vec<Vec<f64>> = vec![start.to_vec()];
+    for i in 0..n {
+        let mut x = start.to_vec();
+        x[i] = if x[i] + step <= 1.0 { x[i] + step } else { x[i] - step };
+        simplex.push(x);
+    }
+    let mut values: Vec<f64> = simplex.iter().map(|x| f(x)).collect();
+    let mut used = n + 1;
+    while used < budget {
+        let mut order: Vec<usize> = (0..=n).collect();
+        order.sort_by(|a, b| values[*a].total_cmp(&values[*b]));
+        simplex = order.iter().map(|i| simplex[*i].clone()).collect();
+        values = order.iter().map(|i| values[*i]).collect();
+        if values[n] - values[0] < tolerance {
+            break;
+        }
+        let centroid: Vec<f64> = (0..n).map(|j| simplex[..n].iter().map(|x| x[j]).sum::<f64>() / n as f64).collect();
+        let along = |t: f64| clamp((0..n).map(|j| centroid[j] + t * (simplex[n][j] - centroid[j])).collect());
+        let reflected = along(-1.0);
+        let fr = f(&reflected);
+        used += 1;
+        if fr < values[0] {
+            let expanded = along(-2.0);
+            let fe = f(&expanded);
+            used += 1;
+            if fe < fr {
+                simplex[n] = expanded;
+                values[n] = fe;
+            } else {
+                simplex[n] = reflected;
+                values[n] = fr;
+            }
+        } else if fr < values[n - 1] {
+            simplex[n] = reflected;
+            values[n] = fr;
+        } else {
+            let contracted = if fr < values[n] { along(-0.5) } else { along(0.5) };
+            let fc = f(&contracted);
+            used += 1;
+            if fc < values[n].min(fr) {
+                simplex[n] = contracted;
+                values[n] = fc;
+            } else {
+                for i in 1..=n {
+                    simplex[i] = clamp((0..n).map(|j| simplex[0][j] + 0.5 * (simplex[i][j] - simplex[0][j])).collect());
+                    values[i] = f(&simplex[i]);
+                    used += 1;
+                }
+            }
+        }
+    }
+    let best = (0..=n).min_by(|a, b| values[*a].total_cmp(&values[*b])).unwrap_or(0);
+    (simplex[best].clone(), values[best])
+}

@@ -261,6 +261,9 @@ pub struct RawArchBridge {
     pub pier_height_m: f64,
     /// x positions of the approach piers from the west abutment, m.
     pub pier_positions_m: Vec<f64>,
+    /// Height of each pier from its foundation to the deck axis, m (default `pier_height_m` for all).
+    #[serde(default)]
+    pub pier_heights_m: Option<Vec<f64>>,
     /// Maximum deck element length, m.
     pub deck_element_length_m: f64,
     /// Elements per arch bar, per column and per pier.

@@ -37,7 +37,7 @@ pub struct ModalParams {
 impl Default for ModalParams {
     fn default() -> Self {
         ModalParams {
-            tolerance: 1e-12,
+            tolerance: 1e-10,
             max_iterations: 200,
             extra_vectors: 8,
         }
@@ -237,7 +237,7 @@ pub fn solve(
         ModeRequest::BelowHz(_) => 12.min(n),
     };
     loop {
-        let modes = subspace(model, &factor, wanted, params, &md, &kd)?;
+        let modes = subspace(model, &factor, wanted, params, &md, &kd, &name)?;
         if let Some(bad) = modes.eigenvalues.iter().position(|l| *l < zero_threshold) {
             return Err(ModalError::Mechanism(describe_mechanism(
                 model, &modes, bad, &name,
@@ -282,6 +282,19 @@ fn describe_mechanism(
     )
 }
 
+/// Names the DOFs that move most in the largest trial vector (a mechanism's motion).
+fn dominant_motion(x: &Mat<f64>, name: &impl Fn(usize) -> String) -> String {
+    let norms: Vec<f64> = (0..x.ncols()).map(|c| x.col(c).norm_l2()).collect();
+    let best = (0..norms.len()).max_by(|a, b| norms[*a].total_cmp(&norms[*b])).unwrap_or(0);
+    let col = x.col(best);
+    let max = (0..col.nrows()).map(|i| col[i].abs()).fold(0.0, f64::max);
+    let moving: Vec<String> = (0..col.nrows()).filter(|i| col[*i].abs() > 0.5 * max).map(name).collect();
+    format!(
+        "K is singular: a motion without stiffness moves {}; restrain those DOFs with a support, spring or member",
+        list(&moving)
+    )
+}
+
 fn subspace(
     model: &FeModel,
     factor: &ShiftedFactor,
@@ -289,6 +302,7 @@ fn subspace(
     params: ModalParams,
     md: &[f64],
     kd: &[f64],
+    name: &impl Fn(usize) -> String,
 ) -> Result<Modes, ModalError> {
     let n = model.dof_count();
     let q = (p + params.extra_vectors).max(2 * p).min(n);
@@ -329,7 +343,11 @@ fn subspace(
         let mx = sparse_mul(&model.mass, &xb);
         let kr = xb.transpose() * &kx;
         let mr = xb.transpose() * &mx;
-        let (values, vectors) = generalized_dense(&kr, &mr)?;
+        let (values, vectors) = generalized_dense(&kr, &mr).map_err(|e| match e {
+            // The trial vectors collapsed onto one direction: K is singular along it.
+            ModalError::Mechanism(_) => ModalError::Mechanism(dominant_motion(&xb, name)),
+            other => other,
+        })?;
         x = &xb * &vectors;
         y = &mx * &vectors;
         change = (0..p)

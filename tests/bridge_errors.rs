@@ -1,0 +1,166 @@
+//! Every bad bridge input gives an error that names the file, the place, the field and the
+//! problem; never a panic.
+
+use wvbi::config::SourceFile;
+use wvbi::model::{self, Bridge, ModalParams, ModeRequest};
+
+const BASE: &str = r#"
+[materials.steel]
+elastic_modulus_pa = 210e9
+poisson_ratio = 0.3
+density_kgpm3 = 7850.0
+
+[sections.s]
+area_m2 = 0.01
+second_moment_y_m4 = 1e-5
+second_moment_z_m4 = 1e-5
+torsion_constant_m4 = 2e-5
+
+[[nodes]]
+id = "a"
+x_m = 0.0
+y_m = 0.0
+z_m = 0.0
+
+[[nodes]]
+id = "b"
+x_m = 5.0
+y_m = 0.0
+z_m = 0.0
+
+[[members]]
+id = "m"
+nodes = ["a", "b"]
+section = "s"
+material = "steel"
+
+[[supports]]
+node = "a"
+fixed = ["all"]
+"#;
+
+fn error_of(text: &str) -> String {
+    match Bridge::from_source(&SourceFile::from_text("bad.toml", text)) {
+        Ok(_) => panic!("expected an error for:\n{text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn modal_error_of(text: &str) -> String {
+    let b = Bridge::from_source(&SourceFile::from_text("bad.toml", text)).unwrap_or_else(|e| panic!("{e}"));
+    match model::analyse_modes(&b, ModeRequest::Count(3), ModalParams::default()) {
+        Ok(_) => panic!("expected a modal error"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn assert_mentions(message: &str, parts: &[&str]) {
+    for p in parts {
+        assert!(message.contains(p), "`{message}` should mention `{p}`");
+    }
+}
+
+#[test]
+fn unknown_field_is_located() {
+    let text = BASE.replace("torsion_constant_m4 = 2e-5", "torsion_constant_m4 = 2e-5\ntorsion_m4 = 1.0");
+    let e = error_of(&text);
+    assert_mentions(&e, &["bad.toml:12:", "sections.s", "torsion_m4"]);
+}
+
+#[test]
+fn undefined_node_reference() {
+    let e = error_of(&BASE.replace("nodes = [\"a\", \"b\"]", "nodes = [\"a\", \"c\"]"));
+    assert_mentions(&e, &["bad.toml:", "members[0].nodes[1]", "`c`", "not defined"]);
+}
+
+#[test]
+fn undefined_section_and_material() {
+    let e = error_of(&BASE.replace("section = \"s\"", "section = \"box\""));
+    assert_mentions(&e, &["members[0].section", "`box`", "not defined"]);
+    let e = error_of(&BASE.replace("material = \"steel\"", "material = \"wood\""));
+    assert_mentions(&e, &["members[0].material", "`wood`"]);
+}
+
+#[test]
+fn coincident_nodes() {
+    let e = error_of(&BASE.replace("x_m = 5.0", "x_m = 0.0"));
+    assert_mentions(&e, &["members[0].nodes", "coincident", "`a`", "`b`"]);
+}
+
+#[test]
+fn reference_vector_parallel_to_member() {
+    let e = error_of(&BASE.replace("material = \"steel\"\n", "material = \"steel\"\nreference_vector = [2.0, 0.0, 0.0]\n"));
+    assert_mentions(&e, &["members[0].reference_vector", "parallel"]);
+}
+
+#[test]
+fn non_positive_stiffness_and_mass() {
+    let e = error_of(&BASE.replace("elastic_modulus_pa = 210e9", "elastic_modulus_pa = -210e9"));
+    assert_mentions(&e, &["bad.toml:3:", "materials.steel.elastic_modulus_pa", "-210000000000", "positive"]);
+    let e = error_of(&BASE.replace("area_m2 = 0.01", "area_m2 = 0.0"));
+    assert_mentions(&e, &["sections.s.area_m2", "positive"]);
+    let e = error_of(&(BASE.to_string() + "[[springs]]\nnode = \"b\"\ntranslational_npm = [0.0, -5.0, 0.0]\n"));
+    assert_mentions(&e, &["springs[0].translational_npm[1]", "-5"]);
+    let e = error_of(&(BASE.to_string() + "[[masses]]\nnode = \"b\"\nmass_kg = -3.0\n"));
+    assert_mentions(&e, &["masses[0].mass_kg", "-3"]);
+    let e = error_of(&BASE.replace("density_kgpm3 = 7850.0", "density_kgpm3 = -1.0"));
+    assert_mentions(&e, &["materials.steel.density_kgpm3"]);
+}
+
+#[test]
+fn mechanism_names_the_free_dofs() {
+    // Simply supported without any torsion restraint: the beam spins about its axis freely.
+    let text = BASE.replace("fixed = [\"all\"]", "fixed = [\"ux\", \"uy\", \"uz\"]")
+        + "[[supports]]\nnode = \"b\"\nfixed = [\"uy\", \"uz\"]\n";
+    let e = modal_error_of(&text);
+    assert_mentions(&e, &["mechanism", "rx"]);
+}
+
+#[test]
+fn floating_node_is_a_mechanism() {
+    let text = BASE.to_string() + "[[nodes]]\nid = \"lost\"\nx_m = 9.0\ny_m = 0.0\nz_m = 0.0\n[[masses]]\nnode = \"lost\"\nmass_kg = 1.0\nrotary_inertia_kgm2 = [1.0, 1.0, 1.0]\n";
+    let e = modal_error_of(&text);
+    assert_mentions(&e, &["mechanism", "lost.ux"]);
+}
+
+#[test]
+fn dofs_without_mass_or_stiffness() {
+    let text = BASE.to_string() + "[[nodes]]\nid = \"bare\"\nx_m = 9.0\ny_m = 0.0\nz_m = 0.0\n";
+    let e = modal_error_of(&text);
+    assert_mentions(&e, &["neither stiffness nor mass", "bare.ux"]);
+}
+
+#[test]
+fn bad_support_dof_name() {
+    let e = error_of(&BASE.replace("fixed = [\"all\"]", "fixed = [\"uq\"]"));
+    assert_mentions(&e, &["supports[0].fixed[0]", "`uq`", "ux, uy, uz, rx, ry, rz"]);
+}
+
+#[test]
+fn rigid_link_conflicts() {
+    let e = error_of(&(BASE.to_string() + "[[rigid_links]]\nmaster = \"b\"\nslaves = [\"a\"]\n"));
+    assert_mentions(&e, &["rigid_links[0].slaves[0]", "support"]);
+    let e = error_of(&(BASE.to_string() + "[[rigid_links]]\nmaster = \"b\"\nslaves = [\"b\"]\n"));
+    assert_mentions(&e, &["rigid_links[0].slaves[0]", "itself"]);
+}
+
+#[test]
+fn duplicate_ids() {
+    let e = error_of(&BASE.replace("id = \"b\"", "id = \"a\""));
+    assert_mentions(&e, &["nodes[1].id", "twice"]);
+}
+
+#[test]
+fn wrong_type_is_located() {
+    let e = error_of(&BASE.replace("x_m = 5.0", "x_m = \"five\""));
+    assert_mentions(&e, &["bad.toml:", "nodes[1].x_m"]);
+}
+
+#[test]
+fn parametric_arch_errors_name_the_parameter() {
+    let wild = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/data/bridges/wild_bridge.toml")).unwrap();
+    let e = error_of(&wild.replace("arch_span_m = 70.0", "arch_span_m = 700.0"));
+    assert_mentions(&e, &["arch_bridge.arch_span_m", "700"]);
+    let e = error_of(&wild.replace("deck_section = \"deck\"", "deck_section = \"slab\""));
+    assert_mentions(&e, &["arch_bridge.deck_section", "`slab`"]);
+}
