@@ -18,20 +18,44 @@
 //! - the parts: [`rms`], [`running_rms`], [`mtvv`], [`vdv`], [`crest_factor`],
 //!   [`ComfortClass::from_weighted_rms`] (lower-bound thresholds 0.315/0.5/0.8/1.25/2.0).
 //!
+//! One-third-octave bands (IEC 61260-1 base 10, ISO 2631 numbering, x = 0 at 1 Hz):
+//! - [`third_octave_bands`]`(f_min, f_max)` -> [`Band`] (exact centre 10^(x/10), edges,
+//!   `nominal_hz`, `nominal_label()`).
+//! - [`band_rms_fft`]`(&x, fs, &bands)`: FFT-bin summation, one real FFT for all bands (or
+//!   [`band_rms_from_power`] on a [`bin_power`] you already have); [`combine_bands`] for
+//!   sqrt(sum (w_i a_i)^2).
+//! - [`FilterBank::new`]`(&bands, fs, DEFAULT_FILTER_BANK_ORDER)` then `.band_rms(&x, settle_s)`:
+//!   Butterworth order-4 band-pass filters (class 1 at mid-band).
+//!
+//! Limit curves (`data/limits/*.csv`; the caller reads the file, this parses the text):
+//! - [`LimitCurve::parse_csv`]`(name, &text)`, `.at(freq_hz)` (log-log interpolation, `None`
+//!   outside), `.scaled(multiplier)` (Irwin-style multiples of the ISO 2631-2 base curve);
+//!   [`compare_with_limit`]`(&band_rms, &bands, &curve)` -> limit and ratio per band, at the
+//!   exact mid-band frequency.
+//! - [`PeakLimits::parse_csv`], `.limit_mps2("vertical", f0_hz)` (0.5 sqrt(f0); lateral 0.8).
+//!
 //! Spectra:
 //! - [`amplitude_spectrum`]`(&x, fs, Window)`, [`welch_psd`]`(&x, fs, segment_len)` ->
 //!   [`Spectrum`]; [`bin_power`] (one-sided power per FFT bin, sums to the mean square).
 //!
-//! Errors: [`SignalError`]; [`check_finite`] names the first NaN/inf sample.
+//! Errors: [`SignalError`]; [`check_finite`] names the first NaN/inf sample; [`LimitError`]
+//! (file:line: message) for limit files.
 
+mod bands;
 mod biquad;
 mod error;
+mod limits;
 mod metrics;
 mod spectrum;
 mod weighting;
 
+pub use bands::{
+    Band, DEFAULT_FILTER_BANK_ORDER, FilterBank, band_rms_fft, band_rms_from_power, combine_bands,
+    third_octave_bands,
+};
 pub use biquad::{AnalogSection, Biquad, Cascade};
 pub use error::{SignalError, check_finite};
+pub use limits::{LimitComparison, LimitCurve, LimitError, PeakLimits, Status, compare_with_limit};
 pub use metrics::{
     COMFORT_THRESHOLDS_MPS2, ComfortClass, ComfortMetrics, ComfortOptions, Integration, SLOW_TAU_S,
     crest_factor, mtvv, rms, running_rms, sum_of_squares, vdv,
