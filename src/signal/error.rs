@@ -35,6 +35,18 @@ pub enum SignalError {
         /// Length of the other signal.
         right: usize,
     },
+    /// A sample (or a quantity derived at one sample) outside its valid range.
+    #[error("{name} at sample {index} is {value}: expected {expected}")]
+    InvalidSample {
+        /// The quantity, with its unit.
+        name: &'static str,
+        /// The sample index.
+        index: usize,
+        /// Its value.
+        value: f64,
+        /// What would have been accepted.
+        expected: &'static str,
+    },
     /// A parameter outside its valid range.
     #[error("invalid {name} = {value}: expected {expected}")]
     InvalidParameter {

@@ -38,14 +38,31 @@
 //! - [`amplitude_spectrum`]`(&x, fs, Window)`, [`welch_psd`]`(&x, fs, segment_len)` ->
 //!   [`Spectrum`]; [`bin_power`] (one-sided power per FFT bin, sums to the mean square).
 //!
+//! Peaks: [`abs_max`]`(&x, fs, t0)` -> [`Peak`] (|max|, signed value, index, time);
+//! [`peak_envelope`]`(&[&x_p], fs, t0)` per point, or [`peak_envelope_frames`] on time-major
+//! frames (`frames[t * points + p]`, the layout of one log message per step), one pass.
+//!
+//! Safety (paper eq. 15): [`load_transfer`]`(&[Wheel {name, axle, side, vertical_n}], fs, t0,
+//! Some(&x_m), &LtrOptions::default())` -> one [`AxleLtr`] per axle and a last one "vehicle":
+//! the LTR series, its max/min ([`Extreme`]: value, index, time, x) and [`LiftOff`] events.
+//! Sign convention: forces positive in compression, LTR = (F_lee - F_wind) / (F_lee + F_wind),
+//! positive when the load moves leeward (+y). [`ltr_series`] for two summed sides.
+//!
+//! Decimation: [`Decimator::new`]`(factor, fs, &DecimatorOptions::default())` then
+//! `.decimate(&x)`: Kaiser FIR, passband ripple <= 1e-4 to 0.8 x new Nyquist, >= 80 dB above
+//! the new Nyquist, zero phase.
+//!
 //! Errors: [`SignalError`]; [`check_finite`] names the first NaN/inf sample; [`LimitError`]
 //! (file:line: message) for limit files.
 
 mod bands;
 mod biquad;
+mod decimate;
 mod error;
 mod limits;
+mod ltr;
 mod metrics;
+mod peaks;
 mod spectrum;
 mod weighting;
 
@@ -54,12 +71,17 @@ pub use bands::{
     third_octave_bands,
 };
 pub use biquad::{AnalogSection, Biquad, Cascade};
+pub use decimate::{Decimator, DecimatorOptions};
 pub use error::{SignalError, check_finite};
 pub use limits::{LimitComparison, LimitCurve, LimitError, PeakLimits, Status, compare_with_limit};
+pub use ltr::{
+    AxleLtr, Extreme, LiftOff, LtrOptions, Side, Wheel, lift_offs, load_transfer, ltr_series,
+};
 pub use metrics::{
     COMFORT_THRESHOLDS_MPS2, ComfortClass, ComfortMetrics, ComfortOptions, Integration, SLOW_TAU_S,
     crest_factor, mtvv, rms, running_rms, sum_of_squares, vdv,
 };
+pub use peaks::{Peak, abs_max, peak_envelope, peak_envelope_frames};
 pub use spectrum::{Spectrum, Window, amplitude_spectrum, bin_power, real_fft, welch_psd};
 pub use weighting::{
     FilterDesign, Step, Transition, Weighting, WeightingFilter, WeightingParams,

@@ -1,0 +1,170 @@
+//! Decimation by an integer factor with a linear-phase FIR anti-alias filter (Kaiser-windowed
+//! sinc), for logs sampled faster than the analysis needs.
+//!
+//! With new rate fs' = fs / M: passband 0 .. `passband_fraction` x fs'/2 (default 0.8), stopband
+//! from fs'/2 (the new Nyquist, so nothing above it aliases into the output below
+//! (2 - passband_fraction) fs'/2). Kaiser's design formulas (Oppenheim & Schafer 7.6) for a
+//! ripple delta = 10^(-A/20) in both bands, A = `attenuation_db` (default 80 dB): beta =
+//! 0.1102 (A - 8.7), length N = (A - 8) / (2.285 dw) + 1 with dw the transition width in
+//! rad/sample. Default: passband ripple <= 1e-4 (0.001 dB), stopband attenuation >= 80 dB.
+//! The filter is centred (zero phase): output m is at input sample m M, same time origin. The
+//! record is zero-padded at both ends, so the first and last (N - 1)/2 input samples
+//! ([`Decimator::edge_s`]) carry the start-up transient.
+
+use super::error::{SignalError, check_sample_rate};
+use std::f64::consts::PI;
+
+/// Options of the anti-alias filter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DecimatorOptions {
+    /// Passband edge as a fraction of the new Nyquist frequency.
+    pub passband_fraction: f64,
+    /// Stopband attenuation and passband ripple as -20 log10(delta), dB.
+    pub attenuation_db: f64,
+}
+
+impl Default for DecimatorOptions {
+    fn default() -> Self {
+        DecimatorOptions {
+            passband_fraction: 0.8,
+            attenuation_db: 80.0,
+        }
+    }
+}
+
+/// A decimator by `factor` for one input sample rate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Decimator {
+    /// The decimation factor M.
+    pub factor: usize,
+    /// The input sample rate, Hz.
+    pub sample_rate_hz: f64,
+    /// The FIR taps (odd length, symmetric, unit DC gain).
+    pub taps: Vec<f64>,
+}
+
+/// The modified Bessel function I0 by its power series (converges for all x; |x| < 40 here).
+fn bessel_i0(x: f64) -> f64 {
+    let mut term = 1.0;
+    let mut sum = 1.0;
+    let q = x * x / 4.0;
+    for k in 1..200 {
+        term *= q / (k * k) as f64;
+        sum += term;
+        if term < sum * 1e-17 {
+            break;
+        }
+    }
+    sum
+}
+
+impl Decimator {
+    /// Designs the anti-alias filter for `factor` (>= 1) at `sample_rate_hz`.
+    pub fn new(
+        factor: usize,
+        sample_rate_hz: f64,
+        options: &DecimatorOptions,
+    ) -> Result<Decimator, SignalError> {
+        let fs = check_sample_rate(sample_rate_hz)?;
+        if factor == 0 {
+            return Err(SignalError::InvalidParameter {
+                name: "decimation factor",
+                value: 0.0,
+                expected: "an integer >= 1",
+            });
+        }
+        let p = options.passband_fraction;
+        if !(p > 0.0 && p < 1.0) {
+            return Err(SignalError::InvalidParameter {
+                name: "passband_fraction",
+                value: p,
+                expected: "a fraction of the new Nyquist frequency in (0, 1)",
+            });
+        }
+        let a = options.attenuation_db;
+        if !(a.is_finite() && a > 21.0) {
+            return Err(SignalError::InvalidParameter {
+                name: "attenuation_db",
+                value: a,
+                expected: "more than 21 dB (a Kaiser design; 21 dB is the rectangular window)",
+            });
+        }
+        if factor == 1 {
+            return Ok(Decimator {
+                factor,
+                sample_rate_hz: fs,
+                taps: vec![1.0],
+            });
+        }
+        // Band edges in cycles/sample of the input: passband p/(2M), stopband 1/(2M).
+        let m = factor as f64;
+        let (f_pass, f_stop) = (p / (2.0 * m), 1.0 / (2.0 * m));
+        let dw = 2.0 * PI * (f_stop - f_pass);
+        let beta = 0.1102 * (a - 8.7);
+        let len = ((a - 8.0) / (2.285 * dw)).ceil() as usize + 1;
+        let half = len / 2; // odd length 2 half + 1
+        let fc = (f_pass + f_stop) / 2.0;
+        let i0_beta = bessel_i0(beta);
+        let mut taps: Vec<f64> = (0..=2 * half)
+            .map(|i| {
+                let k = i as f64 - half as f64;
+                let sinc = if k == 0.0 {
+                    2.0 * fc
+                } else {
+                    (2.0 * PI * fc * k).sin() / (PI * k)
+                };
+                let r = k / half as f64;
+                sinc * bessel_i0(beta * (1.0 - r * r).max(0.0).sqrt()) / i0_beta
+            })
+            .collect();
+        let dc: f64 = taps.iter().sum();
+        taps.iter_mut().for_each(|t| *t /= dc);
+        Ok(Decimator {
+            factor,
+            sample_rate_hz: fs,
+            taps,
+        })
+    }
+
+    /// The output sample rate, Hz.
+    pub fn output_rate_hz(&self) -> f64 {
+        self.sample_rate_hz / self.factor as f64
+    }
+
+    /// The span at each end of a record that carries the zero-padding transient, s.
+    pub fn edge_s(&self) -> f64 {
+        (self.taps.len() / 2) as f64 / self.sample_rate_hz
+    }
+
+    /// The filter's amplitude response at `freq_hz` (real: the filter is symmetric).
+    pub fn response(&self, freq_hz: f64) -> f64 {
+        let half = (self.taps.len() / 2) as f64;
+        let w = 2.0 * PI * freq_hz / self.sample_rate_hz;
+        self.taps
+            .iter()
+            .enumerate()
+            .map(|(i, t)| t * (w * (i as f64 - half)).cos())
+            .sum()
+    }
+
+    /// Filters and keeps every `factor`-th sample: ceil(len / factor) outputs, output m at input
+    /// sample m x factor.
+    pub fn decimate(&self, samples: &[f64]) -> Vec<f64> {
+        let n = samples.len();
+        let half = self.taps.len() / 2;
+        let outputs = n.div_ceil(self.factor);
+        (0..outputs)
+            .map(|m| {
+                let c = m * self.factor; // centre sample
+                // y = sum_j taps[j] x[c + half - j], over the j that index inside the record.
+                let j_lo = (c + half + 1).saturating_sub(n);
+                let j_hi = (c + half).min(self.taps.len() - 1);
+                let mut acc = 0.0;
+                for j in j_lo..=j_hi {
+                    acc += self.taps[j] * samples[c + half - j];
+                }
+                acc
+            })
+            .collect()
+    }
+}

@@ -1,0 +1,251 @@
+//! Load transfer ratio (paper eq. 15) and wheel lift-off.
+//!
+//! Sign convention: tyre forces are the vertical reactions of the road on the tyres, N, positive
+//! in compression (a wheel at rest carries a positive force). y is positive leeward (the wind
+//! blows towards +y), so the leeward wheels are on the +y side. LTR = (F_L - F_R) / (F_L + F_R),
+//! F_L the summed leeward reactions and F_R the summed windward ones: 0 for equal loads,
+//! positive when load moves to the leeward side (the overturning direction under crosswind),
+//! +1 when the windward wheels carry nothing. Forces are taken as given: a linear tyre model
+//! that goes into tension (F < 0, a wheel that would have lifted) gives |LTR| > 1, and the
+//! lift-off events report it.
+
+use super::error::{SignalError, check_sample_rate};
+
+/// Which side of the vehicle a wheel is on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    /// +y, downwind.
+    Leeward,
+    /// -y, upwind.
+    Windward,
+}
+
+/// One wheel's vertical tyre force record.
+#[derive(Debug, Clone, Copy)]
+pub struct Wheel<'a> {
+    /// The wheel's name (as in the log, e.g. "rear_left").
+    pub name: &'a str,
+    /// The axle it belongs to ("front", "rear").
+    pub axle: &'a str,
+    /// Its side.
+    pub side: Side,
+    /// Vertical tyre reaction, N, positive in compression.
+    pub vertical_n: &'a [f64],
+}
+
+/// An extreme value of a series: value, index, time and (if positions are given) position.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Extreme {
+    /// The value.
+    pub value: f64,
+    /// Index of its first occurrence.
+    pub index: usize,
+    /// Its time, s.
+    pub time_s: f64,
+    /// The vehicle position along the deck at that time, m (if given).
+    pub x_m: Option<f64>,
+}
+
+/// A wheel's loss of contact: a run of samples with force <= the lift-off threshold.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LiftOff {
+    /// The wheel's name.
+    pub wheel: String,
+    /// First sample of the run.
+    pub start_index: usize,
+    /// One past its last sample.
+    pub end_index: usize,
+    /// Start time, s.
+    pub start_time_s: f64,
+    /// Duration, s (number of samples / fs).
+    pub duration_s: f64,
+}
+
+/// The LTR of one axle, or of the whole vehicle (`axle` = "vehicle").
+#[derive(Debug, Clone, PartialEq)]
+pub struct AxleLtr {
+    /// The axle's name, or "vehicle".
+    pub axle: String,
+    /// LTR at each sample.
+    pub ltr: Vec<f64>,
+    /// Its maximum.
+    pub max: Extreme,
+    /// Its minimum.
+    pub min: Extreme,
+    /// Lift-off events of this axle's wheels (every wheel's for "vehicle").
+    pub lift_offs: Vec<LiftOff>,
+}
+
+/// Options of [`load_transfer`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LtrOptions {
+    /// A wheel has lifted off while its force is <= this, N (0: no compression left).
+    pub lift_off_threshold_n: f64,
+}
+
+impl Default for LtrOptions {
+    fn default() -> Self {
+        LtrOptions {
+            lift_off_threshold_n: 0.0,
+        }
+    }
+}
+
+/// LTR = (F_L - F_R) / (F_L + F_R) sample by sample; errors if a total is not positive.
+pub fn ltr_series(leeward_n: &[f64], windward_n: &[f64]) -> Result<Vec<f64>, SignalError> {
+    if leeward_n.len() != windward_n.len() {
+        return Err(SignalError::LengthMismatch {
+            what: "LTR leeward vs windward forces",
+            left: leeward_n.len(),
+            right: windward_n.len(),
+        });
+    }
+    leeward_n
+        .iter()
+        .zip(windward_n)
+        .enumerate()
+        .map(|(i, (l, w))| {
+            let total = l + w;
+            if total > 0.0 && total.is_finite() {
+                Ok((l - w) / total)
+            } else {
+                Err(SignalError::InvalidSample {
+                    name: "total vertical tyre force (N) of the wheels",
+                    index: i,
+                    value: total,
+                    expected: "a positive total (the wheels carry load)",
+                })
+            }
+        })
+        .collect()
+}
+
+fn extremes(series: &[f64], fs: f64, start_time_s: f64, x_m: Option<&[f64]>) -> (Extreme, Extreme) {
+    let mut imax = 0;
+    let mut imin = 0;
+    for (i, v) in series.iter().enumerate() {
+        if *v > series[imax] {
+            imax = i;
+        }
+        if *v < series[imin] {
+            imin = i;
+        }
+    }
+    let make = |i: usize| Extreme {
+        value: series[i],
+        index: i,
+        time_s: start_time_s + i as f64 / fs,
+        x_m: x_m.map(|x| x[i]),
+    };
+    (make(imax), make(imin))
+}
+
+/// Runs of force <= threshold in one wheel's record.
+pub fn lift_offs(
+    wheel: &str,
+    vertical_n: &[f64],
+    threshold_n: f64,
+    sample_rate_hz: f64,
+    start_time_s: f64,
+) -> Vec<LiftOff> {
+    let mut out = Vec::new();
+    let mut start = None;
+    for i in 0..=vertical_n.len() {
+        let off = vertical_n.get(i).is_some_and(|f| *f <= threshold_n);
+        match (off, start) {
+            (true, None) => start = Some(i),
+            (false, Some(s)) => {
+                out.push(LiftOff {
+                    wheel: wheel.to_string(),
+                    start_index: s,
+                    end_index: i,
+                    start_time_s: start_time_s + s as f64 / sample_rate_hz,
+                    duration_s: (i - s) as f64 / sample_rate_hz,
+                });
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+/// LTR per axle (in order of first appearance) and for the whole vehicle (last entry,
+/// "vehicle"), with extremes, where (`position_m`: the vehicle's x along the deck per sample,
+/// optional) and when, and lift-off events.
+pub fn load_transfer(
+    wheels: &[Wheel],
+    sample_rate_hz: f64,
+    start_time_s: f64,
+    position_m: Option<&[f64]>,
+    options: &LtrOptions,
+) -> Result<Vec<AxleLtr>, SignalError> {
+    let fs = check_sample_rate(sample_rate_hz)?;
+    let n = wheels.first().map_or(0, |w| w.vertical_n.len());
+    if n == 0 {
+        return Err(SignalError::TooShort {
+            what: "a load transfer ratio (wheels with force records)",
+            needed: 1,
+            got: 0,
+        });
+    }
+    for w in wheels {
+        if w.vertical_n.len() != n {
+            return Err(SignalError::LengthMismatch {
+                what: "LTR: tyre force records of different lengths",
+                left: n,
+                right: w.vertical_n.len(),
+            });
+        }
+        super::error::check_finite(w.vertical_n)?;
+    }
+    if let Some(x) = position_m
+        && x.len() != n
+    {
+        return Err(SignalError::LengthMismatch {
+            what: "LTR: vehicle position vs tyre forces",
+            left: x.len(),
+            right: n,
+        });
+    }
+    let mut axles: Vec<&str> = Vec::new();
+    for w in wheels {
+        if !axles.contains(&w.axle) {
+            axles.push(w.axle);
+        }
+    }
+    let group = |select: &dyn Fn(&Wheel) -> bool, name: &str| -> Result<AxleLtr, SignalError> {
+        let mut lee = vec![0.0; n];
+        let mut wind = vec![0.0; n];
+        let mut events = Vec::new();
+        for w in wheels.iter().filter(|w| select(w)) {
+            let acc = match w.side {
+                Side::Leeward => &mut lee,
+                Side::Windward => &mut wind,
+            };
+            acc.iter_mut().zip(w.vertical_n).for_each(|(a, f)| *a += f);
+            events.extend(lift_offs(
+                w.name,
+                w.vertical_n,
+                options.lift_off_threshold_n,
+                fs,
+                start_time_s,
+            ));
+        }
+        let ltr = ltr_series(&lee, &wind)?;
+        let (max, min) = extremes(&ltr, fs, start_time_s, position_m);
+        Ok(AxleLtr {
+            axle: name.to_string(),
+            ltr,
+            max,
+            min,
+            lift_offs: events,
+        })
+    };
+    let mut out = Vec::with_capacity(axles.len() + 1);
+    for a in &axles {
+        out.push(group(&|w: &Wheel| w.axle == *a, a)?);
+    }
+    out.push(group(&|_: &Wheel| true, "vehicle")?);
+    Ok(out)
+}
