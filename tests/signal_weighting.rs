@@ -4,7 +4,10 @@
 //! and the biquad realisations (weighted rms of steady sines) at several sample rates.
 
 use std::f64::consts::{PI, SQRT_2};
-use wvbi::signal::{FilterDesign, Weighting, WeightingFilter, rms, weight_in_frequency_domain};
+use wvbi::signal::{
+    FilterDesign, Weighting, WeightingFilter, bin_power, rms, weight_in_frequency_domain,
+    weighted_rms_from_power,
+};
 
 /// (f Hz, |Wk|, |Wd|, weighted rms of a 1 m/s2-peak sine under Wk, under Wd) [computed, 6 digits].
 const TABLE: [(f64, f64, f64, f64, f64); 13] = [
@@ -238,6 +241,13 @@ fn frequency_domain_weighting_is_exact_for_periodic_records() {
             let exact = Weighting::Wk.magnitude(f) / SQRT_2;
             assert!((rms(&y) / exact - 1.0).abs() < 1e-9, "fs {fs} {f} Hz");
             assert!((rk / exact - 1.0).abs() < 2e-6);
+            let power = bin_power(&x);
+            let from_power =
+                weighted_rms_from_power(&Weighting::Wk.params(), &power, fs / n as f64);
+            assert!(
+                (from_power / exact - 1.0).abs() < 1e-9,
+                "fs {fs} {f} Hz from power"
+            );
         }
     }
 }

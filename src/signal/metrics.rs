@@ -50,19 +50,31 @@ pub fn running_rms(
     tau_s: f64,
     integration: Integration,
 ) -> Result<Vec<f64>, SignalError> {
+    let mut out = Vec::with_capacity(samples.len());
+    for_each_running_ms(samples, sample_rate_hz, tau_s, integration, |ms| {
+        out.push(ms.sqrt())
+    })?;
+    Ok(out)
+}
+
+/// Calls `f` with each running mean square (the rms before its square root), in order.
+fn for_each_running_ms(
+    samples: &[f64],
+    sample_rate_hz: f64,
+    tau_s: f64,
+    integration: Integration,
+    mut f: impl FnMut(f64),
+) -> Result<(), SignalError> {
     let fs = check_sample_rate(sample_rate_hz)?;
     let tau_s = check_positive("integration time tau_s", tau_s)?;
     match integration {
         Integration::Exponential => {
             let d = (-1.0 / (fs * tau_s)).exp();
             let mut ms = 0.0;
-            Ok(samples
-                .iter()
-                .map(|x| {
-                    ms = d * ms + (1.0 - d) * x * x;
-                    ms.sqrt()
-                })
-                .collect())
+            for x in samples {
+                ms = d * ms + (1.0 - d) * x * x;
+                f(ms);
+            }
         }
         Integration::Linear => {
             let n = linear_window_len(fs, tau_s)?;
@@ -70,20 +82,19 @@ pub fn running_rms(
             // Sliding sum, recomputed from scratch every `REFRESH` steps so that rounding does
             // not accumulate over long records.
             const REFRESH: usize = 4096;
-            let mut out = Vec::with_capacity(samples.len() - n + 1);
             let mut sum = sum_of_squares(&samples[..n]);
-            out.push((sum.max(0.0) / n as f64).sqrt());
+            f(sum.max(0.0) / n as f64);
             for i in n..samples.len() {
                 if (i - n + 1) % REFRESH == 0 {
                     sum = sum_of_squares(&samples[i + 1 - n..=i]);
                 } else {
                     sum += samples[i] * samples[i] - samples[i - n] * samples[i - n];
                 }
-                out.push((sum.max(0.0) / n as f64).sqrt());
+                f(sum.max(0.0) / n as f64);
             }
-            Ok(out)
         }
     }
+    Ok(())
 }
 
 fn linear_window_len(fs: f64, tau_s: f64) -> Result<usize, SignalError> {
@@ -105,8 +116,11 @@ pub fn mtvv(
     tau_s: f64,
     integration: Integration,
 ) -> Result<f64, SignalError> {
-    let r = running_rms(samples, sample_rate_hz, tau_s, integration)?;
-    Ok(r.into_iter().fold(0.0, f64::max))
+    let mut max_ms = 0.0f64;
+    for_each_running_ms(samples, sample_rate_hz, tau_s, integration, |ms| {
+        max_ms = max_ms.max(ms)
+    })?;
+    Ok(max_ms.sqrt())
 }
 
 /// Vibration dose value (int a^4 dt)^(1/4), m/s^1.75 for a in m/s2 (rectangle rule, dt = 1/fs).

@@ -10,7 +10,8 @@
 //!   [`WeightingParams::response`], the exact analytic response.
 //! - [`WeightingFilter::standard`]`(w, fs)` or `::new(&params, fs, FilterDesign)`, then
 //!   `.apply(&mut samples)` (in place, from rest) or `.filter(&samples)`: cascaded biquads.
-//! - [`weight_in_frequency_domain`]`(&params, &samples, fs)`: exact for a periodic record.
+//! - [`weight_in_frequency_domain`]`(&params, &samples, fs)`: exact for a periodic record;
+//!   [`weighted_rms_from_power`]`(&params, &bin_power(&x), fs / n)`: its rms without the inverse FFT.
 //!
 //! Metrics (ISO 2631-1 clause 6), on an already weighted record:
 //! - [`ComfortMetrics::compute`]`(&weighted, fs, &ComfortOptions::default())`: weighted rms,
@@ -85,5 +86,5 @@ pub use peaks::{Peak, abs_max, peak_envelope, peak_envelope_frames};
 pub use spectrum::{Spectrum, Window, amplitude_spectrum, bin_power, real_fft, welch_psd};
 pub use weighting::{
     FilterDesign, Step, Transition, Weighting, WeightingFilter, WeightingParams,
-    weight_in_frequency_domain,
+    weight_in_frequency_domain, weighted_rms_from_power,
 };

@@ -347,3 +347,15 @@ pub fn weight_in_frequency_domain(
     });
     Ok(out)
 }
+
+/// The weighted rms from the one-sided power per FFT bin ([`super::bin_power`]; bin k at
+/// k df): sqrt(sum_k |W(k df)|^2 p_k). Equals the rms of [`weight_in_frequency_domain`]'s output
+/// (Parseval) without the inverse FFT, so one forward FFT serves both the bands and a_w.
+pub fn weighted_rms_from_power(params: &WeightingParams, power: &[f64], df_hz: f64) -> f64 {
+    power
+        .iter()
+        .enumerate()
+        .map(|(k, p)| params.response(k as f64 * df_hz).norm_sqr() * p)
+        .sum::<f64>()
+        .sqrt()
+}
