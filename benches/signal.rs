@@ -48,8 +48,9 @@ fn baseline_sum(bencher: Bencher) {
         .bench(|| x.iter().map(|s| s.iter().sum::<f64>()).sum::<f64>());
 }
 
-#[divan::bench]
-fn weighted_rms_wk(bencher: Bencher) {
+/// Weights every signal with Wk (copy into one reused buffer, filter in place) and folds a
+/// metric of the weighted record.
+fn bench_weighted(bencher: Bencher, metric: fn(&[f64]) -> f64) {
     let x = signals();
     let filter = WeightingFilter::standard(Weighting::Wk, FS_HZ).unwrap();
     let mut buf = vec![0.0; SAMPLES];
@@ -58,28 +59,24 @@ fn weighted_rms_wk(bencher: Bencher) {
         for s in &x {
             buf.copy_from_slice(s);
             filter.apply(&mut buf);
-            acc += wvbi::signal::rms(&buf);
+            acc += metric(&buf);
         }
         acc
     });
 }
 
 #[divan::bench]
+fn weighted_rms_wk(bencher: Bencher) {
+    bench_weighted(bencher, wvbi::signal::rms);
+}
+
+/// Weighting + rms + MTVV (exponential) + VDV + crest factor per signal.
+#[divan::bench]
 fn comfort_metrics_wk(bencher: Bencher) {
-    // Weighting + rms + MTVV (exponential) + VDV + crest factor per signal.
-    let x = signals();
-    let filter = WeightingFilter::standard(Weighting::Wk, FS_HZ).unwrap();
-    let mut buf = vec![0.0; SAMPLES];
-    bencher.counter(bytes()).bench_local(|| {
-        let mut acc = 0.0;
-        for s in &x {
-            buf.copy_from_slice(s);
-            filter.apply(&mut buf);
-            acc += ComfortMetrics::compute(&buf, FS_HZ, &ComfortOptions::default())
-                .unwrap()
-                .mtvv_mps2;
-        }
-        acc
+    bench_weighted(bencher, |w| {
+        ComfortMetrics::compute(w, FS_HZ, &ComfortOptions::default())
+            .unwrap()
+            .mtvv_mps2
     });
 }
 

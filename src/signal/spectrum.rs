@@ -42,6 +42,20 @@ pub fn real_fft(samples: &[f64]) -> Vec<Complex64> {
     })
 }
 
+/// The real record of length `n` whose spectrum is `spectrum` (k = 0..=n/2; unnormalised: the
+/// inverse of [`real_fft`] times n). The DC bin, and for even n the Nyquist bin, must be real.
+pub(crate) fn inverse_real_fft(spectrum: &mut [Complex64], n: usize) -> Vec<f64> {
+    let mut out = vec![0.0; n];
+    if n > 0 {
+        with_real_fft(n, |_, inverse| {
+            inverse
+                .process(spectrum, &mut out)
+                .expect("buffer sizes from the plan and real DC/Nyquist bins");
+        });
+    }
+    out
+}
+
 /// The one-sided factor of bin k of an n-point real FFT: 1 at DC and (even n) Nyquist, else 2.
 fn one_sided_factor(k: usize, n: usize) -> f64 {
     if k == 0 || (n.is_multiple_of(2) && k == n / 2) {

@@ -28,7 +28,7 @@
 
 use super::biquad::{AnalogSection, Biquad, Cascade};
 use super::error::{SignalError, check_sample_rate};
-use super::spectrum::with_real_fft;
+use super::spectrum::{inverse_real_fft, real_fft};
 use rustfft::num_complex::Complex64;
 use std::f64::consts::{PI, SQRT_2};
 
@@ -324,27 +324,18 @@ pub fn weight_in_frequency_domain(
     if n == 0 {
         return Ok(Vec::new());
     }
-    let mut out = vec![0.0; n];
-    with_real_fft(n, |forward, inverse| {
-        let mut input = samples.to_vec();
-        let mut spectrum = forward.make_output_vec();
-        forward
-            .process(&mut input, &mut spectrum)
-            .expect("buffer sizes from the plan");
-        let df = fs / n as f64;
-        let last = spectrum.len() - 1;
-        for (k, bin) in spectrum.iter_mut().enumerate() {
-            let w = params.response(k as f64 * df);
-            *bin *= if k == 0 || (n.is_multiple_of(2) && k == last) {
-                Complex64::new(w.norm(), 0.0)
-            } else {
-                w
-            } / n as f64;
-        }
-        inverse
-            .process(&mut spectrum, &mut out)
-            .expect("buffer sizes from the plan");
-    });
+    let mut spectrum = real_fft(samples);
+    let df = fs / n as f64;
+    let last = spectrum.len() - 1;
+    for (k, bin) in spectrum.iter_mut().enumerate() {
+        let w = params.response(k as f64 * df);
+        *bin *= if k == 0 || (n.is_multiple_of(2) && k == last) {
+            Complex64::new(w.norm(), 0.0)
+        } else {
+            w
+        } / n as f64;
+    }
+    let out = inverse_real_fft(&mut spectrum, n);
     Ok(out)
 }
 
