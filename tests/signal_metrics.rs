@@ -171,3 +171,28 @@ fn non_finite_and_empty_records_are_errors() {
     assert!(crest_factor(&[0.0; 4]).is_err());
     assert!(running_rms(&x, 100.0, 0.0, Integration::Exponential).is_err());
 }
+
+#[test]
+fn every_record_function_names_the_first_non_finite_sample() {
+    use wvbi::signal::{
+        Weighting, Window, amplitude_spectrum, band_rms_fft, third_octave_bands,
+        weight_in_frequency_domain, welch_psd,
+    };
+    let mut x = vec![0.5; 64];
+    x[9] = f64::INFINITY;
+    let bands = third_octave_bands(1.0, 10.0).unwrap();
+    let is_nine = |e: SignalError| matches!(e, SignalError::NonFinite { index: 9, .. });
+    assert!(is_nine(band_rms_fft(&x, 100.0, &bands).unwrap_err()));
+    assert!(is_nine(
+        amplitude_spectrum(&x, 100.0, Window::Hann).unwrap_err()
+    ));
+    assert!(is_nine(welch_psd(&x, 100.0, 16).unwrap_err()));
+    assert!(is_nine(
+        weight_in_frequency_domain(&Weighting::Wd.params(), &x, 100.0).unwrap_err()
+    ));
+    assert!(is_nine(vdv(&x, 100.0).unwrap_err()));
+    assert!(is_nine(crest_factor(&x).unwrap_err()));
+    assert!(is_nine(
+        mtvv(&x, 100.0, 1.0, Integration::Exponential).unwrap_err()
+    ));
+}

@@ -9,7 +9,7 @@
 //! (order 4 by default: class 1 at mid-band, sheet section 3).
 
 use super::biquad::{Biquad, Cascade};
-use super::error::{SignalError, check_sample_rate};
+use super::error::{SignalError, check_record, check_sample_rate};
 use super::spectrum::bin_power;
 use rustfft::num_complex::Complex64;
 use std::f64::consts::PI;
@@ -110,7 +110,7 @@ pub fn band_rms_fft(
     bands: &[Band],
 ) -> Result<Vec<f64>, SignalError> {
     let fs = check_sample_rate(sample_rate_hz)?;
-    super::error::check_len("a band rms", samples, 1)?;
+    check_record("a band rms", samples, 1)?;
     let power = bin_power(samples);
     Ok(band_rms_from_power(
         &power,
@@ -187,6 +187,7 @@ impl FilterBank {
     /// Band rms: each band filtered from rest, the first `settle_s` seconds discarded (the
     /// filters' start-up transient), rms of the rest.
     pub fn band_rms(&self, samples: &[f64], settle_s: f64) -> Result<Vec<f64>, SignalError> {
+        check_record("a filter-bank band rms", samples, 1)?;
         let skip = (settle_s.max(0.0) * self.sample_rate_hz).round() as usize;
         if skip >= samples.len() {
             return Err(SignalError::TooShort {

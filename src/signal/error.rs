@@ -104,3 +104,9 @@ pub fn check_positive(name: &'static str, value: f64) -> Result<f64, SignalError
         })
     }
 }
+
+/// Checks a record: at least `needed` samples, every one finite.
+pub fn check_record(what: &'static str, samples: &[f64], needed: usize) -> Result<(), SignalError> {
+    check_len(what, samples, needed)?;
+    check_finite(samples)
+}

@@ -2,7 +2,9 @@
 //! rms (linear and exponential integration), MTVV, VDV, crest factor, and the Annex C comfort
 //! reaction class.
 
-use super::error::{SignalError, check_finite, check_len, check_positive, check_sample_rate};
+use super::error::{
+    SignalError, check_finite, check_len, check_positive, check_record, check_sample_rate,
+};
 
 /// The integration time of the "slow" running rms, ISO 2631-1 6.3.1, s.
 pub const SLOW_TAU_S: f64 = 1.0;
@@ -67,6 +69,7 @@ fn for_each_running_ms(
 ) -> Result<(), SignalError> {
     let fs = check_sample_rate(sample_rate_hz)?;
     let tau_s = check_positive("integration time tau_s", tau_s)?;
+    check_finite(samples)?;
     match integration {
         Integration::Exponential => {
             let d = (-1.0 / (fs * tau_s)).exp();
@@ -126,13 +129,14 @@ pub fn mtvv(
 /// Vibration dose value (int a^4 dt)^(1/4), m/s^1.75 for a in m/s2 (rectangle rule, dt = 1/fs).
 pub fn vdv(samples: &[f64], sample_rate_hz: f64) -> Result<f64, SignalError> {
     let fs = check_sample_rate(sample_rate_hz)?;
+    check_finite(samples)?;
     let sum4: f64 = samples.iter().map(|x| (x * x) * (x * x)).sum();
     Ok((sum4 / fs).powf(0.25))
 }
 
 /// Crest factor max|a| / rms(a); errors on an empty or all-zero record.
 pub fn crest_factor(samples: &[f64]) -> Result<f64, SignalError> {
-    check_len("a crest factor", samples, 1)?;
+    check_record("a crest factor", samples, 1)?;
     let r = rms(samples);
     if r == 0.0 {
         return Err(SignalError::InvalidParameter {
@@ -264,8 +268,7 @@ impl ComfortMetrics {
         options: &ComfortOptions,
     ) -> Result<ComfortMetrics, SignalError> {
         let fs = check_sample_rate(sample_rate_hz)?;
-        check_len("comfort metrics", weighted_mps2, 1)?;
-        check_finite(weighted_mps2)?;
+        check_record("comfort metrics", weighted_mps2, 1)?;
         let a_w = rms(weighted_mps2);
         let peak = weighted_mps2.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let mtvv_mps2 = mtvv(weighted_mps2, fs, options.tau_s, options.integration)?;

@@ -4,7 +4,7 @@
 //! FFTs are real-to-complex (realfft over rustfft), planned once per length per thread and
 //! reused: the plan depends only on the length, so results are the same bytes on every thread.
 
-use super::error::{SignalError, check_len, check_sample_rate};
+use super::error::{SignalError, check_record, check_sample_rate};
 use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
 use rustfft::num_complex::Complex64;
 use std::cell::RefCell;
@@ -114,7 +114,7 @@ pub fn amplitude_spectrum(
     window: Window,
 ) -> Result<Spectrum, SignalError> {
     let fs = check_sample_rate(sample_rate_hz)?;
-    check_len("an amplitude spectrum", samples, 1)?;
+    check_record("an amplitude spectrum", samples, 1)?;
     let n = samples.len();
     let (spectrum, coherent_gain) = match window {
         Window::Rectangular => (real_fft(samples), 1.0),
@@ -155,7 +155,7 @@ pub fn welch_psd(
             expected: "at least 2 samples",
         });
     }
-    check_len("a Welch PSD", samples, segment_len)?;
+    check_record("a Welch PSD", samples, segment_len)?;
     let w = hann(segment_len);
     let sum_w2: f64 = w.iter().map(|v| v * v).sum();
     let hop = segment_len / 2;

@@ -27,7 +27,7 @@
 //! frequency domain, when accuracy above 0.1 fs matters.
 
 use super::biquad::{AnalogSection, Biquad, Cascade};
-use super::error::{SignalError, check_sample_rate};
+use super::error::{SignalError, check_finite, check_sample_rate};
 use super::spectrum::{inverse_real_fft, real_fft};
 use rustfft::num_complex::Complex64;
 use std::f64::consts::{PI, SQRT_2};
@@ -294,7 +294,8 @@ impl WeightingFilter {
         WeightingFilter::new(&w.params(), sample_rate_hz, FilterDesign::default())
     }
 
-    /// Filters in place, from rest.
+    /// Filters in place, from rest. A NaN/inf sample propagates into every later output (check
+    /// records from outside with [`super::check_finite`] first; the metrics functions do).
     pub fn apply(&self, samples: &mut [f64]) {
         self.cascade.filter_in_place(samples);
     }
@@ -324,6 +325,7 @@ pub fn weight_in_frequency_domain(
     if n == 0 {
         return Ok(Vec::new());
     }
+    check_finite(samples)?;
     let mut spectrum = real_fft(samples);
     let df = fs / n as f64;
     let last = spectrum.len() - 1;
