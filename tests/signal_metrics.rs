@@ -196,3 +196,33 @@ fn every_record_function_names_the_first_non_finite_sample() {
         mtvv(&x, 100.0, 1.0, Integration::Exponential).unwrap_err()
     ));
 }
+
+#[test]
+fn comfort_metrics_in_one_call_with_either_realisation() {
+    // Raw 6.3 Hz unit sine over 20 s (126 periods: periodic record), Wk: a_w = 0.745557
+    // (table). Frequency domain: exact (1e-6, the table's rounding). Biquads: the filter's
+    // 0.5 % plus the start from rest, a transient of finite energy whose share of the mean
+    // square falls as 1/T (it decays with the 0.4 Hz high-pass, rate 1.78 /s); allowance 0.3 %
+    // at T = 20 s (about 0.1 % is seen).
+    use wvbi::signal::{FilterDesign, Realisation, comfort_metrics};
+    let fs = 1000.0;
+    let x = sine(6.3, fs, 20.0);
+    let wk = Weighting::Wk.params();
+    let fd = ComfortOptions {
+        realisation: Realisation::FrequencyDomain,
+        ..ComfortOptions::default()
+    };
+    let m = comfort_metrics(&x, fs, &wk, &fd).unwrap();
+    assert!((m.weighted_rms_mps2 - 0.745557).abs() < 1e-6);
+    for design in [FilterDesign::Matched, FilterDesign::Bilinear] {
+        let opts = ComfortOptions {
+            realisation: Realisation::Biquads(design),
+            ..ComfortOptions::default()
+        };
+        let m = comfort_metrics(&x, fs, &wk, &opts).unwrap();
+        assert!(
+            (m.weighted_rms_mps2 / 0.745557 - 1.0).abs() < 0.008,
+            "{design:?}"
+        );
+    }
+}

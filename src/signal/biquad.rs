@@ -254,6 +254,34 @@ mod tests {
     }
 
     #[test]
+    fn long_cascades_equal_their_sections_applied_one_by_one() {
+        // Cascades of 1..=9 sections take three code paths (const-generic runs up to 6, chunks
+        // of 4 beyond): each must equal filtering section by section (linearity, same order).
+        let q = |k: usize| Biquad {
+            b0: 0.2 + 0.01 * k as f64,
+            b1: 0.1,
+            b2: -0.05,
+            a1: -0.9 + 0.02 * k as f64,
+            a2: 0.3,
+        };
+        let x: Vec<f64> = (0..200).map(|i| ((i * 7919) % 13) as f64 - 6.0).collect();
+        for n in 1..=9 {
+            let sections: Vec<Biquad> = (0..n).map(q).collect();
+            let all = Cascade::new(sections.clone(), 1.5).filter(&x);
+            let mut one_by_one = x.clone();
+            for s in &sections {
+                Cascade::new(vec![*s], 1.0).filter_in_place(&mut one_by_one);
+            }
+            for (a, b) in all.iter().zip(&one_by_one) {
+                assert!(
+                    (a - 1.5 * b).abs() <= 1e-12 * b.abs().max(1.0),
+                    "{n} sections"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn cascade_of_one_section_matches_its_difference_equation() {
         // Oracle: the impulse response of y = b0 x + b1 x1 + b2 x2 - a1 y1 - a2 y2 by hand.
         let q = Biquad {

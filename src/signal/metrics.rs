@@ -5,6 +5,9 @@
 use super::error::{
     SignalError, check_finite, check_len, check_positive, check_record, check_sample_rate,
 };
+use super::weighting::{
+    FilterDesign, WeightingFilter, WeightingParams, weight_in_frequency_domain,
+};
 
 /// The integration time of the "slow" running rms, ISO 2631-1 6.3.1, s.
 pub const SLOW_TAU_S: f64 = 1.0;
@@ -241,13 +244,30 @@ pub struct ComfortMetrics {
     pub additional_methods_advised: bool,
 }
 
-/// Options of [`ComfortMetrics::compute`].
+/// How [`comfort_metrics`] applies the weighting.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Realisation {
+    /// Cascaded biquads from rest (the time-domain filter of a meter).
+    Biquads(FilterDesign),
+    /// Multiplication of the spectrum by W(f) (exact for a periodic record, any fs).
+    FrequencyDomain,
+}
+
+impl Default for Realisation {
+    fn default() -> Self {
+        Realisation::Biquads(FilterDesign::default())
+    }
+}
+
+/// Options of [`ComfortMetrics::compute`] and [`comfort_metrics`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ComfortOptions {
     /// Running-rms integration time, s (1 s, "slow").
     pub tau_s: f64,
     /// Running-rms integration.
     pub integration: Integration,
+    /// How [`comfort_metrics`] weights the raw record.
+    pub realisation: Realisation,
 }
 
 impl Default for ComfortOptions {
@@ -255,8 +275,29 @@ impl Default for ComfortOptions {
         ComfortOptions {
             tau_s: SLOW_TAU_S,
             integration: Integration::Exponential,
+            realisation: Realisation::default(),
         }
     }
+}
+
+/// Weights a raw acceleration record (m/s2) with `weighting` and computes its
+/// [`ComfortMetrics`]: the one call for a seat signal.
+pub fn comfort_metrics(
+    raw_mps2: &[f64],
+    sample_rate_hz: f64,
+    weighting: &WeightingParams,
+    options: &ComfortOptions,
+) -> Result<ComfortMetrics, SignalError> {
+    check_record("comfort metrics", raw_mps2, 1)?;
+    let weighted = match options.realisation {
+        Realisation::Biquads(design) => {
+            WeightingFilter::new(weighting, sample_rate_hz, design)?.filter(raw_mps2)
+        }
+        Realisation::FrequencyDomain => {
+            weight_in_frequency_domain(weighting, raw_mps2, sample_rate_hz)?
+        }
+    };
+    ComfortMetrics::compute(&weighted, sample_rate_hz, options)
 }
 
 impl ComfortMetrics {

@@ -13,7 +13,12 @@
 //! - [`weight_in_frequency_domain`]`(&params, &samples, fs)`: exact for a periodic record;
 //!   [`weighted_rms_from_power`]`(&params, &bin_power(&x), fs / n)`: its rms without the inverse FFT.
 //!
-//! Metrics (ISO 2631-1 clause 6), on an already weighted record:
+//! Metrics (ISO 2631-1 clause 6):
+//! - [`comfort_metrics`]`(&raw, fs, &Weighting::Wk.params(), &ComfortOptions::default())`:
+//!   weights the raw record ([`Realisation`]: biquads by default, or frequency domain) and
+//!   computes everything below in one call (a seat signal's `comfort` row).
+//!
+//! On an already weighted record:
 //! - [`ComfortMetrics::compute`]`(&weighted, fs, &ComfortOptions::default())`: weighted rms,
 //!   MTVV (exponential, tau = 1 s by default), VDV, crest factor, peak, [`ComfortClass`].
 //! - the parts: [`rms`], [`running_rms`], [`mtvv`], [`vdv`], [`crest_factor`],
@@ -79,8 +84,9 @@ pub use ltr::{
     AxleLtr, Extreme, LiftOff, LtrOptions, Side, Wheel, lift_offs, load_transfer, ltr_series,
 };
 pub use metrics::{
-    COMFORT_THRESHOLDS_MPS2, ComfortClass, ComfortMetrics, ComfortOptions, Integration, SLOW_TAU_S,
-    crest_factor, mtvv, rms, running_rms, sum_of_squares, vdv,
+    COMFORT_THRESHOLDS_MPS2, ComfortClass, ComfortMetrics, ComfortOptions, Integration,
+    Realisation, SLOW_TAU_S, comfort_metrics, crest_factor, mtvv, rms, running_rms, sum_of_squares,
+    vdv,
 };
 pub use peaks::{Peak, abs_max, peak_envelope, peak_envelope_frames};
 pub use spectrum::{Spectrum, Window, amplitude_spectrum, bin_power, real_fft, welch_psd};
