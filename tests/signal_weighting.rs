@@ -67,9 +67,11 @@ fn table_3_factors_at_nominal_frequencies() {
     // Wd at 10 Hz is printed 212 but the formula gives 201.7 (a misprint in the standard, sheet
     // section 1): that cell is checked against the 6-digit table value 201.706 instead.
     let printed_ulp = |v: f64| -> f64 {
-        // 3 significant figures unless fewer are printed.
+        // The digits the table prints: 3 significant figures, 4 for the values >= 1000 (1039,
+        // 1054, ...), 2 for 7.9, 0.64 and 0.31.
         let digits = match v {
             7.9 | 0.64 | 0.31 => 2,
+            v if v >= 1000.0 => 4,
             _ => 3,
         };
         10f64.powf(v.log10().floor() - (digits as f64 - 1.0))
