@@ -39,7 +39,7 @@ pub fn sum_of_squares(samples: &[f64]) -> f64 {
 pub enum Integration {
     /// Exponential: a(t0) = [1/tau int_{-inf}^{t0} a^2(t) exp((t - t0)/tau) dt]^(1/2), from rest.
     /// Discretised as the exact response of the exponential to a signal held over each sample
-    /// interval: ms[n] = d ms[n-1] + (1 - d) x[n]^2, d = exp(-dt / tau). One value per sample.
+    /// interval: `ms[n] = d ms[n-1] + (1 - d) x[n]^2`, d = exp(-dt / tau). One value per sample.
     #[default]
     Exponential,
     /// Linear: a(t0) = [1/tau int_{t0-tau}^{t0} a^2(t) dt]^(1/2) over a window of
