@@ -132,3 +132,25 @@ fn analysis_stage(bencher: Bencher) {
         acc
     });
 }
+
+/// The realistic mix of one run: the 200 deck signals get third-octave band rms and a peak; two
+/// seat signals (the first two, for the bytes) also get the full comfort metrics under Wk.
+#[divan::bench]
+fn analysis_stage_realistic(bencher: Bencher) {
+    let x = signals();
+    let bands = third_octave_bands(0.5, 100.0).unwrap();
+    let wk = Weighting::Wk.params();
+    bencher.counter(bytes()).bench(|| {
+        let mut acc = 0.0;
+        for s in &x {
+            acc += band_rms_fft(s, FS_HZ, &bands).unwrap()[10];
+            acc += abs_max(s, FS_HZ, 0.0).unwrap().abs_value;
+        }
+        for s in &x[..2] {
+            acc += wvbi::signal::comfort_metrics(s, FS_HZ, &wk, &ComfortOptions::default())
+                .unwrap()
+                .vdv_mps175;
+        }
+        acc
+    });
+}
