@@ -232,3 +232,66 @@ fn decimator_keeps_tones_below_and_removes_tones_above_the_new_nyquist() {
         vec![1.0, 2.0]
     );
 }
+
+#[test]
+fn tiny_records_and_extreme_options_give_results_or_errors_never_panics() {
+    use wvbi::signal::{
+        Band, FilterBank, Weighting, band_rms_fft, bin_power, weight_in_frequency_domain,
+    };
+    let bands = [Band::from_index(0), Band::from_index(10)];
+    for n in 1..=4 {
+        let x: Vec<f64> = (0..n).map(|i| i as f64 - 1.0).collect();
+        let ms = x.iter().map(|v| v * v).sum::<f64>() / n as f64;
+        // Parseval holds for any length, even 1.
+        assert!(
+            (bin_power(&x).iter().sum::<f64>() - ms).abs() < 1e-12,
+            "n {n}"
+        );
+        assert_eq!(band_rms_fft(&x, 100.0, &bands).unwrap().len(), 2);
+        assert_eq!(
+            amplitude_spectrum(&x, 100.0, Window::Hann)
+                .unwrap()
+                .values
+                .len(),
+            n / 2 + 1
+        );
+        assert_eq!(
+            weight_in_frequency_domain(&Weighting::Wk.params(), &x, 100.0)
+                .unwrap()
+                .len(),
+            n
+        );
+        assert!(abs_max(&x, 100.0, 0.0).is_ok());
+    }
+    assert!(welch_psd(&[1.0, 2.0], 10.0, 2).is_ok());
+    assert!(welch_psd(&[1.0, 2.0], 10.0, 1).is_err());
+    assert!(
+        FilterBank::new(&bands, 100.0, 4)
+            .unwrap()
+            .band_rms(&[], 0.0)
+            .is_err()
+    );
+    assert!(
+        FilterBank::new(&bands, 100.0, 4)
+            .unwrap()
+            .band_rms(&[1.0; 10], 1.0)
+            .is_err()
+    );
+    let opts = |p: f64, a: f64| DecimatorOptions {
+        passband_fraction: p,
+        attenuation_db: a,
+    };
+    for (m, p, a) in [
+        (5, 0.8, 1e9),
+        (5, 0.9999, 80.0),
+        (1_000_000, 0.8, 80.0),
+        (5, f64::NAN, 80.0),
+    ] {
+        assert!(
+            Decimator::new(m, 1000.0, &opts(p, a)).is_err(),
+            "{m} {p} {a}"
+        );
+    }
+    let d = Decimator::new(4, 1000.0, &DecimatorOptions::default()).unwrap();
+    assert!(d.decimate(&[]).is_empty());
+}

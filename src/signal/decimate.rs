@@ -14,6 +14,9 @@
 use super::error::{SignalError, check_sample_rate};
 use std::f64::consts::PI;
 
+/// The largest decimation factor accepted.
+pub const MAX_FACTOR: usize = 1000;
+
 /// Options of the anti-alias filter.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DecimatorOptions {
@@ -66,27 +69,28 @@ impl Decimator {
         options: &DecimatorOptions,
     ) -> Result<Decimator, SignalError> {
         let fs = check_sample_rate(sample_rate_hz)?;
-        if factor == 0 {
+        // Bounds keep the filter length (about (A - 8) / (2.285 dw)) reasonable.
+        if !(1..=MAX_FACTOR).contains(&factor) {
             return Err(SignalError::InvalidParameter {
                 name: "decimation factor",
-                value: 0.0,
-                expected: "an integer >= 1",
+                value: factor as f64,
+                expected: "an integer from 1 to 1000",
             });
         }
         let p = options.passband_fraction;
-        if !(p > 0.0 && p < 1.0) {
+        if !(p > 0.0 && p <= 0.95) {
             return Err(SignalError::InvalidParameter {
                 name: "passband_fraction",
                 value: p,
-                expected: "a fraction of the new Nyquist frequency in (0, 1)",
+                expected: "a fraction of the new Nyquist frequency in (0, 0.95]",
             });
         }
         let a = options.attenuation_db;
-        if !(a.is_finite() && a > 21.0) {
+        if !(a > 21.0 && a <= 200.0) {
             return Err(SignalError::InvalidParameter {
                 name: "attenuation_db",
                 value: a,
-                expected: "more than 21 dB (a Kaiser design; 21 dB is the rectangular window)",
+                expected: "21 to 200 dB (a Kaiser design; 21 dB is the rectangular window)",
             });
         }
         if factor == 1 {
