@@ -1,0 +1,160 @@
+//! The run's identity in its log: the `wvbi.run` metadata record (flat strings) and the resolved
+//! configuration as the attachment `run.toml`.
+//!
+//! Keys of `wvbi.run`:
+//!
+//! | key | value |
+//! |---|---|
+//! | `run_id` | the run's id (content hash of its resolved configuration, chosen by the pipeline) |
+//! | `seed` | the run's seed, decimal |
+//! | `solver` | the integration scheme and coordinates, e.g. `hht-alpha/modal` |
+//! | `program_version` | [`crate::PROGRAM_VERSION`] of the writer |
+//! | `log_schema_version` | [`super::LOG_SCHEMA_VERSION`] |
+//! | `config_sha256` | sha256 (hex) of the attachment `run.toml`, byte for byte |
+//! | `param.<name>` | every sweep parameter, e.g. `param.basic_wind_speed_mps` = `20` |
+
+use std::collections::BTreeMap;
+
+use sha2::{Digest, Sha256};
+
+use super::LogError;
+use super::schema::LOG_SCHEMA_VERSION;
+
+/// The name of the run metadata record.
+pub const RUN_METADATA_NAME: &str = "wvbi.run";
+/// The name of the resolved-configuration attachment.
+pub const CONFIG_ATTACHMENT_NAME: &str = "run.toml";
+/// Its media type.
+pub const CONFIG_MEDIA_TYPE: &str = "application/toml";
+/// The prefix of sweep parameter keys in `wvbi.run`.
+pub const PARAM_PREFIX: &str = "param.";
+
+/// What the caller says about a run; the writer adds the versions and the configuration hash.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct RunMetadata {
+    /// The run's id.
+    pub run_id: String,
+    /// The run's seed.
+    pub seed: u64,
+    /// The solver, e.g. `hht-alpha/modal`.
+    pub solver: String,
+    /// Every sweep parameter, name (with unit suffix, `basic_wind_speed_mps`) to value.
+    pub parameters: BTreeMap<String, String>,
+}
+
+/// The `wvbi.run` record as read back from a log.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RunRecord {
+    /// What the writer was given.
+    pub run: RunMetadata,
+    /// The writer's program version.
+    pub program_version: String,
+    /// The log schema version.
+    pub log_schema_version: String,
+    /// sha256 of `run.toml`, hex.
+    pub config_sha256: String,
+    /// Keys this version does not know (kept, shown by inspect).
+    pub other: BTreeMap<String, String>,
+}
+
+/// Lower-case hex sha256 of some bytes.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    let digest = Sha256::digest(bytes);
+    let mut s = String::with_capacity(64);
+    for b in digest {
+        s.push_str(&format!("{b:02x}"));
+    }
+    s
+}
+
+impl RunMetadata {
+    /// The flat record written into the log, for a resolved configuration text.
+    pub fn to_record(&self, resolved_config_toml: &str) -> BTreeMap<String, String> {
+        let mut m = BTreeMap::new();
+        for (k, v) in &self.parameters {
+            m.insert(format!("{PARAM_PREFIX}{k}"), v.clone());
+        }
+        m.insert("run_id".into(), self.run_id.clone());
+        m.insert("seed".into(), self.seed.to_string());
+        m.insert("solver".into(), self.solver.clone());
+        m.insert("program_version".into(), crate::PROGRAM_VERSION.into());
+        m.insert("log_schema_version".into(), LOG_SCHEMA_VERSION.into());
+        m.insert(
+            "config_sha256".into(),
+            sha256_hex(resolved_config_toml.as_bytes()),
+        );
+        m
+    }
+}
+
+impl RunRecord {
+    /// Parses a `wvbi.run` record.
+    pub fn from_record(record: &BTreeMap<String, String>) -> Result<RunRecord, LogError> {
+        let mut rest = record.clone();
+        let mut need = |key: &str| {
+            rest.remove(key).ok_or_else(|| LogError::BadRunMetadata {
+                message: format!("`{RUN_METADATA_NAME}` has no `{key}`"),
+            })
+        };
+        let run_id = need("run_id")?;
+        let seed_text = need("seed")?;
+        let solver = need("solver")?;
+        let program_version = need("program_version")?;
+        let log_schema_version = need("log_schema_version")?;
+        let config_sha256 = need("config_sha256")?;
+        let seed = seed_text.parse().map_err(|_| LogError::BadRunMetadata {
+            message: format!("seed `{seed_text}` is not an unsigned integer"),
+        })?;
+        let mut parameters = BTreeMap::new();
+        let mut other = BTreeMap::new();
+        for (k, v) in rest {
+            match k.strip_prefix(PARAM_PREFIX) {
+                Some(name) => {
+                    parameters.insert(name.to_string(), v);
+                }
+                None => {
+                    other.insert(k, v);
+                }
+            }
+        }
+        Ok(RunRecord {
+            run: RunMetadata {
+                run_id,
+                seed,
+                solver,
+                parameters,
+            },
+            program_version,
+            log_schema_version,
+            config_sha256,
+            other,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sha256_of_abc() {
+        assert_eq!(
+            sha256_hex(b"abc"),
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
+        );
+    }
+
+    #[test]
+    fn record_round_trip() {
+        let meta = RunMetadata {
+            run_id: "r1".into(),
+            seed: 42,
+            solver: "hht-alpha/modal".into(),
+            parameters: [("basic_wind_speed_mps".to_string(), "20".to_string())].into(),
+        };
+        let rec = RunRecord::from_record(&meta.to_record("a = 1\n")).unwrap();
+        assert_eq!(rec.run, meta);
+        assert_eq!(rec.config_sha256, sha256_hex(b"a = 1\n"));
+        assert!(rec.other.is_empty());
+    }
+}
