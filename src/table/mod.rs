@@ -1,1 +1,349 @@
-//! Reserved module; see ARCHITECTURE.md.
+//! Parquet tables for dashboards: the only module that depends on `arrow`/`parquet`.
+//!
+//! One file per table, `DIR/tables/<name>.parquet`, long format, units in column names, zstd,
+//! the table name, the table schema version and the program version in the key-value metadata
+//! (`wvbi.table`, `wvbi.table_schema_version`, `wvbi.program_version`). Every table is documented
+//! in `schemas/tables/<name>.md`; a golden test compares those files with [`Table::columns`].
+//! Writes are atomic (a temporary file in the same folder, then rename).
+
+mod rows;
+
+use std::fs::File;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use arrow_array::{ArrayRef, BooleanArray, Float64Array, Int64Array, RecordBatch, StringArray};
+use arrow_schema::{DataType, Field, Schema};
+use parquet::arrow::ArrowWriter;
+use parquet::basic::{Compression, Encoding, ZstdLevel};
+use parquet::file::metadata::KeyValue;
+use parquet::file::properties::WriterProperties;
+
+pub use rows::{
+    ComfortRow, PeakEnvelopeRow, RunParameterRow, RunRow, SafetyRow, SpectrumRow, ThirdOctaveRow,
+};
+
+/// The table schema version: bumped when a column is added, removed, renamed or retyped.
+pub const TABLE_SCHEMA_VERSION: &str = "1";
+
+/// Why a table could not be written or read.
+#[derive(Debug, thiserror::Error)]
+pub enum TableError {
+    /// File system.
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// Parquet.
+    #[error("{}: parquet: {source}", path.display())]
+    Parquet {
+        path: PathBuf,
+        #[source]
+        source: parquet::errors::ParquetError,
+    },
+    /// Arrow.
+    #[error("table `{table}`: arrow: {source}")]
+    Arrow {
+        table: String,
+        #[source]
+        source: arrow_schema::ArrowError,
+    },
+}
+
+/// The column types tables use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ColumnType {
+    /// UTF-8 text (Arrow Utf8; pyarrow `string`, DuckDB `VARCHAR`).
+    String,
+    /// IEEE double (pyarrow `double`, DuckDB `DOUBLE`).
+    Float64,
+    /// 64-bit signed integer (pyarrow `int64`, DuckDB `BIGINT`).
+    Int64,
+    /// Boolean (pyarrow `bool`, DuckDB `BOOLEAN`).
+    Bool,
+}
+
+impl ColumnType {
+    /// The name used in `schemas/tables/*.md` (pyarrow's).
+    pub fn name(self) -> &'static str {
+        match self {
+            ColumnType::String => "string",
+            ColumnType::Float64 => "double",
+            ColumnType::Int64 => "int64",
+            ColumnType::Bool => "bool",
+        }
+    }
+
+    fn arrow(self) -> DataType {
+        match self {
+            ColumnType::String => DataType::Utf8,
+            ColumnType::Float64 => DataType::Float64,
+            ColumnType::Int64 => DataType::Int64,
+            ColumnType::Bool => DataType::Boolean,
+        }
+    }
+}
+
+/// One column of a table.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ColumnDef {
+    /// Its name (with the unit).
+    pub name: &'static str,
+    /// Its type.
+    pub ty: ColumnType,
+    /// Whether it may be null.
+    pub nullable: bool,
+}
+
+/// A value type a row field may have.
+pub trait ColumnValue: Clone {
+    /// The column type.
+    const TYPE: ColumnType;
+    /// Whether the column is nullable.
+    const NULLABLE: bool;
+    /// The Arrow array of a column.
+    fn array(values: Vec<Self>) -> ArrayRef;
+}
+
+impl ColumnValue for String {
+    const TYPE: ColumnType = ColumnType::String;
+    const NULLABLE: bool = false;
+    fn array(values: Vec<Self>) -> ArrayRef {
+        Arc::new(StringArray::from(values))
+    }
+}
+
+impl ColumnValue for Option<String> {
+    const TYPE: ColumnType = ColumnType::String;
+    const NULLABLE: bool = true;
+    fn array(values: Vec<Self>) -> ArrayRef {
+        Arc::new(StringArray::from(values))
+    }
+}
+
+impl ColumnValue for f64 {
+    const TYPE: ColumnType = ColumnType::Float64;
+    const NULLABLE: bool = false;
+    fn array(values: Vec<Self>) -> ArrayRef {
+        Arc::new(Float64Array::from(values))
+    }
+}
+
+impl ColumnValue for Option<f64> {
+    const TYPE: ColumnType = ColumnType::Float64;
+    const NULLABLE: bool = true;
+    fn array(values: Vec<Self>) -> ArrayRef {
+        Arc::new(Float64Array::from(values))
+    }
+}
+
+impl ColumnValue for i64 {
+    const TYPE: ColumnType = ColumnType::Int64;
+    const NULLABLE: bool = false;
+    fn array(values: Vec<Self>) -> ArrayRef {
+        Arc::new(Int64Array::from(values))
+    }
+}
+
+impl ColumnValue for Option<i64> {
+    const TYPE: ColumnType = ColumnType::Int64;
+    const NULLABLE: bool = true;
+    fn array(values: Vec<Self>) -> ArrayRef {
+        Arc::new(Int64Array::from(values))
+    }
+}
+
+impl ColumnValue for bool {
+    const TYPE: ColumnType = ColumnType::Bool;
+    const NULLABLE: bool = false;
+    fn array(values: Vec<Self>) -> ArrayRef {
+        Arc::new(BooleanArray::from(values))
+    }
+}
+
+/// A table: a row type with its name and columns.
+pub trait Table: Sized {
+    /// The table name (file stem).
+    const NAME: &'static str;
+    /// The columns, in order.
+    fn columns() -> Vec<ColumnDef>;
+    /// The rows as an Arrow record batch.
+    fn to_batch(rows: &[Self]) -> Result<RecordBatch, TableError>;
+}
+
+/// The Arrow schema of a table, with the wvbi key-value metadata.
+pub fn arrow_schema<T: Table>() -> Schema {
+    let fields: Vec<Field> = T::columns()
+        .iter()
+        .map(|c| Field::new(c.name, c.ty.arrow(), c.nullable))
+        .collect();
+    Schema::new(fields)
+}
+
+/// Builds a table type: a row struct, its columns and its record batch.
+macro_rules! table {
+    (
+        $(#[$meta:meta])*
+        $row:ident, $name:literal, {
+            $( $(#[$cmeta:meta])* $col:ident : $ty:ty ),* $(,)?
+        }
+    ) => {
+        $(#[$meta])*
+        #[derive(Clone, Debug, PartialEq)]
+        pub struct $row {
+            $( $(#[$cmeta])* pub $col: $ty, )*
+        }
+
+        impl $crate::table::Table for $row {
+            const NAME: &'static str = $name;
+
+            fn columns() -> Vec<$crate::table::ColumnDef> {
+                vec![$( $crate::table::ColumnDef {
+                    name: stringify!($col),
+                    ty: <$ty as $crate::table::ColumnValue>::TYPE,
+                    nullable: <$ty as $crate::table::ColumnValue>::NULLABLE,
+                }, )*]
+            }
+
+            fn to_batch(rows: &[Self]) -> Result<arrow_array::RecordBatch, $crate::table::TableError> {
+                let schema = std::sync::Arc::new($crate::table::arrow_schema::<Self>());
+                let columns: Vec<arrow_array::ArrayRef> = vec![$(
+                    <$ty as $crate::table::ColumnValue>::array(
+                        rows.iter().map(|r| r.$col.clone()).collect(),
+                    ),
+                )*];
+                arrow_array::RecordBatch::try_new(schema, columns).map_err(|source| {
+                    $crate::table::TableError::Arrow { table: $name.to_string(), source }
+                })
+            }
+        }
+    };
+}
+pub(crate) use table;
+
+/// The path of a table under an output folder: `DIR/tables/<name>.parquet`.
+pub fn table_path(out_dir: &Path, name: &str) -> PathBuf {
+    out_dir.join("tables").join(format!("{name}.parquet"))
+}
+
+/// Writes a table to `DIR/tables/<name>.parquet` atomically; returns the path.
+pub fn write_table<T: Table>(out_dir: &Path, rows: &[T]) -> Result<PathBuf, TableError> {
+    let path = table_path(out_dir, T::NAME);
+    write_table_to::<T>(&path, rows)?;
+    Ok(path)
+}
+
+/// Writes a table to a given file atomically (a part of a partitioned table, for example).
+pub fn write_table_to<T: Table>(path: &Path, rows: &[T]) -> Result<(), TableError> {
+    let io = |source| TableError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    if let Some(parent) = path.parent() {
+        std::fs::create_dir_all(parent).map_err(io)?;
+    }
+    let batch = T::to_batch(rows)?;
+    let mut props = WriterProperties::builder()
+        .set_compression(Compression::ZSTD(
+            ZstdLevel::try_new(3).expect("zstd level 3"),
+        ))
+        .set_key_value_metadata(Some(vec![
+            KeyValue::new("wvbi.table".to_string(), T::NAME.to_string()),
+            KeyValue::new(
+                "wvbi.table_schema_version".to_string(),
+                TABLE_SCHEMA_VERSION.to_string(),
+            ),
+            KeyValue::new(
+                "wvbi.program_version".to_string(),
+                crate::PROGRAM_VERSION.to_string(),
+            ),
+        ]));
+    // Float columns: byte-stream-split encoding compresses full-mantissa doubles better.
+    for c in T::columns() {
+        if c.ty == ColumnType::Float64 {
+            let col = parquet::schema::types::ColumnPath::from(c.name);
+            props = props
+                .set_column_dictionary_enabled(col.clone(), false)
+                .set_column_encoding(col, Encoding::BYTE_STREAM_SPLIT);
+        }
+    }
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(".tmp");
+    let tmp = path.with_file_name(name);
+    let pq = |source| TableError::Parquet {
+        path: tmp.clone(),
+        source,
+    };
+    let result = (|| {
+        let file = File::create(&tmp).map_err(io)?;
+        let mut writer =
+            ArrowWriter::try_new(&file, batch.schema(), Some(props.build())).map_err(pq)?;
+        writer.write(&batch).map_err(pq)?;
+        // Always close (it writes the footer) and propagate its error.
+        writer.close().map_err(pq)?;
+        file.sync_all().map_err(io)?;
+        Ok(())
+    })();
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e);
+    }
+    std::fs::rename(&tmp, path).map_err(io)
+}
+
+/// A table read back: its Arrow schema, key-value metadata and rows (for tests and tools).
+#[derive(Debug)]
+pub struct ReadTable {
+    /// The record batches.
+    pub batches: Vec<RecordBatch>,
+    /// The key-value metadata.
+    pub metadata: std::collections::BTreeMap<String, String>,
+}
+
+/// Reads a Parquet file.
+pub fn read_table(path: &Path) -> Result<ReadTable, TableError> {
+    use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+    let pq = |source| TableError::Parquet {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = File::open(path).map_err(|source| TableError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(pq)?;
+    let metadata = builder
+        .metadata()
+        .file_metadata()
+        .key_value_metadata()
+        .map(|kv| {
+            kv.iter()
+                .map(|k| (k.key.clone(), k.value.clone().unwrap_or_default()))
+                .collect()
+        })
+        .unwrap_or_default();
+    let reader = builder.build().map_err(pq)?;
+    let mut batches = Vec::new();
+    for b in reader {
+        batches.push(b.map_err(|source| TableError::Arrow {
+            table: path.display().to_string(),
+            source,
+        })?);
+    }
+    Ok(ReadTable { batches, metadata })
+}
+
+/// Every table's name and columns, in a fixed order (docs, golden tests).
+pub fn all_tables() -> Vec<(&'static str, Vec<ColumnDef>)> {
+    vec![
+        (RunRow::NAME, RunRow::columns()),
+        (RunParameterRow::NAME, RunParameterRow::columns()),
+        (ComfortRow::NAME, ComfortRow::columns()),
+        (ThirdOctaveRow::NAME, ThirdOctaveRow::columns()),
+        (PeakEnvelopeRow::NAME, PeakEnvelopeRow::columns()),
+        (SpectrumRow::NAME, SpectrumRow::columns()),
+        (SafetyRow::NAME, SafetyRow::columns()),
+    ]
+}

@@ -1,0 +1,179 @@
+//! The row types of the tables. Column documentation lives in `schemas/tables/<name>.md`.
+
+use super::table;
+
+table! {
+    /// `runs`: one row per analysed log, ok or failed.
+    RunRow, "runs", {
+        /// The run id (`wvbi.run` run_id, else the log's file stem).
+        run_id: String,
+        /// The log's path as given.
+        log_path: String,
+        /// sha256 of the log file (hex); null when it could not be read.
+        log_sha256: Option<String>,
+        /// Size of the log, bytes.
+        log_bytes: Option<i64>,
+        /// `ok` or `failed`.
+        status: String,
+        /// The error, for a failed run.
+        error: Option<String>,
+        /// What the analysis did that a reader should know (truncation, resampling, NaN).
+        notes: Option<String>,
+        /// Whether the log was truncated (read up to its last complete record).
+        truncated: bool,
+        /// The run's seed (decimal text: u64 does not fit int64).
+        seed: Option<String>,
+        /// The solver.
+        solver: Option<String>,
+        /// The program version that wrote the log.
+        log_program_version: Option<String>,
+        /// sha256 of the resolved configuration.
+        config_sha256: Option<String>,
+        /// Every run parameter, as a JSON object of strings.
+        parameters_json: String,
+        /// The program version of the analysis.
+        analysis_program_version: String,
+    }
+}
+
+table! {
+    /// `run_parameters`: every run parameter in long format.
+    RunParameterRow, "run_parameters", {
+        /// The run id.
+        run_id: String,
+        /// The parameter name (with its unit, e.g. `basic_wind_speed_mps`).
+        parameter: String,
+        /// Its value as written.
+        value: String,
+        /// Its value as a number, when it is one.
+        value_number: Option<f64>,
+    }
+}
+
+table! {
+    /// `comfort`: ISO 2631-1 metrics per location and axis.
+    ComfortRow, "comfort", {
+        /// The run id.
+        run_id: String,
+        /// The location (`seat`, a control point name, ...).
+        location: String,
+        /// `vertical`, `lateral` or `longitudinal`.
+        axis: String,
+        /// The frequency weighting (`Wk`, `Wd`, ...).
+        weighting: String,
+        /// Weighted rms over the record, m/s2.
+        weighted_rms_mps2: f64,
+        /// MTVV (exponential running rms, tau 1 s), m/s2.
+        mtvv_mps2: f64,
+        /// VDV, m/s^1.75.
+        vdv_mps175: f64,
+        /// max abs(a_w) / a_w.
+        crest_factor: f64,
+        /// max abs(a_w), m/s2.
+        peak_mps2: f64,
+        /// max abs(a) of the unweighted record, m/s2.
+        unweighted_peak_mps2: f64,
+        /// ISO 2631-1 Annex C class (lower-bound thresholds 0.315/0.5/0.8/1.25/2.0 m/s2).
+        comfort_class: String,
+        /// True when ISO 2631-1 6.3 advises the additional methods (MTVV, VDV).
+        additional_methods_advised: bool,
+        /// Record duration, s.
+        duration_s: f64,
+        /// Sample rate analysed, Hz.
+        sample_rate_hz: f64,
+    }
+}
+
+table! {
+    /// `third_octave`: one-third-octave band rms against limit curves, long format.
+    ThirdOctaveRow, "third_octave", {
+        /// The run id.
+        run_id: String,
+        /// The location.
+        location: String,
+        /// The axis.
+        axis: String,
+        /// The band's nominal mid-frequency (R10 label), Hz.
+        band_nominal_hz: f64,
+        /// The band's exact base-10 mid-frequency, Hz.
+        band_center_hz: f64,
+        /// Band rms of the unweighted signal, m/s2.
+        rms_mps2: f64,
+        /// The limit curve (file stem in data/limits); null when none applies.
+        limit_curve: Option<String>,
+        /// The curve's value in this band, m/s2.
+        limit_mps2: Option<f64>,
+        /// rms_mps2 / limit_mps2.
+        ratio_to_limit: Option<f64>,
+    }
+}
+
+table! {
+    /// `peak_envelope`: peak acceleration along an array of points.
+    PeakEnvelopeRow, "peak_envelope", {
+        /// The run id.
+        run_id: String,
+        /// The location (`sidewalk`, `control`).
+        location: String,
+        /// The point's index in its channel.
+        point_index: i64,
+        /// The point's label.
+        point_label: String,
+        /// x along the deck, m (null when the log gives none).
+        x_m: Option<f64>,
+        /// The axis.
+        axis: String,
+        /// max abs(a), m/s2.
+        peak_mps2: f64,
+        /// Time of the peak, s.
+        time_of_peak_s: f64,
+        /// The peak limit, m/s2 (null when none is set).
+        limit_mps2: Option<f64>,
+        /// peak_mps2 / limit_mps2.
+        ratio_to_limit: Option<f64>,
+    }
+}
+
+table! {
+    /// `spectra`: amplitude spectra and Welch PSDs, long format.
+    SpectrumRow, "spectra", {
+        /// The run id.
+        run_id: String,
+        /// The location.
+        location: String,
+        /// The axis.
+        axis: String,
+        /// `amplitude` or `psd`.
+        spectrum: String,
+        /// Frequency, Hz.
+        frequency_hz: f64,
+        /// One-sided amplitude (a sine of amplitude A reads A), m/s2; null on psd rows.
+        amplitude_mps2: Option<f64>,
+        /// Welch power spectral density, (m/s2)^2/Hz; null on amplitude rows.
+        psd_mps2_sq_per_hz: Option<f64>,
+    }
+}
+
+table! {
+    /// `safety`: load transfer ratios per axle and for the vehicle.
+    SafetyRow, "safety", {
+        /// The run id.
+        run_id: String,
+        /// The axle (`front`, `rear`, ...) or `vehicle`.
+        axle: String,
+        /// Maximum LTR.
+        ltr_max: f64,
+        /// Minimum LTR.
+        ltr_min: f64,
+        /// Time of the largest abs(LTR), s.
+        time_of_max_s: f64,
+        /// Vehicle position at that time, m (null without `/vehicle/position`).
+        x_of_max_m: Option<f64>,
+        /// Whether a wheel lifted off (a vertical force <= 0).
+        lift_off: bool,
+        /// Number of lift-off events.
+        lift_off_events: i64,
+        /// Time of the first lift-off, s.
+        first_lift_off_s: Option<f64>,
+    }
+}
