@@ -1,18 +1,73 @@
 //! `wvbi analyze`: comfort, spectra, peak and safety tables from MCAP logs.
 
+use anyhow::Context;
 use clap::Args as ClapArgs;
+
+use wvbi::analysis::{self, AnalysisOptions, ChannelMap};
 
 /// Arguments of `wvbi analyze`.
 #[derive(Debug, ClapArgs)]
 pub struct Args {
-    /// Input file.
-    pub input: std::path::PathBuf,
+    /// MCAP logs (wvbi's own, or any through --map).
+    #[arg(required = true)]
+    pub logs: Vec<std::path::PathBuf>,
+    /// Output folder: the tables go to DIR/tables/*.parquet.
+    #[arg(long)]
+    pub out: std::path::PathBuf,
+    /// Channel map (TOML) for logs wvbi did not write.
+    #[arg(long)]
+    pub map: Option<std::path::PathBuf>,
+    /// Fundamental vertical frequency of the deck, Hz: sets the vertical peak limit 0.5 sqrt(f0).
+    #[arg(long)]
+    pub vertical_f0_hz: Option<f64>,
+    /// Multiples of the ISO 2631-2 base curve compared with control-point bands (Irwin-style).
+    #[arg(long, value_delimiter = ',', default_value = "1")]
+    pub irwin_multipliers: Vec<f64>,
+    /// Leave out the spectra table's rows.
+    #[arg(long)]
+    pub no_spectra: bool,
 }
 
 /// Runs `wvbi analyze`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    anyhow::bail!(
-        "`wvbi analyze` is not built yet (issue 3); nothing was done with {}",
-        args.input.display()
-    )
+    let map = match &args.map {
+        Some(p) => Some(ChannelMap::read(p)?),
+        None => None,
+    };
+    if let Some(f0) = args.vertical_f0_hz
+        && !(f0.is_finite() && f0 > 0.0)
+    {
+        anyhow::bail!("--vertical-f0-hz must be a positive frequency, got {f0}");
+    }
+    let options = AnalysisOptions {
+        vertical_f0_hz: args.vertical_f0_hz,
+        irwin_multipliers: args.irwin_multipliers.clone(),
+        spectra: !args.no_spectra,
+        ..AnalysisOptions::default()
+    };
+    let tables = analysis::analyze_logs(&args.logs, map.as_ref(), &options);
+    let written = tables
+        .write(&args.out)
+        .with_context(|| format!("cannot write the tables under {}", args.out.display()))?;
+    let failed = tables.runs.iter().filter(|r| r.status != "ok").count();
+    for r in &tables.runs {
+        match &r.error {
+            Some(e) => eprintln!("failed: {} ({}): {e}", r.log_path, r.run_id),
+            None => eprintln!("ok: {} ({})", r.log_path, r.run_id),
+        }
+        if let Some(n) = &r.notes {
+            eprintln!("  note: {n}");
+        }
+    }
+    eprintln!(
+        "{} logs analysed, {} failed; {} tables in {}",
+        tables.runs.len(),
+        failed,
+        written.len(),
+        args.out.join("tables").display()
+    );
+    if failed == tables.runs.len() {
+        anyhow::bail!("every log failed (see above); the runs table says why");
+    }
+    Ok(())
 }

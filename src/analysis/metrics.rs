@@ -1,0 +1,281 @@
+//! Signals to table rows. Every number comes from `crate::signal`; this file only decides which
+//! metric applies to which signal and fills the rows.
+//!
+//! | signal | comfort | third_octave | peak_envelope | spectra |
+//! |---|---|---|---|---|
+//! | seat (kind `seat`) | Wk vertical, Wd lateral/longitudinal | FDP 1 min, reduced comfort | - | yes |
+//! | control point (kind `deck`) | - | ISO 2631-2 base x each Irwin multiplier | yes | yes |
+//! | sidewalk point (array) | - | - | yes | - |
+//!
+//! Safety rows come from the tyre forces of a wvbi log: wheels labelled `<axle>_left` and
+//! `<axle>_right` (left = leeward, +y), LTR = (F_left - F_right) / (F_left + F_right) per axle
+//! and for the whole vehicle (paper eq. 15); a lift-off is a vertical force <= 0.
+
+use super::AnalysisError;
+use super::Tables;
+use super::extract::{Extracted, Signal, TyreForces};
+use super::map::{Axis, Kind};
+use crate::signal::{self, ComfortMetrics, ComfortOptions, Weighting, WeightingFilter, Window};
+use crate::table::{ComfortRow, PeakEnvelopeRow, SafetyRow, SpectrumRow};
+
+/// What the analysis computes beyond the defaults.
+#[derive(Clone, Debug)]
+pub struct AnalysisOptions {
+    /// Fundamental vertical frequency of the deck, Hz, for the vertical peak limit
+    /// 0.5 sqrt(f0) (none: no vertical limit).
+    pub vertical_f0_hz: Option<f64>,
+    /// Multiples of the ISO 2631-2 base curve compared with control-point bands (Irwin-style).
+    pub irwin_multipliers: Vec<f64>,
+    /// Whether to write spectra.
+    pub spectra: bool,
+    /// Highest frequency written to `spectra`, Hz.
+    pub spectrum_max_hz: f64,
+    /// Welch segment length, s (rounded down to a power of two of samples).
+    pub welch_segment_s: f64,
+    /// One-third-octave bands analysed: from the band containing the first to the one containing
+    /// the second frequency, Hz (limited by the Nyquist frequency).
+    pub band_range_hz: (f64, f64),
+}
+
+impl Default for AnalysisOptions {
+    fn default() -> Self {
+        AnalysisOptions {
+            vertical_f0_hz: None,
+            irwin_multipliers: vec![1.0],
+            spectra: true,
+            spectrum_max_hz: 100.0,
+            welch_segment_s: 4.0,
+            band_range_hz: (0.5, 80.0),
+        }
+    }
+}
+
+fn sig_err(s: &Signal, what: &str) -> impl FnOnce(signal::SignalError) -> AnalysisError {
+    let what = format!("{} ({what})", s.source);
+    move |source| AnalysisError::Signal { what, source }
+}
+
+/// The index and value of the largest absolute sample (first one on ties).
+fn abs_peak(x: &[f64]) -> (usize, f64) {
+    let mut best = (0usize, 0.0f64);
+    for (i, v) in x.iter().enumerate() {
+        if v.abs() > best.1 {
+            best = (i, v.abs());
+        }
+    }
+    best
+}
+
+/// The ISO 2631-1 weighting of a seated person's axis.
+pub fn seat_weighting(axis: Axis) -> Weighting {
+    match axis {
+        Axis::Vertical => Weighting::Wk,
+        Axis::Lateral | Axis::Longitudinal => Weighting::Wd,
+    }
+}
+
+fn comfort_row(run_id: &str, s: &Signal) -> Result<ComfortRow, AnalysisError> {
+    let w = seat_weighting(s.axis);
+    let filter = WeightingFilter::standard(w, s.sample_rate_hz).map_err(sig_err(s, "weighting"))?;
+    let weighted = filter.filter(&s.samples_mps2);
+    let m = ComfortMetrics::compute(&weighted, s.sample_rate_hz, &ComfortOptions::default())
+        .map_err(sig_err(s, "comfort metrics"))?;
+    Ok(ComfortRow {
+        run_id: run_id.to_string(),
+        location: s.location.clone(),
+        axis: s.axis.name().into(),
+        weighting: w.name().into(),
+        weighted_rms_mps2: m.weighted_rms_mps2,
+        mtvv_mps2: m.mtvv_mps2,
+        vdv_mps175: m.vdv_mps175,
+        crest_factor: m.crest_factor,
+        peak_mps2: m.peak_mps2,
+        unweighted_peak_mps2: abs_peak(&s.samples_mps2).1,
+        comfort_class: m.comfort_class.label().into(),
+        additional_methods_advised: m.additional_methods_advised,
+        duration_s: m.duration_s,
+        sample_rate_hz: s.sample_rate_hz,
+    })
+}
+
+fn spectrum_rows(
+    run_id: &str,
+    s: &Signal,
+    o: &AnalysisOptions,
+    out: &mut Vec<SpectrumRow>,
+) -> Result<(), AnalysisError> {
+    let fs = s.sample_rate_hz;
+    let amp = signal::amplitude_spectrum(&s.samples_mps2, fs, Window::Hann)
+        .map_err(sig_err(s, "amplitude spectrum"))?;
+    let row = |spectrum: &str, f: f64, amplitude: Option<f64>, psd: Option<f64>| SpectrumRow {
+        run_id: run_id.to_string(),
+        location: s.location.clone(),
+        axis: s.axis.name().into(),
+        spectrum: spectrum.into(),
+        frequency_hz: f,
+        amplitude_mps2: amplitude,
+        psd_mps2_sq_per_hz: psd,
+    };
+    for (f, a) in amp.freq_hz.iter().zip(&amp.values) {
+        if *f <= o.spectrum_max_hz {
+            out.push(row("amplitude", *f, Some(*a), None));
+        }
+    }
+    let target = (o.welch_segment_s * fs).max(2.0) as usize;
+    let mut seg = 1usize << (usize::BITS - 1 - target.leading_zeros());
+    seg = seg.min(s.samples_mps2.len());
+    if seg >= 2 {
+        let psd = signal::welch_psd(&s.samples_mps2, fs, seg).map_err(sig_err(s, "Welch PSD"))?;
+        for (f, p) in psd.freq_hz.iter().zip(&psd.values) {
+            if *f <= o.spectrum_max_hz {
+                out.push(row("psd", *f, None, Some(*p)));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn envelope_row(run_id: &str, s: &Signal, o: &AnalysisOptions) -> Option<PeakEnvelopeRow> {
+    let point = s.point.as_ref()?;
+    let (i, peak) = abs_peak(&s.samples_mps2);
+    let limit = super::metrics::peak_limit(s.axis, o);
+    Some(PeakEnvelopeRow {
+        run_id: run_id.to_string(),
+        location: s.location.clone(),
+        point_index: point.index as i64,
+        point_label: point.label.clone(),
+        x_m: point.x_m,
+        axis: s.axis.name().into(),
+        peak_mps2: peak,
+        time_of_peak_s: s.start_s + i as f64 / s.sample_rate_hz,
+        limit_mps2: limit,
+        ratio_to_limit: limit.map(|l| peak / l),
+    })
+}
+
+/// The peak limit of a deck axis: 0.5 sqrt(f0) vertical (with `vertical_f0_hz`), 0.8 m/s2
+/// lateral (the paper's values; see data/limits/deck_peak_limits.csv once merged).
+pub fn peak_limit(axis: Axis, o: &AnalysisOptions) -> Option<f64> {
+    match axis {
+        Axis::Vertical => o.vertical_f0_hz.map(|f0| 0.5 * f0.sqrt()),
+        Axis::Lateral => Some(0.8),
+        Axis::Longitudinal => None,
+    }
+}
+
+fn safety_rows(
+    run_id: &str,
+    t: &TyreForces,
+    path: Option<&super::extract::VehiclePath>,
+    notes: &mut Vec<String>,
+) -> Vec<SafetyRow> {
+    let mut axles: Vec<(String, usize, usize)> = Vec::new();
+    for (i, w) in t.wheels.iter().enumerate() {
+        if let Some(axle) = w.strip_suffix("_left")
+            && let Some(j) = t.wheels.iter().position(|x| *x == format!("{axle}_right"))
+        {
+            axles.push((axle.to_string(), i, j));
+        }
+    }
+    if axles.is_empty() {
+        notes.push(format!(
+            "tyre force labels {:?} do not pair as <axle>_left/<axle>_right: no safety rows",
+            t.wheels
+        ));
+        return Vec::new();
+    }
+    let n = t.vertical_n.first().map_or(0, |v| v.len());
+    let mut rows = Vec::new();
+    let mut groups: Vec<(String, Vec<usize>, Vec<usize>)> = axles
+        .iter()
+        .map(|(a, l, r)| (a.clone(), vec![*l], vec![*r]))
+        .collect();
+    groups.push((
+        "vehicle".into(),
+        axles.iter().map(|a| a.1).collect(),
+        axles.iter().map(|a| a.2).collect(),
+    ));
+    for (name, left, right) in groups {
+        let mut ltr = Vec::with_capacity(n);
+        let mut lifted = vec![false; n];
+        for k in 0..n {
+            let fl: f64 = left.iter().map(|&w| t.vertical_n[w][k]).sum();
+            let fr: f64 = right.iter().map(|&w| t.vertical_n[w][k]).sum();
+            ltr.push((fl - fr) / (fl + fr));
+            lifted[k] = left
+                .iter()
+                .chain(&right)
+                .any(|&w| t.vertical_n[w][k] <= 0.0);
+        }
+        if ltr.is_empty() {
+            continue;
+        }
+        let (imax, _) = abs_peak(&ltr);
+        let time_of_max_s = t.start_s + imax as f64 / t.sample_rate_hz;
+        let events = (0..n)
+            .filter(|&k| lifted[k] && (k == 0 || !lifted[k - 1]))
+            .count();
+        let first = lifted.iter().position(|&l| l);
+        rows.push(SafetyRow {
+            run_id: run_id.to_string(),
+            axle: name,
+            ltr_max: ltr.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            ltr_min: ltr.iter().copied().fold(f64::INFINITY, f64::min),
+            time_of_max_s,
+            x_of_max_m: path.and_then(|p| p.x_at(time_of_max_s)),
+            lift_off: first.is_some(),
+            lift_off_events: events as i64,
+            first_lift_off_s: first.map(|k| t.start_s + k as f64 / t.sample_rate_hz),
+        });
+    }
+    rows
+}
+
+/// The rows of one run, and the notes the run row should carry.
+pub fn rows(
+    run_id: &str,
+    extracted: Extracted,
+    o: &AnalysisOptions,
+) -> Result<(Tables, Vec<String>), AnalysisError> {
+    let mut notes = extracted.notes;
+    let mut t = Tables::default();
+    for s in &extracted.signals {
+        if let Err(e) = signal::check_finite(&s.samples_mps2) {
+            let time = match e {
+                signal::SignalError::NonFinite { index, .. } => {
+                    format!(
+                        " (first at {:.6} s)",
+                        s.start_s + index as f64 / s.sample_rate_hz
+                    )
+                }
+                _ => String::new(),
+            };
+            let count = s.samples_mps2.iter().filter(|v| !v.is_finite()).count();
+            notes.push(format!(
+                "{}: {count} non-finite samples{time}; this signal is not analysed",
+                s.source
+            ));
+            continue;
+        }
+        match s.kind {
+            Kind::Seat => {
+                t.comfort.push(comfort_row(run_id, s)?);
+                if o.spectra {
+                    spectrum_rows(run_id, s, o, &mut t.spectra)?;
+                }
+            }
+            Kind::Deck => {
+                if let Some(r) = envelope_row(run_id, s, o) {
+                    t.peak_envelope.push(r);
+                }
+                if !s.envelope_only && o.spectra {
+                    spectrum_rows(run_id, s, o, &mut t.spectra)?;
+                }
+            }
+        }
+    }
+    if let Some(tyres) = &extracted.tyres {
+        t.safety = safety_rows(run_id, tyres, extracted.path.as_ref(), &mut notes);
+    }
+    Ok((t, notes))
+}
