@@ -197,15 +197,16 @@ fn safety_rows(
     ));
     for (name, left, right) in groups {
         let mut ltr = Vec::with_capacity(n);
-        let mut lifted = vec![false; n];
+        let mut lifted = Vec::with_capacity(n);
         for k in 0..n {
             let fl: f64 = left.iter().map(|&w| t.vertical_n[w][k]).sum();
             let fr: f64 = right.iter().map(|&w| t.vertical_n[w][k]).sum();
             ltr.push((fl - fr) / (fl + fr));
-            lifted[k] = left
-                .iter()
-                .chain(&right)
-                .any(|&w| t.vertical_n[w][k] <= 0.0);
+            lifted.push(
+                left.iter()
+                    .chain(&right)
+                    .any(|&w| t.vertical_n[w][k] <= 0.0),
+            );
         }
         if ltr.is_empty() {
             continue;
