@@ -219,7 +219,7 @@ fn json_log_through_a_map_gives_the_oracle_values() {
     json_log(&log, false);
     let out = dir.path().join("out");
     let tables = analysis::analyze_logs(
-        &[log.clone()],
+        std::slice::from_ref(&log),
         Some(&map(MAP)),
         &AnalysisOptions {
             vertical_f0_hz: Some(2.586),
@@ -462,7 +462,7 @@ fn map_and_log_errors_are_clear_and_one_bad_log_does_not_stop_the_others() {
     ];
     for (text, needle) in cases {
         let t = analysis::analyze_logs(
-            &[good.clone()],
+            std::slice::from_ref(&good),
             Some(&map(&text)),
             &AnalysisOptions::default(),
         );
