@@ -295,6 +295,53 @@ fn json_log_through_a_map_gives_the_oracle_values() {
         "a_lim",
     );
 
+    // One-third-octave bands by FFT summation: an on-bin tone's band holds its rms exactly, and
+    // every other band (nearly) nothing; limits at the exact mid-band frequency.
+    let oct = batch(&out, "third_octave");
+    let (ol, oc, of, orms, olim, orat) = (
+        strings(&oct, "location"),
+        strings(&oct, "limit_curve"),
+        floats(&oct, "band_center_hz"),
+        floats(&oct, "rms_mps2"),
+        floats(&oct, "limit_mps2"),
+        floats(&oct, "ratio_to_limit"),
+    );
+    let band = |loc: &str, curve: &str, index: i32| {
+        let fc = 10f64.powf(index as f64 / 10.0);
+        (0..oct.num_rows())
+            .find(|&i| {
+                ol[i].as_deref() == Some(loc)
+                    && oc[i].as_deref() == Some(curve)
+                    && (of[i].unwrap() - fc).abs() < 1e-9
+            })
+            .map(|i| (orms[i].unwrap(), olim[i], orat[i]))
+            .unwrap_or_else(|| panic!("no band {index} of {loc} {curve}"))
+    };
+    let fdp = "iso2631_1978_fdp_1min_vertical";
+    let (r, lim, ratio) = band("seat", fdp, 6); // 3.98 Hz holds the 4 Hz tone
+    close(r, 1.0 / 2f64.sqrt(), 1e-9, "seat band rms");
+    let fc = 10f64.powf(0.6);
+    close(
+        lim.unwrap(),
+        2.8 * (4.0 / fc).sqrt(),
+        1e-6,
+        "FDP 1 min at 3.98 Hz",
+    );
+    close(ratio.unwrap(), r / lim.unwrap(), 1e-12, "ratio");
+    assert!(band("seat", fdp, 10).0 < 1e-9, "no energy at 10 Hz");
+    assert!(
+        oc.iter()
+            .any(|c| c.as_deref() == Some("iso2631_1978_reduced_comfort_1min_vertical"))
+    );
+    let (r, lim, _) = band("mid_span", "iso2631_2_base_vertical", 4); // 2.51 Hz holds 2.5 Hz
+    close(r, DECK_AMP / 2f64.sqrt(), 1e-9, "deck band rms");
+    close(
+        lim.unwrap(),
+        0.01 / 10f64.powf(0.4).sqrt(),
+        1e-3,
+        "ISO 2631-2 base at 2.51 Hz",
+    );
+
     // Hann amplitude spectrum: an on-bin tone reads its amplitude.
     let spectra = batch(&out, "spectra");
     let loc = strings(&spectra, "location");

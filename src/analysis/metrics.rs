@@ -4,8 +4,13 @@
 //! | signal | comfort | third_octave | peak_envelope | spectra |
 //! |---|---|---|---|---|
 //! | seat (kind `seat`) | Wk vertical, Wd lateral/longitudinal | FDP 1 min, reduced comfort | - | yes |
-//! | control point (kind `deck`) | - | ISO 2631-2 base x each Irwin multiplier | yes | yes |
+//! | control point (kind `deck`) | - | ISO 2631-2 base x each Irwin multiplier (vertical, lateral) | yes | yes |
 //! | sidewalk point (array) | - | - | yes | - |
+//!
+//! Bands: FFT-bin summation over the whole record (`signal::band_rms_fft`), from the band of
+//! [`AnalysisOptions::band_range_hz`]'s first to its second frequency, bands above the Nyquist
+//! frequency left out. Limits: `data/limits/*.csv` ([`super::limits`]); peak limits
+//! 0.5 sqrt(f0) vertical (with `vertical_f0_hz`) and 0.8 m/s2 lateral.
 //!
 //! Safety rows come from the tyre forces of a wvbi log: wheels labelled `<axle>_left` and
 //! `<axle>_right` (left = leeward, +y), LTR = (F_left - F_right) / (F_left + F_right) per axle
@@ -14,9 +19,10 @@
 use super::AnalysisError;
 use super::Tables;
 use super::extract::{Extracted, Signal, TyreForces};
+use super::limits::Limits;
 use super::map::{Axis, Kind};
 use crate::signal::{self, ComfortMetrics, ComfortOptions, Weighting, WeightingFilter, Window};
-use crate::table::{ComfortRow, PeakEnvelopeRow, SafetyRow, SpectrumRow};
+use crate::table::{ComfortRow, PeakEnvelopeRow, SafetyRow, SpectrumRow, ThirdOctaveRow};
 
 /// What the analysis computes beyond the defaults.
 #[derive(Clone, Debug)]
@@ -35,6 +41,8 @@ pub struct AnalysisOptions {
     /// One-third-octave bands analysed: from the band containing the first to the one containing
     /// the second frequency, Hz (limited by the Nyquist frequency).
     pub band_range_hz: (f64, f64),
+    /// A folder whose `<curve>.csv` files replace the embedded limit curves of that name.
+    pub limits_dir: Option<std::path::PathBuf>,
 }
 
 impl Default for AnalysisOptions {
@@ -46,6 +54,7 @@ impl Default for AnalysisOptions {
             spectrum_max_hz: 100.0,
             welch_segment_s: 4.0,
             band_range_hz: (0.5, 80.0),
+            limits_dir: None,
         }
     }
 }
@@ -135,10 +144,15 @@ fn spectrum_rows(
     Ok(())
 }
 
-fn envelope_row(run_id: &str, s: &Signal, o: &AnalysisOptions) -> Option<PeakEnvelopeRow> {
+fn envelope_row(
+    run_id: &str,
+    s: &Signal,
+    o: &AnalysisOptions,
+    limits: &Limits,
+) -> Option<PeakEnvelopeRow> {
     let point = s.point.as_ref()?;
     let (i, peak) = abs_peak(&s.samples_mps2);
-    let limit = super::metrics::peak_limit(s.axis, o);
+    let limit = limits.peak_limit(s.axis, o.vertical_f0_hz);
     Some(PeakEnvelopeRow {
         run_id: run_id.to_string(),
         location: s.location.clone(),
@@ -153,14 +167,53 @@ fn envelope_row(run_id: &str, s: &Signal, o: &AnalysisOptions) -> Option<PeakEnv
     })
 }
 
-/// The peak limit of a deck axis: 0.5 sqrt(f0) vertical (with `vertical_f0_hz`), 0.8 m/s2
-/// lateral (the paper's values; see data/limits/deck_peak_limits.csv once merged).
-pub fn peak_limit(axis: Axis, o: &AnalysisOptions) -> Option<f64> {
-    match axis {
-        Axis::Vertical => o.vertical_f0_hz.map(|f0| 0.5 * f0.sqrt()),
-        Axis::Lateral => Some(0.8),
-        Axis::Longitudinal => None,
+fn third_octave_rows(
+    run_id: &str,
+    s: &Signal,
+    o: &AnalysisOptions,
+    limits: &Limits,
+    out: &mut Vec<ThirdOctaveRow>,
+) -> Result<(), AnalysisError> {
+    let nyquist = s.sample_rate_hz / 2.0;
+    let bands: Vec<signal::Band> = signal::third_octave_bands(o.band_range_hz.0, o.band_range_hz.1)
+        .map_err(sig_err(s, "bands"))?
+        .into_iter()
+        .filter(|b| b.upper_hz < nyquist)
+        .collect();
+    if bands.is_empty() {
+        return Ok(());
     }
+    let rms = signal::band_rms_fft(&s.samples_mps2, s.sample_rate_hz, &bands)
+        .map_err(sig_err(s, "band rms"))?;
+    let row =
+        |b: &signal::Band, r: f64, curve: Option<&str>, cmp: Option<signal::LimitComparison>| {
+            ThirdOctaveRow {
+                run_id: run_id.to_string(),
+                location: s.location.clone(),
+                axis: s.axis.name().into(),
+                band_nominal_hz: b.nominal_hz,
+                band_center_hz: b.center_hz,
+                rms_mps2: r,
+                limit_curve: curve.map(str::to_string),
+                limit_mps2: cmp.and_then(|c| c.limit_mps2),
+                ratio_to_limit: cmp.and_then(|c| c.ratio),
+            }
+        };
+    let curves = limits.curves(s.kind == Kind::Seat, s.axis);
+    if curves.is_empty() {
+        out.extend(bands.iter().zip(&rms).map(|(b, r)| row(b, *r, None, None)));
+    }
+    for curve in curves {
+        let cmp = signal::compare_with_limit(&rms, &bands, curve);
+        out.extend(
+            bands
+                .iter()
+                .zip(&rms)
+                .zip(cmp)
+                .map(|((b, r), c)| row(b, *r, Some(&curve.name), Some(c))),
+        );
+    }
+    Ok(())
 }
 
 fn safety_rows(
@@ -240,6 +293,7 @@ pub fn rows(
 ) -> Result<(Tables, Vec<String>), AnalysisError> {
     let mut notes = extracted.notes;
     let mut t = Tables::default();
+    let limits = Limits::load(o.limits_dir.as_deref(), &o.irwin_multipliers)?;
     for s in &extracted.signals {
         if let Err(e) = signal::check_finite(&s.samples_mps2) {
             let time = match e {
@@ -261,16 +315,20 @@ pub fn rows(
         match s.kind {
             Kind::Seat => {
                 t.comfort.push(comfort_row(run_id, s)?);
+                third_octave_rows(run_id, s, o, &limits, &mut t.third_octave)?;
                 if o.spectra {
                     spectrum_rows(run_id, s, o, &mut t.spectra)?;
                 }
             }
             Kind::Deck => {
-                if let Some(r) = envelope_row(run_id, s, o) {
+                if let Some(r) = envelope_row(run_id, s, o, &limits) {
                     t.peak_envelope.push(r);
                 }
-                if !s.envelope_only && o.spectra {
-                    spectrum_rows(run_id, s, o, &mut t.spectra)?;
+                if !s.envelope_only {
+                    third_octave_rows(run_id, s, o, &limits, &mut t.third_octave)?;
+                    if o.spectra {
+                        spectrum_rows(run_id, s, o, &mut t.spectra)?;
+                    }
                 }
             }
         }

@@ -9,6 +9,7 @@
 //! and the run's `notes` say which and where (the other signals are analysed).
 
 pub mod extract;
+pub mod limits;
 pub mod map;
 pub mod metrics;
 

@@ -23,6 +23,10 @@ pub struct Args {
     /// Multiples of the ISO 2631-2 base curve compared with control-point bands (Irwin-style).
     #[arg(long, value_delimiter = ',', default_value = "1")]
     pub irwin_multipliers: Vec<f64>,
+    /// A folder of limit curves (`<name>.csv`, see data/limits/README.md) replacing the
+    /// embedded ones of the same name.
+    #[arg(long)]
+    pub limits: Option<std::path::PathBuf>,
     /// Leave out the spectra table's rows.
     #[arg(long)]
     pub no_spectra: bool,
@@ -43,6 +47,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         vertical_f0_hz: args.vertical_f0_hz,
         irwin_multipliers: args.irwin_multipliers.clone(),
         spectra: !args.no_spectra,
+        limits_dir: args.limits.clone(),
         ..AnalysisOptions::default()
     };
     let tables = analysis::analyze_logs(&args.logs, map.as_ref(), &options);
