@@ -148,7 +148,10 @@ fn written_file_has_schema_and_versions() {
         batch.schema().fields(),
         table::arrow_schema::<ComfortRow>().fields()
     );
-    assert_eq!(batch, &ComfortRow::to_batch(&rows).unwrap());
+    assert_eq!(
+        batch.columns(),
+        ComfortRow::to_batch(&rows).unwrap().columns()
+    );
     // An empty table is still a valid file with its schema.
     let empty: Vec<ComfortRow> = Vec::new();
     let p = table::write_table(dir.path(), &empty).unwrap();

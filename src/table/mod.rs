@@ -16,7 +16,6 @@ use arrow_array::{ArrayRef, BooleanArray, Float64Array, Int64Array, RecordBatch,
 use arrow_schema::{DataType, Field, Schema};
 use parquet::arrow::ArrowWriter;
 use parquet::basic::{Compression, Encoding, ZstdLevel};
-use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
 
 pub use rows::{
@@ -173,13 +172,28 @@ pub trait Table: Sized {
     fn to_batch(rows: &[Self]) -> Result<RecordBatch, TableError>;
 }
 
-/// The Arrow schema of a table, with the wvbi key-value metadata.
+/// The Arrow schema of a table, with the wvbi key-value metadata (which the Parquet writer also
+/// stores as the file's key-value metadata).
 pub fn arrow_schema<T: Table>() -> Schema {
     let fields: Vec<Field> = T::columns()
         .iter()
         .map(|c| Field::new(c.name, c.ty.arrow(), c.nullable))
         .collect();
-    Schema::new(fields)
+    Schema::new(fields).with_metadata(
+        [
+            ("wvbi.table".to_string(), T::NAME.to_string()),
+            (
+                "wvbi.table_schema_version".to_string(),
+                TABLE_SCHEMA_VERSION.to_string(),
+            ),
+            (
+                "wvbi.program_version".to_string(),
+                crate::PROGRAM_VERSION.to_string(),
+            ),
+        ]
+        .into_iter()
+        .collect::<std::collections::HashMap<String, String>>(),
+    )
 }
 
 /// Builds a table type: a row struct, its columns and its record batch.
@@ -249,17 +263,16 @@ pub fn write_table_to<T: Table>(path: &Path, rows: &[T]) -> Result<(), TableErro
         .set_compression(Compression::ZSTD(
             ZstdLevel::try_new(3).expect("zstd level 3"),
         ))
-        .set_key_value_metadata(Some(vec![
-            KeyValue::new("wvbi.table".to_string(), T::NAME.to_string()),
-            KeyValue::new(
-                "wvbi.table_schema_version".to_string(),
-                TABLE_SCHEMA_VERSION.to_string(),
-            ),
-            KeyValue::new(
-                "wvbi.program_version".to_string(),
-                crate::PROGRAM_VERSION.to_string(),
-            ),
-        ]));
+        // The same keys as the Arrow schema's, as the file's own key-value metadata too (the
+        // Arrow schema's metadata only lives inside the ARROW:schema entry).
+        .set_key_value_metadata(Some(
+            batch
+                .schema()
+                .metadata()
+                .iter()
+                .map(|(k, v)| parquet::file::metadata::KeyValue::new(k.clone(), v.clone()))
+                .collect(),
+        ));
     // Float columns: byte-stream-split encoding compresses full-mantissa doubles better.
     for c in T::columns() {
         if c.ty == ColumnType::Float64 {

@@ -1,0 +1,142 @@
+//! Interoperability with other readers: the Python `mcap` reader with `mcap-ros2-support` decodes
+//! our logs and finds the same values; pyarrow and DuckDB read every table with the documented
+//! types. The Python packages are in .ci/requirements.txt (CI installs them). Without them the
+//! test fails when `CI` is set and prints a skip notice otherwise.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::process::Command;
+
+use serde_json::json;
+
+use wvbi::analysis::{self, AnalysisOptions};
+use wvbi::log::LogReader;
+use wvbi::log::example::ExampleLog;
+
+fn python_ready(modules: &str) -> bool {
+    let ok = Command::new("python3")
+        .args(["-c", &format!("import {modules}")])
+        .output()
+        .map(|o| o.status.success())
+        .unwrap_or(false);
+    if !ok {
+        if std::env::var_os("CI").is_some() {
+            panic!("CI is set but python3 cannot import {modules}: install .ci/requirements.txt");
+        }
+        eprintln!(
+            "SKIPPED: python3 cannot import {modules}; `python3 -m pip install -r .ci/requirements.txt` to run this interoperability test"
+        );
+    }
+    ok
+}
+
+fn run_script(script: &str, args: &[&std::ffi::OsStr]) {
+    let path = format!("{}/tests/python/{script}", env!("CARGO_MANIFEST_DIR"));
+    let out = Command::new("python3")
+        .arg(&path)
+        .args(args)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{script} failed:\n{stdout}\n{stderr}");
+    println!("{stdout}");
+}
+
+/// What the Rust side reads back, written as the expectation for the Python side.
+fn expectation(log: &Path) -> serde_json::Value {
+    let reader = LogReader::open(log).unwrap();
+    let mut channels = BTreeMap::new();
+    for c in reader.channels() {
+        let d = reader.read_channel(&c.topic).unwrap();
+        let mut fields = serde_json::Map::new();
+        for f in d.spec.message.fields() {
+            let per_message: Vec<serde_json::Value> = d
+                .values
+                .chunks_exact(d.width)
+                .map(|m| {
+                    if f.per_entry {
+                        let n = d.spec.labels.len();
+                        let start = d.spec.value_index(f.name, 0).unwrap();
+                        json!(m[start..start + n])
+                    } else {
+                        json!(m[d.spec.value_index(f.name, 0).unwrap()])
+                    }
+                })
+                .collect();
+            fields.insert(f.name.to_string(), serde_json::Value::Array(per_message));
+        }
+        channels.insert(
+            c.topic.clone(),
+            json!({
+                "schema": c.schema_name,
+                "metadata": c.metadata,
+                "times": d.time_ns,
+                "fields": fields,
+            }),
+        );
+    }
+    let run = reader
+        .metadata()
+        .iter()
+        .find(|m| m.name == "wvbi.run")
+        .unwrap()
+        .entries
+        .clone();
+    json!({
+        "run": run,
+        "config": reader.resolved_config().unwrap().unwrap(),
+        "channels": channels,
+    })
+}
+
+#[test]
+fn python_mcap_reader_decodes_our_logs() {
+    if !python_ready("mcap, mcap_ros2") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("example.mcap");
+    ExampleLog {
+        duration_s: 2.5,
+        ..ExampleLog::default()
+    }
+    .write(&log)
+    .unwrap();
+    let expected = dir.path().join("expected.json");
+    std::fs::write(&expected, serde_json::to_vec(&expectation(&log)).unwrap()).unwrap();
+    run_script("check_log.py", &[log.as_os_str(), expected.as_os_str()]);
+}
+
+#[test]
+fn pyarrow_and_duckdb_read_every_table_with_the_documented_types() {
+    if !python_ready("pyarrow") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("example.mcap");
+    ExampleLog::default().write(&log).unwrap();
+    let bad = dir.path().join("bad.mcap");
+    std::fs::write(&bad, "not a log").unwrap();
+    let out = dir.path().join("out");
+    let tables = analysis::analyze_logs(
+        &[log, bad],
+        None,
+        &AnalysisOptions {
+            vertical_f0_hz: Some(2.586),
+            ..AnalysisOptions::default()
+        },
+    );
+    // Every table has rows, so that the types are exercised, not only declared.
+    assert!(!tables.comfort.is_empty() && !tables.third_octave.is_empty());
+    assert!(!tables.peak_envelope.is_empty() && !tables.spectra.is_empty());
+    assert!(!tables.safety.is_empty() && !tables.run_parameters.is_empty());
+    tables.write(&out).unwrap();
+    let docs = format!("{}/schemas/tables", env!("CARGO_MANIFEST_DIR"));
+    let mut args: Vec<std::ffi::OsString> = vec![out.join("tables").into(), docs.into()];
+    if std::env::var_os("CI").is_some() {
+        args.push("--require-duckdb".into());
+    }
+    let refs: Vec<&std::ffi::OsStr> = args.iter().map(|a| a.as_os_str()).collect();
+    run_script("check_tables.py", &refs);
+}
