@@ -32,6 +32,19 @@ pub struct ExampleLog {
     pub deck_length_m: f64,
     /// Whether to write the channels other than the sidewalk (a smaller log for benchmarks).
     pub all_channels: bool,
+    /// Amplitude of deterministic white noise added to the sidewalk, m/s2 (0: exact sines).
+    /// Simulated accelerations have full-mantissa values that zstd barely compresses; the noise
+    /// makes the example's file size realistic for benchmarks.
+    pub sidewalk_noise_mps2: f64,
+}
+
+/// A deterministic uniform value in [-1, 1) from two integers (splitmix64).
+fn noise(a: u64, b: u64) -> f64 {
+    let mut z = a.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ b.wrapping_add(0xD1B5_4A32_D192_ED03);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^= z >> 31;
+    (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
 }
 
 impl Default for ExampleLog {
@@ -43,6 +56,7 @@ impl Default for ExampleLog {
             wind_points: 5,
             deck_length_m: 154.0,
             all_channels: true,
+            sidewalk_noise_mps2: 0.0,
         }
     }
 }
@@ -191,6 +205,11 @@ impl ExampleLog {
             values.clear();
             values.extend(x.iter().map(|&x| SIDEWALK_VERTICAL_MPS2 * shape(x) * sv));
             values.extend(x.iter().map(|&x| SIDEWALK_LATERAL_MPS2 * shape(x) * sl));
+            if self.sidewalk_noise_mps2 != 0.0 {
+                for (i, v) in values.iter_mut().enumerate() {
+                    *v += self.sidewalk_noise_mps2 * noise(step as u64, i as u64);
+                }
+            }
             log.write(sidewalk, t_ns, &values)?;
             let Some((ca, cd, seat, body, tyre, pos, wind, field)) = &others else {
                 continue;
