@@ -200,7 +200,7 @@ impl ExampleLog {
         let wl = 2.0 * PI * SIDEWALK_LATERAL_HZ;
         for step in 0..self.steps() {
             let t = step as f64 / rate;
-            let t_ns = (step as f64 * 1e9 / rate).round() as u64;
+            let t_ns = super::step_time_ns(step as u64, rate);
             let (sv, sl) = ((wv * t).sin(), (wl * t).sin());
             values.clear();
             values.extend(x.iter().map(|&x| SIDEWALK_VERTICAL_MPS2 * shape(x) * sv));

@@ -30,6 +30,12 @@ pub use run::{RunMetadata, RunRecord};
 pub use schema::{LOG_SCHEMA_VERSION, MessageType};
 pub use writer::{ChannelId, RunLogWriter, WriterOptions, WrittenLog};
 
+/// The log time of time step `step` at `rate_hz`, ns (rounded to the nearest ns), so that every
+/// stage stamps its messages the same way.
+pub fn step_time_ns(step: u64, rate_hz: f64) -> u64 {
+    (step as f64 * 1e9 / rate_hz).round() as u64
+}
+
 /// Why a log could not be written or read.
 #[derive(Debug, thiserror::Error)]
 pub enum LogError {

@@ -50,7 +50,9 @@ pub enum Reserved {
     SeatAcceleration,
     /// `/vehicle/body/state`: displacement, velocity, acceleration of the vehicle's DOFs.
     BodyState,
-    /// `/vehicle/tyre/force`: vertical and lateral contact force per wheel.
+    /// `/vehicle/tyre/force`: vertical and lateral contact force per wheel. Label the wheels
+    /// `<axle>_left` and `<axle>_right` (left = leeward, +y): the analysis pairs them into the
+    /// load transfer ratio (F_left - F_right) / (F_left + F_right) of each axle (paper eq. 15).
     TyreForce,
     /// `/vehicle/position`: x along the deck.
     VehiclePosition,
@@ -114,7 +116,7 @@ pub const RESERVED: [ReservedChannel; 11] = [
         field_units: &["N", "N"],
         entry: "wheel",
         needs_x: false,
-        description: "tyre contact force on each wheel from the deck: vertical (+z up), lateral (+y leeward)",
+        description: "tyre contact force on each wheel from the deck: vertical (+z up), lateral (+y leeward); wheels labelled <axle>_left / <axle>_right (left = leeward, +y)",
     },
     ReservedChannel {
         topic: "/vehicle/position",
