@@ -12,7 +12,7 @@
 //! frequency left out. Limits: `data/limits/*.csv` ([`super::limits`]); peak limits
 //! 0.5 sqrt(f0) vertical (with `vertical_f0_hz`) and 0.8 m/s2 lateral.
 //!
-//! Safety rows come from the tyre forces of a wvbi log: wheels labelled `<axle>_left` and
+//! Safety rows come from the tyre forces of a wvbi log (`signal::load_transfer`): wheels labelled `<axle>_left` and
 //! `<axle>_right` (left = leeward, +y), LTR = (F_left - F_right) / (F_left + F_right) per axle
 //! and for the whole vehicle (paper eq. 15); a lift-off is a vertical force <= 0.
 
@@ -64,17 +64,6 @@ fn sig_err(s: &Signal, what: &str) -> impl FnOnce(signal::SignalError) -> Analys
     move |source| AnalysisError::Signal { what, source }
 }
 
-/// The index and value of the largest absolute sample (first one on ties).
-fn abs_peak(x: &[f64]) -> (usize, f64) {
-    let mut best = (0usize, 0.0f64);
-    for (i, v) in x.iter().enumerate() {
-        if v.abs() > best.1 {
-            best = (i, v.abs());
-        }
-    }
-    best
-}
-
 /// The ISO 2631-1 weighting of a seated person's axis.
 pub fn seat_weighting(axis: Axis) -> Weighting {
     match axis {
@@ -99,7 +88,9 @@ fn comfort_row(run_id: &str, s: &Signal) -> Result<ComfortRow, AnalysisError> {
         vdv_mps175: m.vdv_mps175,
         crest_factor: m.crest_factor,
         peak_mps2: m.peak_mps2,
-        unweighted_peak_mps2: abs_peak(&s.samples_mps2).1,
+        unweighted_peak_mps2: signal::abs_max(&s.samples_mps2, s.sample_rate_hz, s.start_s)
+            .map_err(sig_err(s, "peak"))?
+            .abs_value,
         comfort_class: m.comfort_class.label().into(),
         additional_methods_advised: m.additional_methods_advised,
         duration_s: m.duration_s,
@@ -149,11 +140,15 @@ fn envelope_row(
     s: &Signal,
     o: &AnalysisOptions,
     limits: &Limits,
-) -> Option<PeakEnvelopeRow> {
-    let point = s.point.as_ref()?;
-    let (i, peak) = abs_peak(&s.samples_mps2);
+) -> Result<Option<PeakEnvelopeRow>, AnalysisError> {
+    let Some(point) = s.point.as_ref() else {
+        return Ok(None);
+    };
+    let p = signal::abs_max(&s.samples_mps2, s.sample_rate_hz, s.start_s)
+        .map_err(sig_err(s, "peak"))?;
+    let peak = p.abs_value;
     let limit = limits.peak_limit(s.axis, o.vertical_f0_hz);
-    Some(PeakEnvelopeRow {
+    Ok(Some(PeakEnvelopeRow {
         run_id: run_id.to_string(),
         location: s.location.clone(),
         point_index: point.index as i64,
@@ -161,10 +156,10 @@ fn envelope_row(
         x_m: point.x_m,
         axis: s.axis.name().into(),
         peak_mps2: peak,
-        time_of_peak_s: s.start_s + i as f64 / s.sample_rate_hz,
+        time_of_peak_s: p.time_s,
         limit_mps2: limit,
         ratio_to_limit: limit.map(|l| peak / l),
-    })
+    }))
 }
 
 fn third_octave_rows(
@@ -221,68 +216,73 @@ fn safety_rows(
     t: &TyreForces,
     path: Option<&super::extract::VehiclePath>,
     notes: &mut Vec<String>,
-) -> Vec<SafetyRow> {
-    let mut axles: Vec<(String, usize, usize)> = Vec::new();
-    for (i, w) in t.wheels.iter().enumerate() {
-        if let Some(axle) = w.strip_suffix("_left")
-            && let Some(j) = t.wheels.iter().position(|x| *x == format!("{axle}_right"))
-        {
-            axles.push((axle.to_string(), i, j));
-        }
-    }
-    if axles.is_empty() {
-        notes.push(format!(
-            "tyre force labels {:?} do not pair as <axle>_left/<axle>_right: no safety rows",
-            t.wheels
-        ));
-        return Vec::new();
-    }
-    let n = t.vertical_n.first().map_or(0, |v| v.len());
-    let mut rows = Vec::new();
-    let mut groups: Vec<(String, Vec<usize>, Vec<usize>)> = axles
-        .iter()
-        .map(|(a, l, r)| (a.clone(), vec![*l], vec![*r]))
-        .collect();
-    groups.push((
-        "vehicle".into(),
-        axles.iter().map(|a| a.1).collect(),
-        axles.iter().map(|a| a.2).collect(),
-    ));
-    for (name, left, right) in groups {
-        let mut ltr = Vec::with_capacity(n);
-        let mut lifted = Vec::with_capacity(n);
-        for k in 0..n {
-            let fl: f64 = left.iter().map(|&w| t.vertical_n[w][k]).sum();
-            let fr: f64 = right.iter().map(|&w| t.vertical_n[w][k]).sum();
-            ltr.push((fl - fr) / (fl + fr));
-            lifted.push(
-                left.iter()
-                    .chain(&right)
-                    .any(|&w| t.vertical_n[w][k] <= 0.0),
-            );
-        }
-        if ltr.is_empty() {
-            continue;
-        }
-        let (imax, _) = abs_peak(&ltr);
-        let time_of_max_s = t.start_s + imax as f64 / t.sample_rate_hz;
-        let events = (0..n)
-            .filter(|&k| lifted[k] && (k == 0 || !lifted[k - 1]))
-            .count();
-        let first = lifted.iter().position(|&l| l);
-        rows.push(SafetyRow {
-            run_id: run_id.to_string(),
-            axle: name,
-            ltr_max: ltr.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-            ltr_min: ltr.iter().copied().fold(f64::INFINITY, f64::min),
-            time_of_max_s,
-            x_of_max_m: path.and_then(|p| p.x_at(time_of_max_s)),
-            lift_off: first.is_some(),
-            lift_off_events: events as i64,
-            first_lift_off_s: first.map(|k| t.start_s + k as f64 / t.sample_rate_hz),
+) -> Result<Vec<SafetyRow>, AnalysisError> {
+    let mut wheels = Vec::new();
+    for (name, forces) in t.wheels.iter().zip(&t.vertical_n) {
+        let (axle, side) = if let Some(a) = name.strip_suffix("_left") {
+            (a, signal::Side::Leeward)
+        } else if let Some(a) = name.strip_suffix("_right") {
+            (a, signal::Side::Windward)
+        } else {
+            notes.push(format!(
+                "tyre force label `{name}` is not <axle>_left or <axle>_right: no safety rows"
+            ));
+            return Ok(Vec::new());
+        };
+        wheels.push(signal::Wheel {
+            name,
+            axle,
+            side,
+            vertical_n: forces,
         });
     }
-    rows
+    if wheels.is_empty() {
+        return Ok(Vec::new());
+    }
+    let n = t.vertical_n[0].len();
+    let x_m: Option<Vec<f64>> = path.and_then(|p| {
+        (0..n)
+            .map(|k| p.x_at(t.start_s + k as f64 / t.sample_rate_hz))
+            .collect()
+    });
+    let ltr = signal::load_transfer(
+        &wheels,
+        t.sample_rate_hz,
+        t.start_s,
+        x_m.as_deref(),
+        &signal::LtrOptions::default(),
+    )
+    .map_err(|source| AnalysisError::Signal {
+        what: "/vehicle/tyre/force (load transfer ratio)".into(),
+        source,
+    })?;
+    Ok(ltr
+        .into_iter()
+        .map(|a| {
+            // The extreme of largest magnitude, whichever its sign.
+            let worst = if a.max.value.abs() >= a.min.value.abs() {
+                a.max
+            } else {
+                a.min
+            };
+            let first = a
+                .lift_offs
+                .iter()
+                .map(|l| l.start_time_s)
+                .min_by(f64::total_cmp);
+            SafetyRow {
+                run_id: run_id.to_string(),
+                axle: a.axle,
+                ltr_max: a.max.value,
+                ltr_min: a.min.value,
+                time_of_max_s: worst.time_s,
+                x_of_max_m: worst.x_m,
+                lift_off: !a.lift_offs.is_empty(),
+                lift_off_events: a.lift_offs.len() as i64,
+                first_lift_off_s: first,
+            }
+        })
+        .collect())
 }
 
 /// The rows of one run, and the notes the run row should carry.
@@ -321,7 +321,7 @@ pub fn rows(
                 }
             }
             Kind::Deck => {
-                if let Some(r) = envelope_row(run_id, s, o, &limits) {
+                if let Some(r) = envelope_row(run_id, s, o, &limits)? {
                     t.peak_envelope.push(r);
                 }
                 if !s.envelope_only {
@@ -334,7 +334,7 @@ pub fn rows(
         }
     }
     if let Some(tyres) = &extracted.tyres {
-        t.safety = safety_rows(run_id, tyres, extracted.path.as_ref(), &mut notes);
+        t.safety = safety_rows(run_id, tyres, extracted.path.as_ref(), &mut notes)?;
     }
     Ok((t, notes))
 }

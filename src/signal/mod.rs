@@ -10,7 +10,8 @@
 //!   [`WeightingParams::response`], the exact analytic response.
 //! - [`WeightingFilter::standard`]`(w, fs)` or `::new(&params, fs, FilterDesign)`, then
 //!   `.apply(&mut samples)` (in place, from rest) or `.filter(&samples)`: cascaded biquads.
-//! - [`weight_in_frequency_domain`]`(&params, &samples, fs)`: exact for a periodic record.
+//! - [`weight_in_frequency_domain`]`(&params, &samples, fs)`: exact for a periodic record;
+//!   [`weighted_rms_from_power`]`(&params, &bin_power(&x), fs / n)`: its rms without the inverse FFT.
 //!
 //! Metrics (ISO 2631-1 clause 6), on an already weighted record:
 //! - [`ComfortMetrics::compute`]`(&weighted, fs, &ComfortOptions::default())`: weighted rms,
@@ -38,14 +39,31 @@
 //! - [`amplitude_spectrum`]`(&x, fs, Window)`, [`welch_psd`]`(&x, fs, segment_len)` ->
 //!   [`Spectrum`]; [`bin_power`] (one-sided power per FFT bin, sums to the mean square).
 //!
+//! Peaks: [`abs_max`]`(&x, fs, t0)` -> [`Peak`] (|max|, signed value, index, time);
+//! [`peak_envelope`]`(&[&x_p], fs, t0)` per point, or [`peak_envelope_frames`] on time-major
+//! frames (`frames[t * points + p]`, the layout of one log message per step), one pass.
+//!
+//! Safety (paper eq. 15): [`load_transfer`]`(&[Wheel {name, axle, side, vertical_n}], fs, t0,
+//! Some(&x_m), &LtrOptions::default())` -> one [`AxleLtr`] per axle and a last one "vehicle":
+//! the LTR series, its max/min ([`Extreme`]: value, index, time, x) and [`LiftOff`] events.
+//! Sign convention: forces positive in compression, LTR = (F_lee - F_wind) / (F_lee + F_wind),
+//! positive when the load moves leeward (+y). [`ltr_series`] for two summed sides.
+//!
+//! Decimation: [`Decimator::new`]`(factor, fs, &DecimatorOptions::default())` then
+//! `.decimate(&x)`: Kaiser FIR, passband ripple <= 1e-4 to 0.8 x new Nyquist, >= 80 dB above
+//! the new Nyquist, zero phase.
+//!
 //! Errors: [`SignalError`]; [`check_finite`] names the first NaN/inf sample; [`LimitError`]
 //! (file:line: message) for limit files.
 
 mod bands;
 mod biquad;
+mod decimate;
 mod error;
 mod limits;
+mod ltr;
 mod metrics;
+mod peaks;
 mod spectrum;
 mod weighting;
 
@@ -54,14 +72,19 @@ pub use bands::{
     third_octave_bands,
 };
 pub use biquad::{AnalogSection, Biquad, Cascade};
+pub use decimate::{Decimator, DecimatorOptions};
 pub use error::{SignalError, check_finite};
 pub use limits::{LimitComparison, LimitCurve, LimitError, PeakLimits, Status, compare_with_limit};
+pub use ltr::{
+    AxleLtr, Extreme, LiftOff, LtrOptions, Side, Wheel, lift_offs, load_transfer, ltr_series,
+};
 pub use metrics::{
     COMFORT_THRESHOLDS_MPS2, ComfortClass, ComfortMetrics, ComfortOptions, Integration, SLOW_TAU_S,
     crest_factor, mtvv, rms, running_rms, sum_of_squares, vdv,
 };
+pub use peaks::{Peak, abs_max, peak_envelope, peak_envelope_frames};
 pub use spectrum::{Spectrum, Window, amplitude_spectrum, bin_power, real_fft, welch_psd};
 pub use weighting::{
     FilterDesign, Step, Transition, Weighting, WeightingFilter, WeightingParams,
-    weight_in_frequency_domain,
+    weight_in_frequency_domain, weighted_rms_from_power,
 };

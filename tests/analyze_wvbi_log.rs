@@ -1,0 +1,235 @@
+//! `analyze` on wvbi's own logs (no map): every table from the reserved channels, with the
+//! example log's known signals as oracles; a truncated log; NaN samples.
+
+use std::f64::consts::PI;
+
+use wvbi::analysis::{self, AnalysisOptions};
+use wvbi::log::example::{self, ExampleLog};
+use wvbi::log::{ChannelSpec, Reserved, RunLogWriter, RunMetadata};
+
+fn close(got: f64, want: f64, tol: f64, what: &str) {
+    assert!(
+        (got - want).abs() <= tol,
+        "{what}: got {got}, want {want} (+-{tol})"
+    );
+}
+
+#[test]
+fn example_log_gives_its_oracle_values() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("example.mcap");
+    let ex = ExampleLog {
+        duration_s: 20.0,
+        ..ExampleLog::default()
+    };
+    ex.write(&log).unwrap();
+    let t = analysis::analyze_logs(
+        std::slice::from_ref(&log),
+        None,
+        &AnalysisOptions {
+            vertical_f0_hz: Some(2.586),
+            irwin_multipliers: vec![1.0, 60.0],
+            ..AnalysisOptions::default()
+        },
+    );
+    let run = &t.runs[0];
+    assert_eq!(run.status, "ok", "{:?}", run.error);
+    assert_eq!(run.run_id, "example");
+    assert_eq!(run.seed.as_deref(), Some("1"));
+    assert!(run.notes.is_none(), "{:?}", run.notes);
+    assert_eq!(t.run_parameters.len(), 2);
+    let speed = t
+        .run_parameters
+        .iter()
+        .find(|p| p.parameter == "vehicle_speed_kmh")
+        .unwrap();
+    assert_eq!(speed.value_number, Some(60.0));
+
+    // Seat: a 1 m/s2 sine at 4 Hz vertically (Wk), 0.5 m/s2 at 1 Hz laterally (Wd); at 200 Hz the
+    // filter's accuracy is signal's business: 1.5 % here.
+    let seat_v = t.comfort.iter().find(|r| r.axis == "vertical").unwrap();
+    assert_eq!(seat_v.weighting, "Wk");
+    close(
+        seat_v.weighted_rms_mps2,
+        0.683900,
+        0.015 * 0.6839,
+        "seat Wk",
+    );
+    let seat_l = t.comfort.iter().find(|r| r.axis == "lateral").unwrap();
+    assert_eq!(seat_l.weighting, "Wd");
+    close(
+        seat_l.weighted_rms_mps2,
+        0.5 * 0.714897,
+        0.015 * 0.357,
+        "seat Wd",
+    );
+
+    // Sidewalk envelope: a sin(pi x / L); both tones put a crest on a sample at 200 Hz.
+    let xs = ex.sidewalk_x_m();
+    for (i, x) in xs.iter().enumerate() {
+        let shape = (PI * x / ex.deck_length_m).sin();
+        for (axis, amp) in [
+            ("vertical", example::SIDEWALK_VERTICAL_MPS2),
+            ("lateral", example::SIDEWALK_LATERAL_MPS2),
+        ] {
+            let r = t
+                .peak_envelope
+                .iter()
+                .find(|r| r.location == "sidewalk" && r.point_index == i as i64 && r.axis == axis)
+                .unwrap();
+            close(r.peak_mps2, amp * shape, 1e-12, "envelope");
+            assert_eq!(r.x_m, Some(*x));
+        }
+    }
+    let v = t
+        .peak_envelope
+        .iter()
+        .find(|r| r.axis == "vertical")
+        .unwrap();
+    close(
+        v.limit_mps2.unwrap(),
+        0.5 * 2.586f64.sqrt(),
+        1e-12,
+        "vertical a_lim",
+    );
+    let l = t
+        .peak_envelope
+        .iter()
+        .find(|r| r.axis == "lateral")
+        .unwrap();
+    assert_eq!(l.limit_mps2, Some(0.8));
+    // Control points are in the envelope too, under their own names.
+    assert!(t.peak_envelope.iter().any(|r| r.location == "mid"));
+
+    // Control point `mid`: its 2.5 Hz tone in the 2.51 Hz band, against the ISO 2631-2 base curve
+    // and its x60 multiple.
+    let band = |curve: &str| {
+        t.third_octave
+            .iter()
+            .find(|r| {
+                r.location == "mid"
+                    && r.axis == "vertical"
+                    && r.limit_curve.as_deref() == Some(curve)
+                    && (r.band_center_hz - 10f64.powf(0.4)).abs() < 1e-9
+            })
+            .unwrap_or_else(|| panic!("no band for {curve}"))
+    };
+    let base = band("iso2631_2_base_vertical");
+    close(base.rms_mps2, 0.5 / 2f64.sqrt(), 1e-9, "mid band rms");
+    let x60 = band("iso2631_2_base_verticalx60");
+    close(
+        x60.limit_mps2.unwrap(),
+        60.0 * base.limit_mps2.unwrap(),
+        1e-12,
+        "x60",
+    );
+    // Seat bands against the FDP curves; the sidewalk has no bands.
+    assert!(t.third_octave.iter().any(|r| r.location == "seat"
+        && r.limit_curve.as_deref() == Some("iso2631_1978_fdp_1min_vertical")));
+    assert!(!t.third_octave.iter().any(|r| r.location == "sidewalk"));
+    // Spectra: seat and control points, not the sidewalk.
+    assert!(t.spectra.iter().any(|r| r.location == "seat"));
+    assert!(!t.spectra.iter().any(|r| r.location == "sidewalk"));
+
+    // Safety: LTR = 0.2 sin(0.5 t) on both axles: extremes +-0.2, the largest |LTR| where
+    // |sin(0.5 t)| = 1 (t = pi or 3 pi s), x = 60 km/h x t.
+    assert_eq!(
+        t.safety.iter().map(|r| r.axle.as_str()).collect::<Vec<_>>(),
+        vec!["front", "rear", "vehicle"]
+    );
+    for r in &t.safety {
+        close(r.ltr_max, 0.2, 1e-5, "ltr max");
+        close(r.ltr_min, -0.2, 1e-5, "ltr min");
+        close(
+            (0.5 * r.time_of_max_s).sin().abs(),
+            1.0,
+            1e-5,
+            "time of max",
+        );
+        close(
+            r.x_of_max_m.unwrap(),
+            60.0 / 3.6 * r.time_of_max_s,
+            1e-9,
+            "x of max",
+        );
+        assert!(!r.lift_off);
+    }
+}
+
+#[test]
+fn truncated_log_is_analysed_and_flagged() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("full.mcap");
+    ExampleLog {
+        duration_s: 10.0,
+        ..ExampleLog::default()
+    }
+    .write(&log)
+    .unwrap();
+    let bytes = std::fs::read(&log).unwrap();
+    let cut = dir.path().join("crashed.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() * 7 / 10]).unwrap();
+    let t = analysis::analyze_logs(&[cut], None, &AnalysisOptions::default());
+    let run = &t.runs[0];
+    assert_eq!(run.status, "ok", "{:?}", run.error);
+    assert!(run.truncated);
+    assert_eq!(
+        run.run_id, "example",
+        "the run's identity survives at the start of the file"
+    );
+    assert!(run.notes.as_deref().unwrap().contains("truncated"));
+    let seat = t.comfort.iter().find(|r| r.axis == "vertical").unwrap();
+    assert!(
+        seat.duration_s < 10.0 && seat.duration_s > 2.0,
+        "{}",
+        seat.duration_s
+    );
+}
+
+#[test]
+fn nan_in_a_wvbi_log_leaves_that_signal_out() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("diverged.mcap");
+    let mut w = RunLogWriter::create(
+        &log,
+        &RunMetadata {
+            run_id: "d".into(),
+            ..Default::default()
+        },
+        "",
+    )
+    .unwrap();
+    let seat = w
+        .add_channel(ChannelSpec::reserved(
+            Reserved::SeatAcceleration,
+            100.0,
+            vec![],
+        ))
+        .unwrap();
+    for k in 0..1000u64 {
+        let t = k as f64 / 100.0;
+        let lateral = if k >= 700 {
+            f64::NAN
+        } else {
+            (2.0 * PI * t).sin()
+        };
+        w.write(
+            seat,
+            wvbi::log::step_time_ns(k, 100.0),
+            &[(8.0 * t).sin(), lateral],
+        )
+        .unwrap();
+    }
+    w.finish().unwrap();
+    let t = analysis::analyze_logs(&[log], None, &AnalysisOptions::default());
+    assert_eq!(t.runs[0].status, "ok");
+    let notes = t.runs[0].notes.clone().unwrap();
+    assert!(
+        notes.contains(
+            "/vehicle/seat/acceleration lateral: 300 non-finite samples (first at 7.000000 s)"
+        ),
+        "{notes}"
+    );
+    assert_eq!(t.comfort.len(), 1);
+    assert_eq!(t.comfort[0].axis, "vertical");
+}
