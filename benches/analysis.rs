@@ -87,8 +87,7 @@ fn decode_weighted_rms_third_octave_peaks(bencher: Bencher) {
         let wd = WeightingFilter::standard(Weighting::Wd, fs).unwrap();
         let n = data.spec.labels.len();
         let mut out = 0.0;
-        for index in 0..data.width {
-            let mut x = data.column(index);
+        for (index, mut x) in data.columns().into_iter().enumerate() {
             let (i, peak) = x.iter().enumerate().fold((0, 0.0f64), |b, (i, v)| {
                 if v.abs() > b.1 { (i, v.abs()) } else { b }
             });
@@ -102,4 +101,29 @@ fn decode_weighted_rms_third_octave_peaks(bencher: Bencher) {
         }
         black_box(out)
     });
+}
+
+/// The whole `analyze` stage on one log with every reserved channel (the sidewalk as above, plus
+/// seat, control points, tyres, ...): rows of every table, as `wvbi analyze` computes them.
+#[divan::bench]
+fn analyze_log_every_table(bencher: Bencher) {
+    static PATH: OnceLock<(tempfile::TempDir, std::path::PathBuf, u64)> = OnceLock::new();
+    let (_dir, path, bytes) = PATH.get_or_init(|| {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("full.mcap");
+        let written = ExampleLog {
+            all_channels: true,
+            ..EXAMPLE
+        }
+        .write(&path)
+        .expect("write the synthetic log");
+        (dir, path, written.bytes)
+    });
+    let options = wvbi::analysis::AnalysisOptions {
+        vertical_f0_hz: Some(2.586),
+        ..Default::default()
+    };
+    bencher
+        .counter(BytesCount::new(*bytes))
+        .bench(|| black_box(wvbi::analysis::analyze_log(path, None, &options)));
 }

@@ -241,14 +241,13 @@ pub fn from_wvbi_log(
     let mut out = Extracted::default();
     for (r, d) in present.iter().zip(data) {
         let topic = r.topic();
-        let width = d.width;
-        let columns: Vec<Vec<f64>> = (0..width).map(|i| d.column(i)).collect();
+        let columns = d.columns();
         if d.len() < 2 {
             out.notes
                 .push(format!("{topic}: {} messages, not analysed", d.len()));
             continue;
         }
-        let grid = regularise(
+        let mut grid = regularise(
             topic,
             times_s(&d.time_ns),
             columns,
@@ -280,7 +279,7 @@ pub fn from_wvbi_log(
                             envelope_only: sidewalk,
                             sample_rate_hz: grid.sample_rate_hz,
                             start_s: grid.start_s,
-                            samples_mps2: grid.columns[index].clone(),
+                            samples_mps2: std::mem::take(&mut grid.columns[index]),
                             source: format!("{topic} {field}[{i}] ({label})"),
                         });
                     }
@@ -297,7 +296,7 @@ pub fn from_wvbi_log(
                         envelope_only: false,
                         sample_rate_hz: grid.sample_rate_hz,
                         start_s: grid.start_s,
-                        samples_mps2: grid.columns[index].clone(),
+                        samples_mps2: std::mem::take(&mut grid.columns[index]),
                         source: format!("{topic} {field}"),
                     });
                 }

@@ -142,6 +142,20 @@ impl ChannelData {
             .collect()
     }
 
+    /// Every value's series, in message-value order, in one pass over the messages.
+    pub fn columns(&self) -> Vec<Vec<f64>> {
+        let n = self.len();
+        let mut columns: Vec<Vec<f64>> = (0..self.width).map(|_| Vec::with_capacity(n)).collect();
+        if self.width > 0 {
+            for message in self.values.chunks_exact(self.width) {
+                for (c, v) in columns.iter_mut().zip(message) {
+                    c.push(*v);
+                }
+            }
+        }
+        columns
+    }
+
     /// The series of one field at one entry (`entry` 0 for scalars).
     pub fn series(&self, field: &str, entry: usize) -> Option<Vec<f64>> {
         self.spec
