@@ -233,3 +233,81 @@ fn nan_in_a_wvbi_log_leaves_that_signal_out() {
     assert_eq!(t.comfort.len(), 1);
     assert_eq!(t.comfort[0].axis, "vertical");
 }
+
+#[test]
+fn fast_logs_can_be_decimated_first() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("fast.mcap");
+    ExampleLog {
+        duration_s: 20.0,
+        rate_hz: 1000.0,
+        ..ExampleLog::default()
+    }
+    .write(&log)
+    .unwrap();
+    let options = AnalysisOptions {
+        max_rate_hz: Some(250.0),
+        ..AnalysisOptions::default()
+    };
+    let t = analysis::analyze_logs(std::slice::from_ref(&log), None, &options);
+    let notes = t.runs[0].notes.clone().unwrap();
+    assert!(
+        notes.contains("decimated from 1000 Hz to 250 Hz"),
+        "{notes}"
+    );
+    let seat = t.comfort.iter().find(|r| r.axis == "vertical").unwrap();
+    assert_eq!(seat.sample_rate_hz, 250.0);
+    close(
+        seat.weighted_rms_mps2,
+        0.683900,
+        0.01 * 0.6839,
+        "seat Wk after decimation",
+    );
+    // The sidewalk's 2.5 Hz crest is far inside the passband: the peak barely moves.
+    let p = t
+        .peak_envelope
+        .iter()
+        .find(|r| r.location == "sidewalk" && r.axis == "vertical" && r.point_index == 5)
+        .unwrap();
+    close(
+        p.peak_mps2,
+        example::SIDEWALK_VERTICAL_MPS2 * (PI * 77.0 / 154.0).sin(),
+        1e-3,
+        "decimated peak",
+    );
+}
+
+#[test]
+fn a_log_without_analysed_channels_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("wind_only.mcap");
+    let mut w = RunLogWriter::create(
+        &log,
+        &RunMetadata {
+            run_id: "w".into(),
+            ..Default::default()
+        },
+        "",
+    )
+    .unwrap();
+    let u = w
+        .add_channel(
+            ChannelSpec::reserved(Reserved::WindFieldU, 10.0, vec!["p0".into()])
+                .with_x_m(vec![0.0]),
+        )
+        .unwrap();
+    for k in 0..50 {
+        w.write(u, wvbi::log::step_time_ns(k, 10.0), &[20.0])
+            .unwrap();
+    }
+    w.finish().unwrap();
+    let t = analysis::analyze_logs(&[log], None, &AnalysisOptions::default());
+    assert_eq!(t.runs[0].status, "ok");
+    assert!(
+        t.runs[0]
+            .notes
+            .as_deref()
+            .unwrap()
+            .contains("none of the channels")
+    );
+}

@@ -43,6 +43,10 @@ pub struct AnalysisOptions {
     pub band_range_hz: (f64, f64),
     /// A folder whose `<curve>.csv` files replace the embedded limit curves of that name.
     pub limits_dir: Option<std::path::PathBuf>,
+    /// Acceleration signals sampled faster than this are decimated first, by the largest integer
+    /// factor that keeps the rate at or above it, with `signal::Decimator`'s anti-alias filter
+    /// (none: analyse at the logged rate).
+    pub max_rate_hz: Option<f64>,
 }
 
 impl Default for AnalysisOptions {
@@ -55,6 +59,7 @@ impl Default for AnalysisOptions {
             welch_segment_s: 4.0,
             band_range_hz: (0.5, 80.0),
             limits_dir: None,
+            max_rate_hz: None,
         }
     }
 }
@@ -294,7 +299,47 @@ pub fn rows(
     let mut notes = extracted.notes;
     let mut t = Tables::default();
     let limits = Limits::load(o.limits_dir.as_deref(), &o.irwin_multipliers)?;
-    for s in &extracted.signals {
+    if extracted.signals.is_empty() && extracted.tyres.is_none() {
+        notes.push(
+            "the log has none of the channels the analysis reads (seat, sidewalk, control points, tyre forces); no metrics".into(),
+        );
+    }
+    let mut decimators: Vec<signal::Decimator> = Vec::new();
+    let mut decimated_notes: std::collections::BTreeMap<(u64, u64), usize> = Default::default();
+    let mut signals = extracted.signals;
+    for s in &mut signals {
+        let Some(max) = o.max_rate_hz else { break };
+        let factor = (s.sample_rate_hz / max).floor() as usize;
+        if factor < 2 || signal::check_finite(&s.samples_mps2).is_err() {
+            continue;
+        }
+        let fs = s.sample_rate_hz;
+        let d = match decimators
+            .iter()
+            .position(|d| d.factor == factor && d.sample_rate_hz == fs)
+        {
+            Some(i) => &decimators[i],
+            None => {
+                let d = signal::Decimator::new(factor, fs, &signal::DecimatorOptions::default())
+                    .map_err(sig_err(s, "decimation"))?;
+                decimators.push(d);
+                decimators.last().expect("just pushed")
+            }
+        };
+        s.samples_mps2 = d.decimate(&s.samples_mps2);
+        s.sample_rate_hz = d.output_rate_hz();
+        *decimated_notes
+            .entry((fs.to_bits(), s.sample_rate_hz.to_bits()))
+            .or_insert(0) += 1;
+    }
+    for ((from, to), count) in decimated_notes {
+        notes.push(format!(
+            "{count} signals decimated from {} Hz to {} Hz (anti-alias FIR) before the metrics",
+            f64::from_bits(from),
+            f64::from_bits(to)
+        ));
+    }
+    for s in &signals {
         if let Err(e) = signal::check_finite(&s.samples_mps2) {
             let time = match e {
                 signal::SignalError::NonFinite { index, .. } => {

@@ -27,6 +27,9 @@ pub struct Args {
     /// embedded ones of the same name.
     #[arg(long)]
     pub limits: Option<std::path::PathBuf>,
+    /// Decimate signals logged faster than this (Hz) before the metrics, with an anti-alias filter.
+    #[arg(long)]
+    pub max_rate_hz: Option<f64>,
     /// Leave out the spectra table's rows.
     #[arg(long)]
     pub no_spectra: bool,
@@ -43,11 +46,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     {
         anyhow::bail!("--vertical-f0-hz must be a positive frequency, got {f0}");
     }
+    if let Some(r) = args.max_rate_hz
+        && !(r.is_finite() && r > 0.0)
+    {
+        anyhow::bail!("--max-rate-hz must be a positive rate, got {r}");
+    }
     let options = AnalysisOptions {
         vertical_f0_hz: args.vertical_f0_hz,
         irwin_multipliers: args.irwin_multipliers.clone(),
         spectra: !args.no_spectra,
         limits_dir: args.limits.clone(),
+        max_rate_hz: args.max_rate_hz,
         ..AnalysisOptions::default()
     };
     let tables = analysis::analyze_logs(&args.logs, map.as_ref(), &options);
