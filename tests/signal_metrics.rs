@@ -171,3 +171,58 @@ fn non_finite_and_empty_records_are_errors() {
     assert!(crest_factor(&[0.0; 4]).is_err());
     assert!(running_rms(&x, 100.0, 0.0, Integration::Exponential).is_err());
 }
+
+#[test]
+fn every_record_function_names_the_first_non_finite_sample() {
+    use wvbi::signal::{
+        Weighting, Window, amplitude_spectrum, band_rms_fft, third_octave_bands,
+        weight_in_frequency_domain, welch_psd,
+    };
+    let mut x = vec![0.5; 64];
+    x[9] = f64::INFINITY;
+    let bands = third_octave_bands(1.0, 10.0).unwrap();
+    let is_nine = |e: SignalError| matches!(e, SignalError::NonFinite { index: 9, .. });
+    assert!(is_nine(band_rms_fft(&x, 100.0, &bands).unwrap_err()));
+    assert!(is_nine(
+        amplitude_spectrum(&x, 100.0, Window::Hann).unwrap_err()
+    ));
+    assert!(is_nine(welch_psd(&x, 100.0, 16).unwrap_err()));
+    assert!(is_nine(
+        weight_in_frequency_domain(&Weighting::Wd.params(), &x, 100.0).unwrap_err()
+    ));
+    assert!(is_nine(vdv(&x, 100.0).unwrap_err()));
+    assert!(is_nine(crest_factor(&x).unwrap_err()));
+    assert!(is_nine(
+        mtvv(&x, 100.0, 1.0, Integration::Exponential).unwrap_err()
+    ));
+}
+
+#[test]
+fn comfort_metrics_in_one_call_with_either_realisation() {
+    // Raw 6.3 Hz unit sine over 20 s (126 periods: periodic record), Wk: a_w = 0.745557
+    // (table). Frequency domain: exact (1e-6, the table's rounding). Biquads: the filter's
+    // 0.5 % plus the start from rest, a transient of finite energy whose share of the mean
+    // square falls as 1/T (it decays with the 0.4 Hz high-pass, rate 1.78 /s); allowance 0.3 %
+    // at T = 20 s (about 0.1 % is seen).
+    use wvbi::signal::{FilterDesign, Realisation, comfort_metrics};
+    let fs = 1000.0;
+    let x = sine(6.3, fs, 20.0);
+    let wk = Weighting::Wk.params();
+    let fd = ComfortOptions {
+        realisation: Realisation::FrequencyDomain,
+        ..ComfortOptions::default()
+    };
+    let m = comfort_metrics(&x, fs, &wk, &fd).unwrap();
+    assert!((m.weighted_rms_mps2 - 0.745557).abs() < 1e-6);
+    for design in [FilterDesign::Matched, FilterDesign::Bilinear] {
+        let opts = ComfortOptions {
+            realisation: Realisation::Biquads(design),
+            ..ComfortOptions::default()
+        };
+        let m = comfort_metrics(&x, fs, &wk, &opts).unwrap();
+        assert!(
+            (m.weighted_rms_mps2 / 0.745557 - 1.0).abs() < 0.008,
+            "{design:?}"
+        );
+    }
+}
