@@ -257,6 +257,7 @@ fn fast_logs_can_be_decimated_first() {
     );
     let seat = t.comfort.iter().find(|r| r.axis == "vertical").unwrap();
     assert_eq!(seat.sample_rate_hz, 250.0);
+    assert_eq!(seat.weighting_method, "frequency_domain");
     close(
         seat.weighted_rms_mps2,
         0.683900,

@@ -239,6 +239,10 @@ fn json_log_through_a_map_gives_the_oracle_values() {
     let comfort = batch(&out, "comfort");
     assert_eq!(comfort.num_rows(), 1);
     assert_eq!(strings(&comfort, "weighting"), vec![Some("Wk".into())]);
+    assert_eq!(
+        strings(&comfort, "weighting_method"),
+        vec![Some("filter".into())]
+    );
     assert_eq!(strings(&comfort, "location"), vec![Some("seat".into())]);
     // The reference sheet's |Wk(4 Hz)| / sqrt(2) for a 1 m/s2 sine (the log is in g).
     close(

@@ -76,7 +76,7 @@ fn golden_columns_of_schema_version_1() {
         ),
         (
             "comfort",
-            "run_id:string location:string axis:string weighting:string weighted_rms_mps2:double mtvv_mps2:double vdv_mps175:double crest_factor:double peak_mps2:double unweighted_peak_mps2:double comfort_class:string additional_methods_advised:bool duration_s:double sample_rate_hz:double",
+            "run_id:string location:string axis:string weighting:string weighting_method:string weighted_rms_mps2:double mtvv_mps2:double vdv_mps175:double crest_factor:double peak_mps2:double unweighted_peak_mps2:double comfort_class:string additional_methods_advised:bool duration_s:double sample_rate_hz:double",
         ),
         (
             "third_octave",
@@ -122,6 +122,7 @@ fn written_file_has_schema_and_versions() {
         location: "seat".into(),
         axis: "vertical".into(),
         weighting: "Wk".into(),
+        weighting_method: "filter".into(),
         weighted_rms_mps2: 0.5,
         mtvv_mps2: 0.6,
         vdv_mps175: 1.0,

@@ -3,7 +3,7 @@
 //!
 //! | signal | comfort | third_octave | peak_envelope | spectra |
 //! |---|---|---|---|---|
-//! | seat (kind `seat`) | Wk vertical, Wd lateral/longitudinal | FDP 1 min, reduced comfort | - | yes |
+//! | seat (kind `seat`) | Wk vertical, Wd lateral/longitudinal (filter at >= 512 Hz, else in the frequency domain) | FDP 1 min, reduced comfort | - | yes |
 //! | control point (kind `deck`) | - | ISO 2631-2 base x each Irwin multiplier (vertical, lateral) | yes | yes |
 //! | sidewalk point (array) | - | - | yes | - |
 //!
@@ -77,10 +77,22 @@ pub fn seat_weighting(axis: Axis) -> Weighting {
     }
 }
 
+/// Below this rate the weighting filters lose accuracy above about 0.1 fs (signal's note), so
+/// the weighting is applied in the frequency domain instead (exact for the record taken as
+/// periodic).
+pub const FILTER_MIN_RATE_HZ: f64 = 512.0;
+
 fn comfort_row(run_id: &str, s: &Signal) -> Result<ComfortRow, AnalysisError> {
     let w = seat_weighting(s.axis);
-    let filter = WeightingFilter::standard(w, s.sample_rate_hz).map_err(sig_err(s, "weighting"))?;
-    let weighted = filter.filter(&s.samples_mps2);
+    let (weighted, method) = if s.sample_rate_hz >= FILTER_MIN_RATE_HZ {
+        let filter =
+            WeightingFilter::standard(w, s.sample_rate_hz).map_err(sig_err(s, "weighting"))?;
+        (filter.filter(&s.samples_mps2), "filter")
+    } else {
+        let x = signal::weight_in_frequency_domain(&w.params(), &s.samples_mps2, s.sample_rate_hz)
+            .map_err(sig_err(s, "weighting"))?;
+        (x, "frequency_domain")
+    };
     let m = ComfortMetrics::compute(&weighted, s.sample_rate_hz, &ComfortOptions::default())
         .map_err(sig_err(s, "comfort metrics"))?;
     Ok(ComfortRow {
@@ -88,6 +100,7 @@ fn comfort_row(run_id: &str, s: &Signal) -> Result<ComfortRow, AnalysisError> {
         location: s.location.clone(),
         axis: s.axis.name().into(),
         weighting: w.name().into(),
+        weighting_method: method.into(),
         weighted_rms_mps2: m.weighted_rms_mps2,
         mtvv_mps2: m.mtvv_mps2,
         vdv_mps175: m.vdv_mps175,

@@ -61,6 +61,8 @@ table! {
         axis: String,
         /// The frequency weighting (`Wk`, `Wd`, ...).
         weighting: String,
+        /// How it was applied: `filter` (cascaded biquads, at >= 512 Hz) or `frequency_domain`.
+        weighting_method: String,
         /// Weighted rms over the record, m/s2.
         weighted_rms_mps2: f64,
         /// MTVV (exponential running rms, tau 1 s), m/s2.
