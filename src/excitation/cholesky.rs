@@ -1,0 +1,139 @@
+//! Dense Cholesky factorisation of small symmetric matrices in packed lower storage, f64, with a
+//! reported diagonal-jitter fallback for matrices that are not numerically positive definite.
+//!
+//! Storage: row-major lower triangle, element (i, k) with k <= i at `i (i + 1) / 2 + k`, so that
+//! every row is contiguous and the factorisation is a sequence of contiguous dot products
+//! (Cholesky-Banachiewicz), which the compiler vectorises. The operation order is fixed, so the
+//! result does not depend on anything but the input.
+
+/// The number of stored elements of an `n x n` packed lower triangle.
+pub fn packed_len(n: usize) -> usize {
+    n * (n + 1) / 2
+}
+
+/// The offset of row `i` in packed lower storage.
+pub fn row_start(i: usize) -> usize {
+    i * (i + 1) / 2
+}
+
+/// The diagonal jitters tried, in order, when a matrix is not positive definite: the matrix
+/// becomes (A + delta I) / (1 + delta), which keeps a unit diagonal unit.
+pub const JITTERS: [f64; 5] = [1e-12, 1e-10, 1e-8, 1e-6, 1e-4];
+
+/// A dot product with four independent accumulators (fixed order, vectorisable).
+#[inline]
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0f64; 4];
+    let mut ca = a.chunks_exact(4);
+    let mut cb = b.chunks_exact(4);
+    for (x, y) in (&mut ca).zip(&mut cb) {
+        acc[0] += x[0] * y[0];
+        acc[1] += x[1] * y[1];
+        acc[2] += x[2] * y[2];
+        acc[3] += x[3] * y[3];
+    }
+    let mut tail = 0.0;
+    for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
+        tail += x * y;
+    }
+    (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
+}
+
+/// Factors the packed lower matrix `a` (`n x n`) in place into L with L L^T = A. On failure
+/// returns the row whose pivot was not positive; `a` is then partly overwritten.
+pub fn factor_in_place(a: &mut [f64], n: usize) -> Result<(), usize> {
+    debug_assert_eq!(a.len(), packed_len(n));
+    for i in 0..n {
+        let ri = row_start(i);
+        for k in 0..i {
+            let rk = row_start(k);
+            let (done, row_i) = a.split_at_mut(ri);
+            let row_k = &done[rk..rk + k + 1];
+            let s = row_i[k] - dot(&row_i[..k], &row_k[..k]);
+            row_i[k] = s / row_k[k];
+        }
+        let row_i = &mut a[ri..ri + i + 1];
+        let pivot = row_i[i] - dot(&row_i[..i], &row_i[..i]);
+        if pivot.is_nan() || pivot <= 0.0 {
+            return Err(i);
+        }
+        row_i[i] = pivot.sqrt();
+    }
+    Ok(())
+}
+
+/// Factors `a` in place; if it is not positive definite, retries with each of [`JITTERS`] on a
+/// copy of the original kept in `backup`. Returns the jitter used (0 when none was needed), or the
+/// largest jitter tried when every attempt failed.
+pub fn factor_with_jitter(a: &mut [f64], n: usize, backup: &mut Vec<f64>) -> Result<f64, f64> {
+    backup.clear();
+    backup.extend_from_slice(a);
+    if factor_in_place(a, n).is_ok() {
+        return Ok(0.0);
+    }
+    for jitter in JITTERS {
+        a.copy_from_slice(backup);
+        let scale = 1.0 / (1.0 + jitter);
+        for i in 0..n {
+            a[row_start(i) + i] += jitter;
+        }
+        a.iter_mut().for_each(|x| *x *= scale);
+        if factor_in_place(a, n).is_ok() {
+            return Ok(jitter);
+        }
+    }
+    Err(JITTERS[JITTERS.len() - 1])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// L L^T reproduces a random SPD matrix (B B^T + n I) to rounding.
+    #[test]
+    fn factor_reproduces_the_matrix() {
+        let n = 13;
+        let b: Vec<f64> = (0..n * n)
+            .map(|i| ((i * 37 % 101) as f64) / 50.0 - 1.0)
+            .collect();
+        let full = |i: usize, k: usize| -> f64 {
+            (0..n).map(|j| b[i * n + j] * b[k * n + j]).sum::<f64>()
+                + if i == k { n as f64 } else { 0.0 }
+        };
+        let mut a = vec![0.0; packed_len(n)];
+        for i in 0..n {
+            for k in 0..=i {
+                a[row_start(i) + k] = full(i, k);
+            }
+        }
+        factor_in_place(&mut a, n).unwrap();
+        for i in 0..n {
+            for k in 0..=i {
+                let llt = dot(
+                    &a[row_start(i)..row_start(i) + k + 1],
+                    &a[row_start(k)..row_start(k) + k + 1],
+                );
+                assert!((llt - full(i, k)).abs() < 1e-12 * full(i, i), "({i}, {k})");
+            }
+        }
+    }
+
+    /// A rank-one all-ones matrix (coherence at f = 0) fails, the fallback jitter rescues it.
+    #[test]
+    fn singular_matrix_needs_and_reports_jitter() {
+        let n = 5;
+        let mut a = vec![1.0; packed_len(n)];
+        assert!(factor_in_place(&mut a.clone(), n).is_err());
+        let mut backup = Vec::new();
+        let jitter = factor_with_jitter(&mut a, n, &mut backup).unwrap();
+        assert!(jitter > 0.0);
+        // An indefinite matrix fails with every jitter.
+        let mut a = vec![0.0; packed_len(2)];
+        a[0] = 1.0;
+        a[1] = 2.0;
+        a[2] = 1.0;
+        assert_eq!(factor_with_jitter(&mut a, 2, &mut backup), Err(1e-4));
+    }
+}
