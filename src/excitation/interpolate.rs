@@ -1,1 +1,141 @@
-//! wip
+//! The wind at a moving point (the vehicle) from the field points around it (reference/wind.md
+//! section 6): linear interpolation between the two field points that bracket the vehicle's
+//! station along its path, and linear interpolation in time between field steps.
+//!
+//! Interpolation loses variance: mid-way between two points of correlation rho the variance is
+//! sigma^2 (1 + rho) / 2 (about 0.86 sigma^2 for u at 10 m spacing and 30 m/s, a 7 % loss in
+//! sigma; see the test `tests/wind_statistics.rs`), and a vehicle passing points every ds at
+//! speed V sees a spurious line at V / ds Hz. Keep the field points along the path at <= 5 m
+//! spacing, or simulate points along the vehicle path.
+
+use super::{Component, ExcitationError, WindField};
+
+/// Field points along a path, by station (distance along the path, e.g. the deck's x).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LineInterpolator {
+    stations_m: Vec<f64>,
+    points: Vec<usize>,
+}
+
+impl LineInterpolator {
+    /// From (station, field point index) pairs; stations must be finite and distinct. `field`
+    /// names the input in errors.
+    pub fn new(
+        mut stations: Vec<(f64, usize)>,
+        field: &str,
+    ) -> Result<LineInterpolator, ExcitationError> {
+        if stations.is_empty() {
+            return Err(ExcitationError::invalid(
+                field,
+                "no field points along the path: expected at least one",
+            ));
+        }
+        if let Some((s, p)) = stations.iter().find(|(s, _)| !s.is_finite()) {
+            return Err(ExcitationError::invalid(
+                field,
+                format!("station {s} of point {p} is not finite"),
+            ));
+        }
+        stations.sort_by(|a, b| a.0.total_cmp(&b.0));
+        if let Some(w) = stations.windows(2).find(|w| w[0].0 == w[1].0) {
+            return Err(ExcitationError::invalid(
+                field,
+                format!(
+                    "points {} and {} share station {} m: expected distinct stations",
+                    w[0].1, w[1].1, w[0].0
+                ),
+            ));
+        }
+        Ok(LineInterpolator {
+            stations_m: stations.iter().map(|s| s.0).collect(),
+            points: stations.iter().map(|s| s.1).collect(),
+        })
+    }
+
+    /// The field points whose y and z are within `tolerance_m` of the path's, by their x.
+    pub fn along_x(
+        field: &WindField,
+        y_m: f64,
+        z_m: f64,
+        tolerance_m: f64,
+    ) -> Result<LineInterpolator, ExcitationError> {
+        let pairs = field
+            .points_m
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| (p[1] - y_m).abs() <= tolerance_m && (p[2] - z_m).abs() <= tolerance_m)
+            .map(|(i, p)| (p[0], i))
+            .collect();
+        LineInterpolator::new(pairs, "points")
+    }
+
+    /// The two bracketing field points and the weight of the second: the value is
+    /// `(1 - w) x[a] + w x[b]`. Outside the stations the nearest end point is used (w = 0).
+    pub fn weights(&self, station_m: f64) -> (usize, usize, f64) {
+        let s = &self.stations_m;
+        let i = s.partition_point(|&v| v <= station_m);
+        if i == 0 {
+            (self.points[0], self.points[0], 0.0)
+        } else if i == s.len() {
+            let last = self.points[s.len() - 1];
+            (last, last, 0.0)
+        } else {
+            let w = (station_m - s[i - 1]) / (s[i] - s[i - 1]);
+            (self.points[i - 1], self.points[i], w)
+        }
+    }
+
+    /// The fluctuation of `component` at `station_m` and time step `step`.
+    pub fn at_step(
+        &self,
+        field: &WindField,
+        component: Component,
+        station_m: f64,
+        step: usize,
+    ) -> f64 {
+        let (a, b, w) = self.weights(station_m);
+        let step = step % field.grid.steps;
+        (1.0 - w) * field.series(component, a)[step] + w * field.series(component, b)[step]
+    }
+
+    /// The fluctuation of `component` at `station_m` and time `time_s`, linear in time between
+    /// steps (the field is periodic with its duration).
+    pub fn at_time(
+        &self,
+        field: &WindField,
+        component: Component,
+        station_m: f64,
+        time_s: f64,
+    ) -> f64 {
+        let steps = field.grid.steps;
+        let s = (time_s / field.grid.dt_s).rem_euclid(steps as f64);
+        let i = (s.floor() as usize).min(steps - 1);
+        let t = s - i as f64;
+        (1.0 - t) * self.at_step(field, component, station_m, i)
+            + t * self.at_step(field, component, station_m, i + 1)
+    }
+
+    /// The mean speed at `station_m`, interpolated the same way.
+    pub fn mean_speed_mps(&self, field: &WindField, station_m: f64) -> f64 {
+        let (a, b, w) = self.weights(station_m);
+        (1.0 - w) * field.mean_speed_mps[a] + w * field.mean_speed_mps[b]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn weights_bracket_the_station() {
+        let li = LineInterpolator::new(vec![(20.0, 2), (0.0, 0), (10.0, 1)], "p").unwrap();
+        assert_eq!(li.weights(5.0), (0, 1, 0.5));
+        assert_eq!(li.weights(12.5), (1, 2, 0.25));
+        assert_eq!(li.weights(-3.0), (0, 0, 0.0));
+        assert_eq!(li.weights(25.0), (2, 2, 0.0));
+        assert_eq!(li.weights(10.0), (1, 2, 0.0));
+        let err = LineInterpolator::new(vec![(1.0, 0), (1.0, 3)], "p").unwrap_err();
+        assert!(err.to_string().contains("share station"), "{err}");
+        assert!(LineInterpolator::new(vec![], "p").is_err());
+    }
+}

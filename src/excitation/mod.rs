@@ -30,9 +30,9 @@ pub mod veers;
 pub mod wind_config;
 
 pub use coherence::Davenport;
-//WIP pub use interpolate::LineInterpolator;
+pub use interpolate::LineInterpolator;
 pub use mean_wind::{MeanWind, TerrainCategory};
-//WIP pub use road::{RoadProfile, RoadSpec, RoadSpectrum, TrackCoherence};
+pub use road::{RoadProfile, RoadSpec, RoadSpectrum, TrackCoherence};
 pub use spectrum::{Component, Turbulence};
 pub use veers::{TimeGrid, WindField, WindSpec};
 
