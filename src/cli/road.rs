@@ -59,7 +59,12 @@ fn write_csv(path: &Path, profile: &RoadProfile) -> anyhow::Result<()> {
     let file = std::fs::File::create(&tmp)?;
     let mut out = std::io::BufWriter::new(file);
     writeln!(out, "x_m,track_1_m,track_2_m")?;
-    for (k, (a, b)) in profile.covered(0).iter().zip(profile.covered(1)).enumerate() {
+    for (k, (a, b)) in profile
+        .covered(0)
+        .iter()
+        .zip(profile.covered(1))
+        .enumerate()
+    {
         let x = profile.start_m + k as f64 * profile.step_m;
         writeln!(out, "{x},{a:e},{b:e}")?;
     }

@@ -9,7 +9,7 @@ use wvbi::config::SourceFile;
 use wvbi::excitation::veers;
 use wvbi::excitation::wind_config::WindConfig;
 use wvbi::excitation::{Component, WindField};
-use wvbi::log::{ChannelSpec, Reserved, RunLogWriter, RunMetadata};
+use wvbi::log::{ChannelSpec, Reserved, RunLogWriter, RunMetadata, WriterOptions};
 
 /// Arguments of `wvbi wind`.
 #[derive(Debug, ClapArgs)]
@@ -67,7 +67,14 @@ fn write_log(path: &std::path::Path, cfg: &WindConfig, field: &WindField) -> any
         solver: "veers".into(),
         parameters,
     };
-    let mut log = RunLogWriter::create(path, &run, &cfg.resolved_toml)?;
+    // Full-mantissa floats barely compress: zstd level 1, and blocks of a minute of field
+    // (chunks of a few hundred kB) rather than the default second.
+    let options = WriterOptions {
+        block_duration_ns: 60_000_000_000,
+        zstd_level: 1,
+        ..WriterOptions::default()
+    };
+    let mut log = RunLogWriter::create_with_options(path, &run, &cfg.resolved_toml, options)?;
     let labels: Vec<String> = (0..n).map(|j| format!("p{j}")).collect();
     let coord = |i: usize| field.points_m.iter().map(|p| p[i]).collect::<Vec<f64>>();
     let speeds = serde_json::to_string(&field.mean_speed_mps)?;

@@ -44,18 +44,41 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// Factors the packed lower matrix `a` (`n x n`) in place into L with L L^T = A. On failure
 /// returns the row whose pivot was not positive; `a` is then partly overwritten.
 pub fn factor_in_place(a: &mut [f64], n: usize) -> Result<(), usize> {
+    factor_skyline(a, n, 0.0)
+}
+
+/// The first column of each row whose entry exceeds `cutoff` in magnitude (the row's envelope:
+/// the leading entries below it are treated as zero), written into `first`.
+pub fn envelope(a: &[f64], n: usize, cutoff: f64, first: &mut Vec<usize>) {
+    first.clear();
+    first.extend((0..n).map(|i| {
+        let row = &a[row_start(i)..row_start(i) + i];
+        row.iter().position(|v| v.abs() > cutoff).unwrap_or(i)
+    }));
+}
+
+/// Envelope (skyline) Cholesky: the leading entries of each row of magnitude `<= cutoff` are set
+/// to zero, then the matrix is factored exactly. L keeps the envelope of A (no fill-in before a
+/// row's first entry), so each dot product runs over the overlap of two envelopes only. With
+/// `cutoff = 0` this is the dense factorisation of `a` itself.
+pub fn factor_skyline(a: &mut [f64], n: usize, cutoff: f64) -> Result<(), usize> {
     debug_assert_eq!(a.len(), packed_len(n));
+    let mut first = Vec::with_capacity(n);
+    envelope(a, n, cutoff, &mut first);
     for i in 0..n {
         let ri = row_start(i);
-        for k in 0..i {
+        let fi = first[i];
+        a[ri..ri + fi].fill(0.0);
+        for k in fi..i {
             let rk = row_start(k);
+            let from = fi.max(first[k]);
             let (done, row_i) = a.split_at_mut(ri);
             let row_k = &done[rk..rk + k + 1];
-            let s = row_i[k] - dot(&row_i[..k], &row_k[..k]);
+            let s = row_i[k] - dot(&row_i[from..k], &row_k[from..k]);
             row_i[k] = s / row_k[k];
         }
         let row_i = &mut a[ri..ri + i + 1];
-        let pivot = row_i[i] - dot(&row_i[..i], &row_i[..i]);
+        let pivot = row_i[i] - dot(&row_i[fi..i], &row_i[fi..i]);
         if pivot.is_nan() || pivot <= 0.0 {
             return Err(i);
         }
@@ -67,10 +90,15 @@ pub fn factor_in_place(a: &mut [f64], n: usize) -> Result<(), usize> {
 /// Factors `a` in place; if it is not positive definite, retries with each of [`JITTERS`] on a
 /// copy of the original kept in `backup`. Returns the jitter used (0 when none was needed), or the
 /// largest jitter tried when every attempt failed.
-pub fn factor_with_jitter(a: &mut [f64], n: usize, backup: &mut Vec<f64>) -> Result<f64, f64> {
+pub fn factor_with_jitter(
+    a: &mut [f64],
+    n: usize,
+    cutoff: f64,
+    backup: &mut Vec<f64>,
+) -> Result<f64, f64> {
     backup.clear();
     backup.extend_from_slice(a);
-    if factor_in_place(a, n).is_ok() {
+    if factor_skyline(a, n, cutoff).is_ok() {
         return Ok(0.0);
     }
     for jitter in JITTERS {
@@ -80,7 +108,7 @@ pub fn factor_with_jitter(a: &mut [f64], n: usize, backup: &mut Vec<f64>) -> Res
             a[row_start(i) + i] += jitter;
         }
         a.iter_mut().for_each(|x| *x *= scale);
-        if factor_in_place(a, n).is_ok() {
+        if factor_skyline(a, n, cutoff).is_ok() {
             return Ok(jitter);
         }
     }
@@ -120,6 +148,42 @@ mod tests {
         }
     }
 
+    /// The skyline factorisation of a matrix with a zero leading block per row equals the dense
+    /// one, and small leading entries are dropped only up to the cutoff.
+    #[test]
+    fn skyline_equals_dense_on_a_banded_matrix() {
+        let n = 20;
+        let mut a = vec![0.0; packed_len(n)];
+        for i in 0..n {
+            for k in 0..=i {
+                let d = (i - k) as f64;
+                // A KMS matrix rho^|i-k| with rho = 0.1: entries fall below 1e-12 after 12.
+                a[row_start(i) + k] = 0.1f64.powf(d);
+            }
+        }
+        let mut dense = a.clone();
+        factor_in_place(&mut dense, n).unwrap();
+        let mut sky = a.clone();
+        factor_skyline(&mut sky, n, 1e-30).unwrap();
+        for (x, y) in dense.iter().zip(&sky) {
+            assert!((x - y).abs() < 1e-15, "{x} vs {y}");
+        }
+        // The analytic factor of the KMS matrix: L_i0 = rho^i, L_ik = rho^(i-k) sqrt(1 - rho^2).
+        let c = 0.99f64.sqrt();
+        for i in 0..n {
+            for k in 0..=i {
+                let want = 0.1f64.powi((i - k) as i32) * if k == 0 { 1.0 } else { c };
+                assert!((dense[row_start(i) + k] - want).abs() < 1e-15, "({i}, {k})");
+            }
+        }
+        // A cutoff of 1e-12 drops the entries rho^12 and beyond: L changes by less than 1e-11.
+        let mut sky = a.clone();
+        factor_skyline(&mut sky, n, 1e-12).unwrap();
+        for (x, y) in dense.iter().zip(&sky) {
+            assert!((x - y).abs() < 1e-11, "{x} vs {y}");
+        }
+    }
+
     /// A rank-one all-ones matrix (coherence at f = 0) fails, the fallback jitter rescues it.
     #[test]
     fn singular_matrix_needs_and_reports_jitter() {
@@ -127,13 +191,13 @@ mod tests {
         let mut a = vec![1.0; packed_len(n)];
         assert!(factor_in_place(&mut a.clone(), n).is_err());
         let mut backup = Vec::new();
-        let jitter = factor_with_jitter(&mut a, n, &mut backup).unwrap();
+        let jitter = factor_with_jitter(&mut a, n, 0.0, &mut backup).unwrap();
         assert!(jitter > 0.0);
         // An indefinite matrix fails with every jitter.
         let mut a = vec![0.0; packed_len(2)];
         a[0] = 1.0;
         a[1] = 2.0;
         a[2] = 1.0;
-        assert_eq!(factor_with_jitter(&mut a, 2, &mut backup), Err(1e-4));
+        assert_eq!(factor_with_jitter(&mut a, 2, 0.0, &mut backup), Err(1e-4));
     }
 }

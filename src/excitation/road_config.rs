@@ -207,7 +207,9 @@ mod tests {
 
     #[test]
     fn bad_road_input_names_the_field() {
-        let e = parse(&ROAD.replace("\"B\"", "\"Q\"")).unwrap_err().to_string();
+        let e = parse(&ROAD.replace("\"B\"", "\"Q\""))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("spectrum.class") && e.contains("\"Q\""), "{e}");
         let e = parse(&ROAD.replace("step_m = 0.02", "step_m = 0.1"))
             .unwrap_err()
@@ -223,12 +225,18 @@ mod tests {
         ))
         .unwrap_err()
         .to_string();
-        assert!(e.contains("tracks.coherence_table[1][1]") && e.contains("1.5"), "{e}");
+        assert!(
+            e.contains("tracks.coherence_table[1][1]") && e.contains("1.5"),
+            "{e}"
+        );
         assert!(e.starts_with("r.toml:"), "{e}");
         let e = parse(&ROAD.replace("spacing_m = 2.2", "spacing_m = 2.2\ncoherence = \"iso\""))
             .unwrap_err()
             .to_string();
-        assert!(e.contains("tracks.coherence") && e.contains("\"iso\""), "{e}");
+        assert!(
+            e.contains("tracks.coherence") && e.contains("\"iso\""),
+            "{e}"
+        );
         let e = parse(&format!("{ROAD}[tyre]\ncontact_length_m = 0.0\n"))
             .unwrap_err()
             .to_string();

@@ -42,6 +42,14 @@ use super::{
 /// only performance; the recurrence of the coherence restarts at each block).
 pub const FREQ_BLOCK: usize = 32;
 
+/// Coherences at or below this value that lead a row of the coherence matrix (all the columns
+/// before the first larger one) are taken as zero, and the factorisation skips them (envelope
+/// Cholesky, [`cholesky::factor_skyline`]). The matrix factored differs from the exact one by at
+/// most 1e-20 per entry, four orders of magnitude below the rounding of its unit diagonal (1.1e-16):
+/// the field is the exact one to rounding, while at high frequencies (where distant points are
+/// uncorrelated) the work falls from N^3/6 to about N b^2/2 for an envelope of width b.
+pub const COHERENCE_CUTOFF: f64 = 1e-20;
+
 /// The time grid of a field and the number of frequencies synthesised.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TimeGrid {
@@ -362,13 +370,11 @@ impl WindSpec {
             .iter()
             .map(|r| (-f * r).exp())
             .collect();
-        let jitter =
-            cholesky::factor_with_jitter(&mut a, n, &mut Vec::new()).map_err(|jitter| {
-                ExcitationError::NotPositiveDefinite {
-                    component,
-                    freq_hz: f,
-                    jitter,
-                }
+        let jitter = cholesky::factor_with_jitter(&mut a, n, COHERENCE_CUTOFF, &mut Vec::new())
+            .map_err(|jitter| ExcitationError::NotPositiveDefinite {
+                component,
+                freq_hz: f,
+                jitter,
             })?;
         let df = self.grid.freq_step_hz();
         for j in 0..n {
@@ -470,6 +476,14 @@ fn component_spectrum(
     let df = grid.freq_step_hz();
     let rates = spec.decay_rates_s(component);
     let steps_q: Vec<f64> = rates.iter().map(|r| (-df * r).exp()).collect();
+    let c = component.index();
+    let same_spectrum: Vec<bool> = (0..n)
+        .map(|j| {
+            j > 0
+                && spec.sigma_mps[j][c] == spec.sigma_mps[j - 1][c]
+                && spec.mean_speed_mps[j] == spec.mean_speed_mps[j - 1]
+        })
+        .collect();
     let mut spectrum = vec![Complex64::new(0.0, 0.0); grid.freq_count * n];
     let first_draw = (component.index() * grid.freq_count * n) as u128;
 
@@ -495,13 +509,11 @@ fn component_spectrum(
                     coh.iter_mut().zip(&steps_q).for_each(|(c, q)| *c *= q);
                 }
                 l.copy_from_slice(&coh);
-                let jitter =
-                    cholesky::factor_with_jitter(&mut l, n, &mut backup).map_err(|jitter| {
-                        ExcitationError::NotPositiveDefinite {
-                            component,
-                            freq_hz: f,
-                            jitter,
-                        }
+                let jitter = cholesky::factor_with_jitter(&mut l, n, COHERENCE_CUTOFF, &mut backup)
+                    .map_err(|jitter| ExcitationError::NotPositiveDefinite {
+                        component,
+                        freq_hz: f,
+                        jitter,
                     })?;
                 if jitter > 0.0 {
                     used.push(Fallback {
@@ -515,9 +527,14 @@ fn component_spectrum(
                     cos[k] = c;
                     sin[k] = s;
                 }
+                let mut amp = 0.0;
                 for (j, xj) in x.iter_mut().enumerate() {
                     let row = &l[row_start(j)..row_start(j) + j + 1];
-                    let amp = (spec.psd(component, j, f) * df / 2.0).sqrt();
+                    // Points with the same spectrum as the previous one (a line at one height)
+                    // share its amplitude: the same bytes, one cube root fewer.
+                    if j == 0 || !same_spectrum[j] {
+                        amp = (spec.psd(component, j, f) * df / 2.0).sqrt();
+                    }
                     *xj = Complex64::new(
                         amp * cholesky::dot(row, &cos[..=j]),
                         amp * cholesky::dot(row, &sin[..=j]),

@@ -21,7 +21,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Davenport, ExcitationError, MeanWind, TerrainCategory, TimeGrid, Turbulence, WindSpec};
+use super::{
+    Davenport, ExcitationError, MeanWind, TerrainCategory, TimeGrid, Turbulence, WindSpec,
+};
 use crate::config::{ConfigError, SourceFile};
 
 /// The paper's time grid, used when `[time]` gives no length.
@@ -271,7 +273,9 @@ fn resolve_time(time: &mut RawTime) -> Result<TimeGrid, ExcitationError> {
         (Some(steps), None, None) => TimeGrid::from_steps(dt_s, steps, time.cutoff_hz, "time"),
         (None, Some(d), None) => TimeGrid::from_duration(dt_s, d, time.cutoff_hz, "time"),
         (None, None, f) => {
-            let f = *time.frequencies.get_or_insert(f.unwrap_or(PAPER_FREQUENCIES));
+            let f = *time
+                .frequencies
+                .get_or_insert(f.unwrap_or(PAPER_FREQUENCIES));
             let cutoff = *time.cutoff_hz.get_or_insert(PAPER_CUTOFF_HZ);
             TimeGrid::from_frequencies(dt_s, f, cutoff, "time")
         }
@@ -366,30 +370,54 @@ mod tests {
     #[test]
     fn bad_input_names_the_field_and_value() {
         let e = err(&LINE.replace("\"II\"", "\"V\""));
-        assert!(e.contains("mean_wind.terrain") && e.contains("\"V\""), "{e}");
+        assert!(
+            e.contains("mean_wind.terrain") && e.contains("\"V\""),
+            "{e}"
+        );
         let e = err(&LINE.replace("speed_mps = 30.0", "speed_mps = -5.0"));
-        assert!(e.contains("mean_wind.reference.speed_mps") && e.contains("-5"), "{e}");
+        assert!(
+            e.contains("mean_wind.reference.speed_mps") && e.contains("-5"),
+            "{e}"
+        );
         let e = err(&LINE.replace("speed_mps = 30.0", "speed_mps = 0.0"));
         assert!(e.contains("mean_wind.reference.speed_mps"), "{e}");
         let e = err(&LINE.replace("steps = 1024", "steps = 1024\ncutoff_hz = 8.0"));
         assert!(e.contains("time.cutoff_hz") && e.contains("Nyquist"), "{e}");
         let e = err(&LINE.replace("count = 4", "count = 0"));
-        assert!(e.contains("points.line.count") && e.contains("empty"), "{e}");
+        assert!(
+            e.contains("points.line.count") && e.contains("empty"),
+            "{e}"
+        );
         let e = err(&LINE.replace("[0.0, 0.0, 50.0], step", "[0.0, 0.0, -2.0], step"));
-        assert!(e.contains("points.line") && e.contains("above ground"), "{e}");
+        assert!(
+            e.contains("points.line") && e.contains("above ground"),
+            "{e}"
+        );
         let e = err(&format!("{LINE}[turbulence]\nlength_scale_u_m = 0.0\n"));
-        assert!(e.contains("turbulence.length_scale_u_m") && e.contains('0'), "{e}");
+        assert!(
+            e.contains("turbulence.length_scale_u_m") && e.contains('0'),
+            "{e}"
+        );
         let e = err(&format!("{LINE}[turbulence]\nlength_ratio_v = -0.25\n"));
-        assert!(e.contains("turbulence.length_ratio_v") && e.contains("-0.25"), "{e}");
+        assert!(
+            e.contains("turbulence.length_ratio_v") && e.contains("-0.25"),
+            "{e}"
+        );
         let list = LINE.replace(
             "line = { start_m = [0.0, 0.0, 50.0], step_m = [10.0, 0.0, 0.0], count = 4 }",
             "list = [[0.0, 0.0, 50.0], [10.0, 0.0, 50.0], [0.0, 0.0, 50.0]]",
         );
         let e = err(&list);
-        assert!(e.contains("points.list[2]") && e.contains("coincides"), "{e}");
+        assert!(
+            e.contains("points.list[2]") && e.contains("coincides"),
+            "{e}"
+        );
         assert!(e.starts_with("w.toml:"), "{e}");
         let e = err(&list.replace("[0.0, 0.0, 50.0]]", "[5.0, 0.0, 0.0]]"));
-        assert!(e.contains("points.list[2]") && e.contains("above ground"), "{e}");
+        assert!(
+            e.contains("points.list[2]") && e.contains("above ground"),
+            "{e}"
+        );
         let e = err(&list.replace(
             "list = [[0.0, 0.0, 50.0], [10.0, 0.0, 50.0], [0.0, 0.0, 50.0]]",
             "list = []",
@@ -399,7 +427,10 @@ mod tests {
             "list = [[0.0, 0.0, 50.0], [10.0, 0.0, 50.0], [0.0, 0.0, 50.0]]",
             "bridge = \"wild.toml\"",
         ));
-        assert!(e.contains("points.bridge") && e.contains("not built yet"), "{e}");
+        assert!(
+            e.contains("points.bridge") && e.contains("not built yet"),
+            "{e}"
+        );
         let e = err(&LINE.replace("seed = 1", "seed = 1\nsead = 2"));
         assert!(e.contains("sead"), "{e}");
         let e = err(&LINE.replace("steps = 1024", "steps = 1024\nduration_s = 10.0"));
