@@ -49,8 +49,13 @@ fn autocorrelation(spec: &WindSpec, c: Component, j: usize) -> Vec<f64> {
     let fft = RealFftPlanner::<f64>::new().plan_fft_inverse(grid.steps);
     let mut input = fft.make_input_vec();
     let df = grid.freq_step_hz();
-    for m in 1..=grid.freq_count {
-        input[m] = Complex64::new(spec.psd(c, j, grid.freq_hz(m)) * df / 2.0, 0.0);
+    for (m, x) in input
+        .iter_mut()
+        .enumerate()
+        .take(grid.freq_count + 1)
+        .skip(1)
+    {
+        *x = Complex64::new(spec.psd(c, j, grid.freq_hz(m)) * df / 2.0, 0.0);
     }
     let mut out = vec![0.0; grid.steps];
     fft.process(&mut input, &mut out).unwrap();
