@@ -87,28 +87,27 @@ pub fn factor_skyline(a: &mut [f64], n: usize, cutoff: f64) -> Result<(), usize>
     Ok(())
 }
 
-/// Factors `a` in place; if it is not positive definite, retries with each of [`JITTERS`] on a
-/// copy of the original kept in `backup`. Returns the jitter used (0 when none was needed), or the
-/// largest jitter tried when every attempt failed.
+/// Factors `original` into `work` (same length); if it is not positive definite, retries with
+/// each of [`JITTERS`]. Returns the jitter used (0 when none was needed), or the largest jitter
+/// tried when every attempt failed.
 pub fn factor_with_jitter(
-    a: &mut [f64],
+    original: &[f64],
+    work: &mut [f64],
     n: usize,
     cutoff: f64,
-    backup: &mut Vec<f64>,
 ) -> Result<f64, f64> {
-    backup.clear();
-    backup.extend_from_slice(a);
-    if factor_skyline(a, n, cutoff).is_ok() {
+    work.copy_from_slice(original);
+    if factor_skyline(work, n, cutoff).is_ok() {
         return Ok(0.0);
     }
     for jitter in JITTERS {
-        a.copy_from_slice(backup);
+        work.copy_from_slice(original);
         let scale = 1.0 / (1.0 + jitter);
         for i in 0..n {
-            a[row_start(i) + i] += jitter;
+            work[row_start(i) + i] += jitter;
         }
-        a.iter_mut().for_each(|x| *x *= scale);
-        if factor_skyline(a, n, cutoff).is_ok() {
+        work.iter_mut().for_each(|x| *x *= scale);
+        if factor_skyline(work, n, cutoff).is_ok() {
             return Ok(jitter);
         }
     }
@@ -188,16 +187,17 @@ mod tests {
     #[test]
     fn singular_matrix_needs_and_reports_jitter() {
         let n = 5;
-        let mut a = vec![1.0; packed_len(n)];
+        let a = vec![1.0; packed_len(n)];
         assert!(factor_in_place(&mut a.clone(), n).is_err());
-        let mut backup = Vec::new();
-        let jitter = factor_with_jitter(&mut a, n, 0.0, &mut backup).unwrap();
+        let mut work = a.clone();
+        let jitter = factor_with_jitter(&a, &mut work, n, 0.0).unwrap();
         assert!(jitter > 0.0);
         // An indefinite matrix fails with every jitter.
         let mut a = vec![0.0; packed_len(2)];
         a[0] = 1.0;
         a[1] = 2.0;
         a[2] = 1.0;
-        assert_eq!(factor_with_jitter(&mut a, 2, 0.0, &mut backup), Err(1e-4));
+        let mut work = a.clone();
+        assert_eq!(factor_with_jitter(&a, &mut work, 2, 0.0), Err(1e-4));
     }
 }

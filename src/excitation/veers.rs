@@ -153,8 +153,10 @@ impl TimeGrid {
     }
 
     /// `freq_count` frequencies up to `cutoff_hz` (the paper's "N_f frequencies up to f_up"):
-    /// the smallest step count whose frequency step puts the last of them at or below the cut-off,
-    /// N_t = ceil(N_f / (f_up dt)), so df = 1 / (N_t dt) <= f_up / N_f.
+    /// the smallest step count N_t >= N_f / (f_up dt) whose only prime factors are 2, 3, 5 and 7
+    /// (a fast FFT length: the exact 42667 of the paper's case has a large prime factor and costs
+    /// several times more), so df = 1 / (N_t dt) <= f_up / N_f and the last frequency is at or
+    /// below the cut-off (the paper's case: N_t = 42875 = 35^3, df = 0.011662 Hz, top 11.942 Hz).
     pub fn from_frequencies(
         dt_s: f64,
         freq_count: usize,
@@ -170,8 +172,8 @@ impl TimeGrid {
             ));
         }
         let mut steps = (freq_count as f64 / (cutoff_hz * dt_s) - 1e-9).ceil() as usize;
-        // The last frequency must stay below Nyquist.
-        while TimeGrid::max_freq_count(steps) < freq_count {
+        // The last frequency must stay below Nyquist, and the FFT length should be smooth.
+        while TimeGrid::max_freq_count(steps) < freq_count || !is_smooth(steps) {
             steps += 1;
         }
         Ok(TimeGrid {
@@ -200,6 +202,19 @@ impl TimeGrid {
     pub fn top_freq_hz(&self) -> f64 {
         self.freq_hz(self.freq_count)
     }
+}
+
+/// Whether `n` has no prime factor above 7.
+fn is_smooth(mut n: usize) -> bool {
+    if n == 0 {
+        return false;
+    }
+    for p in [2, 3, 5, 7] {
+        while n.is_multiple_of(p) {
+            n /= p;
+        }
+    }
+    n == 1
 }
 
 /// A validated description of a wind field: points, their mean speeds and turbulence, coherence
@@ -365,16 +380,19 @@ impl WindSpec {
     ) -> Result<(Vec<f64>, f64), ExcitationError> {
         let n = self.point_count();
         let f = self.grid.freq_hz(m);
-        let mut a: Vec<f64> = self
+        let coh: Vec<f64> = self
             .decay_rates_s(component)
             .iter()
             .map(|r| (-f * r).exp())
             .collect();
-        let jitter = cholesky::factor_with_jitter(&mut a, n, COHERENCE_CUTOFF, &mut Vec::new())
-            .map_err(|jitter| ExcitationError::NotPositiveDefinite {
-                component,
-                freq_hz: f,
-                jitter,
+        let mut a = vec![0.0; coh.len()];
+        let jitter =
+            cholesky::factor_with_jitter(&coh, &mut a, n, COHERENCE_CUTOFF).map_err(|jitter| {
+                ExcitationError::NotPositiveDefinite {
+                    component,
+                    freq_hz: f,
+                    jitter,
+                }
             })?;
         let df = self.grid.freq_step_hz();
         for j in 0..n {
@@ -498,7 +516,6 @@ fn component_spectrum(
             let f0 = grid.freq_hz(m0);
             let mut coh: Vec<f64> = rates.iter().map(|r| (-f0 * r).exp()).collect();
             let mut l = vec![0.0; coh.len()];
-            let mut backup = Vec::new();
             let mut cos = vec![0.0; n];
             let mut sin = vec![0.0; n];
             let mut used = Vec::new();
@@ -508,8 +525,7 @@ fn component_spectrum(
                 if i > 0 {
                     coh.iter_mut().zip(&steps_q).for_each(|(c, q)| *c *= q);
                 }
-                l.copy_from_slice(&coh);
-                let jitter = cholesky::factor_with_jitter(&mut l, n, COHERENCE_CUTOFF, &mut backup)
+                let jitter = cholesky::factor_with_jitter(&coh, &mut l, n, COHERENCE_CUTOFF)
                     .map_err(|jitter| ExcitationError::NotPositiveDefinite {
                         component,
                         freq_hz: f,
@@ -877,7 +893,9 @@ mod tests {
         let g = TimeGrid::default();
         assert_eq!(g.freq_count, 1024);
         assert!(g.top_freq_hz() <= 12.0);
-        assert!((g.freq_step_hz() - 12.0 / 1024.0).abs() < 1e-6);
-        assert_eq!(g.steps, 42_667);
+        // df = 1 / (N_t dt) within 1 % below 12 / 1024 (N_t the next smooth length after 42667).
+        assert!(g.freq_step_hz() <= 12.0 / 1024.0);
+        assert!(g.freq_step_hz() > 0.99 * 12.0 / 1024.0);
+        assert_eq!(g.steps, 42_875);
     }
 }
