@@ -57,8 +57,10 @@ pub fn kaimal_fraction_below(freq_hz: f64, length_m: f64, speed_mps: f64, a: f64
 }
 
 /// Turbulence parameters: intensities and length scales relative to u, and the spectrum's
-/// constants. Defaults are the paper's (after Stroemmen 2006).
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// constants. Defaults are the paper's (after Stroemmen 2006). This is also the `[turbulence]`
+/// table of the wind configuration (every field optional), checked by [`Turbulence::validate`].
+#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct Turbulence {
     /// L_u, m (paper: 100 m).
     pub length_scale_u_m: f64,

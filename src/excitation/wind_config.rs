@@ -76,38 +76,6 @@ fn one() -> f64 {
     1.0
 }
 
-/// `[turbulence]`: the fields of [`Turbulence`], each defaulting to the paper's value.
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields, default)]
-pub struct RawTurbulence {
-    /// L_u, m.
-    pub length_scale_u_m: f64,
-    /// L_v / L_u.
-    pub length_ratio_v: f64,
-    /// L_w / L_u.
-    pub length_ratio_w: f64,
-    /// I_v / I_u.
-    pub intensity_ratio_v: f64,
-    /// I_w / I_u.
-    pub intensity_ratio_w: f64,
-    /// A_u, A_v, A_w.
-    pub spectrum_a: [f64; 3],
-}
-
-impl Default for RawTurbulence {
-    fn default() -> Self {
-        let t = Turbulence::default();
-        RawTurbulence {
-            length_scale_u_m: t.length_scale_u_m,
-            length_ratio_v: t.length_ratio_v,
-            length_ratio_w: t.length_ratio_w,
-            intensity_ratio_v: t.intensity_ratio_v,
-            intensity_ratio_w: t.intensity_ratio_w,
-            spectrum_a: t.spectrum_a,
-        }
-    }
-}
-
 /// `[coherence]`: Davenport decay constants `[along-wind, across-wind, vertical]` per component.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
@@ -164,7 +132,7 @@ pub struct RawWindConfig {
     pub mean_wind: RawMeanWind,
     /// Turbulence parameters.
     #[serde(default)]
-    pub turbulence: RawTurbulence,
+    pub turbulence: Turbulence,
     /// Coherence constants.
     #[serde(default)]
     pub coherence: RawCoherence,
@@ -215,15 +183,7 @@ impl WindConfig {
             }
         }
         .map_err(at)?;
-        let t = &raw.turbulence;
-        let turbulence = Turbulence {
-            length_scale_u_m: t.length_scale_u_m,
-            length_ratio_v: t.length_ratio_v,
-            length_ratio_w: t.length_ratio_w,
-            intensity_ratio_v: t.intensity_ratio_v,
-            intensity_ratio_w: t.intensity_ratio_w,
-            spectrum_a: t.spectrum_a,
-        };
+        let turbulence = raw.turbulence;
         let c = &raw.coherence;
         let coherence = Davenport {
             decay: [c.u, c.v, c.w],
