@@ -1,0 +1,130 @@
+//! `wvbi wind` and `wvbi road` end to end: the files they write hold exactly the library's field
+//! and profiles, and bad input fails with a message naming the field.
+
+use std::process::Command;
+
+use wvbi::config::SourceFile;
+use wvbi::excitation::Component;
+use wvbi::excitation::road;
+use wvbi::excitation::road_config::RoadConfig;
+use wvbi::excitation::veers;
+use wvbi::excitation::wind_config::WindConfig;
+use wvbi::log::LogReader;
+
+fn wvbi(args: &[&std::ffi::OsStr]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_wvbi"))
+        .args(args)
+        .output()
+        .expect("run wvbi")
+}
+
+const WIND: &str = "seed = 4\n[time]\ndt_s = 0.05\nsteps = 600\n[mean_wind]\nterrain = \"III\"\n\
+                    basic_speed_mps = 25.0\n[points]\n\
+                    list = [[0.0, 0.0, 20.0], [5.0, 0.0, 21.0], [10.0, 1.0, 35.0]]\n";
+
+#[test]
+fn wind_log_holds_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg_path = dir.path().join("w.toml");
+    std::fs::write(&cfg_path, WIND).unwrap();
+    let out_path = dir.path().join("w.mcap");
+    let out = wvbi(&[
+        "wind".as_ref(),
+        cfg_path.as_os_str(),
+        "--out".as_ref(),
+        out_path.as_os_str(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let cfg = WindConfig::from_source(&SourceFile::read(&cfg_path).unwrap()).unwrap();
+    let field = veers::generate(&cfg.spec, cfg.seed).unwrap();
+    let log = LogReader::open(&out_path).unwrap();
+    assert_eq!(log.resolved_config().unwrap().unwrap(), cfg.resolved_toml);
+    for (c, topic) in
+        Component::ALL
+            .into_iter()
+            .zip(["/wind/field/u", "/wind/field/v", "/wind/field/w"])
+    {
+        let data = log.read_channel(topic).unwrap();
+        assert_eq!(data.len(), 600);
+        assert_eq!(data.width, 3);
+        assert_eq!(data.time_ns[1], 50_000_000);
+        for j in 0..3 {
+            let mean = if c == Component::U {
+                field.mean_speed_mps[j]
+            } else {
+                0.0
+            };
+            for (step, v) in field.series(c, j).iter().enumerate() {
+                assert_eq!(
+                    data.values[step * 3 + j],
+                    v + mean,
+                    "{topic} point {j} step {step}"
+                );
+            }
+        }
+        assert_eq!(data.spec.z_m.as_deref(), Some(&[20.0, 21.0, 35.0][..]));
+        let speeds: Vec<f64> = serde_json::from_str(&data.spec.extra["mean_speed_mps"]).unwrap();
+        assert_eq!(speeds, field.mean_speed_mps);
+    }
+}
+
+#[test]
+fn road_csv_holds_the_profiles() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg_path = concat!(env!("CARGO_MANIFEST_DIR"), "/data/road/example.toml");
+    let out_path = dir.path().join("r.csv");
+    let out = wvbi(&[
+        "road".as_ref(),
+        cfg_path.as_ref(),
+        "--out".as_ref(),
+        out_path.as_os_str(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let cfg = RoadConfig::from_source(&SourceFile::read(cfg_path).unwrap()).unwrap();
+    let profile = road::generate(&cfg.spec, cfg.seed).unwrap();
+    let text = std::fs::read_to_string(&out_path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("x_m,track_1_m,track_2_m"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), profile.covered);
+    for (k, row) in rows.iter().enumerate().step_by(101) {
+        assert!((row[0] - (-60.0 + 0.02 * k as f64)).abs() < 1e-9);
+        assert_eq!(row[1], profile.tracks[0][k]);
+        assert_eq!(row[2], profile.tracks[1][k]);
+    }
+}
+
+#[test]
+fn bad_input_fails_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg_path = dir.path().join("w.toml");
+    std::fs::write(
+        &cfg_path,
+        WIND.replace("terrain = \"III\"", "terrain = \"V\""),
+    )
+    .unwrap();
+    let out_path = dir.path().join("w.mcap");
+    let out = wvbi(&[
+        "wind".as_ref(),
+        cfg_path.as_os_str(),
+        "--out".as_ref(),
+        out_path.as_os_str(),
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("mean_wind.terrain") && err.contains("\"V\""),
+        "{err}"
+    );
+    assert!(!out_path.exists());
+}
