@@ -1,0 +1,203 @@
+//! Dense Cholesky factorisation of small symmetric matrices in packed lower storage, f64, with a
+//! reported diagonal-jitter fallback for matrices that are not numerically positive definite.
+//!
+//! Storage: row-major lower triangle, element (i, k) with k <= i at `i (i + 1) / 2 + k`, so that
+//! every row is contiguous and the factorisation is a sequence of contiguous dot products
+//! (Cholesky-Banachiewicz), which the compiler vectorises. The operation order is fixed, so the
+//! result does not depend on anything but the input.
+
+/// The number of stored elements of an `n x n` packed lower triangle.
+pub fn packed_len(n: usize) -> usize {
+    n * (n + 1) / 2
+}
+
+/// The offset of row `i` in packed lower storage.
+pub fn row_start(i: usize) -> usize {
+    i * (i + 1) / 2
+}
+
+/// The diagonal jitters tried, in order, when a matrix is not positive definite: the matrix
+/// becomes (A + delta I) / (1 + delta), which keeps a unit diagonal unit.
+pub const JITTERS: [f64; 5] = [1e-12, 1e-10, 1e-8, 1e-6, 1e-4];
+
+/// A dot product with four independent accumulators (fixed order, vectorisable).
+#[inline]
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0f64; 4];
+    let mut ca = a.chunks_exact(4);
+    let mut cb = b.chunks_exact(4);
+    for (x, y) in (&mut ca).zip(&mut cb) {
+        acc[0] += x[0] * y[0];
+        acc[1] += x[1] * y[1];
+        acc[2] += x[2] * y[2];
+        acc[3] += x[3] * y[3];
+    }
+    let mut tail = 0.0;
+    for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
+        tail += x * y;
+    }
+    (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
+}
+
+/// Factors the packed lower matrix `a` (`n x n`) in place into L with L L^T = A. On failure
+/// returns the row whose pivot was not positive; `a` is then partly overwritten.
+pub fn factor_in_place(a: &mut [f64], n: usize) -> Result<(), usize> {
+    factor_skyline(a, n, 0.0)
+}
+
+/// The first column of each row whose entry exceeds `cutoff` in magnitude (the row's envelope:
+/// the leading entries below it are treated as zero), written into `first`.
+pub fn envelope(a: &[f64], n: usize, cutoff: f64, first: &mut Vec<usize>) {
+    first.clear();
+    first.extend((0..n).map(|i| {
+        let row = &a[row_start(i)..row_start(i) + i];
+        row.iter().position(|v| v.abs() > cutoff).unwrap_or(i)
+    }));
+}
+
+/// Envelope (skyline) Cholesky: the leading entries of each row of magnitude `<= cutoff` are set
+/// to zero, then the matrix is factored exactly. L keeps the envelope of A (no fill-in before a
+/// row's first entry), so each dot product runs over the overlap of two envelopes only. With
+/// `cutoff = 0` this is the dense factorisation of `a` itself.
+pub fn factor_skyline(a: &mut [f64], n: usize, cutoff: f64) -> Result<(), usize> {
+    debug_assert_eq!(a.len(), packed_len(n));
+    let mut first = Vec::with_capacity(n);
+    envelope(a, n, cutoff, &mut first);
+    for i in 0..n {
+        let ri = row_start(i);
+        let fi = first[i];
+        a[ri..ri + fi].fill(0.0);
+        for k in fi..i {
+            let rk = row_start(k);
+            let from = fi.max(first[k]);
+            let (done, row_i) = a.split_at_mut(ri);
+            let row_k = &done[rk..rk + k + 1];
+            let s = row_i[k] - dot(&row_i[from..k], &row_k[from..k]);
+            row_i[k] = s / row_k[k];
+        }
+        let row_i = &mut a[ri..ri + i + 1];
+        let pivot = row_i[i] - dot(&row_i[fi..i], &row_i[fi..i]);
+        if pivot.is_nan() || pivot <= 0.0 {
+            return Err(i);
+        }
+        row_i[i] = pivot.sqrt();
+    }
+    Ok(())
+}
+
+/// Factors `original` into `work` (same length); if it is not positive definite, retries with
+/// each of [`JITTERS`]. Returns the jitter used (0 when none was needed), or the largest jitter
+/// tried when every attempt failed.
+pub fn factor_with_jitter(
+    original: &[f64],
+    work: &mut [f64],
+    n: usize,
+    cutoff: f64,
+) -> Result<f64, f64> {
+    work.copy_from_slice(original);
+    if factor_skyline(work, n, cutoff).is_ok() {
+        return Ok(0.0);
+    }
+    for jitter in JITTERS {
+        work.copy_from_slice(original);
+        let scale = 1.0 / (1.0 + jitter);
+        for i in 0..n {
+            work[row_start(i) + i] += jitter;
+        }
+        work.iter_mut().for_each(|x| *x *= scale);
+        if factor_skyline(work, n, cutoff).is_ok() {
+            return Ok(jitter);
+        }
+    }
+    Err(JITTERS[JITTERS.len() - 1])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// L L^T reproduces a random SPD matrix (B B^T + n I) to rounding.
+    #[test]
+    fn factor_reproduces_the_matrix() {
+        let n = 13;
+        let b: Vec<f64> = (0..n * n)
+            .map(|i| ((i * 37 % 101) as f64) / 50.0 - 1.0)
+            .collect();
+        let full = |i: usize, k: usize| -> f64 {
+            (0..n).map(|j| b[i * n + j] * b[k * n + j]).sum::<f64>()
+                + if i == k { n as f64 } else { 0.0 }
+        };
+        let mut a = vec![0.0; packed_len(n)];
+        for i in 0..n {
+            for k in 0..=i {
+                a[row_start(i) + k] = full(i, k);
+            }
+        }
+        factor_in_place(&mut a, n).unwrap();
+        for i in 0..n {
+            for k in 0..=i {
+                let llt = dot(
+                    &a[row_start(i)..row_start(i) + k + 1],
+                    &a[row_start(k)..row_start(k) + k + 1],
+                );
+                assert!((llt - full(i, k)).abs() < 1e-12 * full(i, i), "({i}, {k})");
+            }
+        }
+    }
+
+    /// The skyline factorisation of a matrix with a zero leading block per row equals the dense
+    /// one, and small leading entries are dropped only up to the cutoff.
+    #[test]
+    fn skyline_equals_dense_on_a_banded_matrix() {
+        let n = 20;
+        let mut a = vec![0.0; packed_len(n)];
+        for i in 0..n {
+            for k in 0..=i {
+                let d = (i - k) as f64;
+                // A KMS matrix rho^|i-k| with rho = 0.1: entries fall below 1e-12 after 12.
+                a[row_start(i) + k] = 0.1f64.powf(d);
+            }
+        }
+        let mut dense = a.clone();
+        factor_in_place(&mut dense, n).unwrap();
+        let mut sky = a.clone();
+        factor_skyline(&mut sky, n, 1e-30).unwrap();
+        for (x, y) in dense.iter().zip(&sky) {
+            assert!((x - y).abs() < 1e-15, "{x} vs {y}");
+        }
+        // The analytic factor of the KMS matrix: L_i0 = rho^i, L_ik = rho^(i-k) sqrt(1 - rho^2).
+        let c = 0.99f64.sqrt();
+        for i in 0..n {
+            for k in 0..=i {
+                let want = 0.1f64.powi((i - k) as i32) * if k == 0 { 1.0 } else { c };
+                assert!((dense[row_start(i) + k] - want).abs() < 1e-15, "({i}, {k})");
+            }
+        }
+        // A cutoff of 1e-12 drops the entries rho^12 and beyond: L changes by less than 1e-11.
+        let mut sky = a.clone();
+        factor_skyline(&mut sky, n, 1e-12).unwrap();
+        for (x, y) in dense.iter().zip(&sky) {
+            assert!((x - y).abs() < 1e-11, "{x} vs {y}");
+        }
+    }
+
+    /// A rank-one all-ones matrix (coherence at f = 0) fails, the fallback jitter rescues it.
+    #[test]
+    fn singular_matrix_needs_and_reports_jitter() {
+        let n = 5;
+        let a = vec![1.0; packed_len(n)];
+        assert!(factor_in_place(&mut a.clone(), n).is_err());
+        let mut work = a.clone();
+        let jitter = factor_with_jitter(&a, &mut work, n, 0.0).unwrap();
+        assert!(jitter > 0.0);
+        // An indefinite matrix fails with every jitter.
+        let mut a = vec![0.0; packed_len(2)];
+        a[0] = 1.0;
+        a[1] = 2.0;
+        a[2] = 1.0;
+        let mut work = a.clone();
+        assert_eq!(factor_with_jitter(&a, &mut work, 2, 0.0), Err(1e-4));
+    }
+}
