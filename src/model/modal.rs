@@ -94,6 +94,8 @@ pub enum ModalError {
 /// A factorised K - sigma M with the model it came from.
 pub struct ShiftedFactor {
     llt: Llt<usize, f64>,
+    /// The shift sigma of K - sigma M.
+    pub sigma: f64,
 }
 
 impl ShiftedFactor {
@@ -104,7 +106,7 @@ impl ShiftedFactor {
             .map_err(|e| ModalError::Factorisation(format!("{e:?}")))?;
         let llt = Llt::try_new_with_symbolic(symbolic, a.as_ref(), Side::Lower)
             .map_err(|e| ModalError::Factorisation(format!("{e:?}")))?;
-        Ok(ShiftedFactor { llt })
+        Ok(ShiftedFactor { llt, sigma })
     }
 
     /// Solves in place for several right-hand sides.
@@ -343,11 +345,11 @@ fn subspace(
         // X_bar = (K - sigma M)^-1 M X.
         let mut xb = y.clone();
         factor.solve_in_place(&mut xb);
-        // Rayleigh-Ritz: K_r = X_bar^T K X_bar, M_r = X_bar^T M X_bar.
-        let kx = sparse_mul(&model.stiffness, &xb);
+        // Rayleigh-Ritz: M_r = X_bar^T M X_bar and, since (K - sigma M) X_bar = Y (Bathe),
+        // K_r = X_bar^T K X_bar = X_bar^T Y + sigma M_r: no product with K needed.
         let mx = sparse_mul(&model.mass, &xb);
-        let kr = xb.transpose() * &kx;
         let mr = xb.transpose() * &mx;
+        let kr = xb.transpose() * &y + &mr * faer::Scale(factor.sigma);
         let (values, vectors) = generalized_dense(&kr, &mr).map_err(|e| match e {
             // The trial vectors collapsed onto one direction: K is singular along it.
             ModalError::Mechanism(_) => ModalError::Mechanism(dominant_motion(&xb, name)),
