@@ -63,3 +63,38 @@ fn deck_description_is_complete() {
     assert!(deck.control_points.iter().any(|c| c.name == "C1"));
     assert_eq!(deck.lanes.len(), 2);
 }
+
+/// Wind points: the deck path at <= 5 m spacing, then the arch, pier and column nodes, heights
+/// above the site's ground (deck at z = 25 m, ground at z = -15 m: 40 m).
+#[test]
+fn wind_points_follow_the_deck_and_the_loaded_members() {
+    use wvbi::model::bridge::MemberGroup;
+    let bridge = Bridge::from_source(&SourceFile::from_text(
+        "wild_bridge.toml",
+        data("wild_bridge.toml"),
+    ))
+    .unwrap();
+    let points = bridge.wind_points(5.0);
+    let deck: Vec<_> = points
+        .iter()
+        .filter(|p| p.group == MemberGroup::Deck)
+        .collect();
+    assert!(
+        deck.windows(2)
+            .all(|w| w[1].x_m > w[0].x_m && w[1].x_m - w[0].x_m <= 5.0 + 1e-9)
+    );
+    assert!(deck.iter().all(|p| (p.height_m - 40.0).abs() < 1e-9));
+    let rib_nodes = bridge
+        .nodes
+        .iter()
+        .filter(|n| n.id.starts_with("rib"))
+        .count();
+    let arch = points
+        .iter()
+        .filter(|p| p.group == MemberGroup::Arch)
+        .count();
+    assert_eq!(arch, rib_nodes);
+    assert!(points.iter().any(|p| p.group == MemberGroup::Pier));
+    // Finer spacing than the deck nodes adds points between them.
+    assert!(bridge.wind_points(1.0).len() > points.len());
+}

@@ -165,6 +165,22 @@ pub struct Bridge {
     pub deck: Option<Deck>,
     pub damping: Rayleigh,
     pub calibration: Vec<CalibrationParameter>,
+    /// z of the ground the wind heights are measured from, m.
+    pub ground_z_m: f64,
+}
+
+/// A point where the wind field is wanted: on the deck path, or a node of a member that carries
+/// wind load (arch, pier, column).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct WindPoint {
+    pub x_m: f64,
+    pub y_m: f64,
+    pub z_m: f64,
+    /// Height above the site's ground, m.
+    pub height_m: f64,
+    pub group: MemberGroup,
+    /// The node, when the point is one (deck points between nodes have none).
+    pub node: Option<usize>,
 }
 
 /// Field path of the i-th item of a list that may start with generated items: generated items
@@ -634,7 +650,15 @@ impl Bridge {
             .transpose()?
             .unwrap_or_default();
 
+        let ground_z_m = raw.site.as_ref().map_or(0.0, |s| s.ground_z_m);
+        if !ground_z_m.is_finite() {
+            return Err(err(
+                "site.ground_z_m",
+                format!("value {ground_z_m} must be finite"),
+            ));
+        }
         Ok(Bridge {
+            ground_z_m,
             name: raw.name.clone(),
             nodes,
             members,
@@ -646,6 +670,67 @@ impl Bridge {
             damping,
             calibration,
         })
+    }
+
+    /// The wind field's points: the deck path (its nodes, and points between them so that
+    /// consecutive points are at most `max_deck_spacing_m` apart, in path order), then every node of
+    /// an arch, pier or column member not already on the path, in node order. Points at or below
+    /// the ground cannot carry a mean wind profile and are left out.
+    pub fn wind_points(&self, max_deck_spacing_m: f64) -> Vec<WindPoint> {
+        let mut points = Vec::new();
+        let mut on_path = vec![false; self.nodes.len()];
+        let point = |x: f64, y: f64, z: f64, group, node| WindPoint {
+            x_m: x,
+            y_m: y,
+            z_m: z,
+            height_m: z - self.ground_z_m,
+            group,
+            node,
+        };
+        if let Some(deck) = &self.deck {
+            for (k, n) in deck.path.iter().enumerate() {
+                let a = &self.nodes[*n];
+                if k > 0 {
+                    let b = &self.nodes[deck.path[k - 1]];
+                    let length = ((a.x_m - b.x_m).powi(2)
+                        + (a.y_m - b.y_m).powi(2)
+                        + (a.z_m - b.z_m).powi(2))
+                    .sqrt();
+                    let pieces = (length / max_deck_spacing_m).ceil().max(1.0) as usize;
+                    for j in 1..pieces {
+                        let t = j as f64 / pieces as f64;
+                        points.push(point(
+                            b.x_m + t * (a.x_m - b.x_m),
+                            b.y_m + t * (a.y_m - b.y_m),
+                            b.z_m + t * (a.z_m - b.z_m),
+                            MemberGroup::Deck,
+                            None,
+                        ));
+                    }
+                }
+                on_path[*n] = true;
+                points.push(point(a.x_m, a.y_m, a.z_m, MemberGroup::Deck, Some(*n)));
+            }
+        }
+        let mut group_of = vec![None; self.nodes.len()];
+        for m in &self.members {
+            if matches!(
+                m.group,
+                MemberGroup::Arch | MemberGroup::Pier | MemberGroup::Column
+            ) {
+                for n in m.nodes {
+                    group_of[n].get_or_insert(m.group);
+                }
+            }
+        }
+        for (n, group) in group_of.iter().enumerate() {
+            if let (Some(g), false) = (group, on_path[n]) {
+                let node = &self.nodes[n];
+                points.push(point(node.x_m, node.y_m, node.z_m, *g, Some(n)));
+            }
+        }
+        points.retain(|p| p.height_m > 0.0);
+        points
     }
 
     /// Index of a node by id.

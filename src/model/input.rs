@@ -45,6 +45,18 @@ pub struct RawBridge {
     /// Parameters `wvbi calibrate` may vary, with bounds.
     #[serde(default)]
     pub calibration: Option<RawCalibration>,
+    /// Where the bridge stands (the wind's height datum).
+    #[serde(default)]
+    pub site: Option<RawSite>,
+}
+
+/// The site: the ground level the mean wind's heights are measured from.
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSite {
+    /// z of the ground (terrain) under the bridge in the model's coordinates, m (default 0).
+    #[serde(default)]
+    pub ground_z_m: f64,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize)]
