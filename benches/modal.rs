@@ -27,7 +27,15 @@ fn frame_text() -> String {
     for i in 0..n {
         for j in 0..n {
             for k in 0..n {
-                writeln!(s, "[[nodes]]\nid = \"{}\"\nx_m = {}\ny_m = {}\nz_m = {}", id(i, j, k), 3.0 * i as f64, 3.0 * j as f64, 3.0 * k as f64).unwrap();
+                writeln!(
+                    s,
+                    "[[nodes]]\nid = \"{}\"\nx_m = {}\ny_m = {}\nz_m = {}",
+                    id(i, j, k),
+                    3.0 * i as f64,
+                    3.0 * j as f64,
+                    3.0 * k as f64
+                )
+                .unwrap();
             }
         }
     }
@@ -43,14 +51,23 @@ fn frame_text() -> String {
                     }
                 }
             }
-            writeln!(s, "[[supports]]\nnode = \"{}\"\nfixed = [\"all\"]", id(i, j, 0)).unwrap();
+            writeln!(
+                s,
+                "[[supports]]\nnode = \"{}\"\nfixed = [\"all\"]",
+                id(i, j, 0)
+            )
+            .unwrap();
         }
     }
     s
 }
 
 fn wild_text() -> String {
-    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/data/bridges/wild_bridge.toml")).unwrap()
+    std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/data/bridges/wild_bridge.toml"
+    ))
+    .unwrap()
 }
 
 fn bridge(text: &str) -> Bridge {
@@ -58,7 +75,8 @@ fn bridge(text: &str) -> Bridge {
 }
 
 fn modes(b: &Bridge) -> usize {
-    let (_, modes, _) = model::analyse_modes(b, ModeRequest::Count(50), ModalParams::default()).unwrap();
+    let (_, modes, _) =
+        model::analyse_modes(b, ModeRequest::Count(50), ModalParams::default()).unwrap();
     modes.eigenvalues.len()
 }
 

@@ -5,6 +5,7 @@
 //! everywhere; panics only for bugs.
 
 pub mod config;
+pub mod dynamics;
 pub mod excitation;
 pub mod log;
 pub mod model;
@@ -12,6 +13,7 @@ pub mod rng;
 pub mod signal;
 pub mod table;
 pub mod units;
+pub mod vehicle;
 
 /// The program version written into every log and table.
 pub const PROGRAM_VERSION: &str = env!("CARGO_PKG_VERSION");

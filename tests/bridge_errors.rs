@@ -47,7 +47,8 @@ fn error_of(text: &str) -> String {
 }
 
 fn modal_error_of(text: &str) -> String {
-    let b = Bridge::from_source(&SourceFile::from_text("bad.toml", text)).unwrap_or_else(|e| panic!("{e}"));
+    let b = Bridge::from_source(&SourceFile::from_text("bad.toml", text))
+        .unwrap_or_else(|e| panic!("{e}"));
     match model::analyse_modes(&b, ModeRequest::Count(3), ModalParams::default()) {
         Ok(_) => panic!("expected a modal error"),
         Err(e) => e.to_string(),
@@ -62,7 +63,10 @@ fn assert_mentions(message: &str, parts: &[&str]) {
 
 #[test]
 fn unknown_field_is_located() {
-    let text = BASE.replace("torsion_constant_m4 = 2e-5", "torsion_constant_m4 = 2e-5\ntorsion_m4 = 1.0");
+    let text = BASE.replace(
+        "torsion_constant_m4 = 2e-5",
+        "torsion_constant_m4 = 2e-5\ntorsion_m4 = 1.0",
+    );
     let e = error_of(&text);
     assert_mentions(&e, &["bad.toml:12:", "sections.s", "torsion_m4"]);
 }
@@ -70,7 +74,10 @@ fn unknown_field_is_located() {
 #[test]
 fn undefined_node_reference() {
     let e = error_of(&BASE.replace("nodes = [\"a\", \"b\"]", "nodes = [\"a\", \"c\"]"));
-    assert_mentions(&e, &["bad.toml:", "members[0].nodes[1]", "`c`", "not defined"]);
+    assert_mentions(
+        &e,
+        &["bad.toml:", "members[0].nodes[1]", "`c`", "not defined"],
+    );
 }
 
 #[test]
@@ -89,17 +96,30 @@ fn coincident_nodes() {
 
 #[test]
 fn reference_vector_parallel_to_member() {
-    let e = error_of(&BASE.replace("material = \"steel\"\n", "material = \"steel\"\nreference_vector = [2.0, 0.0, 0.0]\n"));
+    let e = error_of(&BASE.replace(
+        "material = \"steel\"\n",
+        "material = \"steel\"\nreference_vector = [2.0, 0.0, 0.0]\n",
+    ));
     assert_mentions(&e, &["members[0].reference_vector", "parallel"]);
 }
 
 #[test]
 fn non_positive_stiffness_and_mass() {
     let e = error_of(&BASE.replace("elastic_modulus_pa = 210e9", "elastic_modulus_pa = -210e9"));
-    assert_mentions(&e, &["bad.toml:3:", "materials.steel.elastic_modulus_pa", "-210000000000", "positive"]);
+    assert_mentions(
+        &e,
+        &[
+            "bad.toml:3:",
+            "materials.steel.elastic_modulus_pa",
+            "-210000000000",
+            "positive",
+        ],
+    );
     let e = error_of(&BASE.replace("area_m2 = 0.01", "area_m2 = 0.0"));
     assert_mentions(&e, &["sections.s.area_m2", "positive"]);
-    let e = error_of(&(BASE.to_string() + "[[springs]]\nnode = \"b\"\ntranslational_npm = [0.0, -5.0, 0.0]\n"));
+    let e = error_of(
+        &(BASE.to_string() + "[[springs]]\nnode = \"b\"\ntranslational_npm = [0.0, -5.0, 0.0]\n"),
+    );
     assert_mentions(&e, &["springs[0].translational_npm[1]", "-5"]);
     let e = error_of(&(BASE.to_string() + "[[masses]]\nnode = \"b\"\nmass_kg = -3.0\n"));
     assert_mentions(&e, &["masses[0].mass_kg", "-3"]);
@@ -118,7 +138,8 @@ fn mechanism_names_the_free_dofs() {
 
 #[test]
 fn floating_node_is_a_mechanism() {
-    let text = BASE.to_string() + "[[nodes]]\nid = \"lost\"\nx_m = 9.0\ny_m = 0.0\nz_m = 0.0\n[[masses]]\nnode = \"lost\"\nmass_kg = 1.0\nrotary_inertia_kgm2 = [1.0, 1.0, 1.0]\n";
+    let text = BASE.to_string()
+        + "[[nodes]]\nid = \"lost\"\nx_m = 9.0\ny_m = 0.0\nz_m = 0.0\n[[masses]]\nnode = \"lost\"\nmass_kg = 1.0\nrotary_inertia_kgm2 = [1.0, 1.0, 1.0]\n";
     let e = modal_error_of(&text);
     assert_mentions(&e, &["mechanism", "lost.ux"]);
 }
@@ -133,7 +154,10 @@ fn dofs_without_mass_or_stiffness() {
 #[test]
 fn bad_support_dof_name() {
     let e = error_of(&BASE.replace("fixed = [\"all\"]", "fixed = [\"uq\"]"));
-    assert_mentions(&e, &["supports[0].fixed[0]", "`uq`", "ux, uy, uz, rx, ry, rz"]);
+    assert_mentions(
+        &e,
+        &["supports[0].fixed[0]", "`uq`", "ux, uy, uz, rx, ry, rz"],
+    );
 }
 
 #[test]
@@ -158,7 +182,11 @@ fn wrong_type_is_located() {
 
 #[test]
 fn parametric_arch_errors_name_the_parameter() {
-    let wild = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/data/bridges/wild_bridge.toml")).unwrap();
+    let wild = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/data/bridges/wild_bridge.toml"
+    ))
+    .unwrap();
     let e = error_of(&wild.replace("arch_span_m = 70.0", "arch_span_m = 700.0"));
     assert_mentions(&e, &["arch_bridge.arch_span_m", "700"]);
     let e = error_of(&wild.replace("deck_section = \"deck\"", "deck_section = \"slab\""));

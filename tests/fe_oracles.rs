@@ -378,15 +378,32 @@ fn bearing_stiffness_by_hand() {
 fn calibrate_recovers_two_perturbed_parameters() {
     use wvbi::model::calibrate::{self, CalibrationParams, TargetMode};
     let n = 8;
-    let supports = support("n0", "\"ux\", \"uy\", \"uz\", \"rx\"") + &support(&format!("n{n}"), "\"uy\", \"uz\"");
-    let deck = "[deck]\nhalf_width_m = 0.5\npath = [".to_string() + &(0..=n).map(|i| format!("\"n{i}\"")).collect::<Vec<_>>().join(", ") + "]\n";
+    let supports = support("n0", "\"ux\", \"uy\", \"uz\", \"rx\"")
+        + &support(&format!("n{n}"), "\"uy\", \"uz\"");
+    let deck = "[deck]\nhalf_width_m = 0.5\npath = [".to_string()
+        + &(0..=n)
+            .map(|i| format!("\"n{i}\""))
+            .collect::<Vec<_>>()
+            .join(", ")
+        + "]\n";
     let calibration = "[calibration]\nparameters = [\n  { path = \"sections.s.second_moment_y_m4\", min = 1e-5, max = 1e-4 },\n  { path = \"sections.s.second_moment_z_m4\", min = 2e-6, max = 5e-5 },\n]\n";
-    let truth = line_bridge(n, [1.0, 0.0, 0.0], "", &(supports.clone() + &deck + calibration));
+    let truth = line_bridge(
+        n,
+        [1.0, 0.0, 0.0],
+        "",
+        &(supports.clone() + &deck + calibration),
+    );
     let b = bridge(&truth);
-    let (_, _, summary) = model::analyse_modes(&b, ModeRequest::Count(6), ModalParams::default()).unwrap();
+    let (_, _, summary) =
+        model::analyse_modes(&b, ModeRequest::Count(6), ModalParams::default()).unwrap();
     let targets: Vec<TargetMode> = summary
         .iter()
-        .filter(|m| matches!(m.kind, wvbi::model::ModeKind::Lateral | wvbi::model::ModeKind::Vertical))
+        .filter(|m| {
+            matches!(
+                m.kind,
+                wvbi::model::ModeKind::Lateral | wvbi::model::ModeKind::Vertical
+            )
+        })
         .take(4)
         .map(|m| TargetMode {
             frequency_hz: m.frequency_hz,
@@ -395,13 +412,31 @@ fn calibrate_recovers_two_perturbed_parameters() {
         .collect();
     assert_eq!(targets.len(), 4);
     let perturbed = truth
-        .replace(&format!("second_moment_y_m4 = {IY:e}"), &format!("second_moment_y_m4 = {:e}", 1.3 * IY))
-        .replace(&format!("second_moment_z_m4 = {IZ:e}"), &format!("second_moment_z_m4 = {:e}", 0.75 * IZ));
+        .replace(
+            &format!("second_moment_y_m4 = {IY:e}"),
+            &format!("second_moment_y_m4 = {:e}", 1.3 * IY),
+        )
+        .replace(
+            &format!("second_moment_z_m4 = {IZ:e}"),
+            &format!("second_moment_z_m4 = {:e}", 0.75 * IZ),
+        );
     assert_ne!(perturbed, truth);
-    let result = calibrate::calibrate(&SourceFile::from_text("perturbed.toml", perturbed), &targets, CalibrationParams::default()).unwrap();
-    let found: Vec<f64> = result.parameters.iter().map(|(_, _, after)| *after).collect();
+    let result = calibrate::calibrate(
+        &SourceFile::from_text("perturbed.toml", perturbed),
+        &targets,
+        CalibrationParams::default(),
+    )
+    .unwrap();
+    let found: Vec<f64> = result
+        .parameters
+        .iter()
+        .map(|(_, _, after)| *after)
+        .collect();
     for (value, exact) in found.iter().zip([IY, IZ]) {
-        assert!((value - exact).abs() / exact < 0.005, "{found:?} vs [{IY}, {IZ}]");
+        assert!(
+            (value - exact).abs() / exact < 0.005,
+            "{found:?} vs [{IY}, {IZ}]"
+        );
     }
     // The written file keeps the rest of the text and holds the calibrated values.
     assert!(result.calibrated_text.contains("[calibration]"));

@@ -25,7 +25,10 @@ pub struct Args {
 
 fn print_pairs(title: &str, pairs: &[Pair]) {
     println!("{title}");
-    println!("  {:>4} {:<10} {:>10} {:>10} {:>8}", "mode", "kind", "target_hz", "model_hz", "error_%");
+    println!(
+        "  {:>4} {:<10} {:>10} {:>10} {:>8}",
+        "mode", "kind", "target_hz", "model_hz", "error_%"
+    );
     for (i, p) in pairs.iter().enumerate() {
         match (&p.computed, p.relative_error()) {
             (Some(c), Some(e)) => println!(
@@ -37,7 +40,14 @@ fn print_pairs(title: &str, pairs: &[Pair]) {
                 100.0 * e,
                 c.index
             ),
-            _ => println!("  {:>4} {:<10} {:>10.4} {:>10} {:>8}", i + 1, p.target.kind.as_str(), p.target.frequency_hz, "-", "unpaired"),
+            _ => println!(
+                "  {:>4} {:<10} {:>10.4} {:>10} {:>8}",
+                i + 1,
+                p.target.kind.as_str(),
+                p.target.frequency_hz,
+                "-",
+                "unpaired"
+            ),
         }
     }
 }
@@ -45,7 +55,8 @@ fn print_pairs(title: &str, pairs: &[Pair]) {
 /// Runs `wvbi calibrate`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let source = SourceFile::read(&args.bridge)?;
-    let targets_text = std::fs::read_to_string(&args.targets).with_context(|| format!("cannot read {}", args.targets.display()))?;
+    let targets_text = std::fs::read_to_string(&args.targets)
+        .with_context(|| format!("cannot read {}", args.targets.display()))?;
     let targets = calibrate::parse_targets(&args.targets.display().to_string(), &targets_text)?;
     let params = CalibrationParams {
         max_evaluations: args.max_evaluations,
@@ -63,7 +74,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         result.objective_before, result.objective_after, result.evaluations
     );
     if let Some(out) = &args.write {
-        wvbi::config::write_atomic(out, result.calibrated_text.as_bytes()).with_context(|| format!("writing {}", out.display()))?;
+        wvbi::config::write_atomic(out, result.calibrated_text.as_bytes())
+            .with_context(|| format!("writing {}", out.display()))?;
         println!("wrote {}", out.display());
     }
     Ok(())

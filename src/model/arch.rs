@@ -121,7 +121,10 @@ pub fn expand(raw: &mut RawBridge) -> Result<(), ExpandError> {
     let pier_elements = arch.pier_elements.max(1) as usize;
     for (p, x) in arch.pier_positions_m.iter().enumerate() {
         let top = deck_node(*x);
-        let height = arch.pier_heights_m.as_ref().map_or(arch.pier_height_m, |h| h[p]);
+        let height = arch
+            .pier_heights_m
+            .as_ref()
+            .map_or(arch.pier_height_m, |h| h[p]);
         let base_z = deck_z - height;
         let mut previous = format!("pier{p}_0");
         node(&mut nodes, previous.clone(), *x, 0.0, base_z);
@@ -304,12 +307,19 @@ fn check(arch: &RawArchBridge) -> Result<(), ExpandError> {
         if h.len() != arch.pier_positions_m.len() {
             return Err((
                 "arch_bridge.pier_heights_m".into(),
-                format!("has {} values but pier_positions_m has {}: give one height per pier", h.len(), arch.pier_positions_m.len()),
+                format!(
+                    "has {} values but pier_positions_m has {}: give one height per pier",
+                    h.len(),
+                    arch.pier_positions_m.len()
+                ),
             ));
         }
         for (i, v) in h.iter().enumerate() {
             if !(*v > 0.0 && v.is_finite()) {
-                return Err((format!("arch_bridge.pier_heights_m[{i}]"), format!("value {v} must be a positive number")));
+                return Err((
+                    format!("arch_bridge.pier_heights_m[{i}]"),
+                    format!("value {v} must be a positive number"),
+                ));
             }
         }
     }

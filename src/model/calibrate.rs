@@ -101,12 +101,23 @@ pub fn parse_targets(name: &str, text: &str) -> Result<Vec<TargetMode>, Calibrat
         file: format!("{name}:{line}"),
         message,
     };
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let (header_line, header) = lines.next().ok_or_else(|| err(1, "no header line (expected `mode,frequency_hz,kind`)".into()))?;
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let (header_line, header) = lines.next().ok_or_else(|| {
+        err(
+            1,
+            "no header line (expected `mode,frequency_hz,kind`)".into(),
+        )
+    })?;
     let columns: Vec<&str> = header.split(',').map(str::trim).collect();
     let col = |c: &str| columns.iter().position(|x| *x == c);
     let (Some(fc), Some(kc)) = (col("frequency_hz"), col("kind")) else {
-        return Err(err(header_line + 1, format!("header `{header}` must name the columns frequency_hz and kind")));
+        return Err(err(
+            header_line + 1,
+            format!("header `{header}` must name the columns frequency_hz and kind"),
+        ));
     };
     let mut targets = Vec::new();
     for (i, line) in lines {
@@ -115,11 +126,22 @@ pub fn parse_targets(name: &str, text: &str) -> Result<Vec<TargetMode>, Calibrat
             .get(fc)
             .and_then(|c| c.parse().ok())
             .filter(|f: &f64| *f > 0.0 && f.is_finite())
-            .ok_or_else(|| err(i + 1, format!("frequency_hz `{}` must be a positive number", cells.get(fc).unwrap_or(&""))))?;
+            .ok_or_else(|| {
+                err(
+                    i + 1,
+                    format!(
+                        "frequency_hz `{}` must be a positive number",
+                        cells.get(fc).unwrap_or(&"")
+                    ),
+                )
+            })?;
         let kind_text = cells.get(kc).copied().unwrap_or("");
         let kind = ModeKind::parse(kind_text)
             .ok_or_else(|| err(i + 1, format!("kind `{kind_text}` is not one of lateral, vertical, torsional, longitudinal, mixed")))?;
-        targets.push(TargetMode { frequency_hz: f, kind });
+        targets.push(TargetMode {
+            frequency_hz: f,
+            kind,
+        });
     }
     if targets.is_empty() {
         return Err(err(header_line + 1, "no targets after the header".into()));
@@ -133,7 +155,10 @@ pub fn pair(targets: &[TargetMode], computed: &[ModeSummary]) -> (Vec<Pair>, Vec
     let pairs = targets
         .iter()
         .map(|t| {
-            let found = computed.iter().enumerate().position(|(i, c)| !used[i] && c.kind == t.kind);
+            let found = computed
+                .iter()
+                .enumerate()
+                .position(|(i, c)| !used[i] && c.kind == t.kind);
             if let Some(i) = found {
                 used[i] = true;
             }
@@ -143,14 +168,22 @@ pub fn pair(targets: &[TargetMode], computed: &[ModeSummary]) -> (Vec<Pair>, Vec
             }
         })
         .collect();
-    let unpaired = computed.iter().zip(&used).filter(|(_, u)| !**u).map(|(c, _)| c.clone()).collect();
+    let unpaired = computed
+        .iter()
+        .zip(&used)
+        .filter(|(_, u)| !**u)
+        .map(|(c, _)| c.clone())
+        .collect();
     (pairs, unpaired)
 }
 
 fn objective(targets: &[TargetMode], computed: &[ModeSummary]) -> f64 {
     let (pairs, unpaired) = pair(targets, computed);
     let top = targets.iter().map(|t| t.frequency_hz).fold(0.0, f64::max);
-    let mut total: f64 = pairs.iter().map(|p| p.relative_error().map_or(1.0, |e| e * e)).sum();
+    let mut total: f64 = pairs
+        .iter()
+        .map(|p| p.relative_error().map_or(1.0, |e| e * e))
+        .sum();
     for c in unpaired {
         if c.frequency_hz < 1.05 * top {
             total += ((1.05 * top - c.frequency_hz) / top).powi(2);
@@ -166,7 +199,9 @@ fn get_path(doc: &DocumentMut, path: &str) -> Option<f64> {
         None => item.as_value()?,
         Some(i) => item.as_array()?.get(i)?,
     };
-    value.as_float().or_else(|| value.as_integer().map(|i| i as f64))
+    value
+        .as_float()
+        .or_else(|| value.as_integer().map(|i| i as f64))
 }
 
 fn walk<'a>(root: &'a Item, path: &str) -> Option<(&'a Item, Option<usize>)> {
@@ -214,17 +249,25 @@ fn round_significant(x: f64, digits: i32) -> f64 {
 }
 
 /// Runs the calibration of `source` against `targets`.
-pub fn calibrate(source: &SourceFile, targets: &[TargetMode], params: CalibrationParams) -> Result<Calibration, CalibrationError> {
+pub fn calibrate(
+    source: &SourceFile,
+    targets: &[TargetMode],
+    params: CalibrationParams,
+) -> Result<Calibration, CalibrationError> {
     let bridge = Bridge::from_source(source)?;
     if bridge.calibration.is_empty() {
         return Err(CalibrationError::NoParameters);
     }
-    let mut doc: DocumentMut = source.text.parse().map_err(|e: toml_edit::TomlError| ConfigError::Field {
-        path: source.path.clone(),
-        location: None,
-        field: String::new(),
-        message: e.to_string(),
-    })?;
+    let mut doc: DocumentMut =
+        source
+            .text
+            .parse()
+            .map_err(|e: toml_edit::TomlError| ConfigError::Field {
+                path: source.path.clone(),
+                location: None,
+                field: String::new(),
+                message: e.to_string(),
+            })?;
     let mut start = Vec::new();
     for p in &bridge.calibration {
         let value = get_path(&doc, &p.path).ok_or_else(|| CalibrationError::Parameter {
@@ -234,13 +277,20 @@ pub fn calibrate(source: &SourceFile, targets: &[TargetMode], params: Calibratio
         if !(value >= p.min && value <= p.max) {
             return Err(CalibrationError::Parameter {
                 path: p.path.clone(),
-                message: format!("the file's value {value} lies outside the bounds [{}, {}]", p.min, p.max),
+                message: format!(
+                    "the file's value {value} lies outside the bounds [{}, {}]",
+                    p.min, p.max
+                ),
             });
         }
         start.push(value);
     }
     let count = (3 * targets.len()).max(targets.len() + 12);
-    let bounds: Vec<(f64, f64)> = bridge.calibration.iter().map(|p| (p.min.ln(), p.max.ln())).collect();
+    let bounds: Vec<(f64, f64)> = bridge
+        .calibration
+        .iter()
+        .map(|p| (p.min.ln(), p.max.ln()))
+        .collect();
     let to_values = |u: &[f64]| -> Vec<f64> {
         u.iter()
             .zip(&bounds)
@@ -255,9 +305,13 @@ pub fn calibrate(source: &SourceFile, targets: &[TargetMode], params: Calibratio
     };
     let summary_of = |text: String| -> Option<Vec<ModeSummary>> {
         let b = Bridge::from_source(&SourceFile::from_text(source.path.clone(), text)).ok()?;
-        super::analyse_modes(&b, ModeRequest::Count(count.min(b.nodes.len() * 6)), ModalParams::default())
-            .ok()
-            .map(|(_, _, s)| s)
+        super::analyse_modes(
+            &b,
+            ModeRequest::Count(count.min(b.nodes.len() * 6)),
+            ModalParams::default(),
+        )
+        .ok()
+        .map(|(_, _, s)| s)
     };
     let before_modes = {
         let b = Bridge::from_source(source)?;
@@ -288,12 +342,18 @@ pub fn calibrate(source: &SourceFile, targets: &[TargetMode], params: Calibratio
     }
     let values = to_values(&best);
     let calibrated_text = text_for(&values, &mut doc);
-    let after_modes = summary_of(calibrated_text.clone()).ok_or_else(|| CalibrationError::Parameter {
-        path: String::new(),
-        message: "the calibrated model failed its modal analysis".into(),
-    })?;
+    let after_modes =
+        summary_of(calibrated_text.clone()).ok_or_else(|| CalibrationError::Parameter {
+            path: String::new(),
+            message: "the calibrated model failed its modal analysis".into(),
+        })?;
     Ok(Calibration {
-        parameters: bridge.calibration.iter().zip(start.iter().zip(&values)).map(|(p, (a, b))| (p.path.clone(), *a, *b)).collect(),
+        parameters: bridge
+            .calibration
+            .iter()
+            .zip(start.iter().zip(&values))
+            .map(|(p, (a, b))| (p.path.clone(), *a, *b))
+            .collect(),
         objective_before: objective(targets, &before_modes),
         objective_after: objective(targets, &after_modes),
         before: pair(targets, &before_modes).0,
@@ -304,13 +364,23 @@ pub fn calibrate(source: &SourceFile, targets: &[TargetMode], params: Calibratio
 }
 
 /// Nelder-Mead on [0, 1]^n (points clamped), deterministic.
-fn nelder_mead(f: &mut impl FnMut(&[f64]) -> f64, start: &[f64], step: f64, budget: usize, tolerance: f64) -> (Vec<f64>, f64) {
+fn nelder_mead(
+    f: &mut impl FnMut(&[f64]) -> f64,
+    start: &[f64],
+    step: f64,
+    budget: usize,
+    tolerance: f64,
+) -> (Vec<f64>, f64) {
     let n = start.len();
     let clamp = |x: Vec<f64>| -> Vec<f64> { x.into_iter().map(|v| v.clamp(0.0, 1.0)).collect() };
     let mut simplex: Vec<Vec<f64>> = vec![start.to_vec()];
     for i in 0..n {
         let mut x = start.to_vec();
-        x[i] = if x[i] + step <= 1.0 { x[i] + step } else { x[i] - step };
+        x[i] = if x[i] + step <= 1.0 {
+            x[i] + step
+        } else {
+            x[i] - step
+        };
         simplex.push(x);
     }
     let mut values: Vec<f64> = simplex.iter().map(|x| f(x)).collect();
@@ -323,8 +393,16 @@ fn nelder_mead(f: &mut impl FnMut(&[f64]) -> f64, start: &[f64], step: f64, budg
         if values[n] - values[0] < tolerance {
             break;
         }
-        let centroid: Vec<f64> = (0..n).map(|j| simplex[..n].iter().map(|x| x[j]).sum::<f64>() / n as f64).collect();
-        let along = |t: f64| clamp((0..n).map(|j| centroid[j] + t * (simplex[n][j] - centroid[j])).collect());
+        let centroid: Vec<f64> = (0..n)
+            .map(|j| simplex[..n].iter().map(|x| x[j]).sum::<f64>() / n as f64)
+            .collect();
+        let along = |t: f64| {
+            clamp(
+                (0..n)
+                    .map(|j| centroid[j] + t * (simplex[n][j] - centroid[j]))
+                    .collect(),
+            )
+        };
         let reflected = along(-1.0);
         let fr = f(&reflected);
         used += 1;
@@ -343,7 +421,11 @@ fn nelder_mead(f: &mut impl FnMut(&[f64]) -> f64, start: &[f64], step: f64, budg
             simplex[n] = reflected;
             values[n] = fr;
         } else {
-            let contracted = if fr < values[n] { along(-0.5) } else { along(0.5) };
+            let contracted = if fr < values[n] {
+                along(-0.5)
+            } else {
+                along(0.5)
+            };
             let fc = f(&contracted);
             used += 1;
             if fc < values[n].min(fr) {
@@ -351,13 +433,19 @@ fn nelder_mead(f: &mut impl FnMut(&[f64]) -> f64, start: &[f64], step: f64, budg
                 values[n] = fc;
             } else {
                 for i in 1..=n {
-                    simplex[i] = clamp((0..n).map(|j| simplex[0][j] + 0.5 * (simplex[i][j] - simplex[0][j])).collect());
+                    simplex[i] = clamp(
+                        (0..n)
+                            .map(|j| simplex[0][j] + 0.5 * (simplex[i][j] - simplex[0][j]))
+                            .collect(),
+                    );
                     values[i] = f(&simplex[i]);
                     used += 1;
                 }
             }
         }
     }
-    let best = (0..=n).min_by(|a, b| values[*a].total_cmp(&values[*b])).unwrap_or(0);
+    let best = (0..=n)
+        .min_by(|a, b| values[*a].total_cmp(&values[*b]))
+        .unwrap_or(0);
     (simplex[best].clone(), values[best])
 }

@@ -285,10 +285,15 @@ fn describe_mechanism(
 /// Names the DOFs that move most in the largest trial vector (a mechanism's motion).
 fn dominant_motion(x: &Mat<f64>, name: &impl Fn(usize) -> String) -> String {
     let norms: Vec<f64> = (0..x.ncols()).map(|c| x.col(c).norm_l2()).collect();
-    let best = (0..norms.len()).max_by(|a, b| norms[*a].total_cmp(&norms[*b])).unwrap_or(0);
+    let best = (0..norms.len())
+        .max_by(|a, b| norms[*a].total_cmp(&norms[*b]))
+        .unwrap_or(0);
     let col = x.col(best);
     let max = (0..col.nrows()).map(|i| col[i].abs()).fold(0.0, f64::max);
-    let moving: Vec<String> = (0..col.nrows()).filter(|i| col[*i].abs() > 0.5 * max).map(name).collect();
+    let moving: Vec<String> = (0..col.nrows())
+        .filter(|i| col[*i].abs() > 0.5 * max)
+        .map(name)
+        .collect();
     format!(
         "K is singular: a motion without stiffness moves {}; restrain those DOFs with a support, spring or member",
         list(&moving)
