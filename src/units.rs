@@ -7,6 +7,9 @@ pub const MPS_PER_KMH: f64 = 1000.0 / 3600.0;
 /// Standard gravity, m/s2 (ISO 80000-3, exact by definition).
 pub const STANDARD_GRAVITY_MPS2: f64 = 9.806_65;
 
+/// Air density of the ISO standard atmosphere at sea level (15 degC, 101.325 kPa), kg/m3.
+pub const STANDARD_AIR_DENSITY_KGPM3: f64 = 1.225;
+
 /// Converts a speed in km/h to m/s.
 pub fn kmh_to_mps(speed_kmh: f64) -> f64 {
     speed_kmh * MPS_PER_KMH

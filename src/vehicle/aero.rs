@@ -1,0 +1,227 @@
+//! Quasi-static wind on the truck (paper eqs. 7-8, after Baker and Snaebjornsson et al.).
+//!
+//! Frames and signs (the deck frame, the truck travelling towards +x):
+//! - x along the deck (travel), y horizontal across, positive leeward (the mean wind blows
+//!   towards +y), z up; the truck's left side (seen by the driver) is +y, its right side -y.
+//! - The air velocity at the truck in the deck frame is (w_x, w_y, w_z). With the paper's names
+//!   (U mean wind across the deck, u along the mean wind, v horizontal along the deck, positive
+//!   against the travel, as eq. 7 writes v + V): w_y = U + u, w_x = -v.
+//! - Relative wind (eq. 7): U_R = sqrt(w_y^2 + (V - w_x)^2); yaw angle (eq. 8):
+//!   psi = atan2(w_y, V - w_x), the angle between the relative wind and the heading; positive
+//!   when the wind comes from the -y side. The vertical component does not enter (as in eq. 7).
+//! - Loads with q = rho U_R^2 / 2 (A reference area, h reference height):
+//!   drag F_D = q A C_D (along -x), side F_S = q A C_S (along +y), lift F_L = q A C_L (up),
+//!   roll M_R = q A h C_R (positive overturning towards +y), pitch M_P = q A h C_P (positive nose
+//!   up), yaw M_Y = q A h C_Y (positive turning the nose towards +y). C_S, C_R, C_Y are odd in
+//!   psi, C_D, C_L, C_P even; the table gives psi >= 0 and is interpolated linearly.
+//! - The moments are about the moment reference point: on the road, on the centre line, at
+//!   `moment_reference_x_m` forward of the centre of gravity; the forces act there. The drag is
+//!   balanced by the traction at the road (constant speed), so it only enters through M_P.
+//!
+//! On the body DOFs (centre of gravity at height H above the road, reference point at x_r):
+//! Q_z = F_L, Q_y = F_S, Q_roll = H F_S - M_R, Q_pitch = -M_P - x_r F_L, Q_yaw = M_Y + x_r F_S
+//! (rotations positive about +x, +y, +z by the right-hand rule).
+
+use serde::Serialize;
+
+use super::input::RawCoefficients;
+use super::truck::Truck;
+use super::{DOF_COUNT, dof};
+
+/// The six coefficient curves, psi >= 0, linearly interpolated.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CoefficientTable {
+    pub psi_rad: Vec<f64>,
+    /// Per row: C_D, C_S, C_L, C_R, C_P, C_Y.
+    pub rows: Vec<[f64; 6]>,
+}
+
+/// The six coefficients at one yaw angle.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Coefficients {
+    pub drag: f64,
+    pub side: f64,
+    pub lift: f64,
+    pub roll: f64,
+    pub pitch: f64,
+    pub yaw: f64,
+}
+
+/// Which coefficients are odd in psi (side, roll, yaw).
+const ODD: [bool; 6] = [false, true, false, true, false, true];
+const NAMES: [&str; 6] = ["drag", "side", "lift", "roll", "pitch", "yaw"];
+
+impl CoefficientTable {
+    /// Checks the table; an error is (field, message).
+    pub fn from_raw(raw: &RawCoefficients) -> Result<CoefficientTable, (String, String)> {
+        let psi = &raw.psi_deg;
+        let columns = [
+            &raw.drag, &raw.side, &raw.lift, &raw.roll, &raw.pitch, &raw.yaw,
+        ];
+        if psi.len() < 2 {
+            return Err((
+                "psi_deg".into(),
+                format!(
+                    "{} yaw angles given: expected at least 2, from 0 to at least 90 degrees",
+                    psi.len()
+                ),
+            ));
+        }
+        for (i, p) in psi.iter().enumerate() {
+            if !p.is_finite() {
+                return Err((
+                    format!("psi_deg[{i}]"),
+                    format!("value {p} is not a finite angle"),
+                ));
+            }
+        }
+        if psi[0] != 0.0 {
+            return Err((
+                "psi_deg[0]".into(),
+                format!(
+                    "the table starts at psi = {} deg: expected psi = 0 first (negative yaw follows by symmetry)",
+                    psi[0]
+                ),
+            ));
+        }
+        for i in 1..psi.len() {
+            if psi[i] <= psi[i - 1] {
+                return Err((
+                    format!("psi_deg[{i}]"),
+                    format!(
+                        "psi = {} deg after {} deg: expected strictly increasing yaw angles",
+                        psi[i],
+                        psi[i - 1]
+                    ),
+                ));
+            }
+        }
+        let last = psi[psi.len() - 1];
+        if !(90.0..=180.0).contains(&last) {
+            return Err((
+                format!("psi_deg[{}]", psi.len() - 1),
+                format!(
+                    "the table ends at psi = {last} deg: expected it to reach 90 deg (pure crosswind) and stay within 180 deg"
+                ),
+            ));
+        }
+        for (c, column) in columns.iter().enumerate() {
+            if column.len() != psi.len() {
+                return Err((
+                    NAMES[c].into(),
+                    format!(
+                        "{} values for {} yaw angles: expected one coefficient per psi_deg entry",
+                        column.len(),
+                        psi.len()
+                    ),
+                ));
+            }
+            if let Some((i, v)) = column.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                return Err((
+                    format!("{}[{i}]", NAMES[c]),
+                    format!("value {v} is not a finite coefficient"),
+                ));
+            }
+            if ODD[c] && column[0] != 0.0 {
+                return Err((
+                    format!("{}[0]", NAMES[c]),
+                    format!(
+                        "C = {} at psi = 0: the {} coefficient is odd in psi, so it must be 0 there",
+                        column[0], NAMES[c]
+                    ),
+                ));
+            }
+        }
+        Ok(CoefficientTable {
+            psi_rad: psi.iter().map(|p| p.to_radians()).collect(),
+            rows: (0..psi.len())
+                .map(|i| std::array::from_fn(|c| columns[c][i]))
+                .collect(),
+        })
+    }
+
+    /// The coefficients at a yaw angle (any sign): linear interpolation in |psi|, the odd ones
+    /// change sign with psi; beyond the last angle the last row holds.
+    pub fn at(&self, psi_rad: f64) -> Coefficients {
+        let a = psi_rad.abs();
+        let sign = if psi_rad < 0.0 { -1.0 } else { 1.0 };
+        let n = self.psi_rad.len();
+        let k = self.psi_rad.partition_point(|p| *p <= a).clamp(1, n - 1);
+        let (p0, p1) = (self.psi_rad[k - 1], self.psi_rad[k]);
+        let t = ((a - p0) / (p1 - p0)).clamp(0.0, 1.0);
+        let c: [f64; 6] = std::array::from_fn(|j| {
+            let v = self.rows[k - 1][j] + t * (self.rows[k][j] - self.rows[k - 1][j]);
+            if ODD[j] { sign * v } else { v }
+        });
+        Coefficients {
+            drag: c[0],
+            side: c[1],
+            lift: c[2],
+            roll: c[3],
+            pitch: c[4],
+            yaw: c[5],
+        }
+    }
+}
+
+/// The relative wind at the truck (eqs. 7-8).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct RelativeWind {
+    pub speed_mps: f64,
+    pub yaw_rad: f64,
+}
+
+impl RelativeWind {
+    /// From the truck's speed along +x and the air velocity in the deck frame (w_x, w_y, w_z).
+    pub fn new(vehicle_speed_mps: f64, air_velocity_mps: [f64; 3]) -> RelativeWind {
+        let along = vehicle_speed_mps - air_velocity_mps[0];
+        let across = air_velocity_mps[1];
+        RelativeWind {
+            speed_mps: across.hypot(along),
+            yaw_rad: across.atan2(along),
+        }
+    }
+}
+
+/// The six wind loads on the truck.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct WindLoads {
+    pub drag_n: f64,
+    pub side_n: f64,
+    pub lift_n: f64,
+    pub roll_nm: f64,
+    pub pitch_nm: f64,
+    pub yaw_nm: f64,
+}
+
+impl WindLoads {
+    /// The loads of a relative wind (air density in kg/m3).
+    pub fn new(truck: &Truck, wind: RelativeWind, air_density_kgpm3: f64) -> WindLoads {
+        let a = &truck.aerodynamics;
+        let q_area =
+            0.5 * air_density_kgpm3 * wind.speed_mps * wind.speed_mps * a.reference_area_m2;
+        let qah = q_area * a.reference_height_m;
+        let c = a.coefficients.at(wind.yaw_rad);
+        WindLoads {
+            drag_n: q_area * c.drag,
+            side_n: q_area * c.side,
+            lift_n: q_area * c.lift,
+            roll_nm: qah * c.roll,
+            pitch_nm: qah * c.pitch,
+            yaw_nm: qah * c.yaw,
+        }
+    }
+
+    /// The generalised forces on the truck's DOFs (see the module doc).
+    pub fn generalized_forces(&self, truck: &Truck) -> [f64; DOF_COUNT] {
+        let h = truck.geometry.cg_height_above_road_m();
+        let xr = truck.aerodynamics.moment_reference_x_m;
+        let mut q = [0.0; DOF_COUNT];
+        q[dof::BODY_Z] = self.lift_n;
+        q[dof::BODY_Y] = self.side_n;
+        q[dof::ROLL] = h * self.side_n - self.roll_nm;
+        q[dof::PITCH] = -self.pitch_nm - xr * self.lift_n;
+        q[dof::YAW] = self.yaw_nm + xr * self.side_n;
+        q
+    }
+}
