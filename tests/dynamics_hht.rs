@@ -441,3 +441,57 @@ fn bad_parameters_and_sizes_are_errors() {
             .is_err()
     );
 }
+
+#[test]
+fn non_symmetric_systems_use_lu_and_satisfy_the_scheme_equations() {
+    // A 3-DOF chain with a gyroscopic (skew) damping term and a non-symmetric "aeroelastic"
+    // stiffness term, as the modal form with projected C_ae, K_ae will have. Oracle: after one
+    // step the three scheme equations hold (equilibrium at n+1+alpha and the Newmark updates).
+    let (m, mut c, mut k) = chain();
+    c[(0, 1)] += 3.0;
+    c[(1, 0)] -= 3.0;
+    k[(2, 1)] += 40.0;
+    let alpha = -0.1;
+    let dt = 5e-3;
+    let params = HhtParams {
+        alpha,
+        time_step_s: dt,
+    };
+    let mut dense = Hht::new(
+        LinearSystem::new(m.clone(), c.clone(), k.clone()).unwrap(),
+        params,
+    )
+    .unwrap();
+    let mut sparse = Hht::new(
+        LinearSystem::new(to_sparse(&m), to_sparse(&c), to_sparse(&k)).unwrap(),
+        params,
+    )
+    .unwrap();
+    assert!(!dense.is_symmetric() && !sparse.is_symmetric());
+    assert_eq!(dense.factor_kind(), FactorKind::Lu);
+    assert_eq!(sparse.factor_kind(), FactorKind::Lu);
+    let (f0, f1) = ([1.0, -2.0, 0.5], [1.5, -1.0, 0.0]);
+    let s0 = dense
+        .initial_state(vec![0.01, 0.0, -0.02], vec![0.1, 0.2, -0.1], &f0)
+        .unwrap();
+    let (mut sd, mut ss) = (s0.clone(), s0.clone());
+    dense.step(&mut sd, &f0, &f1);
+    sparse.step(&mut ss, &f0, &f1);
+    let (gamma, beta) = (0.5 - alpha, (1.0 - alpha) * (1.0 - alpha) / 4.0);
+    let mv = |a: &Mat<f64>, x: &[f64], i: usize| -> f64 { (0..3).map(|j| a[(i, j)] * x[j]).sum() };
+    for s in [&sd, &ss] {
+        for i in 0..3 {
+            let eq = mv(&m, &s.acceleration, i)
+                + (1.0 + alpha) * (mv(&c, &s.velocity, i) + mv(&k, &s.displacement, i))
+                - alpha * (mv(&c, &s0.velocity, i) + mv(&k, &s0.displacement, i))
+                - ((1.0 + alpha) * f1[i] - alpha * f0[i]);
+            assert!(eq.abs() < 1e-10, "equilibrium residual {eq:e} at {i}");
+            let u = s0.displacement[i]
+                + dt * s0.velocity[i]
+                + dt * dt * ((0.5 - beta) * s0.acceleration[i] + beta * s.acceleration[i]);
+            let v = s0.velocity[i]
+                + dt * ((1.0 - gamma) * s0.acceleration[i] + gamma * s.acceleration[i]);
+            assert!((s.displacement[i] - u).abs() < 1e-15 && (s.velocity[i] - v).abs() < 1e-14);
+        }
+    }
+}

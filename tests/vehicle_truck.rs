@@ -5,7 +5,7 @@
 use faer::Mat;
 use nalgebra::{DMatrix, SymmetricEigen};
 use wvbi::config::SourceFile;
-use wvbi::dynamics::{Hht, HhtParams, LinearSystem};
+use wvbi::dynamics::{FactorKind, Hht, HhtParams, LinearSystem};
 use wvbi::units::STANDARD_GRAVITY_MPS2 as G;
 use wvbi::vehicle::{self, RelativeWind, Truck, TruckModel, WindLoads, dof};
 
@@ -76,6 +76,8 @@ fn static_equilibrium_is_the_initial_state_zero_acceleration() {
     let eq = m.static_equilibrium();
     let system = LinearSystem::new(m.mass.clone(), m.damping.clone(), m.stiffness.clone()).unwrap();
     let mut hht = Hht::new(system, HhtParams::default()).unwrap();
+    // M, C, K of the truck are symmetric, so the effective matrix is factorised by Cholesky.
+    assert_eq!(hht.factor_kind(), FactorKind::Cholesky);
     let mut s = hht
         .initial_state(eq.displacement.to_vec(), vec![0.0; 11], &m.gravity)
         .unwrap();
