@@ -495,3 +495,91 @@ fn non_symmetric_systems_use_lu_and_satisfy_the_scheme_equations() {
         }
     }
 }
+
+#[test]
+fn a_coupled_solver_can_add_springs_by_a_woodbury_update_without_refactoring() {
+    // The direct coupled solver adds a few contact springs to a factorised system. With the
+    // added stiffness U diag(k) U^T and damping U diag(c) U^T (U: n x p), the effective matrix
+    // becomes A + U D U^T, D = damping_factor diag(c) + stiffness_factor diag(k), and
+    // (A + U D U^T)^-1 r = y - Z (D^-1 + U^T Z)^-1 U^T y with y = A^-1 r, Z = A^-1 U (Woodbury).
+    // The extra forces on the rhs are -U diag(c) U^T v_pred - U diag(k) U^T u_pred. Oracle: the
+    // same steps by an integrator built on the full matrices.
+    let (m, c, k) = chain();
+    let params = HhtParams {
+        alpha: -0.05,
+        time_step_s: 2e-3,
+    };
+    let base = Hht::new(
+        LinearSystem::new(to_sparse(&m), to_sparse(&c), to_sparse(&k)).unwrap(),
+        params,
+    )
+    .unwrap();
+    // Two springs: DOF 0 to ground (k 300, c 2) and between DOFs 1 and 2 (k 150, c 1).
+    let u_cols = [[1.0, 0.0, 0.0], [0.0, 1.0, -1.0]];
+    let (kx, cx) = ([300.0, 150.0], [2.0, 1.0]);
+    let add = |a: &Mat<f64>, d: [f64; 2]| {
+        Mat::from_fn(3, 3, |i, j| {
+            a[(i, j)]
+                + (0..2)
+                    .map(|p| u_cols[p][i] * d[p] * u_cols[p][j])
+                    .sum::<f64>()
+        })
+    };
+    let mut full = Hht::new(
+        LinearSystem::new(m.clone(), add(&c, cx), add(&k, kx)).unwrap(),
+        params,
+    )
+    .unwrap();
+
+    let co = *base.coefficients();
+    let d: Vec<f64> = (0..2)
+        .map(|p| co.damping_factor * cx[p] + co.stiffness_factor * kx[p])
+        .collect();
+    // Z = A^-1 U once (a multi-column solve with the existing factor), S = D^-1 + U^T Z (2 x 2).
+    let mut z = Mat::from_fn(3, 2, |i, p| u_cols[p][i]);
+    base.factor().solve_columns_in_place(&mut z);
+    let ut = |p: usize, x: &[f64]| -> f64 { (0..3).map(|i| u_cols[p][i] * x[i]).sum() };
+    let sm = Mat::from_fn(2, 2, |p, q| if p == q { 1.0 / d[p] } else { 0.0 } + (0..3).map(|i| u_cols[p][i] * z[(i, q)]).sum::<f64>());
+    let det = sm[(0, 0)] * sm[(1, 1)] - sm[(0, 1)] * sm[(1, 0)];
+
+    let u0 = vec![0.01, -0.02, 0.03];
+    let mut sf = full
+        .initial_state(u0.clone(), vec![0.0; 3], &[0.0; 3])
+        .unwrap();
+    let mut sb = sf.clone();
+    let mut work = wvbi::dynamics::Workspace::new(3);
+    let mut rhs = vec![0.0; 3];
+    let force = |t: f64| [5.0 * (3.0 * t).sin(), 0.0, -2.0];
+    for n in 0..500 {
+        let (f0, f1) = (force(n as f64 * 2e-3), force((n + 1) as f64 * 2e-3));
+        full.step(&mut sf, &f0, &f1);
+        base.effective_rhs(&sb, &f0, &f1, &mut work, &mut rhs);
+        for p in 0..2 {
+            let extra = cx[p] * ut(p, work.velocity_predictor())
+                + kx[p] * ut(p, work.displacement_predictor());
+            for i in 0..3 {
+                rhs[i] -= u_cols[p][i] * extra;
+            }
+        }
+        base.solve_effective(&mut rhs, &mut work);
+        let g = [ut(0, &rhs), ut(1, &rhs)];
+        let h = [
+            (sm[(1, 1)] * g[0] - sm[(0, 1)] * g[1]) / det,
+            (sm[(0, 0)] * g[1] - sm[(1, 0)] * g[0]) / det,
+        ];
+        for i in 0..3 {
+            rhs[i] -= z[(i, 0)] * h[0] + z[(i, 1)] * h[1];
+        }
+        base.advance(&mut sb, &rhs);
+        for i in 0..3 {
+            assert!(
+                (sb.displacement[i] - sf.displacement[i]).abs() < 1e-13,
+                "step {n}"
+            );
+            assert!(
+                (sb.acceleration[i] - sf.acceleration[i]).abs() < 1e-9,
+                "step {n}"
+            );
+        }
+    }
+}

@@ -411,3 +411,70 @@ fn seat_and_contact_maps_follow_the_kinematics() {
     }
     assert_eq!(m.contact.points_m[1], [-5.0, 1.1, -1.8]);
 }
+
+#[test]
+fn suspensions_do_not_resist_rigid_motions_of_the_whole_truck() {
+    // Kinematic consistency of the springs: K_s = K - S^T K_t S (suspensions only) must
+    // annihilate every rigid motion of the whole truck (body and axle beams together):
+    // heave, lateral translation, pitch, yaw, and roll about the road line below the CG
+    // (theta_x = 1: body y_c = -H, axle laterals -r_a, wheel bodies z = +-b1). In the roll about
+    // the road line the lateral tyres are not deformed either (bottom point y_a + r_a phi = 0).
+    let t = truck();
+    let m = TruckModel::new(&t, G);
+    let ks_t = m.contact.coupling_stiffness();
+    let ks = Mat::from_fn(11, 11, |r, c| {
+        m.stiffness[(r, c)]
+            - (0..8)
+                .map(|i| ks_t[(r, i)] * m.contact.selection[(i, c)])
+                .sum::<f64>()
+    });
+    let g = t.geometry;
+    let (xr, xf) = (
+        -t.rear_axle.distance_from_cg_m,
+        t.front_axle.distance_from_cg_m,
+    );
+    let mut motions = Vec::new();
+    let mut heave = [0.0; 11];
+    heave[dof::BODY_Z] = 1.0;
+    (5..9).for_each(|i| heave[i] = 1.0);
+    motions.push(("heave", heave));
+    let mut lateral = [0.0; 11];
+    lateral[dof::BODY_Y] = 1.0;
+    lateral[9] = 1.0;
+    lateral[10] = 1.0;
+    motions.push(("lateral", lateral));
+    let mut pitch = [0.0; 11];
+    pitch[dof::PITCH] = 1.0;
+    pitch[5] = -xr;
+    pitch[6] = -xr;
+    pitch[7] = -xf;
+    pitch[8] = -xf;
+    motions.push(("pitch", pitch));
+    let mut yaw = [0.0; 11];
+    yaw[dof::YAW] = 1.0;
+    yaw[9] = xr;
+    yaw[10] = xf;
+    motions.push(("yaw", yaw));
+    let mut roll = [0.0; 11];
+    roll[dof::ROLL] = 1.0;
+    roll[dof::BODY_Y] = -g.cg_height_above_road_m();
+    roll[9] = -g.axle_height_m;
+    roll[10] = -g.axle_height_m;
+    roll[5] = -g.half_track_m;
+    roll[6] = g.half_track_m;
+    roll[7] = -g.half_track_m;
+    roll[8] = g.half_track_m;
+    motions.push(("roll about the road", roll));
+    let scale = 399e3 * 10.0;
+    for (name, r) in &motions {
+        for i in 0..11 {
+            let f: f64 = (0..11).map(|j| ks[(i, j)] * r[j]).sum();
+            assert!(f.abs() < 1e-9 * scale, "{name}: force {f} on dof {i}");
+        }
+    }
+    // The roll about the road leaves the lateral tyres undeformed.
+    let s_roll: Vec<f64> = (4..8)
+        .map(|i| (0..11).map(|j| m.contact.selection[(i, j)] * roll[j]).sum())
+        .collect();
+    assert!(s_roll.iter().all(|v| v.abs() < 1e-15), "{s_roll:?}");
+}

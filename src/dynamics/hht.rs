@@ -183,6 +183,21 @@ impl Workspace {
             b: vec![0.0; n],
         }
     }
+
+    /// After [`Hht::effective_rhs`] (and before [`Hht::solve_effective`], which reuses the
+    /// buffer): the velocity the damping acts on, v_n + (1 + alpha)(1 - gamma) dt a_n. A
+    /// coupled solver with extra damping C_x subtracts C_x times this from the rhs.
+    pub fn velocity_predictor(&self) -> &[f64] {
+        &self.a
+    }
+
+    /// After [`Hht::effective_rhs`]: the displacement the stiffness acts on,
+    /// u_n + (1 + alpha)(dt v_n + (1/2 - beta) dt^2 a_n). A coupled solver with extra
+    /// stiffness K_x subtracts K_x times this from the rhs (and adds damping_factor C_x +
+    /// stiffness_factor K_x to the effective matrix, e.g. by a Woodbury update).
+    pub fn displacement_predictor(&self) -> &[f64] {
+        &self.b
+    }
 }
 
 /// The HHT-alpha stepper of one linear system: the effective matrix factorised once.

@@ -75,6 +75,25 @@ impl ContactMap {
         })
     }
 
+    /// The coupling matrix S^T diag(d) (11 x 8) for tyre coefficients `d` (stiffness or
+    /// damping): the vehicle's generalised force per unit contact displacement (velocity).
+    fn coupling(&self, d: &[f64; CONTACT_COUNT]) -> Mat<f64> {
+        Mat::from_fn(DOF_COUNT, CONTACT_COUNT, |j, i| {
+            self.selection[(i, j)] * d[i]
+        })
+    }
+
+    /// S^T K_t (11 x 8): generalised force on the vehicle per unit contact displacement. In a
+    /// coupled system w = N q + r, the vehicle-bridge stiffness block is -S^T K_t N.
+    pub fn coupling_stiffness(&self) -> Mat<f64> {
+        self.coupling(&self.stiffness_npm)
+    }
+
+    /// S^T C_t (11 x 8): the same per unit contact velocity.
+    pub fn coupling_damping(&self) -> Mat<f64> {
+        self.coupling(&self.damping_nspm)
+    }
+
     /// The generalised force on the vehicle of contact displacements and velocities:
     /// S^T K_t w + S^T C_t w'.
     pub fn generalized_forces(
