@@ -333,6 +333,21 @@ fn to_sparse(a: &Mat<f64>) -> SparseColMat<usize, f64> {
     SparseColMat::try_new_from_triplets(a.nrows(), a.ncols(), &t).unwrap()
 }
 
+/// The same system as a dense and as a sparse integrator.
+fn dense_and_sparse(
+    m: &Mat<f64>,
+    c: &Mat<f64>,
+    k: &Mat<f64>,
+    params: HhtParams,
+) -> (Hht<Mat<f64>>, Hht<SparseColMat<usize, f64>>) {
+    let dense = LinearSystem::new(m.clone(), c.clone(), k.clone()).unwrap();
+    let sparse = LinearSystem::new(to_sparse(m), to_sparse(c), to_sparse(k)).unwrap();
+    (
+        Hht::new(dense, params).unwrap(),
+        Hht::new(sparse, params).unwrap(),
+    )
+}
+
 fn energy(m: &Mat<f64>, k: &Mat<f64>, s: &State) -> f64 {
     let q = |a: &Mat<f64>, x: &[f64]| -> f64 {
         (0..3)
@@ -349,16 +364,7 @@ fn damped_free_system_loses_energy_every_step_and_sparse_equals_dense() {
         alpha: -0.05,
         time_step_s: 2e-3,
     };
-    let mut dense = Hht::new(
-        LinearSystem::new(m.clone(), c.clone(), k.clone()).unwrap(),
-        params,
-    )
-    .unwrap();
-    let mut sparse = Hht::new(
-        LinearSystem::new(to_sparse(&m), to_sparse(&c), to_sparse(&k)).unwrap(),
-        params,
-    )
-    .unwrap();
+    let (mut dense, mut sparse) = dense_and_sparse(&m, &c, &k, params);
     assert_eq!(dense.factor_kind(), FactorKind::Cholesky);
     assert_eq!(sparse.factor_kind(), FactorKind::Cholesky);
     let u0 = vec![0.01, -0.02, 0.03];
@@ -457,16 +463,7 @@ fn non_symmetric_systems_use_lu_and_satisfy_the_scheme_equations() {
         alpha,
         time_step_s: dt,
     };
-    let mut dense = Hht::new(
-        LinearSystem::new(m.clone(), c.clone(), k.clone()).unwrap(),
-        params,
-    )
-    .unwrap();
-    let mut sparse = Hht::new(
-        LinearSystem::new(to_sparse(&m), to_sparse(&c), to_sparse(&k)).unwrap(),
-        params,
-    )
-    .unwrap();
+    let (mut dense, mut sparse) = dense_and_sparse(&m, &c, &k, params);
     assert!(!dense.is_symmetric() && !sparse.is_symmetric());
     assert_eq!(dense.factor_kind(), FactorKind::Lu);
     assert_eq!(sparse.factor_kind(), FactorKind::Lu);
