@@ -12,6 +12,12 @@ use wvbi::vehicle::{Truck, TruckModel};
 
 fn main() {
     faer::set_global_parallelism(faer::Par::Seq);
+    let system = bridge_system();
+    println!(
+        "Wild Bridge: {} reduced DOFs, {} stored entries in K",
+        system.dof_count(),
+        system.stiffness.compute_nnz()
+    );
     divan::main();
 }
 
