@@ -6,6 +6,7 @@
 
 pub mod analysis;
 pub mod config;
+pub mod dynamics;
 pub mod excitation;
 pub mod log;
 pub mod model;
@@ -13,6 +14,7 @@ pub mod rng;
 pub mod signal;
 pub mod table;
 pub mod units;
+pub mod vehicle;
 
 /// The program version written into every log and table.
 pub const PROGRAM_VERSION: &str = env!("CARGO_PKG_VERSION");
