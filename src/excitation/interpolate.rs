@@ -138,4 +138,30 @@ mod tests {
         assert!(err.to_string().contains("share station"), "{err}");
         assert!(LineInterpolator::new(vec![], "p").is_err());
     }
+
+    /// Bilinear in station and time on a hand-made field: u = 10 j + step at point j.
+    #[test]
+    fn values_are_bilinear_in_space_and_time() {
+        let grid = crate::excitation::TimeGrid::from_steps(0.5, 4, None, "time").unwrap();
+        let u: Vec<f64> = (0..2)
+            .flat_map(|j| (0..4).map(move |s| 10.0 * j as f64 + s as f64))
+            .collect();
+        let field = WindField {
+            grid,
+            points_m: vec![[0.0, 0.0, 10.0], [10.0, 0.0, 10.0]],
+            mean_speed_mps: vec![20.0, 30.0],
+            fluctuation_mps: [u, vec![0.0; 8], vec![0.0; 8]],
+            fallbacks: Vec::new(),
+        };
+        let li = LineInterpolator::along_x(&field, 0.0, 10.0, 1e-9).unwrap();
+        assert_eq!(
+            li.at_step(&field, Component::U, 2.5, 1),
+            0.75 * 1.0 + 0.25 * 11.0
+        );
+        // t = 0.75 s is step 1.5: halfway between steps 1 and 2.
+        assert!((li.at_time(&field, Component::U, 5.0, 0.75) - (5.0 + 1.5)).abs() < 1e-12);
+        // Periodic in time: t = T + 0.25 s is step 0.5.
+        assert!((li.at_time(&field, Component::U, 0.0, 2.25) - 0.5).abs() < 1e-12);
+        assert_eq!(li.mean_speed_mps(&field, 5.0), 25.0);
+    }
 }

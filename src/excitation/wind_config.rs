@@ -281,8 +281,10 @@ fn resolve_points(
         (None, None, Some(path)) => Err(src.error_at(
             "points.bridge",
             format!(
-                "\"{path}\": points from a bridge file need the bridge model (wvbi::model), \
-                 which is not built yet: give `list` or `line`"
+                "\"{path}\": points from a bridge file are not built yet (they need the deck \
+                 points resampled at <= 5 m along the vehicle path, the arch and pier nodes, and \
+                 the ground height under each, which the bridge model does not give): give \
+                 `list` or `line`"
             ),
         )),
         _ => Err(src.error_at(
