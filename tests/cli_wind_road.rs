@@ -1,6 +1,7 @@
 //! `wvbi wind` and `wvbi road` end to end: the files they write hold exactly the library's field
 //! and profiles, and bad input fails with a message naming the field.
 
+use std::path::Path;
 use std::process::Command;
 
 use wvbi::config::SourceFile;
@@ -11,9 +12,13 @@ use wvbi::excitation::veers;
 use wvbi::excitation::wind_config::WindConfig;
 use wvbi::log::LogReader;
 
-fn wvbi(args: &[&std::ffi::OsStr]) -> std::process::Output {
+/// `wvbi COMMAND CONFIG --out OUT`.
+fn wvbi(command: &str, config: &Path, out: &Path) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_wvbi"))
-        .args(args)
+        .arg(command)
+        .arg(config)
+        .arg("--out")
+        .arg(out)
         .output()
         .expect("run wvbi")
 }
@@ -28,12 +33,7 @@ fn wind_log_holds_the_field() {
     let cfg_path = dir.path().join("w.toml");
     std::fs::write(&cfg_path, WIND).unwrap();
     let out_path = dir.path().join("w.mcap");
-    let out = wvbi(&[
-        "wind".as_ref(),
-        cfg_path.as_os_str(),
-        "--out".as_ref(),
-        out_path.as_os_str(),
-    ]);
+    let out = wvbi("wind", &cfg_path, &out_path);
     assert!(
         out.status.success(),
         "{}",
@@ -77,12 +77,7 @@ fn road_csv_holds_the_profiles() {
     let dir = tempfile::tempdir().unwrap();
     let cfg_path = concat!(env!("CARGO_MANIFEST_DIR"), "/data/road/example.toml");
     let out_path = dir.path().join("r.csv");
-    let out = wvbi(&[
-        "road".as_ref(),
-        cfg_path.as_ref(),
-        "--out".as_ref(),
-        out_path.as_os_str(),
-    ]);
+    let out = wvbi("road", Path::new(cfg_path), &out_path);
     assert!(
         out.status.success(),
         "{}",
@@ -114,12 +109,7 @@ fn bad_input_fails_naming_the_field() {
     )
     .unwrap();
     let out_path = dir.path().join("w.mcap");
-    let out = wvbi(&[
-        "wind".as_ref(),
-        cfg_path.as_os_str(),
-        "--out".as_ref(),
-        out_path.as_os_str(),
-    ]);
+    let out = wvbi("wind", &cfg_path, &out_path);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
