@@ -1,14 +1,15 @@
 //! `wvbi wind`: generate a turbulent wind field (Veers) into an MCAP log.
 
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::sync::mpsc;
 
 use anyhow::Context;
 use clap::Args as ClapArgs;
 use wvbi::config::SourceFile;
-use wvbi::excitation::veers;
+use wvbi::excitation::veers::{self, Fallback};
 use wvbi::excitation::wind_config::WindConfig;
-use wvbi::excitation::{Component, WindField};
+use wvbi::excitation::{Component, ExcitationError};
 use wvbi::log::{ChannelSpec, Reserved, RunLogWriter, RunMetadata, WriterOptions};
 
 /// Arguments of `wvbi wind`.
@@ -21,26 +22,46 @@ pub struct Args {
     pub out: PathBuf,
 }
 
-/// Runs `wvbi wind`.
+type Generated = Result<(Component, Vec<f64>, Vec<Fallback>), ExcitationError>;
+
+/// Runs `wvbi wind`: the components are generated (in parallel over frequencies) on one thread
+/// while the previous one is written on this one.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let src = SourceFile::read(&args.input)?;
     let cfg = WindConfig::from_source(&src)?;
-    let field = veers::generate(&cfg.spec, cfg.seed)
-        .with_context(|| format!("generating the wind field of {}", args.input.display()))?;
-    for f in &field.fallbacks {
+    let spec = &cfg.spec;
+    let fallbacks = std::thread::scope(|scope| -> anyhow::Result<Vec<Fallback>> {
+        let (tx, rx) = mpsc::sync_channel::<Generated>(1);
+        scope.spawn(move || {
+            for c in Component::ALL {
+                let item = veers::generate_component(spec, cfg.seed, c).map(|(s, f)| (c, s, f));
+                let failed = item.is_err();
+                if tx.send(item).is_err() || failed {
+                    return;
+                }
+            }
+        });
+        write_log(&args.out, &cfg, rx)
+    })
+    .with_context(|| {
+        format!(
+            "generating the wind field of {} into {}",
+            args.input.display(),
+            args.out.display()
+        )
+    })?;
+    for f in &fallbacks {
         eprintln!(
             "warning: the {} coherence matrix at {:.4} Hz was not positive definite; factored with \
              a diagonal jitter of {:e}",
             f.component, f.freq_hz, f.jitter
         );
     }
-    write_log(&args.out, &cfg, &field)
-        .with_context(|| format!("writing {}", args.out.display()))?;
-    let grid = cfg.spec.grid;
+    let grid = spec.grid;
     println!(
         "{}: {} points x 3 components x {} steps of {} s ({} frequencies up to {:.4} Hz), seed {}",
         args.out.display(),
-        field.point_count(),
+        spec.point_count(),
         grid.steps,
         grid.dt_s,
         grid.freq_count,
@@ -50,11 +71,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Writes the field: u as mean plus turbulence, v and w as turbulence; point positions and mean
-/// speeds in the channel metadata.
-fn write_log(path: &std::path::Path, cfg: &WindConfig, field: &WindField) -> anyhow::Result<()> {
-    let grid = cfg.spec.grid;
-    let n = field.point_count();
+/// Writes the components as they arrive: u as mean plus turbulence, v and w as turbulence; point
+/// positions and mean speeds in the channel metadata. Returns the fallbacks used.
+fn write_log(
+    path: &Path,
+    cfg: &WindConfig,
+    components: mpsc::Receiver<Generated>,
+) -> anyhow::Result<Vec<Fallback>> {
+    let spec = &cfg.spec;
+    let grid = spec.grid;
+    let n = spec.point_count();
     let mut parameters = BTreeMap::new();
     parameters.insert(
         "basic_wind_speed_mps".to_string(),
@@ -76,31 +102,40 @@ fn write_log(path: &std::path::Path, cfg: &WindConfig, field: &WindField) -> any
     };
     let mut log = RunLogWriter::create_with_options(path, &run, &cfg.resolved_toml, options)?;
     let labels: Vec<String> = (0..n).map(|j| format!("p{j}")).collect();
-    let coord = |i: usize| field.points_m.iter().map(|p| p[i]).collect::<Vec<f64>>();
-    let speeds = serde_json::to_string(&field.mean_speed_mps)?;
+    let coord = |i: usize| spec.points_m.iter().map(|p| p[i]).collect::<Vec<f64>>();
+    let speeds = serde_json::to_string(&spec.mean_speed_mps)?;
     let mut ids = Vec::new();
-    for (c, reserved) in Component::ALL.into_iter().zip([
+    for reserved in [
         Reserved::WindFieldU,
         Reserved::WindFieldV,
         Reserved::WindFieldW,
-    ]) {
-        let mut spec = ChannelSpec::reserved(reserved, 1.0 / grid.dt_s, labels.clone())
+    ] {
+        let mut channel = ChannelSpec::reserved(reserved, 1.0 / grid.dt_s, labels.clone())
             .with_positions_m(coord(0), coord(1), coord(2));
-        spec.extra
+        channel
+            .extra
             .insert("mean_speed_mps".to_string(), speeds.clone());
-        ids.push((c, log.add_channel(spec)?));
+        ids.push(log.add_channel(channel)?);
     }
+    let mut fallbacks = Vec::new();
     let mut values = vec![0.0; n];
     let dt_ns = grid.dt_s * 1e9;
-    for (c, id) in ids {
+    for item in components {
+        let (c, series, used) = item?;
+        fallbacks.extend(used);
         let mean = c == Component::U;
         for step in 0..grid.steps {
             for (j, v) in values.iter_mut().enumerate() {
-                *v = field.series(c, j)[step] + if mean { field.mean_speed_mps[j] } else { 0.0 };
+                *v =
+                    series[j * grid.steps + step] + if mean { spec.mean_speed_mps[j] } else { 0.0 };
             }
-            log.write(id, (step as f64 * dt_ns).round() as u64, &values)?;
+            log.write(
+                ids[c.index()],
+                (step as f64 * dt_ns).round() as u64,
+                &values,
+            )?;
         }
     }
     log.finish()?;
-    Ok(())
+    Ok(fallbacks)
 }

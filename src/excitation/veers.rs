@@ -582,16 +582,27 @@ fn synthesise(spectrum: &[Complex64], n: usize, grid: TimeGrid) -> Vec<f64> {
     series
 }
 
+/// One component of the field: its point-major series (`steps` per point) and the fallbacks its
+/// factorisations needed. The components draw from disjoint parts of the stream (see the draw
+/// order), so they can be generated in any order, e.g. one while the previous is being written.
+pub fn generate_component(
+    spec: &WindSpec,
+    seed: u64,
+    component: Component,
+) -> Result<(Vec<f64>, Vec<Fallback>), ExcitationError> {
+    let rng = crate::rng::stream(seed, WIND_STREAM);
+    let (spectrum, used) = component_spectrum(spec, component, &rng)?;
+    Ok((synthesise(&spectrum, spec.point_count(), spec.grid), used))
+}
+
 /// Generates the field for `spec` from the random stream `(seed, "wind")`.
 pub fn generate(spec: &WindSpec, seed: u64) -> Result<WindField, ExcitationError> {
-    let rng = crate::rng::stream(seed, WIND_STREAM);
-    let n = spec.point_count();
     let mut fallbacks = Vec::new();
     let mut fluctuation: [Vec<f64>; 3] = Default::default();
     for component in Component::ALL {
-        let (spectrum, used) = component_spectrum(spec, component, &rng)?;
+        let (series, used) = generate_component(spec, seed, component)?;
         fallbacks.extend(used);
-        fluctuation[component.index()] = synthesise(&spectrum, n, spec.grid);
+        fluctuation[component.index()] = series;
     }
     Ok(WindField {
         grid: spec.grid,
