@@ -4,7 +4,10 @@
 //! and the biquad realisations (weighted rms of steady sines) at several sample rates.
 
 use std::f64::consts::{PI, SQRT_2};
-use wvbi::signal::{FilterDesign, Weighting, WeightingFilter, rms, weight_in_frequency_domain};
+use wvbi::signal::{
+    FilterDesign, Weighting, WeightingFilter, bin_power, rms, weight_in_frequency_domain,
+    weighted_rms_from_power,
+};
 
 /// (f Hz, |Wk|, |Wd|, weighted rms of a 1 m/s2-peak sine under Wk, under Wd) [computed, 6 digits].
 const TABLE: [(f64, f64, f64, f64, f64); 13] = [
@@ -64,9 +67,11 @@ fn table_3_factors_at_nominal_frequencies() {
     // Wd at 10 Hz is printed 212 but the formula gives 201.7 (a misprint in the standard, sheet
     // section 1): that cell is checked against the 6-digit table value 201.706 instead.
     let printed_ulp = |v: f64| -> f64 {
-        // 3 significant figures unless fewer are printed.
+        // The digits the table prints: 3 significant figures, 4 for the values >= 1000 (1039,
+        // 1054, ...), 2 for 7.9, 0.64 and 0.31.
         let digits = match v {
             7.9 | 0.64 | 0.31 => 2,
+            v if v >= 1000.0 => 4,
             _ => 3,
         };
         10f64.powf(v.log10().floor() - (digits as f64 - 1.0))
@@ -238,6 +243,13 @@ fn frequency_domain_weighting_is_exact_for_periodic_records() {
             let exact = Weighting::Wk.magnitude(f) / SQRT_2;
             assert!((rms(&y) / exact - 1.0).abs() < 1e-9, "fs {fs} {f} Hz");
             assert!((rk / exact - 1.0).abs() < 2e-6);
+            let power = bin_power(&x);
+            let from_power =
+                weighted_rms_from_power(&Weighting::Wk.params(), &power, fs / n as f64);
+            assert!(
+                (from_power / exact - 1.0).abs() < 1e-9,
+                "fs {fs} {f} Hz from power"
+            );
         }
     }
 }

@@ -76,7 +76,7 @@ fn golden_columns_of_schema_version_1() {
         ),
         (
             "comfort",
-            "run_id:string location:string axis:string weighting:string weighted_rms_mps2:double mtvv_mps2:double vdv_mps175:double crest_factor:double peak_mps2:double unweighted_peak_mps2:double comfort_class:string additional_methods_advised:bool duration_s:double sample_rate_hz:double",
+            "run_id:string location:string axis:string weighting:string weighting_method:string weighted_rms_mps2:double mtvv_mps2:double vdv_mps175:double crest_factor:double peak_mps2:double unweighted_peak_mps2:double comfort_class:string additional_methods_advised:bool duration_s:double sample_rate_hz:double",
         ),
         (
             "third_octave",
@@ -122,6 +122,7 @@ fn written_file_has_schema_and_versions() {
         location: "seat".into(),
         axis: "vertical".into(),
         weighting: "Wk".into(),
+        weighting_method: "filter".into(),
         weighted_rms_mps2: 0.5,
         mtvv_mps2: 0.6,
         vdv_mps175: 1.0,
@@ -148,7 +149,10 @@ fn written_file_has_schema_and_versions() {
         batch.schema().fields(),
         table::arrow_schema::<ComfortRow>().fields()
     );
-    assert_eq!(batch, &ComfortRow::to_batch(&rows).unwrap());
+    assert_eq!(
+        batch.columns(),
+        ComfortRow::to_batch(&rows).unwrap().columns()
+    );
     // An empty table is still a valid file with its schema.
     let empty: Vec<ComfortRow> = Vec::new();
     let p = table::write_table(dir.path(), &empty).unwrap();

@@ -35,6 +35,18 @@ pub enum SignalError {
         /// Length of the other signal.
         right: usize,
     },
+    /// A sample (or a quantity derived at one sample) outside its valid range.
+    #[error("{name} at sample {index} is {value}: expected {expected}")]
+    InvalidSample {
+        /// The quantity, with its unit.
+        name: &'static str,
+        /// The sample index.
+        index: usize,
+        /// Its value.
+        value: f64,
+        /// What would have been accepted.
+        expected: &'static str,
+    },
     /// A parameter outside its valid range.
     #[error("invalid {name} = {value}: expected {expected}")]
     InvalidParameter {
@@ -91,4 +103,10 @@ pub fn check_positive(name: &'static str, value: f64) -> Result<f64, SignalError
             expected: "a positive finite number",
         })
     }
+}
+
+/// Checks a record: at least `needed` samples, every one finite.
+pub fn check_record(what: &'static str, samples: &[f64], needed: usize) -> Result<(), SignalError> {
+    check_len(what, samples, needed)?;
+    check_finite(samples)
 }

@@ -2,7 +2,12 @@
 //! rms (linear and exponential integration), MTVV, VDV, crest factor, and the Annex C comfort
 //! reaction class.
 
-use super::error::{SignalError, check_finite, check_len, check_positive, check_sample_rate};
+use super::error::{
+    SignalError, check_finite, check_len, check_positive, check_record, check_sample_rate,
+};
+use super::weighting::{
+    FilterDesign, WeightingFilter, WeightingParams, weight_in_frequency_domain,
+};
 
 /// The integration time of the "slow" running rms, ISO 2631-1 6.3.1, s.
 pub const SLOW_TAU_S: f64 = 1.0;
@@ -34,7 +39,7 @@ pub fn sum_of_squares(samples: &[f64]) -> f64 {
 pub enum Integration {
     /// Exponential: a(t0) = [1/tau int_{-inf}^{t0} a^2(t) exp((t - t0)/tau) dt]^(1/2), from rest.
     /// Discretised as the exact response of the exponential to a signal held over each sample
-    /// interval: ms[n] = d ms[n-1] + (1 - d) x[n]^2, d = exp(-dt / tau). One value per sample.
+    /// interval: `ms[n] = d ms[n-1] + (1 - d) x[n]^2`, d = exp(-dt / tau). One value per sample.
     #[default]
     Exponential,
     /// Linear: a(t0) = [1/tau int_{t0-tau}^{t0} a^2(t) dt]^(1/2) over a window of
@@ -50,19 +55,32 @@ pub fn running_rms(
     tau_s: f64,
     integration: Integration,
 ) -> Result<Vec<f64>, SignalError> {
+    let mut out = Vec::with_capacity(samples.len());
+    for_each_running_ms(samples, sample_rate_hz, tau_s, integration, |ms| {
+        out.push(ms.sqrt())
+    })?;
+    Ok(out)
+}
+
+/// Calls `f` with each running mean square (the rms before its square root), in order.
+fn for_each_running_ms(
+    samples: &[f64],
+    sample_rate_hz: f64,
+    tau_s: f64,
+    integration: Integration,
+    mut f: impl FnMut(f64),
+) -> Result<(), SignalError> {
     let fs = check_sample_rate(sample_rate_hz)?;
     let tau_s = check_positive("integration time tau_s", tau_s)?;
+    check_finite(samples)?;
     match integration {
         Integration::Exponential => {
             let d = (-1.0 / (fs * tau_s)).exp();
             let mut ms = 0.0;
-            Ok(samples
-                .iter()
-                .map(|x| {
-                    ms = d * ms + (1.0 - d) * x * x;
-                    ms.sqrt()
-                })
-                .collect())
+            for x in samples {
+                ms = d * ms + (1.0 - d) * x * x;
+                f(ms);
+            }
         }
         Integration::Linear => {
             let n = linear_window_len(fs, tau_s)?;
@@ -70,20 +88,19 @@ pub fn running_rms(
             // Sliding sum, recomputed from scratch every `REFRESH` steps so that rounding does
             // not accumulate over long records.
             const REFRESH: usize = 4096;
-            let mut out = Vec::with_capacity(samples.len() - n + 1);
             let mut sum = sum_of_squares(&samples[..n]);
-            out.push((sum.max(0.0) / n as f64).sqrt());
+            f(sum.max(0.0) / n as f64);
             for i in n..samples.len() {
                 if (i - n + 1) % REFRESH == 0 {
                     sum = sum_of_squares(&samples[i + 1 - n..=i]);
                 } else {
                     sum += samples[i] * samples[i] - samples[i - n] * samples[i - n];
                 }
-                out.push((sum.max(0.0) / n as f64).sqrt());
+                f(sum.max(0.0) / n as f64);
             }
-            Ok(out)
         }
     }
+    Ok(())
 }
 
 fn linear_window_len(fs: f64, tau_s: f64) -> Result<usize, SignalError> {
@@ -105,20 +122,24 @@ pub fn mtvv(
     tau_s: f64,
     integration: Integration,
 ) -> Result<f64, SignalError> {
-    let r = running_rms(samples, sample_rate_hz, tau_s, integration)?;
-    Ok(r.into_iter().fold(0.0, f64::max))
+    let mut max_ms = 0.0f64;
+    for_each_running_ms(samples, sample_rate_hz, tau_s, integration, |ms| {
+        max_ms = max_ms.max(ms)
+    })?;
+    Ok(max_ms.sqrt())
 }
 
 /// Vibration dose value (int a^4 dt)^(1/4), m/s^1.75 for a in m/s2 (rectangle rule, dt = 1/fs).
 pub fn vdv(samples: &[f64], sample_rate_hz: f64) -> Result<f64, SignalError> {
     let fs = check_sample_rate(sample_rate_hz)?;
+    check_finite(samples)?;
     let sum4: f64 = samples.iter().map(|x| (x * x) * (x * x)).sum();
     Ok((sum4 / fs).powf(0.25))
 }
 
 /// Crest factor max|a| / rms(a); errors on an empty or all-zero record.
 pub fn crest_factor(samples: &[f64]) -> Result<f64, SignalError> {
-    check_len("a crest factor", samples, 1)?;
+    check_record("a crest factor", samples, 1)?;
     let r = rms(samples);
     if r == 0.0 {
         return Err(SignalError::InvalidParameter {
@@ -223,13 +244,30 @@ pub struct ComfortMetrics {
     pub additional_methods_advised: bool,
 }
 
-/// Options of [`ComfortMetrics::compute`].
+/// How [`comfort_metrics`] applies the weighting.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Realisation {
+    /// Cascaded biquads from rest (the time-domain filter of a meter).
+    Biquads(FilterDesign),
+    /// Multiplication of the spectrum by W(f) (exact for a periodic record, any fs).
+    FrequencyDomain,
+}
+
+impl Default for Realisation {
+    fn default() -> Self {
+        Realisation::Biquads(FilterDesign::default())
+    }
+}
+
+/// Options of [`ComfortMetrics::compute`] and [`comfort_metrics`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ComfortOptions {
     /// Running-rms integration time, s (1 s, "slow").
     pub tau_s: f64,
     /// Running-rms integration.
     pub integration: Integration,
+    /// How [`comfort_metrics`] weights the raw record.
+    pub realisation: Realisation,
 }
 
 impl Default for ComfortOptions {
@@ -237,8 +275,29 @@ impl Default for ComfortOptions {
         ComfortOptions {
             tau_s: SLOW_TAU_S,
             integration: Integration::Exponential,
+            realisation: Realisation::default(),
         }
     }
+}
+
+/// Weights a raw acceleration record (m/s2) with `weighting` and computes its
+/// [`ComfortMetrics`]: the one call for a seat signal.
+pub fn comfort_metrics(
+    raw_mps2: &[f64],
+    sample_rate_hz: f64,
+    weighting: &WeightingParams,
+    options: &ComfortOptions,
+) -> Result<ComfortMetrics, SignalError> {
+    check_record("comfort metrics", raw_mps2, 1)?;
+    let weighted = match options.realisation {
+        Realisation::Biquads(design) => {
+            WeightingFilter::new(weighting, sample_rate_hz, design)?.filter(raw_mps2)
+        }
+        Realisation::FrequencyDomain => {
+            weight_in_frequency_domain(weighting, raw_mps2, sample_rate_hz)?
+        }
+    };
+    ComfortMetrics::compute(&weighted, sample_rate_hz, options)
 }
 
 impl ComfortMetrics {
@@ -250,8 +309,7 @@ impl ComfortMetrics {
         options: &ComfortOptions,
     ) -> Result<ComfortMetrics, SignalError> {
         let fs = check_sample_rate(sample_rate_hz)?;
-        check_len("comfort metrics", weighted_mps2, 1)?;
-        check_finite(weighted_mps2)?;
+        check_record("comfort metrics", weighted_mps2, 1)?;
         let a_w = rms(weighted_mps2);
         let peak = weighted_mps2.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let mtvv_mps2 = mtvv(weighted_mps2, fs, options.tau_s, options.integration)?;

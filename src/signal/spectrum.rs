@@ -4,7 +4,7 @@
 //! FFTs are real-to-complex (realfft over rustfft), planned once per length per thread and
 //! reused: the plan depends only on the length, so results are the same bytes on every thread.
 
-use super::error::{SignalError, check_len, check_sample_rate};
+use super::error::{SignalError, check_record, check_sample_rate};
 use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
 use rustfft::num_complex::Complex64;
 use std::cell::RefCell;
@@ -40,6 +40,20 @@ pub fn real_fft(samples: &[f64]) -> Vec<Complex64> {
             .expect("buffer sizes from the plan");
         out
     })
+}
+
+/// The real record of length `n` whose spectrum is `spectrum` (k = 0..=n/2; unnormalised: the
+/// inverse of [`real_fft`] times n). The DC bin, and for even n the Nyquist bin, must be real.
+pub(crate) fn inverse_real_fft(spectrum: &mut [Complex64], n: usize) -> Vec<f64> {
+    let mut out = vec![0.0; n];
+    if n > 0 {
+        with_real_fft(n, |_, inverse| {
+            inverse
+                .process(spectrum, &mut out)
+                .expect("buffer sizes from the plan and real DC/Nyquist bins");
+        });
+    }
+    out
 }
 
 /// The one-sided factor of bin k of an n-point real FFT: 1 at DC and (even n) Nyquist, else 2.
@@ -100,7 +114,7 @@ pub fn amplitude_spectrum(
     window: Window,
 ) -> Result<Spectrum, SignalError> {
     let fs = check_sample_rate(sample_rate_hz)?;
-    check_len("an amplitude spectrum", samples, 1)?;
+    check_record("an amplitude spectrum", samples, 1)?;
     let n = samples.len();
     let (spectrum, coherent_gain) = match window {
         Window::Rectangular => (real_fft(samples), 1.0),
@@ -141,7 +155,7 @@ pub fn welch_psd(
             expected: "at least 2 samples",
         });
     }
-    check_len("a Welch PSD", samples, segment_len)?;
+    check_record("a Welch PSD", samples, segment_len)?;
     let w = hann(segment_len);
     let sum_w2: f64 = w.iter().map(|v| v * v).sum();
     let hop = segment_len / 2;
