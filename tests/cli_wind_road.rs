@@ -118,3 +118,46 @@ fn bad_input_fails_naming_the_field() {
     );
     assert!(!out_path.exists());
 }
+
+/// Points from the Wild Bridge file: the deck path at <= 5 m plus arch, pier and column nodes,
+/// heights above a ground 40 m below the deck axis (the file's deck is at z = 25 m).
+#[test]
+fn wind_points_from_a_bridge_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let bridge = concat!(env!("CARGO_MANIFEST_DIR"), "/data/bridges/wild_bridge.toml");
+    let cfg_path = dir.path().join("w.toml");
+    let text = WIND.replace(
+        "list = [[0.0, 0.0, 20.0], [5.0, 0.0, 21.0], [10.0, 1.0, 35.0]]",
+        &format!("bridge = {{ file = \"{bridge}\", ground_z_m = -15.0 }}"),
+    );
+    std::fs::write(&cfg_path, &text).unwrap();
+    let out_path = dir.path().join("w.mcap");
+    let out = wvbi("wind", &cfg_path, &out_path);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let log = LogReader::open(&out_path).unwrap();
+    let u = log.read_channel("/wind/field/u").unwrap();
+    let x = u.spec.x_m.clone().unwrap();
+    let z = u.spec.z_m.clone().unwrap();
+    // Deck points first, west to east, at most 5 m apart, 40 m above the ground, on the axis.
+    let y = u.spec.y_m.clone().unwrap();
+    let deck = (1..x.len()).take_while(|&i| x[i] > x[i - 1]).count() + 1;
+    assert!(deck > 10);
+    for i in 1..deck {
+        let dx = x[i] - x[i - 1];
+        assert!(dx <= 5.0 + 1e-9, "deck spacing {dx} at {i}");
+        assert!((z[i] - 40.0).abs() < 1e-9 && y[i].abs() < 1e-9, "point {i}");
+    }
+    // Structure nodes below the deck are there too, all above ground.
+    assert!(z.iter().any(|&h| h < 39.0));
+    assert!(z.iter().all(|&h| h > 0.0));
+    // The resolved configuration lists the points: it reproduces the field alone.
+    let resolved = log.resolved_config().unwrap().unwrap();
+    assert!(
+        resolved.contains("list") && !resolved.contains("bridge"),
+        "{resolved}"
+    );
+}

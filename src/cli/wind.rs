@@ -11,6 +11,7 @@ use wvbi::excitation::veers::{self, Fallback};
 use wvbi::excitation::wind_config::WindConfig;
 use wvbi::excitation::{Component, ExcitationError};
 use wvbi::log::{ChannelSpec, Reserved, RunLogWriter, RunMetadata, WriterOptions};
+use wvbi::model::Bridge;
 
 /// Arguments of `wvbi wind`.
 #[derive(Debug, ClapArgs)]
@@ -28,7 +29,15 @@ type Generated = Result<(Component, Vec<f64>, Vec<Fallback>), ExcitationError>;
 /// while the previous one is written on this one.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let src = SourceFile::read(&args.input)?;
-    let cfg = WindConfig::from_source(&src)?;
+    // A bridge file named by `points.bridge.file` is relative to the wind configuration.
+    let folder = args
+        .input
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_default();
+    let cfg = WindConfig::from_source_with(&src, |file| {
+        Bridge::from_source(&SourceFile::read(folder.join(file))?)
+    })?;
     let spec = &cfg.spec;
     let fallbacks = std::thread::scope(|scope| -> anyhow::Result<Vec<Fallback>> {
         let (tx, rx) = mpsc::sync_channel::<Generated>(1);

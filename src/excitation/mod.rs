@@ -19,6 +19,7 @@
 //! component, v the across-wind (along-deck) component, w the vertical one.
 
 pub mod bessel;
+pub mod bridge_points;
 pub mod cholesky;
 pub mod coherence;
 pub mod interpolate;

@@ -16,7 +16,8 @@
 //! [coherence]       # optional, defaults: N400
 //! [points]
 //! line = { start_m = [0.0, 0.0, 50.0], step_m = [10.0, 0.0, 0.0], count = 53 }
-//! # or list = [[x, y, z], ...], or bridge = "path" (needs the bridge model)
+//! # or list = [[x, y, z], ...] (z above ground),
+//! # or bridge = { file = "wild_bridge.toml", ground_z_m = -15.0, deck_spacing_m = 5.0 }
 //! ```
 
 use serde::{Deserialize, Serialize};
@@ -25,6 +26,7 @@ use super::{
     Davenport, ExcitationError, MeanWind, TerrainCategory, TimeGrid, Turbulence, WindSpec,
 };
 use crate::config::{ConfigError, SourceFile};
+use crate::model::Bridge;
 
 /// The paper's time grid, used when `[time]` gives no length.
 const PAPER_DT_S: f64 = 0.002;
@@ -107,6 +109,23 @@ pub struct RawLine {
     pub count: usize,
 }
 
+/// `points.bridge`: wind points from a bridge file (see [`super::bridge_points`]).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RawBridgePoints {
+    /// The bridge file, relative to the wind configuration's folder.
+    pub file: String,
+    /// The ground elevation in the bridge's z, m: heights above ground are z - ground_z_m.
+    pub ground_z_m: f64,
+    /// The largest spacing of the wind points along the deck path, m (default 5).
+    #[serde(default = "five")]
+    pub deck_spacing_m: f64,
+}
+
+fn five() -> f64 {
+    5.0
+}
+
 /// `[points]`: exactly one source.
 #[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -115,8 +134,8 @@ pub struct RawPoints {
     pub list: Option<Vec<[f64; 3]>>,
     /// A line of points.
     pub line: Option<RawLine>,
-    /// A bridge file whose deck, arch and pier points carry wind (needs the bridge model).
-    pub bridge: Option<String>,
+    /// Points from a bridge file: the deck path and the arch, pier and column nodes.
+    pub bridge: Option<RawBridgePoints>,
 }
 
 /// The raw wind configuration.
@@ -155,8 +174,25 @@ pub struct WindConfig {
 }
 
 impl WindConfig {
-    /// Parses and validates a wind configuration file.
+    /// Parses and validates a wind configuration whose points are a list or a line (a `bridge`
+    /// source is refused: reading the bridge file is the caller's, see
+    /// [`WindConfig::from_source_with`]).
     pub fn from_source(src: &SourceFile) -> Result<WindConfig, ConfigError> {
+        WindConfig::from_source_with(src, |_| {
+            Err(src.error_at(
+                "points.bridge.file",
+                "bridge files are read by the caller: use WindConfig::from_source_with",
+            ))
+        })
+    }
+
+    /// Parses and validates a wind configuration; `load_bridge` reads the bridge file named by
+    /// `points.bridge.file` (as written in the file). The resolved configuration lists the points
+    /// (heights above ground), so that it reproduces the field without the bridge file.
+    pub fn from_source_with(
+        src: &SourceFile,
+        load_bridge: impl FnOnce(&str) -> Result<Bridge, ConfigError>,
+    ) -> Result<WindConfig, ConfigError> {
         let mut raw: RawWindConfig = src.parse()?;
         let at = |e: ExcitationError| src.error_at(e.field().to_string(), e.to_string_message());
         let grid = resolve_time(&mut raw.time).map_err(at)?;
@@ -188,7 +224,13 @@ impl WindConfig {
         let coherence = Davenport {
             decay: [c.u, c.v, c.w],
         };
-        let (points, points_field) = resolve_points(src, &raw.points)?;
+        let (points, points_field) = resolve_points(src, &raw.points, load_bridge)?;
+        if raw.points.bridge.is_some() {
+            raw.points = RawPoints {
+                list: Some(points.clone()),
+                ..RawPoints::default()
+            };
+        }
         let spec = WindSpec::from_profile(points, &mean_wind, &turbulence, coherence, grid)
             .map_err(|e| {
                 let field = e.field().to_string();
@@ -250,6 +292,7 @@ fn resolve_time(time: &mut RawTime) -> Result<TimeGrid, ExcitationError> {
 fn resolve_points(
     src: &SourceFile,
     points: &RawPoints,
+    load_bridge: impl FnOnce(&str) -> Result<Bridge, ConfigError>,
 ) -> Result<(Vec<[f64; 3]>, String), ConfigError> {
     match (&points.list, &points.line, &points.bridge) {
         (Some(list), None, None) => Ok((list.clone(), "points.list".into())),
@@ -278,15 +321,12 @@ fn resolve_points(
                 .collect();
             Ok((pts, "points.line".into()))
         }
-        (None, None, Some(path)) => Err(src.error_at(
-            "points.bridge",
-            format!(
-                "\"{path}\": points from a bridge file are not built yet (they need the deck \
-                 points resampled at <= 5 m along the vehicle path, the arch and pier nodes, and \
-                 the ground height under each, which the bridge model does not give): give \
-                 `list` or `line`"
-            ),
-        )),
+        (None, None, Some(b)) => {
+            let bridge = load_bridge(&b.file)?;
+            let pts = super::bridge_points::bridge_points(&bridge, b.ground_z_m, b.deck_spacing_m)
+                .map_err(|e| src.error_at(e.field().to_string(), e.to_string_message()))?;
+            Ok((pts, "points.bridge".into()))
+        }
         _ => Err(src.error_at(
             "points",
             "expected exactly one of `list`, `line` and `bridge`",
@@ -387,10 +427,10 @@ mod tests {
         assert!(e.contains("points") && e.contains("empty"), "{e}");
         let e = err(&list.replace(
             "list = [[0.0, 0.0, 50.0], [10.0, 0.0, 50.0], [0.0, 0.0, 50.0]]",
-            "bridge = \"wild.toml\"",
+            "bridge = { file = \"wild.toml\", ground_z_m = 0.0 }",
         ));
         assert!(
-            e.contains("points.bridge") && e.contains("not built yet"),
+            e.contains("points.bridge.file") && e.contains("caller"),
             "{e}"
         );
         let e = err(&LINE.replace("seed = 1", "seed = 1\nsead = 2"));
