@@ -27,18 +27,24 @@ const WIND: &str = "seed = 4\n[time]\ndt_s = 0.05\nsteps = 600\n[mean_wind]\nter
                     basic_speed_mps = 25.0\n[points]\n\
                     list = [[0.0, 0.0, 20.0], [5.0, 0.0, 21.0], [10.0, 1.0, 35.0]]\n";
 
-#[test]
-fn wind_log_holds_the_field() {
-    let dir = tempfile::tempdir().unwrap();
-    let cfg_path = dir.path().join("w.toml");
-    std::fs::write(&cfg_path, WIND).unwrap();
-    let out_path = dir.path().join("w.mcap");
+/// Writes `text` as `w.toml` in `dir`, runs `wvbi wind` on it into `w.mcap`, checks success.
+fn wind_ok(dir: &Path, text: &str) -> (std::path::PathBuf, std::path::PathBuf) {
+    let cfg_path = dir.join("w.toml");
+    std::fs::write(&cfg_path, text).unwrap();
+    let out_path = dir.join("w.mcap");
     let out = wvbi("wind", &cfg_path, &out_path);
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    (cfg_path, out_path)
+}
+
+#[test]
+fn wind_log_holds_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let (cfg_path, out_path) = wind_ok(dir.path(), WIND);
     let cfg = WindConfig::from_source(&SourceFile::read(&cfg_path).unwrap()).unwrap();
     let field = veers::generate(&cfg.spec, cfg.seed).unwrap();
     let log = LogReader::open(&out_path).unwrap();
@@ -125,19 +131,11 @@ fn bad_input_fails_naming_the_field() {
 fn wind_points_from_a_bridge_file() {
     let dir = tempfile::tempdir().unwrap();
     let bridge = concat!(env!("CARGO_MANIFEST_DIR"), "/data/bridges/wild_bridge.toml");
-    let cfg_path = dir.path().join("w.toml");
     let text = WIND.replace(
         "list = [[0.0, 0.0, 20.0], [5.0, 0.0, 21.0], [10.0, 1.0, 35.0]]",
         &format!("bridge = {{ file = \"{bridge}\", ground_z_m = -15.0 }}"),
     );
-    std::fs::write(&cfg_path, &text).unwrap();
-    let out_path = dir.path().join("w.mcap");
-    let out = wvbi("wind", &cfg_path, &out_path);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let (_, out_path) = wind_ok(dir.path(), &text);
     let log = LogReader::open(&out_path).unwrap();
     let u = log.read_channel("/wind/field/u").unwrap();
     let x = u.spec.x_m.clone().unwrap();
