@@ -1,6 +1,7 @@
 //! `wvbi wind` and `wvbi road` end to end: the files they write hold exactly the library's field
 //! and profiles, and bad input fails with a message naming the field.
 
+use std::path::Path;
 use std::process::Command;
 
 use wvbi::config::SourceFile;
@@ -11,9 +12,13 @@ use wvbi::excitation::veers;
 use wvbi::excitation::wind_config::WindConfig;
 use wvbi::log::LogReader;
 
-fn wvbi(args: &[&std::ffi::OsStr]) -> std::process::Output {
+/// `wvbi COMMAND CONFIG --out OUT`.
+fn wvbi(command: &str, config: &Path, out: &Path) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_wvbi"))
-        .args(args)
+        .arg(command)
+        .arg(config)
+        .arg("--out")
+        .arg(out)
         .output()
         .expect("run wvbi")
 }
@@ -22,23 +27,24 @@ const WIND: &str = "seed = 4\n[time]\ndt_s = 0.05\nsteps = 600\n[mean_wind]\nter
                     basic_speed_mps = 25.0\n[points]\n\
                     list = [[0.0, 0.0, 20.0], [5.0, 0.0, 21.0], [10.0, 1.0, 35.0]]\n";
 
-#[test]
-fn wind_log_holds_the_field() {
-    let dir = tempfile::tempdir().unwrap();
-    let cfg_path = dir.path().join("w.toml");
-    std::fs::write(&cfg_path, WIND).unwrap();
-    let out_path = dir.path().join("w.mcap");
-    let out = wvbi(&[
-        "wind".as_ref(),
-        cfg_path.as_os_str(),
-        "--out".as_ref(),
-        out_path.as_os_str(),
-    ]);
+/// Writes `text` as `w.toml` in `dir`, runs `wvbi wind` on it into `w.mcap`, checks success.
+fn wind_ok(dir: &Path, text: &str) -> (std::path::PathBuf, std::path::PathBuf) {
+    let cfg_path = dir.join("w.toml");
+    std::fs::write(&cfg_path, text).unwrap();
+    let out_path = dir.join("w.mcap");
+    let out = wvbi("wind", &cfg_path, &out_path);
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    (cfg_path, out_path)
+}
+
+#[test]
+fn wind_log_holds_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let (cfg_path, out_path) = wind_ok(dir.path(), WIND);
     let cfg = WindConfig::from_source(&SourceFile::read(&cfg_path).unwrap()).unwrap();
     let field = veers::generate(&cfg.spec, cfg.seed).unwrap();
     let log = LogReader::open(&out_path).unwrap();
@@ -77,12 +83,7 @@ fn road_csv_holds_the_profiles() {
     let dir = tempfile::tempdir().unwrap();
     let cfg_path = concat!(env!("CARGO_MANIFEST_DIR"), "/data/road/example.toml");
     let out_path = dir.path().join("r.csv");
-    let out = wvbi(&[
-        "road".as_ref(),
-        cfg_path.as_ref(),
-        "--out".as_ref(),
-        out_path.as_os_str(),
-    ]);
+    let out = wvbi("road", Path::new(cfg_path), &out_path);
     assert!(
         out.status.success(),
         "{}",
@@ -114,12 +115,7 @@ fn bad_input_fails_naming_the_field() {
     )
     .unwrap();
     let out_path = dir.path().join("w.mcap");
-    let out = wvbi(&[
-        "wind".as_ref(),
-        cfg_path.as_os_str(),
-        "--out".as_ref(),
-        out_path.as_os_str(),
-    ]);
+    let out = wvbi("wind", &cfg_path, &out_path);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
@@ -127,4 +123,39 @@ fn bad_input_fails_naming_the_field() {
         "{err}"
     );
     assert!(!out_path.exists());
+}
+
+/// Points from the Wild Bridge file: the deck path at <= 5 m plus arch, pier and column nodes,
+/// heights above a ground 40 m below the deck axis (the file's deck is at z = 25 m).
+#[test]
+fn wind_points_from_a_bridge_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let bridge = concat!(env!("CARGO_MANIFEST_DIR"), "/data/bridges/wild_bridge.toml");
+    let text = WIND.replace(
+        "list = [[0.0, 0.0, 20.0], [5.0, 0.0, 21.0], [10.0, 1.0, 35.0]]",
+        &format!("bridge = {{ file = \"{bridge}\", ground_z_m = -15.0 }}"),
+    );
+    let (_, out_path) = wind_ok(dir.path(), &text);
+    let log = LogReader::open(&out_path).unwrap();
+    let u = log.read_channel("/wind/field/u").unwrap();
+    let x = u.spec.x_m.clone().unwrap();
+    let z = u.spec.z_m.clone().unwrap();
+    // Deck points first, west to east, at most 5 m apart, 40 m above the ground, on the axis.
+    let y = u.spec.y_m.clone().unwrap();
+    let deck = (1..x.len()).take_while(|&i| x[i] > x[i - 1]).count() + 1;
+    assert!(deck > 10);
+    for i in 1..deck {
+        let dx = x[i] - x[i - 1];
+        assert!(dx <= 5.0 + 1e-9, "deck spacing {dx} at {i}");
+        assert!((z[i] - 40.0).abs() < 1e-9 && y[i].abs() < 1e-9, "point {i}");
+    }
+    // Structure nodes below the deck are there too, all above ground.
+    assert!(z.iter().any(|&h| h < 39.0));
+    assert!(z.iter().all(|&h| h > 0.0));
+    // The resolved configuration lists the points: it reproduces the field alone.
+    let resolved = log.resolved_config().unwrap().unwrap();
+    assert!(
+        resolved.contains("list") && !resolved.contains("bridge"),
+        "{resolved}"
+    );
 }
