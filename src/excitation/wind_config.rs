@@ -116,7 +116,9 @@ pub struct RawBridgePoints {
     /// The bridge file, relative to the wind configuration's folder.
     pub file: String,
     /// The ground elevation in the bridge's z, m: heights above ground are z - ground_z_m.
-    pub ground_z_m: f64,
+    /// Default: the bridge file's `[site] ground_z_m`.
+    #[serde(default)]
+    pub ground_z_m: Option<f64>,
     /// The largest spacing of the wind points along the deck path, m (default 5).
     #[serde(default = "five")]
     pub deck_spacing_m: f64,
@@ -323,8 +325,12 @@ fn resolve_points(
         }
         (None, None, Some(b)) => {
             let bridge = load_bridge(&b.file)?;
-            let pts = super::bridge_points::bridge_points(&bridge, b.ground_z_m, b.deck_spacing_m)
-                .map_err(|e| src.error_at(e.field().to_string(), e.to_string_message()))?;
+            let pts = super::bridge_points::bridge_points(
+                &bridge,
+                b.ground_z_m.unwrap_or(bridge.ground_z_m),
+                b.deck_spacing_m,
+            )
+            .map_err(|e| src.error_at(e.field().to_string(), e.to_string_message()))?;
             Ok((pts, "points.bridge".into()))
         }
         _ => Err(src.error_at(

@@ -677,13 +677,19 @@ impl Bridge {
     /// an arch, pier or column member not already on the path, in node order. Points at or below
     /// the ground cannot carry a mean wind profile and are left out.
     pub fn wind_points(&self, max_deck_spacing_m: f64) -> Vec<WindPoint> {
-        let mut points = Vec::new();
+        self.wind_points_above(self.ground_z_m, max_deck_spacing_m)
+    }
+
+    /// [`Bridge::wind_points`] with heights above another ground datum `ground_z_m`. Points that
+    /// coincide exactly with an earlier one are dropped (the wind generator needs distinct points).
+    pub fn wind_points_above(&self, ground_z_m: f64, max_deck_spacing_m: f64) -> Vec<WindPoint> {
+        let mut points: Vec<WindPoint> = Vec::new();
         let mut on_path = vec![false; self.nodes.len()];
         let point = |x: f64, y: f64, z: f64, group, node| WindPoint {
             x_m: x,
             y_m: y,
             z_m: z,
-            height_m: z - self.ground_z_m,
+            height_m: z - ground_z_m,
             group,
             node,
         };
@@ -696,7 +702,7 @@ impl Bridge {
                         + (a.y_m - b.y_m).powi(2)
                         + (a.z_m - b.z_m).powi(2))
                     .sqrt();
-                    let pieces = (length / max_deck_spacing_m).ceil().max(1.0) as usize;
+                    let pieces = (length / max_deck_spacing_m - 1e-9).ceil().max(1.0) as usize;
                     for j in 1..pieces {
                         let t = j as f64 / pieces as f64;
                         points.push(point(
@@ -726,7 +732,13 @@ impl Bridge {
         for (n, group) in group_of.iter().enumerate() {
             if let (Some(g), false) = (group, on_path[n]) {
                 let node = &self.nodes[n];
-                points.push(point(node.x_m, node.y_m, node.z_m, *g, Some(n)));
+                let p = point(node.x_m, node.y_m, node.z_m, *g, Some(n));
+                if !points
+                    .iter()
+                    .any(|q| (q.x_m, q.y_m, q.z_m) == (p.x_m, p.y_m, p.z_m))
+                {
+                    points.push(p);
+                }
             }
         }
         points.retain(|p| p.height_m > 0.0);
