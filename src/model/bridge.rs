@@ -211,30 +211,40 @@ impl Bridge {
             raw.rigid_links.len(),
         );
         if let Some(a) = &raw.arch_bridge {
-            for (field, name) in [
-                ("deck_section", &a.deck_section),
-                ("arch_section", &a.arch_section),
-                ("column_section", &a.column_section),
-                ("pier_section", &a.pier_section),
-            ] {
-                if !raw.sections.contains_key(name) {
-                    return Err(err(
-                        &format!("arch_bridge.{field}"),
-                        format!("section `{name}` is not defined in [sections]"),
-                    ));
-                }
-            }
-            for (field, name) in [
-                ("deck_material", &a.deck_material),
-                ("arch_material", &a.arch_material),
-                ("column_material", &a.column_material),
-                ("pier_material", &a.pier_material),
-            ] {
-                if !raw.materials.contains_key(name) {
-                    return Err(err(
-                        &format!("arch_bridge.{field}"),
-                        format!("material `{name}` is not defined in [materials]"),
-                    ));
+            let part = ["deck", "arch", "column", "pier"];
+            let sections = [
+                &a.deck_section,
+                &a.arch_section,
+                &a.column_section,
+                &a.pier_section,
+            ];
+            let materials = [
+                &a.deck_material,
+                &a.arch_material,
+                &a.column_material,
+                &a.pier_material,
+            ];
+            for (i, p) in part.iter().enumerate() {
+                for (kind, table, name, defined) in [
+                    (
+                        "section",
+                        "sections",
+                        sections[i],
+                        raw.sections.contains_key(sections[i]),
+                    ),
+                    (
+                        "material",
+                        "materials",
+                        materials[i],
+                        raw.materials.contains_key(materials[i]),
+                    ),
+                ] {
+                    if !defined {
+                        return Err(err(
+                            &format!("arch_bridge.{p}_{kind}"),
+                            format!("{kind} `{name}` is not defined in [{table}]"),
+                        ));
+                    }
                 }
             }
         }
