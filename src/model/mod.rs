@@ -7,7 +7,8 @@
 //! - [`assembly`]: sparse K and M in reduced coordinates (supports removed, rigid links eliminated);
 //! - [`modal`]: shift-invert subspace iteration, static solves;
 //! - [`classify`]: mode kinds and effective masses;
-//! - [`calibrate`]: modal updating of declared parameters.
+//! - [`calibrate`]: modal updating of declared parameters;
+//! - [`loads`]: point forces on members as consistent nodal forces.
 //!
 //! No IO here: callers read files into [`crate::config::SourceFile`].
 
@@ -18,6 +19,7 @@ pub mod calibrate;
 pub mod classify;
 pub mod element;
 pub mod input;
+pub mod loads;
 pub mod modal;
 
 pub use assembly::{FeModel, assemble};
