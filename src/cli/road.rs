@@ -1,6 +1,6 @@
 //! `wvbi road`: generate ISO 8608 road profiles for two wheel tracks, as CSV.
 
-use std::io::Write;
+use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
@@ -51,14 +51,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Writes the covered samples through a temporary file renamed at the end (atomic).
+/// Writes the covered samples atomically (config::write_atomic: temporary file, then rename).
 fn write_csv(path: &Path, profile: &RoadProfile) -> anyhow::Result<()> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    let file = std::fs::File::create(&tmp)?;
-    let mut out = std::io::BufWriter::new(file);
-    writeln!(out, "x_m,track_1_m,track_2_m")?;
+    let mut out = String::from("x_m,track_1_m,track_2_m\n");
     for (k, (a, b)) in profile
         .covered(0)
         .iter()
@@ -68,7 +63,6 @@ fn write_csv(path: &Path, profile: &RoadProfile) -> anyhow::Result<()> {
         let x = profile.start_m + k as f64 * profile.step_m;
         writeln!(out, "{x},{a:e},{b:e}")?;
     }
-    out.into_inner()?.sync_all()?;
-    std::fs::rename(&tmp, path)?;
+    wvbi::config::write_atomic(path, out.as_bytes())?;
     Ok(())
 }

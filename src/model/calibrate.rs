@@ -313,11 +313,12 @@ pub fn calibrate(
         .ok()
         .map(|(_, _, s)| s)
     };
-    let before_modes = {
-        let b = Bridge::from_source(source)?;
-        let n = count.min(b.nodes.len() * 6);
-        super::analyse_modes(&b, ModeRequest::Count(n), ModalParams::default())?.2
-    };
+    let before_modes = super::analyse_modes(
+        &bridge,
+        ModeRequest::Count(count.min(bridge.nodes.len() * 6)),
+        ModalParams::default(),
+    )?
+    .2;
     let mut evaluations = 0;
     let mut eval = |u: &[f64]| -> f64 {
         evaluations += 1;

@@ -242,7 +242,7 @@ pub fn solve(
         let modes = subspace(model, &factor, wanted, params, &md, &kd, &name)?;
         if let Some(bad) = modes.eigenvalues.iter().position(|l| *l < zero_threshold) {
             return Err(ModalError::Mechanism(describe_mechanism(
-                model, &modes, bad, &name,
+                &modes, bad, &name,
             )));
         }
         match request {
@@ -262,26 +262,24 @@ pub fn solve(
     }
 }
 
-fn describe_mechanism(
-    model: &FeModel,
-    modes: &Modes,
-    index: usize,
-    name: &impl Fn(usize) -> String,
-) -> String {
-    let shape = modes.shapes.col(index);
-    let max = (0..shape.nrows())
-        .map(|i| shape[i].abs())
-        .fold(0.0, f64::max);
-    let moving: Vec<String> = (0..shape.nrows())
-        .filter(|i| shape[*i].abs() > 0.5 * max)
-        .map(name)
-        .collect();
-    let _ = model;
+fn describe_mechanism(modes: &Modes, index: usize, name: &impl Fn(usize) -> String) -> String {
     format!(
         "a zero-frequency mode (omega^2 = {:.3e}) moves {}; restrain those DOFs with a support, spring or member",
         modes.eigenvalues[index],
-        list(&moving)
+        moving_dofs(modes.shapes.col(index), name)
     )
+}
+
+/// The DOFs of a motion whose amplitude exceeds half its largest, named.
+fn moving_dofs(motion: faer::ColRef<'_, f64>, name: &impl Fn(usize) -> String) -> String {
+    let max = (0..motion.nrows())
+        .map(|i| motion[i].abs())
+        .fold(0.0, f64::max);
+    let moving: Vec<String> = (0..motion.nrows())
+        .filter(|i| motion[*i].abs() > 0.5 * max)
+        .map(name)
+        .collect();
+    list(&moving)
 }
 
 /// Names the DOFs that move most in the largest trial vector (a mechanism's motion).
@@ -290,15 +288,9 @@ fn dominant_motion(x: &Mat<f64>, name: &impl Fn(usize) -> String) -> String {
     let best = (0..norms.len())
         .max_by(|a, b| norms[*a].total_cmp(&norms[*b]))
         .unwrap_or(0);
-    let col = x.col(best);
-    let max = (0..col.nrows()).map(|i| col[i].abs()).fold(0.0, f64::max);
-    let moving: Vec<String> = (0..col.nrows())
-        .filter(|i| col[*i].abs() > 0.5 * max)
-        .map(name)
-        .collect();
     format!(
         "K is singular: a motion without stiffness moves {}; restrain those DOFs with a support, spring or member",
-        list(&moving)
+        moving_dofs(x.col(best), name)
     )
 }
 
