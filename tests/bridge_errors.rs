@@ -192,3 +192,39 @@ fn parametric_arch_errors_name_the_parameter() {
     let e = error_of(&wild.replace("deck_section = \"deck\"", "deck_section = \"slab\""));
     assert_mentions(&e, &["arch_bridge.deck_section", "`slab`"]);
 }
+
+/// A hand-written pier whose intermediate node lies below its base (the old generator's mistake:
+/// 18 -> 6.25 -> 12.5 m): the chain folds back on itself, and the error names both members.
+#[test]
+fn folded_member_chain_names_the_members() {
+    let text = BASE.to_string()
+        + "[[nodes]]\nid = \"c\"\nx_m = 2.0\ny_m = 0.0\nz_m = 0.0\n\
+           [[members]]\nid = \"back\"\nnodes = [\"b\", \"c\"]\nsection = \"s\"\nmaterial = \"steel\"\n";
+    let e = error_of(&text);
+    assert_mentions(
+        &e,
+        &["bad.toml:", "members[1].nodes", "`m`", "`back`", "fold back", "node `b`", "3.0000 m"],
+    );
+}
+
+/// Two members on one line sharing a stretch without a common node overlap in space.
+#[test]
+fn overlapping_members_name_the_members() {
+    let text = BASE.to_string()
+        + "[[nodes]]\nid = \"c\"\nx_m = 1.0\ny_m = 0.0\nz_m = 0.0\n\
+           [[nodes]]\nid = \"d\"\nx_m = 7.0\ny_m = 0.0\nz_m = 0.0\n\
+           [[members]]\nid = \"over\"\nnodes = [\"c\", \"d\"]\nsection = \"s\"\nmaterial = \"steel\"\n";
+    let e = error_of(&text);
+    assert_mentions(
+        &e,
+        &["bad.toml:", "members[1].nodes", "`m`", "`over`", "overlap", "4.0000 m"],
+    );
+    // A parallel member 1 m away, and a member meeting the first at its end, are fine.
+    let fine = BASE.to_string()
+        + "[[nodes]]\nid = \"c\"\nx_m = 1.0\ny_m = 1.0\nz_m = 0.0\n\
+           [[nodes]]\nid = \"d\"\nx_m = 7.0\ny_m = 1.0\nz_m = 0.0\n\
+           [[nodes]]\nid = \"e\"\nx_m = 9.0\ny_m = 0.0\nz_m = 0.0\n\
+           [[members]]\nid = \"beside\"\nnodes = [\"c\", \"d\"]\nsection = \"s\"\nmaterial = \"steel\"\n\
+           [[members]]\nid = \"on\"\nnodes = [\"b\", \"e\"]\nsection = \"s\"\nmaterial = \"steel\"\n";
+    assert!(Bridge::from_source(&SourceFile::from_text("fine.toml", fine)).is_ok());
+}

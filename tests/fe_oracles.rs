@@ -386,7 +386,7 @@ fn calibrate_recovers_two_perturbed_parameters() {
             .collect::<Vec<_>>()
             .join(", ")
         + "]\n";
-    let calibration = "[calibration]\nparameters = [\n  { path = \"sections.s.second_moment_y_m4\", min = 1e-5, max = 1e-4 },\n  { path = \"sections.s.second_moment_z_m4\", min = 2e-6, max = 5e-5 },\n]\n";
+    let calibration = "[calibration]\nparameters = [\n  { path = \"sections.s.second_moment_y_m4\", nominal = 4e-5, min_ratio = 0.25, max_ratio = 2.5 },\n  { path = \"sections.s.second_moment_z_m4\", nominal = 1e-5, min_ratio = 0.2, max_ratio = 5.0 },\n]\n";
     let truth = line_bridge(
         n,
         [1.0, 0.0, 0.0],
@@ -408,6 +408,7 @@ fn calibrate_recovers_two_perturbed_parameters() {
         .map(|m| TargetMode {
             frequency_hz: m.frequency_hz,
             kind: m.kind,
+            location: None,
         })
         .collect();
     assert_eq!(targets.len(), 4);
@@ -430,7 +431,7 @@ fn calibrate_recovers_two_perturbed_parameters() {
     let found: Vec<f64> = result
         .parameters
         .iter()
-        .map(|(_, _, after)| *after)
+        .map(|p| p.calibrated)
         .collect();
     for (value, exact) in found.iter().zip([IY, IZ]) {
         assert!(

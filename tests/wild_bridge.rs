@@ -98,3 +98,67 @@ fn wind_points_follow_the_deck_and_the_loaded_members() {
     // Finer spacing than the deck nodes adds points between them.
     assert!(bridge.wind_points(1.0).len() > points.len());
 }
+
+fn wild_text() -> String {
+    data("wild_bridge.toml")
+}
+
+fn bridge_of(text: &str) -> Bridge {
+    Bridge::from_source(&SourceFile::from_text("wild_bridge.toml", text.to_string())).unwrap()
+}
+
+/// The generated approach piers stand straight: their members add up to the stated pier heights
+/// (a folded pier is longer), and every pier member is vertical.
+#[test]
+fn pier_members_sum_to_the_pier_heights() {
+    use wvbi::model::bridge::MemberGroup;
+    let text = wild_text();
+    let raw: toml::Value = toml::from_str(&text).unwrap();
+    let heights: f64 = raw["arch_bridge"]["pier_heights_m"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|h| h.as_float().unwrap())
+        .sum();
+    let bridge = bridge_of(&text);
+    let piers: Vec<_> = bridge
+        .members
+        .iter()
+        .filter(|m| m.group == MemberGroup::Pier)
+        .collect();
+    let total: f64 = piers.iter().map(|m| m.axes.length_m).sum();
+    assert!((total - heights).abs() < 1e-9, "{total} m vs {heights} m");
+    for m in piers {
+        let [a, b] = m.nodes.map(|n| &bridge.nodes[n]);
+        assert!(a.x_m == b.x_m && a.y_m == b.y_m && b.z_m > a.z_m, "{}", m.id);
+    }
+}
+
+/// Mesh convergence: every element count of `[arch_bridge]` x10 (deck elements a tenth as long)
+/// changes none of the first 10 frequencies by 0.5 % or more.
+#[test]
+fn first_ten_frequencies_converge_under_tenfold_refinement() {
+    let text = wild_text();
+    let mut refined = text.clone();
+    for (from, to) in [
+        ("deck_element_length_m = 2.5", "deck_element_length_m = 0.25"),
+        ("arch_elements_per_bar = 2", "arch_elements_per_bar = 20"),
+        ("column_elements = 2", "column_elements = 20"),
+        ("pier_elements = 4", "pier_elements = 40"),
+    ] {
+        assert!(refined.contains(from), "{from}");
+        refined = refined.replace(from, to);
+    }
+    let frequencies = |text: &str| -> Vec<f64> {
+        let b = bridge_of(text);
+        let (_, modes, _) =
+            model::analyse_modes(&b, ModeRequest::Count(10), ModalParams::default()).unwrap();
+        modes.frequencies_hz()
+    };
+    let (coarse, fine) = (frequencies(&text), frequencies(&refined));
+    for (i, (c, f)) in coarse.iter().zip(&fine).enumerate() {
+        let change = (c - f).abs() / f;
+        println!("mode {:>2}: {c:.4} Hz -> {f:.4} Hz ({:+.3} %)", i + 1, 100.0 * (c - f) / f);
+        assert!(change < 0.005, "mode {}: {c} Hz vs {f} Hz refined", i + 1);
+    }
+}

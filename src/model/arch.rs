@@ -1,9 +1,10 @@
 //! Expansion of the parametric arch bridge (`[arch_bridge]`) into explicit nodes and members.
 //!
-//! Geometry (x along the deck from the west abutment, y across, z up; the pier foundations at
-//! z = 0): a deck spine at z = `pier_height_m` from x = 0 to `deck_length_m`; approach piers (one
-//! stem each, fixed at the base, sharing their top node with the deck: the deck is fixed to the
-//! piers); two arch ribs at y = -/+ `rib_spacing_m / 2`, each a polygon of `arch_segments` straight
+//! Geometry (x along the deck from the west abutment, y across, z up; z = 0 is the datum
+//! `pier_height_m` below the deck axis): a deck spine at z = `pier_height_m` from x = 0 to
+//! `deck_length_m`; approach piers (one straight stem each from its base at z = `pier_height_m` -
+//! its own height up to the deck, its nodes evenly spaced on that axis, fixed at the base, sharing
+//! its top node with the deck: the deck is fixed to the piers); two arch ribs at y = -/+ `rib_spacing_m / 2`, each a polygon of `arch_segments` straight
 //! bars whose vertices lie on a parabola of the given span and rise, centred on the deck, fixed at
 //! the springings; a column on every knee node (interior vertex) up to deck level, its top tied to
 //! the deck spine node at the same x by a rigid link (the deck slab is rigid across its width);
@@ -142,7 +143,7 @@ pub fn expand(raw: &mut RawBridge) -> Result<(), ExpandError> {
                     id.clone(),
                     *x,
                     0.0,
-                    deck_z * j as f64 / pier_elements as f64,
+                    base_z + height * j as f64 / pier_elements as f64,
                 );
                 id
             };

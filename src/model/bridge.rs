@@ -6,8 +6,11 @@ use nalgebra::Vector3;
 use serde::Serialize;
 
 use super::arch;
+use super::geometry;
 use super::element::{AxesError, FrameProperties, LocalAxes};
-use super::input::{RawAerodynamics, RawBearing, RawBridge, RawDamping};
+use super::input::{
+    RawAerodynamics, RawBearing, RawBridge, RawCalibrationParameter, RawDamping,
+};
 use crate::config::{ConfigError, SourceFile};
 
 /// DOF names in order: the index of a DOF within a node.
@@ -173,12 +176,28 @@ pub struct SectionAero {
     pub source: String,
 }
 
-/// A parameter `wvbi calibrate` may vary.
+/// A parameter `wvbi calibrate` may vary: its nominal value (from the stated geometry and
+/// material) and its bounds as ratios of it (`min_ratio <= 1 <= max_ratio`).
 #[derive(Clone, Debug, Serialize)]
 pub struct CalibrationParameter {
     pub path: String,
-    pub min: f64,
-    pub max: f64,
+    pub nominal: f64,
+    pub min_ratio: f64,
+    pub max_ratio: f64,
+    /// How the nominal value is derived (may be empty).
+    pub source: String,
+}
+
+impl CalibrationParameter {
+    /// The lower bound, in the parameter's unit.
+    pub fn min(&self) -> f64 {
+        self.nominal * self.min_ratio
+    }
+
+    /// The upper bound, in the parameter's unit.
+    pub fn max(&self) -> f64 {
+        self.nominal * self.max_ratio
+    }
 }
 
 /// A bridge, validated.
@@ -484,6 +503,30 @@ impl Bridge {
             });
         }
 
+        // Members sharing a stretch of space (a chain folding back on itself, or overlapping).
+        if let Some(o) = geometry::first_overlap(&nodes, &members) {
+            let (a, b) = (&members[o.first].id, &members[o.second].id);
+            let at = if o.second < generated.1 {
+                "arch_bridge".to_string()
+            } else {
+                format!("members[{}].nodes", o.second - generated.1)
+            };
+            let message = match o.shared_node {
+                Some(n) => format!(
+                    "members `{a}` and `{b}` fold back on each other at node `{}`: the chain turns \
+                     back along itself over {:.4} m (each member of a chain must leave the shared \
+                     node in a new direction)",
+                    nodes[n].id, o.length_m
+                ),
+                None => format!(
+                    "members `{a}` and `{b}` overlap in space: they lie on one line and share \
+                     {:.4} m of it (split them at common nodes instead)",
+                    o.length_m
+                ),
+            };
+            return Err(err(&at, message));
+        }
+
         // Supports.
         let mut fixed = vec![[false; 6]; nodes.len()];
         for (i, s) in raw.supports.iter().enumerate() {
@@ -697,19 +740,7 @@ impl Bridge {
                 c.parameters
                     .iter()
                     .enumerate()
-                    .map(|(k, p)| {
-                        if !(p.min > 0.0 && p.max > p.min) {
-                            return Err(err(
-                                &format!("calibration.parameters[{k}]"),
-                                format!("bounds [{}, {}] must satisfy 0 < min < max", p.min, p.max),
-                            ));
-                        }
-                        Ok(CalibrationParameter {
-                            path: p.path.clone(),
-                            min: p.min,
-                            max: p.max,
-                        })
-                    })
+                    .map(|(k, p)| calibration_parameter(&err, k, p))
                     .collect::<Result<Vec<_>, _>>()
             })
             .transpose()?
@@ -833,6 +864,62 @@ impl Bridge {
     pub fn node_index(&self, id: &str) -> Option<usize> {
         self.nodes.iter().position(|n| n.id == id)
     }
+}
+
+/// Validates one `[calibration]` parameter: a positive nominal value, bounds that contain it.
+fn calibration_parameter(
+    err: &impl Fn(&str, String) -> ConfigError,
+    k: usize,
+    p: &RawCalibrationParameter,
+) -> Result<CalibrationParameter, ConfigError> {
+    let at = |f: &str| format!("calibration.parameters[{k}].{f}");
+    positive(err, &at("nominal"), p.nominal)?;
+    positive(err, &at("min_ratio"), p.min_ratio)?;
+    positive(err, &at("max_ratio"), p.max_ratio)?;
+    if p.min_ratio > 1.0 {
+        return Err(err(
+            &at("min_ratio"),
+            format!(
+                "value {} excludes the nominal value {} of `{}`: the bounds [{}, {}] must contain \
+                 it (min_ratio <= 1)",
+                p.min_ratio,
+                p.nominal,
+                p.path,
+                p.nominal * p.min_ratio,
+                p.nominal * p.max_ratio
+            ),
+        ));
+    }
+    if p.max_ratio < 1.0 {
+        return Err(err(
+            &at("max_ratio"),
+            format!(
+                "value {} excludes the nominal value {} of `{}`: the bounds [{}, {}] must contain \
+                 it (max_ratio >= 1)",
+                p.max_ratio,
+                p.nominal,
+                p.path,
+                p.nominal * p.min_ratio,
+                p.nominal * p.max_ratio
+            ),
+        ));
+    }
+    if p.max_ratio <= p.min_ratio {
+        return Err(err(
+            &at("max_ratio"),
+            format!(
+                "value {} must exceed min_ratio = {}: nothing to vary",
+                p.max_ratio, p.min_ratio
+            ),
+        ));
+    }
+    Ok(CalibrationParameter {
+        path: p.path.clone(),
+        nominal: p.nominal,
+        min_ratio: p.min_ratio,
+        max_ratio: p.max_ratio,
+        source: p.source.clone().unwrap_or_default(),
+    })
 }
 
 fn positive(

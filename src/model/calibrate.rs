@@ -1,5 +1,7 @@
 //! Modal updating: vary the numeric fields a bridge file declares in `[calibration]` (within their
-//! bounds) so that the computed modes match target frequencies.
+//! bounds, ratios of each parameter's nominal value) so that the computed modes match target
+//! frequencies. The outcome reports every parameter against its nominal value and flags those
+//! that end at a bound (the data pull them past what the stated physics allows).
 //!
 //! Pairing: the k-th target of a kind is paired with the k-th computed mode of that kind (modes in
 //! ascending frequency). Objective: the sum of squared relative frequency errors of the pairs, plus
@@ -25,6 +27,8 @@ use crate::config::{ConfigError, SourceFile};
 pub struct TargetMode {
     pub frequency_hz: f64,
     pub kind: ModeKind,
+    /// Where it was read, `file:line` (`None` for targets built in code).
+    pub location: Option<String>,
 }
 
 /// Why calibration failed.
@@ -80,11 +84,62 @@ impl Pair {
     }
 }
 
+/// Which bound a parameter ended at.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Bound {
+    Lower,
+    Upper,
+}
+
+impl Bound {
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Bound::Lower => "lower",
+            Bound::Upper => "upper",
+        }
+    }
+}
+
+/// A calibrated parameter against its nominal value.
+#[derive(Clone, Debug)]
+pub struct ParameterOutcome {
+    pub path: String,
+    /// From the stated geometry and material.
+    pub nominal: f64,
+    /// The file's value before calibration.
+    pub start: f64,
+    pub calibrated: f64,
+    pub min: f64,
+    pub max: f64,
+    /// The bound the calibrated value sits at (within 0.1 % of the log range), if any.
+    pub at_bound: Option<Bound>,
+}
+
+impl ParameterOutcome {
+    /// calibrated / nominal.
+    pub fn ratio(&self) -> f64 {
+        self.calibrated / self.nominal
+    }
+}
+
+/// A value within this fraction of the log range of its bounds counts as at the bound.
+const AT_BOUND_FRACTION: f64 = 1e-3;
+
+fn at_bound(value: f64, min: f64, max: f64) -> Option<Bound> {
+    let range = (max / min).ln();
+    if (value / min).ln() <= AT_BOUND_FRACTION * range {
+        Some(Bound::Lower)
+    } else if (max / value).ln() <= AT_BOUND_FRACTION * range {
+        Some(Bound::Upper)
+    } else {
+        None
+    }
+}
+
 /// The outcome.
 #[derive(Clone, Debug)]
 pub struct Calibration {
-    /// (path, value before, value after) per parameter.
-    pub parameters: Vec<(String, f64, f64)>,
+    pub parameters: Vec<ParameterOutcome>,
     pub before: Vec<Pair>,
     pub after: Vec<Pair>,
     pub objective_before: f64,
@@ -141,6 +196,7 @@ pub fn parse_targets(name: &str, text: &str) -> Result<Vec<TargetMode>, Calibrat
         targets.push(TargetMode {
             frequency_hz: f,
             kind,
+            location: Some(format!("{name}:{}", i + 1)),
         });
     }
     if targets.is_empty() {
@@ -274,12 +330,16 @@ pub fn calibrate(
             path: p.path.clone(),
             message: "no numeric value at that path in the file (parameters of the parametric description or of [sections] / [materials] are reachable)".into(),
         })?;
-        if !(value >= p.min && value <= p.max) {
+        if !(value >= p.min() && value <= p.max()) {
             return Err(CalibrationError::Parameter {
                 path: p.path.clone(),
                 message: format!(
-                    "the file's value {value} lies outside the bounds [{}, {}]",
-                    p.min, p.max
+                    "the file's value {value} lies outside the bounds [{}, {}] ({} to {} times the nominal {})",
+                    p.min(),
+                    p.max(),
+                    p.min_ratio,
+                    p.max_ratio,
+                    p.nominal
                 ),
             });
         }
@@ -289,7 +349,7 @@ pub fn calibrate(
     let bounds: Vec<(f64, f64)> = bridge
         .calibration
         .iter()
-        .map(|p| (p.min.ln(), p.max.ln()))
+        .map(|p| (p.min().ln(), p.max().ln()))
         .collect();
     let to_values = |u: &[f64]| -> Vec<f64> {
         u.iter()
@@ -319,6 +379,7 @@ pub fn calibrate(
         ModalParams::default(),
     )?
     .2;
+    check_targets_have_partners(targets, &before_modes)?;
     let mut evaluations = 0;
     let mut eval = |u: &[f64]| -> f64 {
         evaluations += 1;
@@ -353,7 +414,15 @@ pub fn calibrate(
             .calibration
             .iter()
             .zip(start.iter().zip(&values))
-            .map(|(p, (a, b))| (p.path.clone(), *a, *b))
+            .map(|(p, (a, b))| ParameterOutcome {
+                path: p.path.clone(),
+                nominal: p.nominal,
+                start: *a,
+                calibrated: *b,
+                min: p.min(),
+                max: p.max(),
+                at_bound: at_bound(*b, p.min(), p.max()),
+            })
             .collect(),
         objective_before: objective(targets, &before_modes),
         objective_after: objective(targets, &after_modes),
@@ -362,6 +431,36 @@ pub fn calibrate(
         evaluations,
         calibrated_text,
     })
+}
+
+/// Every target needs a computed mode of its kind among the starting model's modes: a target
+/// without one cannot be matched by moving parameters (the error names the target's line).
+fn check_targets_have_partners(
+    targets: &[TargetMode],
+    computed: &[ModeSummary],
+) -> Result<(), CalibrationError> {
+    let (pairs, _) = pair(targets, computed);
+    for (k, p) in pairs.iter().enumerate() {
+        if p.computed.is_none() {
+            let kind = p.target.kind.as_str();
+            let of_kind = computed.iter().filter(|c| c.kind == p.target.kind).count();
+            return Err(CalibrationError::Targets {
+                file: p
+                    .target
+                    .location
+                    .clone()
+                    .unwrap_or_else(|| format!("target {}", k + 1)),
+                message: format!(
+                    "field `kind`, value `{kind}` ({} Hz): the model has {of_kind} {kind} mode(s) \
+                     among its lowest {} and the targets ask for more: no mode of its kind to pair \
+                     with",
+                    p.target.frequency_hz,
+                    computed.len()
+                ),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Nelder-Mead on [0, 1]^n (points clamped), deterministic.

@@ -362,13 +362,35 @@ pub struct RawCalibration {
     pub parameters: Vec<RawCalibrationParameter>,
 }
 
-/// A parameter `wvbi calibrate` may vary: a numeric field of this file by its path.
+/// Default lower bound of a calibration parameter, as a ratio of its nominal value.
+pub const DEFAULT_MIN_RATIO: f64 = 0.5;
+/// Default upper bound of a calibration parameter, as a ratio of its nominal value.
+pub const DEFAULT_MAX_RATIO: f64 = 2.0;
+
+fn default_min_ratio() -> f64 {
+    DEFAULT_MIN_RATIO
+}
+
+fn default_max_ratio() -> f64 {
+    DEFAULT_MAX_RATIO
+}
+
+/// A parameter `wvbi calibrate` may vary: a numeric field of this file by its path, with the
+/// nominal value the stated geometry and material give and bounds as ratios of it.
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawCalibrationParameter {
     /// Field path, e.g. `sections.deck.second_moment_z_m4` or
     /// `arch_bridge.abutment_bearing.translational_npm[1]`.
     pub path: String,
-    pub min: f64,
-    pub max: f64,
+    /// The value derived from the stated geometry and material (not from a fit), > 0.
+    pub nominal: f64,
+    /// Bounds as ratios of `nominal`: min_ratio <= 1 <= max_ratio (defaults 0.5 and 2).
+    #[serde(default = "default_min_ratio")]
+    pub min_ratio: f64,
+    #[serde(default = "default_max_ratio")]
+    pub max_ratio: f64,
+    /// How the nominal value is derived (informative).
+    #[serde(default)]
+    pub source: Option<String>,
 }

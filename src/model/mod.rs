@@ -3,6 +3,7 @@
 //! - [`input`]: the raw TOML form (serde, unknown fields are errors);
 //! - [`arch`]: expansion of the parametric arch bridge;
 //! - [`bridge`]: validation and cross-checks, resolved properties ([`Bridge`]);
+//! - [`geometry`]: members that fold back on each other or overlap in space;
 //! - [`element`]: the 12-DOF frame element;
 //! - [`assembly`]: sparse K and M in reduced coordinates (supports removed, rigid links eliminated);
 //! - [`modal`]: shift-invert block Krylov-Schur (thick-restart block Lanczos), static solves;
@@ -20,6 +21,7 @@ pub mod calibrate;
 pub mod classify;
 pub mod element;
 pub mod field;
+pub mod geometry;
 pub mod input;
 pub mod loads;
 pub mod modal;
