@@ -203,7 +203,15 @@ fn folded_member_chain_names_the_members() {
     let e = error_of(&text);
     assert_mentions(
         &e,
-        &["bad.toml:", "members[1].nodes", "`m`", "`back`", "fold back", "node `b`", "3.0000 m"],
+        &[
+            "bad.toml:",
+            "members[1].nodes",
+            "`m`",
+            "`back`",
+            "fold back",
+            "node `b`",
+            "3.0000 m",
+        ],
     );
 }
 
@@ -217,7 +225,14 @@ fn overlapping_members_name_the_members() {
     let e = error_of(&text);
     assert_mentions(
         &e,
-        &["bad.toml:", "members[1].nodes", "`m`", "`over`", "overlap", "4.0000 m"],
+        &[
+            "bad.toml:",
+            "members[1].nodes",
+            "`m`",
+            "`over`",
+            "overlap",
+            "4.0000 m",
+        ],
     );
     // A parallel member 1 m away, and a member meeting the first at its end, are fine.
     let fine = BASE.to_string()
@@ -227,4 +242,67 @@ fn overlapping_members_name_the_members() {
            [[members]]\nid = \"beside\"\nnodes = [\"c\", \"d\"]\nsection = \"s\"\nmaterial = \"steel\"\n\
            [[members]]\nid = \"on\"\nnodes = [\"b\", \"e\"]\nsection = \"s\"\nmaterial = \"steel\"\n";
     assert!(Bridge::from_source(&SourceFile::from_text("fine.toml", fine)).is_ok());
+}
+
+/// Calibration bounds are ratios of the nominal value and must contain it (ratio 1).
+#[test]
+fn calibration_bounds_that_exclude_the_nominal_value() {
+    let calibrated = |bounds: &str| {
+        BASE.to_string()
+            + "[calibration]\nparameters = [\n  { path = \"sections.s.area_m2\", nominal = 0.01"
+            + bounds
+            + " },\n]\n"
+    };
+    let e = error_of(&calibrated(", min_ratio = 1.5"));
+    assert_mentions(
+        &e,
+        &[
+            "bad.toml:",
+            "calibration.parameters[0].min_ratio",
+            "1.5",
+            "nominal",
+            "sections.s.area_m2",
+        ],
+    );
+    let e = error_of(&calibrated(", max_ratio = 0.8"));
+    assert_mentions(
+        &e,
+        &["calibration.parameters[0].max_ratio", "0.8", "nominal"],
+    );
+    let e = error_of(&calibrated(", min_ratio = 0.9, max_ratio = 0.9"));
+    assert_mentions(&e, &["calibration.parameters[0].max_ratio", "0.9"]);
+    let e = error_of(&calibrated("").replace("nominal = 0.01", "nominal = -0.01"));
+    assert_mentions(
+        &e,
+        &["calibration.parameters[0].nominal", "-0.01", "positive"],
+    );
+}
+
+/// A target of a kind the model shows no mode of is an error at the target's line, naming the
+/// field and the value.
+#[test]
+fn calibration_target_without_a_mode_of_its_kind() {
+    use wvbi::model::calibrate::{self, CalibrationError, CalibrationParams, parse_targets};
+    // A cantilever with distinct bending stiffnesses: pure lateral, vertical, torsional and
+    // axial modes, none mixed.
+    let text = BASE.replace("second_moment_z_m4 = 1e-5", "second_moment_z_m4 = 4e-5")
+        + "[[nodes]]\nid = \"c\"\nx_m = 10.0\ny_m = 0.0\nz_m = 0.0\n\
+           [[nodes]]\nid = \"d\"\nx_m = 15.0\ny_m = 0.0\nz_m = 0.0\n\
+           [[members]]\nid = \"m2\"\nnodes = [\"b\", \"c\"]\nsection = \"s\"\nmaterial = \"steel\"\n\
+           [[members]]\nid = \"m3\"\nnodes = [\"c\", \"d\"]\nsection = \"s\"\nmaterial = \"steel\"\n\
+           [deck]\npath = [\"a\", \"b\", \"c\", \"d\"]\n\
+           [calibration]\nparameters = [{ path = \"sections.s.second_moment_y_m4\", nominal = 1e-5 }]\n";
+    let targets = parse_targets(
+        "bad_targets.csv",
+        "# source: none\nmode,frequency_hz,kind\n1,1.0,vertical\n2,9.0,mixed\n",
+    )
+    .unwrap();
+    let e = calibrate::calibrate(
+        &SourceFile::from_text("bad.toml", text),
+        &targets,
+        CalibrationParams::default(),
+    )
+    .unwrap_err();
+    assert!(matches!(e, CalibrationError::Targets { .. }), "{e}");
+    assert_mentions(&e.to_string(), &["bad_targets.csv:4", "kind", "`mixed`"]);
 }

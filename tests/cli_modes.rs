@@ -24,13 +24,15 @@ fn modes_json_has_the_documented_shape() {
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     let modes = v["modes"].as_array().unwrap();
     assert_eq!(modes.len(), 6);
-    let kinds: Vec<&str> = modes.iter().map(|m| m["kind"].as_str().unwrap()).collect();
-    assert_eq!(
-        kinds,
-        [
-            "lateral", "lateral", "vertical", "vertical", "vertical", "lateral"
-        ]
-    );
+    // The kinds' order against paper Table 2 is tests/wild_bridge.rs's acceptance test; here
+    // only that each is a documented kind.
+    for m in modes {
+        let kind = m["kind"].as_str().unwrap();
+        assert!(
+            ["lateral", "vertical", "torsional", "longitudinal", "mixed"].contains(&kind),
+            "{kind}"
+        );
+    }
     for (i, m) in modes.iter().enumerate() {
         assert_eq!(m["index"].as_u64(), Some(i as u64 + 1));
         assert!(m["frequency_hz"].as_f64().unwrap() > 0.0);

@@ -428,11 +428,7 @@ fn calibrate_recovers_two_perturbed_parameters() {
         CalibrationParams::default(),
     )
     .unwrap();
-    let found: Vec<f64> = result
-        .parameters
-        .iter()
-        .map(|p| p.calibrated)
-        .collect();
+    let found: Vec<f64> = result.parameters.iter().map(|p| p.calibrated).collect();
     for (value, exact) in found.iter().zip([IY, IZ]) {
         assert!(
             (value - exact).abs() / exact < 0.005,

@@ -76,8 +76,10 @@ fn print_parameters(parameters: &[ParameterOutcome]) {
             p.ratio(),
             p.min,
             p.max,
-            p.at_bound
-                .map_or(String::new(), |b| format!("  AT {} BOUND", b.as_str().to_uppercase()))
+            p.at_bound.map_or(String::new(), |b| format!(
+                "  AT {} BOUND",
+                b.as_str().to_uppercase()
+            ))
         );
     }
 }

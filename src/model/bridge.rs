@@ -6,11 +6,9 @@ use nalgebra::Vector3;
 use serde::Serialize;
 
 use super::arch;
-use super::geometry;
 use super::element::{AxesError, FrameProperties, LocalAxes};
-use super::input::{
-    RawAerodynamics, RawBearing, RawBridge, RawCalibrationParameter, RawDamping,
-};
+use super::geometry;
+use super::input::{RawAerodynamics, RawBearing, RawBridge, RawCalibrationParameter, RawDamping};
 use crate::config::{ConfigError, SourceFile};
 
 /// DOF names in order: the index of a DOF within a node.

@@ -433,28 +433,26 @@ pub fn calibrate(
     })
 }
 
-/// Every target needs a computed mode of its kind among the starting model's modes: a target
-/// without one cannot be matched by moving parameters (the error names the target's line).
+/// Every target's kind needs a computed mode of that kind among the starting model's modes: a
+/// kind the model does not show cannot be matched by moving parameters (the error names the first
+/// target of that kind by its line). Fewer modes of a kind than targets only costs the objective's
+/// penalty: the calibration may bring them into the band.
 fn check_targets_have_partners(
     targets: &[TargetMode],
     computed: &[ModeSummary],
 ) -> Result<(), CalibrationError> {
-    let (pairs, _) = pair(targets, computed);
-    for (k, p) in pairs.iter().enumerate() {
-        if p.computed.is_none() {
-            let kind = p.target.kind.as_str();
-            let of_kind = computed.iter().filter(|c| c.kind == p.target.kind).count();
+    for (k, t) in targets.iter().enumerate() {
+        if computed.iter().all(|c| c.kind != t.kind) {
+            let kind = t.kind.as_str();
             return Err(CalibrationError::Targets {
-                file: p
-                    .target
+                file: t
                     .location
                     .clone()
                     .unwrap_or_else(|| format!("target {}", k + 1)),
                 message: format!(
-                    "field `kind`, value `{kind}` ({} Hz): the model has {of_kind} {kind} mode(s) \
-                     among its lowest {} and the targets ask for more: no mode of its kind to pair \
-                     with",
-                    p.target.frequency_hz,
+                    "field `kind`, value `{kind}` ({} Hz): the model has no {kind} mode among its \
+                     lowest {}: no mode of its kind to pair with",
+                    t.frequency_hz,
                     computed.len()
                 ),
             });

@@ -111,11 +111,19 @@ mod tests {
             None
         );
         // The folded pier: 18 -> 6.25 then 6.25 -> 12.5 share 6.25 m.
-        let s = shared_length((v(0.0, 18.0), v(0.0, 6.25)), (v(0.0, 6.25), v(0.0, 12.5)), t);
+        let s = shared_length(
+            (v(0.0, 18.0), v(0.0, 6.25)),
+            (v(0.0, 6.25), v(0.0, 12.5)),
+            t,
+        );
         assert!((s.unwrap() - 6.25).abs() < 1e-12);
         // Parallel but 1 mm apart, or crossing: no overlap.
         assert_eq!(
-            shared_length((v(0.0, 0.0), v(10.0, 0.0)), (v(2.0, 0.001), v(8.0, 0.001)), t),
+            shared_length(
+                (v(0.0, 0.0), v(10.0, 0.0)),
+                (v(2.0, 0.001), v(8.0, 0.001)),
+                t
+            ),
             None
         );
         assert_eq!(
