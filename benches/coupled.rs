@@ -165,3 +165,53 @@ fn whole_run_60kmh(bencher: Bencher, solver: &str) {
         wvbi::simulate::simulate_run(&c, &dir.path().join("run.mcap")).unwrap();
     });
 }
+
+/// The Wild Bridge file with every `[arch_bridge]` element count times `factor` and the deck
+/// element length divided by it (issue 10's convergence mesh).
+fn refined_bridge_text(text: &str, factor: i64) -> String {
+    let mut doc: toml_edit::DocumentMut = text.parse().unwrap();
+    let arch = &mut doc["arch_bridge"];
+    for key in ["arch_elements_per_bar", "column_elements", "pier_elements"] {
+        let n = arch[key].as_integer().unwrap();
+        arch[key] = toml_edit::value(n * factor);
+    }
+    let l = arch["deck_element_length_m"].as_float().unwrap();
+    arch["deck_element_length_m"] = toml_edit::value(l / factor as f64);
+    doc.to_string()
+}
+
+/// Issue 10, part 5: a modal run at 60 km/h on the shipped mesh against the same run on the 10x
+/// mesh, in this process (the ratio is the target: at most 3). The wind points follow
+/// `wind.structure_spacing_m`, not the mesh. `warm`: the bridge's modes cached (as in a sweep),
+/// each run with a new seed (its wind field generated); `cold`: the modes computed too (the
+/// bridge text made new for every run by a comment).
+#[divan::bench(
+    sample_count = 3,
+    sample_size = 1,
+    args = ["shipped/warm", "x10/warm", "shipped/cold", "x10/cold"]
+)]
+fn mesh_whole_run_60kmh(bencher: Bencher, case: &str) {
+    let (mesh, modes) = case.split_once('/').unwrap();
+    let mut c = config(60.0, Solver::Modal);
+    if mesh == "x10" {
+        c.bridge.text = refined_bridge_text(&c.bridge.text, 10);
+    }
+    let run = RunModel::new(&c).unwrap();
+    println!(
+        "{mesh}: {} nodes, {} DOFs, {} wind points",
+        run.bridge.nodes.len(),
+        run.model.dof_count(),
+        run.wind.as_ref().unwrap().points.len()
+    );
+    drop(run);
+    let dir = tempfile::tempdir().unwrap();
+    wvbi::simulate::simulate_run(&c, &dir.path().join("warm.mcap")).unwrap();
+    let text = c.bridge.text.clone();
+    bencher.bench_local(|| {
+        c.seed += 1;
+        if modes == "cold" {
+            c.bridge.text = format!("{text}\n# run {}\n", c.seed);
+        }
+        wvbi::simulate::simulate_run(&c, &dir.path().join("run.mcap")).unwrap();
+    });
+}

@@ -65,7 +65,8 @@ fn deck_description_is_complete() {
 }
 
 /// Wind points: the deck path at <= 5 m spacing, then the arch, pier and column nodes, heights
-/// above the site's ground (deck at z = 25 m, ground at z = -15 m: 40 m).
+/// above the site's ground beneath each point (deck at z = 25 m over the file's assumed valley:
+/// 2 m at the abutments, 40 m at mid-span; hand values in tests/wind_terrain.rs).
 #[test]
 fn wind_points_follow_the_deck_and_the_loaded_members() {
     use wvbi::model::bridge::MemberGroup;
@@ -83,7 +84,10 @@ fn wind_points_follow_the_deck_and_the_loaded_members() {
         deck.windows(2)
             .all(|w| w[1].x_m > w[0].x_m && w[1].x_m - w[0].x_m <= 5.0 + 1e-9)
     );
-    assert!(deck.iter().all(|p| (p.height_m - 40.0).abs() < 1e-9));
+    assert!(
+        deck.iter()
+            .all(|p| (p.height_m - (p.z_m - bridge.ground.z_at_m(p.x_m))).abs() < 1e-9)
+    );
     let rib_nodes = bridge
         .nodes
         .iter()

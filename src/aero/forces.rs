@@ -9,6 +9,7 @@ use nalgebra::Vector3;
 use super::AeroError;
 use crate::model::assembly::{FeModel, SparseMatrix};
 use crate::model::bridge::{Bridge, MemberGroup, SectionAero, WindPoint};
+use crate::model::wind_points::member_chains;
 
 /// A node that carries wind load of one class (a node loaded by two classes appears twice).
 #[derive(Clone, Debug, PartialEq)]
@@ -26,7 +27,9 @@ pub struct LoadedNode {
     /// The node's wind point (index into the points given to [`BridgeAero::new`]).
     pub point: Option<usize>,
     /// Where the node's wind comes from: its point (weight 1), or for a deck path node without
-    /// one the two deck points around it, linearly in x (weights summing to 1).
+    /// one the two deck points around it, linearly in x, or for another node without one the two
+    /// points around it along its member chain, linearly in the distance along it (weights
+    /// summing to 1; one point beyond the last point of a line).
     pub sources: Vec<(usize, f64)>,
 }
 
@@ -117,11 +120,12 @@ impl BridgeAero {
     /// The wind-force model of `bridge` (assembled as `model`) in the mean wind `mean_speed_mps`
     /// (one value per point of `points`, m/s), air density `air_density_kgpm3`.
     ///
-    /// `points`: the wind field's points (`Bridge::wind_points_above` output): every loaded node
-    /// must have a point with `node == Some(n)` (the first one is used), except a deck path node
-    /// (its wind is interpolated in x between the deck points around it: the mean speed, and the
-    /// buffeting force shared between the two points' turbulence) and a node whose six DOFs are
-    /// all fixed.
+    /// `points`: the wind field's points (`Bridge::wind_points_with` output): a loaded node takes
+    /// the wind of its point (`node == Some(n)`, the first one), or without one that of the points
+    /// around it (the mean speed, and the buffeting force shared between their turbulence): a deck
+    /// path node's deck points around it, linearly in x; another node's points around it along
+    /// its member chain, linearly in the distance along it. Only a node whose six DOFs are all
+    /// fixed may have none.
     pub fn new(
         bridge: &Bridge,
         model: &FeModel,
@@ -168,40 +172,7 @@ impl BridgeAero {
             }
         }
         let fully_fixed = |n: usize| (0..6).all(|d| model.dof_map[6 * n + d].is_empty());
-        // Deck path nodes without a point take the wind of the deck points around them.
-        let mut deck_points: Vec<(f64, usize)> = points
-            .iter()
-            .enumerate()
-            .filter(|(_, p)| p.group == MemberGroup::Deck)
-            .map(|(i, p)| (p.x_m, i))
-            .collect();
-        deck_points.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let on_deck: Vec<bool> = {
-            let mut v = vec![false; bridge.nodes.len()];
-            if let Some(deck) = &bridge.deck {
-                for n in &deck.path {
-                    v[*n] = true;
-                }
-            }
-            v
-        };
-        let sources_of = |node: usize| -> Vec<(usize, f64)> {
-            if let Some(p) = point_of[node] {
-                return vec![(p, 1.0)];
-            }
-            if !on_deck[node] || deck_points.is_empty() {
-                return Vec::new();
-            }
-            let x = bridge.nodes[node].x_m;
-            let i = deck_points.partition_point(|(px, _)| *px <= x);
-            if i == 0 || i == deck_points.len() {
-                let (_, p) = deck_points[if i == 0 { 0 } else { i - 1 }];
-                return vec![(p, 1.0)];
-            }
-            let ((xa, a), (xb, b)) = (deck_points[i - 1], deck_points[i]);
-            let t = (x - xa) / (xb - xa);
-            vec![(a, 1.0 - t), (b, t)]
-        };
+        let sources = node_sources(bridge, points, &point_of, &fully_fixed);
 
         // Member ends and the loaded-node records.
         let mut pieces = Vec::new();
@@ -224,7 +195,7 @@ impl BridgeAero {
             let half_length_m = 0.5 * member.axes.length_m * projection;
             for node in member.nodes {
                 let point = point_of[node];
-                let sources = sources_of(node);
+                let sources = sources[node].clone();
                 if sources.is_empty() && !fully_fixed(node) {
                     return Err(AeroError::MissingWindPoint {
                         node: bridge.nodes[node].id.clone(),
@@ -447,4 +418,67 @@ impl BridgeAero {
     pub fn air_density_kgpm3(&self) -> f64 {
         self.air_density_kgpm3
     }
+}
+
+/// Where each node's wind comes from (empty: nowhere): its own point (weight 1); a deck path
+/// node without one, the deck points around it, linearly in x (the nearest end point beyond the
+/// ends); another node without one whose six DOFs are not all fixed, the points around it along
+/// its member chain (`model::wind_points::member_chains`), linearly in the distance along the
+/// chain (the nearest point beyond the chain's last point). Linear interpolation reproduces a
+/// wind field linear along the chain exactly, and with the lumping (half of each member to each
+/// end) the total force on a chain is the integral of the interpolated wind.
+fn node_sources(
+    bridge: &Bridge,
+    points: &[WindPoint],
+    point_of: &[Option<usize>],
+    fully_fixed: &impl Fn(usize) -> bool,
+) -> Vec<Vec<(usize, f64)>> {
+    let mut sources: Vec<Vec<(usize, f64)>> = point_of
+        .iter()
+        .map(|p| p.map(|p| vec![(p, 1.0)]).unwrap_or_default())
+        .collect();
+    // (station, point) pairs sorted by station; the weights at `s`.
+    let between = |line: &[(f64, usize)], s: f64| -> Vec<(usize, f64)> {
+        let i = line.partition_point(|(t, _)| *t <= s);
+        if i == 0 || i == line.len() {
+            let (_, p) = line[if i == 0 { 0 } else { i - 1 }];
+            return vec![(p, 1.0)];
+        }
+        let ((sa, a), (sb, b)) = (line[i - 1], line[i]);
+        let t = (s - sa) / (sb - sa);
+        vec![(a, 1.0 - t), (b, t)]
+    };
+    if let Some(deck) = &bridge.deck {
+        let mut line: Vec<(f64, usize)> = points
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| p.group == MemberGroup::Deck)
+            .map(|(i, p)| (p.x_m, i))
+            .collect();
+        line.sort_by(|a, b| a.0.total_cmp(&b.0));
+        if !line.is_empty() {
+            for &n in &deck.path {
+                if sources[n].is_empty() {
+                    sources[n] = between(&line, bridge.nodes[n].x_m);
+                }
+            }
+        }
+    }
+    for chain in member_chains(bridge) {
+        let line: Vec<(f64, usize)> = chain
+            .nodes
+            .iter()
+            .zip(&chain.stations_m)
+            .filter_map(|(n, s)| point_of[*n].map(|p| (*s, p)))
+            .collect();
+        if line.is_empty() {
+            continue;
+        }
+        for (n, s) in chain.nodes.iter().zip(&chain.stations_m) {
+            if sources[*n].is_empty() && !fully_fixed(*n) {
+                sources[*n] = between(&line, *s);
+            }
+        }
+    }
+    sources
 }

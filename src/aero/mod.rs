@@ -33,7 +33,12 @@
 //! Each loaded member gives half of its length projected normal to the wind, L sqrt(1 - e_y^2),
 //! to each end node, with its own class and wind frame; a node's lumped length is the sum over its
 //! members (a node shared by two classes, e.g. an arch knee under a column, is loaded by both).
-//! The mean speed U of a node is that of its wind point (the point with `node == Some(n)`).
+//! The wind of a node (mean speed U and turbulence) is that of its wind point (the point with
+//! `node == Some(n)`), or for a node without one, the points around it: a deck path node's two
+//! deck points around it, linearly in x; an arch, pier or column node's two points around it
+//! along its member chain (`model::wind_points::member_chains`), linearly in the distance along it
+//! ([`LoadedNode::sources`]). The points follow a spacing, not the mesh (`model::wind_points`):
+//! with the lumping, the total force on a chain is the integral of the interpolated wind.
 //!
 //! # Matrices (per member end, lumped length l_w, q = rho U^2 / 2; wind frame (p, h, alpha))
 //!
@@ -78,8 +83,8 @@ pub enum AeroError {
     /// A node carries wind load but no wind point is at it.
     #[error(
         "node `{node}` carries wind load (member `{member}`, class `{class}`) but no wind point \
-         has node == Some({index}): generate the points with Bridge::wind_points_above (a node at \
-         or below the ground gets none)"
+         has node == Some({index}) and none lies around it on the deck path or its member chain: \
+         generate the points with Bridge::wind_points_with"
     )]
     MissingWindPoint {
         node: String,

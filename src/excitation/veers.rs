@@ -298,9 +298,13 @@ impl WindSpec {
         })
     }
 
-    /// Mean speeds and sigmas from the EN 1991-1-4 profile at each point's height.
+    /// Mean speeds and sigmas from the EN 1991-1-4 profile at each point's height above the
+    /// ground beneath it: `heights_m[i]` (errors name `heights_m[i]`), or with `None` the
+    /// point's z (a flat ground at z = 0; errors name `points[i]`). The positions stay the
+    /// coherence's geometry either way.
     pub fn from_profile(
         points_m: Vec<[f64; 3]>,
+        heights_m: Option<Vec<f64>>,
         mean_wind: &MeanWind,
         turbulence: &Turbulence,
         coherence: Davenport,
@@ -308,12 +312,26 @@ impl WindSpec {
     ) -> Result<WindSpec, ExcitationError> {
         validate_points(&points_m, "points")?;
         turbulence.validate("turbulence")?;
+        let (heights, name) = match heights_m {
+            Some(h) if h.len() != points_m.len() => {
+                return Err(ExcitationError::invalid(
+                    "heights_m",
+                    format!(
+                        "{} heights for {} points: expected one per point",
+                        h.len(),
+                        points_m.len()
+                    ),
+                ));
+            }
+            Some(h) => (h, "heights_m"),
+            None => (points_m.iter().map(|p| p[2]).collect(), "points"),
+        };
         let mut speeds = Vec::with_capacity(points_m.len());
         let mut sigmas = Vec::with_capacity(points_m.len());
-        for (i, p) in points_m.iter().enumerate() {
-            let field = format!("points[{i}]");
-            let u = mean_wind.speed_mps(p[2], &field)?;
-            let iu = mean_wind.turbulence_intensity_u(p[2], &field)?;
+        for (i, h) in heights.iter().enumerate() {
+            let field = format!("{name}[{i}]");
+            let u = mean_wind.speed_mps(*h, &field)?;
+            let iu = mean_wind.turbulence_intensity_u(*h, &field)?;
             speeds.push(u);
             sigmas.push(turbulence.sigmas_mps(u, iu));
         }
@@ -704,6 +722,7 @@ mod tests {
         let grid = TimeGrid::from_steps(dt_s, steps, None, "time").unwrap();
         WindSpec::from_profile(
             points,
+            None,
             &mean,
             &Turbulence::default(),
             Davenport::default(),

@@ -16,8 +16,8 @@
 //! [coherence]       # optional, defaults: N400
 //! [points]
 //! line = { start_m = [0.0, 0.0, 50.0], step_m = [10.0, 0.0, 0.0], count = 53 }
-//! # or list = [[x, y, z], ...] (z above ground),
-//! # or bridge = { file = "wild_bridge.toml", ground_z_m = -15.0, deck_spacing_m = 5.0 }
+//! # or list = [[x, y, z], ...] (z above ground, or with heights_m = [...] above a datum),
+//! # or bridge = { file = "wild_bridge.toml", deck_spacing_m = 5.0, structure_spacing_m = 5.0 }
 //! ```
 
 use serde::{Deserialize, Serialize};
@@ -27,6 +27,9 @@ use super::{
 };
 use crate::config::{ConfigError, SourceFile};
 use crate::model::Bridge;
+use crate::model::wind_points::{
+    DEFAULT_DECK_SPACING_M, DEFAULT_STRUCTURE_SPACING_M, WindResolution,
+};
 
 /// The paper's time grid, used when `[time]` gives no length.
 const PAPER_DT_S: f64 = 0.002;
@@ -115,17 +118,25 @@ pub struct RawLine {
 pub struct RawBridgePoints {
     /// The bridge file, relative to the wind configuration's folder.
     pub file: String,
-    /// The ground elevation in the bridge's z, m: heights above ground are z - ground_z_m.
-    /// Default: the bridge file's `[site] ground_z_m`.
+    /// A flat ground at this elevation in the bridge's z, m: heights above ground are
+    /// z - ground_z_m. Default: the bridge file's `[site]` (flat, or its ground profile).
     #[serde(default)]
     pub ground_z_m: Option<f64>,
     /// The largest spacing of the wind points along the deck path, m (default 5).
-    #[serde(default = "five")]
+    #[serde(default = "default_deck_spacing_m")]
     pub deck_spacing_m: f64,
+    /// The largest spacing of the wind points along the arch, pier and column chains, m
+    /// (default 5; see `model::wind_points::DEFAULT_STRUCTURE_SPACING_M`).
+    #[serde(default = "default_structure_spacing_m")]
+    pub structure_spacing_m: f64,
 }
 
-fn five() -> f64 {
-    5.0
+fn default_deck_spacing_m() -> f64 {
+    DEFAULT_DECK_SPACING_M
+}
+
+fn default_structure_spacing_m() -> f64 {
+    DEFAULT_STRUCTURE_SPACING_M
 }
 
 /// `[points]`: exactly one source.
@@ -134,6 +145,10 @@ fn five() -> f64 {
 pub struct RawPoints {
     /// Explicit points `[x, y, z]`, m.
     pub list: Option<Vec<[f64; 3]>>,
+    /// With `list`: each point's height above the ground beneath it, m (the profile's height);
+    /// then z is above a datum at or below the ground (only separations matter). Default: z.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heights_m: Option<Vec<f64>>,
     /// A line of points.
     pub line: Option<RawLine>,
     /// Points from a bridge file: the deck path and the arch, pier and column nodes.
@@ -226,17 +241,22 @@ impl WindConfig {
         let coherence = Davenport {
             decay: [c.u, c.v, c.w],
         };
-        let (points, points_field) = resolve_points(src, &raw.points, load_bridge)?;
+        let (points, heights, points_field) = resolve_points(src, &raw.points, load_bridge)?;
         if raw.points.bridge.is_some() {
             raw.points = RawPoints {
                 list: Some(points.clone()),
+                heights_m: heights.clone(),
                 ..RawPoints::default()
             };
         }
-        let spec = WindSpec::from_profile(points, &mean_wind, &turbulence, coherence, grid)
-            .map_err(|e| {
+        let spec =
+            WindSpec::from_profile(points, heights, &mean_wind, &turbulence, coherence, grid)
+                .map_err(|e| {
                 let field = e.field().to_string();
-                match field.strip_prefix("points") {
+                if field.starts_with("heights_m") && points_field == "points.list" {
+                    return src.error_at(format!("points.{field}"), e.to_string_message());
+                }
+                match field.strip_prefix("points").or(field.strip_prefix("heights_m")) {
                     // points[i] -> points.list[i], or points.line for generated points.
                     Some(rest) if points_field == "points.list" => {
                         src.error_at(format!("points.list{rest}"), e.to_string_message())
@@ -290,14 +310,28 @@ fn resolve_time(time: &mut RawTime) -> Result<TimeGrid, ExcitationError> {
     }
 }
 
-/// The points and the field path they came from.
+/// The points, their heights above the ground (`None`: their z) and the field path they came
+/// from.
+type ResolvedPoints = (Vec<[f64; 3]>, Option<Vec<f64>>, String);
+
 fn resolve_points(
     src: &SourceFile,
     points: &RawPoints,
     load_bridge: impl FnOnce(&str) -> Result<Bridge, ConfigError>,
-) -> Result<(Vec<[f64; 3]>, String), ConfigError> {
+) -> Result<ResolvedPoints, ConfigError> {
+    if points.heights_m.is_some() && points.list.is_none() {
+        return Err(src.error_at(
+            "points.heights_m",
+            "heights are given with an explicit `list` only (a line's points are above a flat \
+             ground, a bridge's come with their own)",
+        ));
+    }
     match (&points.list, &points.line, &points.bridge) {
-        (Some(list), None, None) => Ok((list.clone(), "points.list".into())),
+        (Some(list), None, None) => Ok((
+            list.clone(),
+            points.heights_m.clone(),
+            "points.list".into(),
+        )),
         (None, Some(line), None) => {
             if line.count == 0 {
                 return Err(src.error_at(
@@ -321,17 +355,18 @@ fn resolve_points(
                     ]
                 })
                 .collect();
-            Ok((pts, "points.line".into()))
+            Ok((pts, None, "points.line".into()))
         }
         (None, None, Some(b)) => {
             let bridge = load_bridge(&b.file)?;
-            let pts = super::bridge_points::bridge_points(
-                &bridge,
-                b.ground_z_m.unwrap_or(bridge.ground_z_m),
-                b.deck_spacing_m,
-            )
-            .map_err(|e| src.error_at(e.field().to_string(), e.to_string_message()))?;
-            Ok((pts, "points.bridge".into()))
+            let resolution = WindResolution {
+                deck_spacing_m: b.deck_spacing_m,
+                structure_spacing_m: Some(b.structure_spacing_m),
+            };
+            let (pts, heights) =
+                super::bridge_points::bridge_points(&bridge, b.ground_z_m, resolution)
+                    .map_err(|e| src.error_at(e.field().to_string(), e.to_string_message()))?;
+            Ok((pts, Some(heights), "points.bridge".into()))
         }
         _ => Err(src.error_at(
             "points",

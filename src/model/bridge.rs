@@ -8,6 +8,7 @@ use serde::Serialize;
 use super::arch;
 use super::element::{AxesError, FrameProperties, LocalAxes};
 use super::input::{RawAerodynamics, RawBearing, RawBridge, RawDamping};
+use super::wind_points::{Ground, site_ground};
 use crate::config::{ConfigError, SourceFile};
 
 /// DOF names in order: the index of a DOF within a node.
@@ -195,25 +196,13 @@ pub struct Bridge {
     pub deck: Option<Deck>,
     pub damping: Rayleigh,
     pub calibration: Vec<CalibrationParameter>,
-    /// z of the ground the wind heights are measured from, m.
-    pub ground_z_m: f64,
+    /// The ground under the bridge (`[site]`): the wind heights are measured from it.
+    pub ground: Ground,
     /// Aerodynamic data by wind-loading class (`[aerodynamics.<class>]`).
     pub aerodynamics: BTreeMap<String, SectionAero>,
 }
 
-/// A point where the wind field is wanted: on the deck path, or a node of a member that carries
-/// wind load (arch, pier, column).
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct WindPoint {
-    pub x_m: f64,
-    pub y_m: f64,
-    pub z_m: f64,
-    /// Height above the site's ground, m.
-    pub height_m: f64,
-    pub group: MemberGroup,
-    /// The node, when the point is one (deck points between nodes have none).
-    pub node: Option<usize>,
-}
+pub use super::wind_points::WindPoint;
 
 /// Field path of the i-th item of a list that may start with generated items: generated items
 /// are reported at `generated_at` (the parametric section), explicit ones at their own index.
@@ -715,15 +704,9 @@ impl Bridge {
             .transpose()?
             .unwrap_or_default();
 
-        let ground_z_m = raw.site.as_ref().map_or(0.0, |s| s.ground_z_m);
-        if !ground_z_m.is_finite() {
-            return Err(err(
-                "site.ground_z_m",
-                format!("value {ground_z_m} must be finite"),
-            ));
-        }
+        let ground = site_ground(raw.site.as_ref(), &nodes, deck.as_ref(), &err)?;
         Ok(Bridge {
-            ground_z_m,
+            ground,
             name: raw.name.clone(),
             nodes,
             members,
@@ -736,97 +719,6 @@ impl Bridge {
             calibration,
             aerodynamics,
         })
-    }
-
-    /// The wind field's points: the deck path (its end nodes and enough nodes, plus points between
-    /// them where nodes are far apart, that consecutive points are at most `max_deck_spacing_m`
-    /// apart, in path order), then every node of
-    /// an arch, pier or column member not already on the path, in node order. Points at or below
-    /// the ground cannot carry a mean wind profile and are left out.
-    pub fn wind_points(&self, max_deck_spacing_m: f64) -> Vec<WindPoint> {
-        self.wind_points_above(self.ground_z_m, max_deck_spacing_m)
-    }
-
-    /// [`Bridge::wind_points`] with heights above another ground datum `ground_z_m`. Points that
-    /// coincide exactly with an earlier one are dropped (the wind generator needs distinct points).
-    pub fn wind_points_above(&self, ground_z_m: f64, max_deck_spacing_m: f64) -> Vec<WindPoint> {
-        let mut points: Vec<WindPoint> = Vec::new();
-        let mut on_path = vec![false; self.nodes.len()];
-        let point = |x: f64, y: f64, z: f64, group, node| WindPoint {
-            x_m: x,
-            y_m: y,
-            z_m: z,
-            height_m: z - ground_z_m,
-            group,
-            node,
-        };
-        if let Some(deck) = &self.deck {
-            let distance = |a: &Node, b: &Node| {
-                ((a.x_m - b.x_m).powi(2) + (a.y_m - b.y_m).powi(2) + (a.z_m - b.z_m).powi(2)).sqrt()
-            };
-            // The path's nodes that are points: the ends, and a node whenever skipping it would
-            // leave a gap longer than the spacing (the loads of the nodes in between are
-            // interpolated, `aero::BridgeAero`); longer gaps get points between the nodes.
-            let mut kept: Vec<usize> = Vec::new();
-            for (k, n) in deck.path.iter().enumerate() {
-                let last = k + 1 == deck.path.len();
-                let keep = match (kept.last(), deck.path.get(k + 1)) {
-                    (None, _) | (_, None) => true,
-                    (Some(prev), Some(next)) => {
-                        distance(&self.nodes[*prev], &self.nodes[*next])
-                            > max_deck_spacing_m * (1.0 + 1e-9)
-                    }
-                };
-                if keep || last {
-                    kept.push(*n);
-                }
-            }
-            for (k, n) in kept.iter().enumerate() {
-                let a = &self.nodes[*n];
-                if k > 0 {
-                    let b = &self.nodes[kept[k - 1]];
-                    let length = distance(a, b);
-                    let pieces = (length / max_deck_spacing_m - 1e-9).ceil().max(1.0) as usize;
-                    for j in 1..pieces {
-                        let t = j as f64 / pieces as f64;
-                        points.push(point(
-                            b.x_m + t * (a.x_m - b.x_m),
-                            b.y_m + t * (a.y_m - b.y_m),
-                            b.z_m + t * (a.z_m - b.z_m),
-                            MemberGroup::Deck,
-                            None,
-                        ));
-                    }
-                }
-                on_path[*n] = true;
-                points.push(point(a.x_m, a.y_m, a.z_m, MemberGroup::Deck, Some(*n)));
-            }
-        }
-        let mut group_of = vec![None; self.nodes.len()];
-        for m in &self.members {
-            if matches!(
-                m.group,
-                MemberGroup::Arch | MemberGroup::Pier | MemberGroup::Column
-            ) {
-                for n in m.nodes {
-                    group_of[n].get_or_insert(m.group);
-                }
-            }
-        }
-        for (n, group) in group_of.iter().enumerate() {
-            if let (Some(g), false) = (group, on_path[n]) {
-                let node = &self.nodes[n];
-                let p = point(node.x_m, node.y_m, node.z_m, *g, Some(n));
-                if !points
-                    .iter()
-                    .any(|q| (q.x_m, q.y_m, q.z_m) == (p.x_m, p.y_m, p.z_m))
-                {
-                    points.push(p);
-                }
-            }
-        }
-        points.retain(|p| p.height_m > 0.0);
-        points
     }
 
     /// Index of a node by id.

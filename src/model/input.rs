@@ -80,13 +80,18 @@ pub struct RawAerodynamics {
     pub source: Option<String>,
 }
 
-/// The site: the ground level the mean wind's heights are measured from.
+/// The site: the ground the mean wind's heights are measured from (`model::wind_points::Ground`):
+/// a flat ground at `ground_z_m`, or a profile of ground height against x.
 #[derive(Clone, Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawSite {
-    /// z of the ground (terrain) under the bridge in the model's coordinates, m (default 0).
+    /// z of a flat ground (terrain) under the bridge in the model's coordinates, m (default 0).
     #[serde(default)]
-    pub ground_z_m: f64,
+    pub ground_z_m: Option<f64>,
+    /// Or: the ground under the bridge as `[x_m, z_m]` points, x increasing, linear between
+    /// them; it must cover the deck and lie below it.
+    #[serde(default)]
+    pub ground_profile: Option<Vec<[f64; 2]>>,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize)]

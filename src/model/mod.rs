@@ -10,6 +10,7 @@
 //! - [`calibrate`]: modal updating of declared parameters;
 //! - [`field`]: the displacement field inside a member (shape functions), in reduced DOFs.
 //! - [`loads`]: point forces on members as consistent nodal forces.
+//! - [`wind_points`]: the ground under the bridge (`[site]`), member chains, the wind field's points.
 //!
 //! No IO here: callers read files into [`crate::config::SourceFile`].
 
@@ -23,6 +24,7 @@ pub mod field;
 pub mod input;
 pub mod loads;
 pub mod modal;
+pub mod wind_points;
 
 pub use assembly::{FeModel, assemble};
 pub use bridge::Bridge;

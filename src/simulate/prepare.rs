@@ -10,7 +10,9 @@ use crate::config::{ConfigError, SourceFile};
 use crate::excitation::road_config::{RawGrid, RawRoadConfig, RawTracks, RoadConfig};
 use crate::excitation::wind_config::{RawMeanWind, RawPoints, RawWindConfig, WindConfig};
 use crate::excitation::{LineInterpolator, RoadProfile, WindField, road, veers};
+use crate::excitation::bridge_points::field_points;
 use crate::model::bridge::WindPoint;
+use crate::model::wind_points::WindResolution;
 use crate::model::{self, Bridge, FeModel};
 use crate::units;
 use crate::vehicle::{Truck, TruckModel};
@@ -247,13 +249,25 @@ fn run_wind(
     model: &FeModel,
 ) -> Result<RunWind, SimulateError> {
     let w = &config.wind;
-    if !(w.deck_spacing_m.is_finite() && w.deck_spacing_m > 0.0) {
-        return Err(config_error(
-            "wind.deck_spacing_m",
-            format!("{}: expected a positive spacing, m", w.deck_spacing_m),
-        ));
+    for (field, spacing) in [
+        ("wind.deck_spacing_m", w.deck_spacing_m),
+        ("wind.structure_spacing_m", w.structure_spacing_m),
+    ] {
+        if !(spacing.is_finite() && spacing > 0.0) {
+            return Err(config_error(
+                field,
+                format!("{spacing}: expected a positive spacing, m"),
+            ));
+        }
     }
-    let points = bridge.wind_points(w.deck_spacing_m);
+    let points = bridge.wind_points_with(
+        &bridge.ground,
+        WindResolution {
+            deck_spacing_m: w.deck_spacing_m,
+            structure_spacing_m: Some(w.structure_spacing_m),
+        },
+    );
+    let (positions, heights) = field_points(&points, &bridge.ground);
     let raw = RawWindConfig {
         seed: config.seed,
         time: w.time.clone(),
@@ -266,7 +280,8 @@ fn run_wind(
         turbulence: w.turbulence,
         coherence: w.coherence.clone(),
         points: RawPoints {
-            list: Some(points.iter().map(|p| [p.x_m, p.y_m, p.height_m]).collect()),
+            list: Some(positions),
+            heights_m: Some(heights),
             ..RawPoints::default()
         },
     };

@@ -74,6 +74,10 @@ pub struct WindSettings {
     /// Largest spacing of the wind points along the deck, m.
     #[serde(default = "default_deck_spacing_m")]
     pub deck_spacing_m: f64,
+    /// Largest spacing of the wind points along the arch, pier and column chains, m (the nodes
+    /// between points are loaded from them: `model::wind_points`).
+    #[serde(default = "default_structure_spacing_m")]
+    pub structure_spacing_m: f64,
     /// Air density, kg/m3.
     #[serde(default = "default_air_density")]
     pub air_density_kgpm3: f64,
@@ -100,7 +104,11 @@ fn default_wind_time() -> RawTime {
 }
 
 fn default_deck_spacing_m() -> f64 {
-    5.0
+    crate::model::wind_points::DEFAULT_DECK_SPACING_M
+}
+
+fn default_structure_spacing_m() -> f64 {
+    crate::model::wind_points::DEFAULT_STRUCTURE_SPACING_M
 }
 
 fn default_air_density() -> f64 {
@@ -116,6 +124,7 @@ impl Default for WindSettings {
             turbulence: Turbulence::default(),
             coherence: RawCoherence::default(),
             deck_spacing_m: default_deck_spacing_m(),
+            structure_spacing_m: default_structure_spacing_m(),
             air_density_kgpm3: default_air_density(),
         }
     }
