@@ -425,6 +425,12 @@ fn wild_bridge_lumped_lengths_are_the_member_lengths_normal_to_the_wind() {
                 assert_eq!(ln.mean_speed_mps, speeds[p]);
             }
             None if ln.sources.is_empty() => assert!(bridge.fixed[ln.node].iter().all(|f| *f)),
+            // A node off the deck without a point (below the ground: the folded piers of issue
+            // 10 part 1): the nearest point up its member chain (tests/wind_terrain.rs).
+            None if !bridge.deck.as_ref().unwrap().path.contains(&ln.node) => {
+                let total: f64 = ln.sources.iter().map(|(_, w)| w).sum();
+                assert!((total - 1.0).abs() < 1e-12, "{ln:?}");
+            }
             // A deck node between deck points: the speed interpolated linearly in x.
             None => {
                 assert_eq!(ln.sources.len(), 2, "{ln:?}");

@@ -88,10 +88,11 @@ fn wind_points_follow_the_deck_and_the_loaded_members() {
         deck.iter()
             .all(|p| (p.height_m - (p.z_m - bridge.ground.z_at_m(p.x_m))).abs() < 1e-9)
     );
+    // Every rib node above the ground (the springings stand at grade: no point).
     let rib_nodes = bridge
         .nodes
         .iter()
-        .filter(|n| n.id.starts_with("rib"))
+        .filter(|n| n.id.starts_with("rib") && n.z_m > bridge.ground.z_at_m(n.x_m))
         .count();
     let arch = points
         .iter()

@@ -14,7 +14,10 @@ use crate::model::wind_points::{Ground, WindPoint, WindResolution};
 pub fn field_points(points: &[WindPoint], ground: &Ground) -> (Vec<[f64; 3]>, Vec<f64>) {
     let datum = ground.datum_z_m();
     (
-        points.iter().map(|p| [p.x_m, p.y_m, p.z_m - datum]).collect(),
+        points
+            .iter()
+            .map(|p| [p.x_m, p.y_m, p.z_m - datum])
+            .collect(),
         points.iter().map(|p| p.height_m).collect(),
     )
 }

@@ -111,7 +111,75 @@ pub fn factor_with_jitter(
             return Ok(jitter);
         }
     }
-    Err(JITTERS[JITTERS.len() - 1])
+    // Last resort (reference/wind.md section 3): the coherence matrix with its negative
+    // eigenvalues clipped to zero and its unit diagonal restored (points at different heights:
+    // exp(-f D / U_m) with a U_m per pair need not be positive definite), then the jitters again.
+    // Reported as the larger of the jitter and the largest clipped eigenvalue's magnitude.
+    let (clipped, magnitude) = clip_negative_eigenvalues(original, n);
+    for jitter in JITTERS {
+        work.copy_from_slice(&clipped);
+        let scale = 1.0 / (1.0 + jitter);
+        for i in 0..n {
+            work[row_start(i) + i] += jitter;
+        }
+        work.iter_mut().for_each(|x| *x *= scale);
+        if factor_skyline(work, n, cutoff).is_ok() {
+            return Ok(jitter.max(magnitude));
+        }
+    }
+    Err(JITTERS[JITTERS.len() - 1].max(magnitude))
+}
+
+/// A packed-lower symmetric matrix with unit diagonal, its negative eigenvalues set to zero and
+/// rescaled to unit diagonal again (sequential, deterministic); and the largest clipped
+/// eigenvalue's magnitude.
+fn clip_negative_eigenvalues(packed: &[f64], n: usize) -> (Vec<f64>, f64) {
+    use faer::diag::Diag;
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::evd::{self, ComputeEigenvectors};
+    use faer::{Mat, Par};
+    let a = Mat::<f64>::from_fn(n, n, |i, j| {
+        let (r, c) = if i >= j { (i, j) } else { (j, i) };
+        packed[row_start(r) + c]
+    });
+    let mut values = Diag::<f64>::zeros(n);
+    let mut vectors = Mat::<f64>::zeros(n, n);
+    let mut buffer = MemBuffer::new(evd::self_adjoint_evd_scratch::<f64>(
+        n,
+        ComputeEigenvectors::Yes,
+        Par::Seq,
+        Default::default(),
+    ));
+    let solved = evd::self_adjoint_evd(
+        a.as_ref(),
+        values.as_mut(),
+        Some(vectors.as_mut()),
+        Par::Seq,
+        MemStack::new(&mut buffer),
+        Default::default(),
+    );
+    if solved.is_err() {
+        return (packed.to_vec(), 0.0);
+    }
+    let lambda: Vec<f64> = (0..n).map(|k| values.column_vector()[k]).collect();
+    let magnitude = lambda.iter().fold(0.0_f64, |m, l| m.max(-l));
+    let mut out = vec![0.0; packed.len()];
+    for r in 0..n {
+        for c in 0..=r {
+            out[row_start(r) + c] = (0..n)
+                .map(|k| vectors[(r, k)] * lambda[k].max(0.0) * vectors[(c, k)])
+                .sum();
+        }
+    }
+    let diagonal: Vec<f64> = (0..n)
+        .map(|i| out[row_start(i) + i].max(1e-300).sqrt())
+        .collect();
+    for r in 0..n {
+        for c in 0..=r {
+            out[row_start(r) + c] /= diagonal[r] * diagonal[c];
+        }
+    }
+    (out, magnitude)
 }
 
 #[cfg(test)]

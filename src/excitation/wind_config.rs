@@ -252,22 +252,25 @@ impl WindConfig {
         let spec =
             WindSpec::from_profile(points, heights, &mean_wind, &turbulence, coherence, grid)
                 .map_err(|e| {
-                let field = e.field().to_string();
-                if field.starts_with("heights_m") && points_field == "points.list" {
-                    return src.error_at(format!("points.{field}"), e.to_string_message());
-                }
-                match field.strip_prefix("points").or(field.strip_prefix("heights_m")) {
-                    // points[i] -> points.list[i], or points.line for generated points.
-                    Some(rest) if points_field == "points.list" => {
-                        src.error_at(format!("points.list{rest}"), e.to_string_message())
+                    let field = e.field().to_string();
+                    if field.starts_with("heights_m") && points_field == "points.list" {
+                        return src.error_at(format!("points.{field}"), e.to_string_message());
                     }
-                    Some(rest) => src.error_at(
-                        points_field.clone(),
-                        format!("point {rest}: {}", e.to_string_message()),
-                    ),
-                    None => at(e),
-                }
-            })?;
+                    match field
+                        .strip_prefix("points")
+                        .or(field.strip_prefix("heights_m"))
+                    {
+                        // points[i] -> points.list[i], or points.line for generated points.
+                        Some(rest) if points_field == "points.list" => {
+                            src.error_at(format!("points.list{rest}"), e.to_string_message())
+                        }
+                        Some(rest) => src.error_at(
+                            points_field.clone(),
+                            format!("point {rest}: {}", e.to_string_message()),
+                        ),
+                        None => at(e),
+                    }
+                })?;
         let resolved_toml = toml::to_string(&raw).map_err(|e| {
             src.error_at("", format!("cannot write the resolved configuration: {e}"))
         })?;
@@ -327,11 +330,9 @@ fn resolve_points(
         ));
     }
     match (&points.list, &points.line, &points.bridge) {
-        (Some(list), None, None) => Ok((
-            list.clone(),
-            points.heights_m.clone(),
-            "points.list".into(),
-        )),
+        (Some(list), None, None) => {
+            Ok((list.clone(), points.heights_m.clone(), "points.list".into()))
+        }
         (None, Some(line), None) => {
             if line.count == 0 {
                 return Err(src.error_at(

@@ -85,10 +85,9 @@ impl Ground {
     pub fn datum_z_m(&self) -> f64 {
         match self {
             Ground::Flat { z_m } => *z_m,
-            Ground::Profile { points_m } => points_m
-                .iter()
-                .map(|p| p[1])
-                .fold(f64::INFINITY, f64::min),
+            Ground::Profile { points_m } => {
+                points_m.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min)
+            }
         }
     }
 }
@@ -181,7 +180,11 @@ pub(super) fn site_ground(
     // The profile point nearest x names a ground that is too high.
     let nearest = |x: f64| {
         (0..points.len())
-            .min_by(|&a, &b| (points[a][0] - x).abs().total_cmp(&(points[b][0] - x).abs()))
+            .min_by(|&a, &b| {
+                (points[a][0] - x)
+                    .abs()
+                    .total_cmp(&(points[b][0] - x).abs())
+            })
             .expect("at least two points")
     };
     let above = |x: f64, z: f64, what: String| {
@@ -328,8 +331,9 @@ pub fn member_chains(bridge: &Bridge) -> Vec<MemberChain> {
 }
 
 /// Which stations of a line to keep so that consecutive kept ones are at most `spacing_m` apart:
-/// the ends, and a station whenever skipping it would leave a longer gap.
-fn thin(stations_m: &[f64], spacing_m: f64) -> Vec<bool> {
+/// the ends, and a station whenever skipping it would leave a longer gap (every station where
+/// they are that far apart already).
+pub fn thin(stations_m: &[f64], spacing_m: f64) -> Vec<bool> {
     let n = stations_m.len();
     let mut keep = vec![false; n];
     let mut last = f64::NEG_INFINITY;
@@ -339,6 +343,35 @@ fn thin(stations_m: &[f64], spacing_m: f64) -> Vec<bool> {
             keep[k] = true;
             last = stations_m[k];
         }
+    }
+    keep
+}
+
+/// Which stations of a chain to make points, whatever the mesh: the ends and, for a chain of
+/// length L, the station nearest to each of L j / m (j = 1 .. m - 1, m = ceil(L / spacing)):
+/// at most m + 1 points however fine the mesh, about L / m <= spacing apart on a fine one, and
+/// fewer where the mesh has no node near a target (a coarse mesh keeps its nodes).
+fn spread(stations_m: &[f64], spacing_m: f64) -> Vec<bool> {
+    let n = stations_m.len();
+    let mut keep = vec![false; n];
+    if n == 0 {
+        return keep;
+    }
+    keep[0] = true;
+    keep[n - 1] = true;
+    let (start, length) = (stations_m[0], stations_m[n - 1] - stations_m[0]);
+    let pieces = (length / spacing_m - 1e-9).ceil().max(1.0) as usize;
+    for j in 1..pieces {
+        let target = start + length * j as f64 / pieces as f64;
+        let k = stations_m.partition_point(|s| *s < target);
+        let nearest = if k == 0 {
+            0
+        } else if k == n || target - stations_m[k - 1] <= stations_m[k] - target {
+            k - 1
+        } else {
+            k
+        };
+        keep[nearest] = true;
     }
     keep
 }
@@ -364,8 +397,8 @@ impl Bridge {
     /// between them where nodes are far apart, that consecutive points are at most
     /// `deck_spacing_m` apart, in path order), then the nodes of arch, pier and column members
     /// not already deck points, in node order: every one, or with `structure_spacing_m` the ends
-    /// of each chain's part above the ground ([`member_chains`]) and enough of its nodes that
-    /// consecutive points along it are at most that far apart. Heights are above `ground` beneath each point; points at or
+    /// of each chain's part above the ground ([`member_chains`]) and the nodes nearest to its
+    /// division into ceil(L / spacing) equal pieces (so the count does not follow the mesh). Heights are above `ground` beneath each point; points at or
     /// below it cannot carry a mean wind profile and are left out, as are points that coincide
     /// exactly with an earlier one (the wind generator needs distinct points).
     pub fn wind_points_with(&self, ground: &Ground, resolution: WindResolution) -> Vec<WindPoint> {
@@ -439,7 +472,7 @@ impl Bridge {
                     })
                     .map(|(n, s)| (*n, *s))
                     .unzip();
-                for (n, keep) in nodes.iter().zip(thin(&stations, spacing)) {
+                for (n, keep) in nodes.iter().zip(spread(&stations, spacing)) {
                     wanted[*n] |= keep;
                 }
             }
@@ -469,10 +502,30 @@ mod tests {
     fn thinning_keeps_the_ends_and_bounds_the_gaps() {
         let s: Vec<f64> = (0..=10).map(|k| k as f64).collect();
         let keep = thin(&s, 3.0);
-        let kept: Vec<f64> = s.iter().zip(&keep).filter(|(_, k)| **k).map(|(s, _)| *s).collect();
+        let kept: Vec<f64> = s
+            .iter()
+            .zip(&keep)
+            .filter(|(_, k)| **k)
+            .map(|(s, _)| *s)
+            .collect();
         assert_eq!(kept, vec![0.0, 3.0, 6.0, 9.0, 10.0]);
         // Stations farther apart than the spacing are all kept.
         assert!(thin(&[0.0, 6.6, 13.2], 5.0).iter().all(|k| *k));
+    }
+
+    #[test]
+    fn spreading_ignores_the_mesh() {
+        // A 12.5 m bar at 5 m: three pieces, targets 4.17 and 8.33 m.
+        let coarse = spread(&[0.0, 6.25, 12.5], 5.0);
+        assert_eq!(coarse, vec![true, true, true]);
+        let fine: Vec<f64> = (0..=20).map(|k| 0.625 * k as f64).collect();
+        let kept: Vec<f64> = fine
+            .iter()
+            .zip(spread(&fine, 5.0))
+            .filter(|(_, k)| *k)
+            .map(|(s, _)| *s)
+            .collect();
+        assert_eq!(kept, vec![0.0, 4.375, 8.125, 12.5]);
     }
 
     #[test]

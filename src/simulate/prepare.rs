@@ -7,10 +7,10 @@ use std::sync::{Arc, Mutex, OnceLock};
 
 use crate::aero::BridgeAero;
 use crate::config::{ConfigError, SourceFile};
+use crate::excitation::bridge_points::field_points;
 use crate::excitation::road_config::{RawGrid, RawRoadConfig, RawTracks, RoadConfig};
 use crate::excitation::wind_config::{RawMeanWind, RawPoints, RawWindConfig, WindConfig};
 use crate::excitation::{LineInterpolator, RoadProfile, WindField, road, veers};
-use crate::excitation::bridge_points::field_points;
 use crate::model::bridge::WindPoint;
 use crate::model::wind_points::WindResolution;
 use crate::model::{self, Bridge, FeModel};

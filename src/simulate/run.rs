@@ -82,6 +82,12 @@ pub fn simulate(config: &RunConfig, log_path: &Path) -> Result<RunSummary, Simul
         ));
     }
     let factor = factor as usize;
+    if !(sim.sidewalk_spacing_m.is_finite() && sim.sidewalk_spacing_m > 0.0) {
+        return Err(config_error(
+            "simulation.sidewalk_spacing_m",
+            format!("{}: expected a positive spacing, m", sim.sidewalk_spacing_m),
+        ));
+    }
     let rayleigh = (
         run.bridge.damping.mass_coefficient_per_s,
         run.bridge.damping.stiffness_coefficient_s,
@@ -288,20 +294,83 @@ fn vehicle_force(run: &RunModel, x_cg: f64, time_s: f64) -> ([f64; DOF_COUNT], [
     (f, [rel.speed_mps, rel.yaw_rad])
 }
 
+/// The buffeting force per unit u and w at each wind point, in block coordinates (point-major,
+/// `2 * dim` values per point), when summing them is cheaper than projecting the reduced force
+/// at every wind step (a modal block: its dimension is far below the loaded DOFs, whose count
+/// follows the mesh); `None` for the direct block.
+fn buffeting_columns<B: BridgeBlock>(run: &RunModel, block: &B) -> Option<Vec<f64>> {
+    let w = run.wind.as_ref()?;
+    let (dim, n) = (block.dim(), w.points.len());
+    if dim >= run.model.dof_count() / 2 {
+        return None;
+    }
+    let mut columns = vec![0.0; 2 * dim * n];
+    let mut unit = vec![0.0; n];
+    let zero = vec![0.0; n];
+    let mut reduced = vec![0.0; run.model.dof_count()];
+    for p in 0..n {
+        unit[p] = 1.0;
+        for (k, (u, ww)) in [(&unit, &zero), (&zero, &unit)].into_iter().enumerate() {
+            reduced.fill(0.0);
+            w.aero.add_buffeting_force(u, ww, &mut reduced);
+            let start = (2 * p + k) * dim;
+            block.project_force(&reduced, &mut columns[start..start + dim]);
+        }
+        unit[p] = 0.0;
+    }
+    Some(columns)
+}
+
 /// The buffeting force (block coordinates) at wind step `i`.
-fn buffeting<B: BridgeBlock>(run: &RunModel, block: &B, i: usize, reduced: &mut [f64]) -> Vec<f64> {
-    let mut out = vec![0.0; block.dim()];
+fn buffeting<B: BridgeBlock>(
+    run: &RunModel,
+    block: &B,
+    columns: Option<&[f64]>,
+    i: usize,
+    reduced: &mut [f64],
+) -> Vec<f64> {
+    let dim = block.dim();
+    let mut out = vec![0.0; dim];
     if let Some(w) = &run.wind {
         let steps = w.field.grid.steps;
         let i = i % steps;
         let n = w.points.len();
         let u: Vec<f64> = (0..n).map(|p| w.field.series(Component::U, p)[i]).collect();
         let ww: Vec<f64> = (0..n).map(|p| w.field.series(Component::W, p)[i]).collect();
-        reduced.fill(0.0);
-        w.aero.add_buffeting_force(&u, &ww, reduced);
-        block.project_force(reduced, &mut out);
+        match columns {
+            Some(columns) => {
+                for (p, pair) in columns.chunks_exact(2 * dim).enumerate() {
+                    let (cu, cw) = pair.split_at(dim);
+                    for ((o, a), b) in out.iter_mut().zip(cu).zip(cw) {
+                        *o += u[p] * a + ww[p] * b;
+                    }
+                }
+            }
+            None => {
+                reduced.fill(0.0);
+                w.aero.add_buffeting_force(&u, &ww, reduced);
+                block.project_force(reduced, &mut out);
+            }
+        }
     }
     out
+}
+
+/// The deck path nodes the sidewalk channel records: at most `simulation.sidewalk_spacing_m`
+/// apart along the path (every node of a mesh that fine), so that the output does not follow
+/// the mesh.
+fn sidewalk_nodes(config: &RunConfig, run: &RunModel) -> Vec<usize> {
+    let deck = run.bridge.deck.as_ref().expect("validated deck");
+    let x: Vec<f64> = deck.path.iter().map(|n| run.bridge.nodes[*n].x_m).collect();
+    let stations: Vec<f64> = x.iter().map(|v| v - x[0]).collect();
+    deck.path
+        .iter()
+        .zip(crate::model::wind_points::thin(
+            &stations,
+            config.simulation.sidewalk_spacing_m,
+        ))
+        .filter_map(|(n, keep)| keep.then_some(*n))
+        .collect()
 }
 
 /// The coupled system of a run: the bridge block with the truck's suspension-only matrices and
@@ -370,8 +439,7 @@ fn integrate<B: BridgeBlock>(
             lateral: p.lateral,
         }
     };
-    let sidewalk: Vec<OutputPoint> = deck
-        .path
+    let sidewalk: Vec<OutputPoint> = sidewalk_nodes(config, run)
         .iter()
         .map(|n| output_point(run.bridge.nodes[*n].x_m, sidewalk_offset))
         .collect();
@@ -425,9 +493,11 @@ fn integrate<B: BridgeBlock>(
     let mut reduced = vec![0.0; n_reduced];
     let wind_dt = run.wind.as_ref().map(|w| w.field.grid.dt_s);
     let mut wind_index = 0usize;
+    let columns = buffeting_columns(run, &coupled.bridge);
+    let columns = columns.as_deref();
     let mut wind_pair = (
-        buffeting(run, &coupled.bridge, 0, &mut reduced),
-        buffeting(run, &coupled.bridge, 1, &mut reduced),
+        buffeting(run, &coupled.bridge, columns, 0, &mut reduced),
+        buffeting(run, &coupled.bridge, columns, 1, &mut reduced),
     );
     // The bridge's external force at t (block coordinates) into `out`: the buffeting force,
     // linear in time between the two cached wind steps around t.
@@ -445,12 +515,12 @@ fn integrate<B: BridgeBlock>(
         let i = s.floor() as usize;
         if i != *index {
             if i == *index + 1 {
-                let next = buffeting(run, block, i + 1, reduced);
+                let next = buffeting(run, block, columns, i + 1, reduced);
                 pair.0 = std::mem::replace(&mut pair.1, next);
             } else {
                 *pair = (
-                    buffeting(run, block, i, reduced),
-                    buffeting(run, block, i + 1, reduced),
+                    buffeting(run, block, columns, i, reduced),
+                    buffeting(run, block, columns, i + 1, reduced),
                 );
             }
             *index = i;
@@ -582,9 +652,9 @@ fn write_log(
     let log_error = |e: crate::log::LogError| SimulateError::Log(e.to_string());
     let mut log = RunLogWriter::create(path, &metadata, &config.to_toml()).map_err(log_error)?;
     let deck = run.bridge.deck.as_ref().expect("validated deck");
-    let sidewalk_x: Vec<f64> = deck.path.iter().map(|n| run.bridge.nodes[*n].x_m).collect();
-    let sidewalk_labels: Vec<String> = deck
-        .path
+    let sidewalk = sidewalk_nodes(config, run);
+    let sidewalk_x: Vec<f64> = sidewalk.iter().map(|n| run.bridge.nodes[*n].x_m).collect();
+    let sidewalk_labels: Vec<String> = sidewalk
         .iter()
         .map(|n| run.bridge.nodes[*n].id.clone())
         .collect();

@@ -242,6 +242,15 @@ pub struct SimulationSettings {
     /// Gravity, m/s2.
     #[serde(default = "default_gravity")]
     pub gravity_mps2: f64,
+    /// The sidewalk channel's points: the deck path nodes at most this far apart, m (default
+    /// 2.5: every node of the shipped Wild Bridge's 2.5 m deck elements), so that the recorded
+    /// output does not follow the mesh.
+    #[serde(default = "default_sidewalk_spacing_m")]
+    pub sidewalk_spacing_m: f64,
+}
+
+fn default_sidewalk_spacing_m() -> f64 {
+    2.5
 }
 
 fn default_solver() -> Solver {
@@ -284,6 +293,7 @@ impl Default for SimulationSettings {
             contact: default_contact(),
             lane: default_lane(),
             gravity_mps2: default_gravity(),
+            sidewalk_spacing_m: default_sidewalk_spacing_m(),
         }
     }
 }
