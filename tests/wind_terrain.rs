@@ -370,7 +370,8 @@ fn wind_points_follow_the_spacing_not_the_mesh() {
         "{n_fine} vs {n_shipped}"
     );
     assert!(n_every_node > 4 * n_fine, "{n_every_node} vs {n_fine}");
-    // Along every chain, consecutive points at most 5 m plus an element apart.
+    // Along every chain, consecutive points at most 5 m plus an element apart (between points:
+    // the folded approach piers of issue 10 part 1 dip below the ground, where none can be).
     let points = fine.wind_points_with(&fine.ground, resolution());
     let mut is_point = vec![false; fine.nodes.len()];
     for p in &points {
@@ -383,7 +384,7 @@ fn wind_points_follow_the_spacing_not_the_mesh() {
             .nodes
             .iter()
             .zip(&chain.stations_m)
-            .filter(|(n, _)| is_point[**n] || fine.fixed[**n].iter().all(|f| *f))
+            .filter(|(n, _)| is_point[**n])
             .map(|(_, s)| *s)
             .collect();
         let element = chain
