@@ -11,6 +11,7 @@
 //! - [`calibrate`]: modal updating of declared parameters;
 //! - [`field`]: the displacement field inside a member (shape functions), in reduced DOFs.
 //! - [`loads`]: point forces on members as consistent nodal forces.
+//! - [`wind_points`]: the ground under the bridge (`[site]`), member chains, the wind field's points.
 //!
 //! No IO here: callers read files into [`crate::config::SourceFile`].
 
@@ -25,6 +26,7 @@ pub mod geometry;
 pub mod input;
 pub mod loads;
 pub mod modal;
+pub mod wind_points;
 
 pub use assembly::{FeModel, assemble};
 pub use bridge::Bridge;
