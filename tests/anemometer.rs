@@ -303,7 +303,7 @@ fn a_mast_at_the_wild_bridge_arch_crown_is_on_the_site() {
     }
     let first = bridge.nodes[deck.path[0]].x_m;
     assert!(site.x_range_m[0] <= first - deck.approach_west_length_m);
-    assert_eq!(site.ground_z_m, bridge.ground_z_m);
+    assert_eq!(site.ground, bridge.ground);
     // The highest node (the arch crown or the deck above it) with a 10 m mast.
     let crown = bridge
         .nodes
@@ -318,7 +318,7 @@ fn a_mast_at_the_wild_bridge_arch_crown_is_on_the_site() {
         statistic: toml::Value::String("peak_en1991".into()),
     };
     let a = Anemometer::from_raw(&raw, &site, "anemometer").unwrap();
-    assert!((a.height_m - (crown.z_m + 10.0 - bridge.ground_z_m)).abs() < 1e-12);
+    assert!((a.height_m - (crown.z_m + 10.0 - bridge.ground.z_at_m(crown.x_m))).abs() < 1e-12);
     // 200 m beyond the east end is off the site.
     let off = RawAnemometer {
         x_m: site.x_range_m[1] + 200.0,

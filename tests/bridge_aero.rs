@@ -425,6 +425,12 @@ fn wild_bridge_lumped_lengths_are_the_member_lengths_normal_to_the_wind() {
                 assert_eq!(ln.mean_speed_mps, speeds[p]);
             }
             None if ln.sources.is_empty() => assert!(bridge.fixed[ln.node].iter().all(|f| *f)),
+            // A node off the deck without a point (below the ground: the folded piers of issue
+            // 10 part 1): the nearest point up its member chain (tests/wind_terrain.rs).
+            None if !bridge.deck.as_ref().unwrap().path.contains(&ln.node) => {
+                let total: f64 = ln.sources.iter().map(|(_, w)| w).sum();
+                assert!((total - 1.0).abs() < 1e-12, "{ln:?}");
+            }
             // A deck node between deck points: the speed interpolated linearly in x.
             None => {
                 assert_eq!(ln.sources.len(), 2, "{ln:?}");
@@ -482,9 +488,17 @@ fn wild_bridge_wind_pushes_the_deck_leeward_and_softens_torsion() {
         .unwrap();
     let uy = full[6 * mid + 1];
     assert!(uy > 0.0, "mid-span deck moves leeward: uy = {uy} m");
-    // Every deck node moves leeward.
+    // Every deck node moves leeward, but the abutment nodes held by the lateral guides
+    // (1e10 N/m shear keys below the deck) stay put: there the guide's compliance and the
+    // deck's roll about the bearing level leave a movement either way of well under 0.1 % of
+    // mid-span's.
     for n in path {
-        assert!(full[6 * n + 1] >= 0.0, "deck node {}", bridge.nodes[*n].id);
+        let uy_n = full[6 * n + 1];
+        assert!(
+            uy_n >= -1e-3 * uy,
+            "deck node {}: uy = {uy_n} m windward (mid-span {uy} m)",
+            bridge.nodes[*n].id
+        );
     }
 
     // The first torsional mode: omega^2 - phi^T K_ae phi falls with U (C_M' > 0).

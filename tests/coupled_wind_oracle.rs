@@ -4,7 +4,8 @@
 //!
 //! Hand value, computed here from the truck file's data and the EN 1991-1-4 mean wind only:
 //! U = k_r ln(z / z0) c_o U_b (terrain II: z0 = 0.05 m, k_r = 0.19, z_min = 2 m, c_o = 1; paper
-//! eq. 4) at the height above the ground of the deck wind points around the truck; relative wind
+//! eq. 4) at each deck wind point's own height above the ground, linear between the points and averaged
+//! over the truck's `wind_averaging_length_m` around its CG at each sample; relative wind
 //! U_R = sqrt(U^2 + V^2), psi = atan(U / V) (eqs. 7-8 with u = v = 0); loads q A C(psi) from the
 //! coefficient table (`truck_hand::hand_wind_loads`); per-axle LTR from the free-body moment
 //! balance with the gravity moment of the rolled body and axles (`truck_hand::hand_axle_ltr`).
@@ -12,7 +13,10 @@
 //! Two decks: the rigid west approach platform (the initial steady state, then the first
 //! metres of driving) and the Wild Bridge around the arch crown (the deck flexes under the truck
 //! and the static wind; the comparison is the LTR averaged over the passage of the crown zone,
-//! within 1 %).
+//! within 1 %). Since the terrain-aware wind the deck wind varies along x (the valley is deepest
+//! under the arch), and the hand value leaves out what that brings at the crown: the truck's
+//! dynamic response to a wind that changes under it and the deck's roll under the static wind
+//! (0.7-0.8 % on the shipped bridge; 0.03-0.05 % on a flat datum).
 
 use std::path::Path;
 
@@ -68,35 +72,52 @@ fn en_mean_wind_mps(height_m: f64, basic_wind_speed_mps: f64) -> f64 {
     k_r * (height_m.max(z_min) / z0).ln() * basic_wind_speed_mps
 }
 
-/// The height above the ground of the deck wind points within `[from_m, to_m]` (their mean), or
-/// of the nearest one when none is inside (the truck on a platform takes the end point's wind).
-fn deck_height_m(bridge: &Bridge, from_m: f64, to_m: f64) -> f64 {
-    let deck: Vec<_> = bridge
+/// The deck wind points' (x, EN mean speed at their own height above the ground), in x order.
+fn deck_mean_wind(bridge: &Bridge, basic_wind_speed_mps: f64) -> Vec<(f64, f64)> {
+    let mut deck: Vec<(f64, f64)> = bridge
         .wind_points(WindSettings::default().deck_spacing_m)
         .into_iter()
         .filter(|p| p.group == MemberGroup::Deck)
+        .map(|p| (p.x_m, en_mean_wind_mps(p.height_m, basic_wind_speed_mps)))
         .collect();
-    let inside: Vec<f64> = deck
-        .iter()
-        .filter(|p| p.x_m >= from_m && p.x_m <= to_m)
-        .map(|p| p.height_m)
-        .collect();
-    if inside.is_empty() {
-        let centre = 0.5 * (from_m + to_m);
-        deck.iter()
-            .min_by(|a, b| (a.x_m - centre).abs().total_cmp(&(b.x_m - centre).abs()))
-            .unwrap()
-            .height_m
-    } else {
-        inside.iter().sum::<f64>() / inside.len() as f64
-    }
+    deck.sort_by(|a, b| a.0.total_cmp(&b.0));
+    deck
 }
 
-/// Per-axle hand LTR with the truck's CG anywhere in `[from_m, to_m]`.
-fn hand_ltr(truck: &Truck, bridge: &Bridge, c: &RunConfig, from_m: f64, to_m: f64) -> [f64; 2] {
+/// The integral over `[from_m, to_m]` of the piecewise-linear wind through `points`, its end
+/// values held beyond them (the platforms), by the trapezoid rule on every piece (exact).
+fn integral_of_wind(points: &[(f64, f64)], from_m: f64, to_m: f64) -> f64 {
+    let at = |x: f64| -> f64 {
+        let (first, last) = (points[0], points[points.len() - 1]);
+        if x <= first.0 {
+            return first.1;
+        }
+        if x >= last.0 {
+            return last.1;
+        }
+        let k = points.partition_point(|p| p.0 <= x);
+        let (a, b) = (points[k - 1], points[k]);
+        a.1 + (b.1 - a.1) * (x - a.0) / (b.0 - a.0)
+    };
+    let mut knots = vec![from_m];
+    knots.extend(
+        points
+            .iter()
+            .map(|p| p.0)
+            .filter(|x| *x > from_m && *x < to_m),
+    );
+    knots.push(to_m);
+    knots
+        .windows(2)
+        .map(|w| 0.5 * (at(w[0]) + at(w[1])) * (w[1] - w[0]))
+        .sum()
+}
+
+/// Per-axle hand LTR with the truck's CG at `x_m`: the mean wind averaged over the truck's
+/// `wind_averaging_length_m` around it.
+fn hand_ltr(truck: &Truck, wind: &[(f64, f64)], c: &RunConfig, x_m: f64) -> [f64; 2] {
     let half = 0.5 * truck.aerodynamics.wind_averaging_length_m;
-    let z = deck_height_m(bridge, from_m - half, to_m + half);
-    let u = en_mean_wind_mps(z, c.basic_wind_speed_mps);
+    let u = integral_of_wind(wind, x_m - half, x_m + half) / (2.0 * half);
     let v = c.vehicle_speed_kmh / 3.6;
     let loads = hand_wind_loads(truck, u.hypot(v), u.atan2(v), RHO_AIR);
     hand_axle_ltr(truck, loads)
@@ -133,18 +154,26 @@ fn crossing(c: &RunConfig, dir: &Path) -> Crossing {
     Crossing { x_m, ltr }
 }
 
-/// The mean LTR per axle over the samples with the CG in `[from_m, to_m]`.
-fn mean_ltr(run: &Crossing, from_m: f64, to_m: f64) -> ([f64; 2], usize) {
-    let picked: Vec<&[f64; 2]> = run
+/// The mean LTR per axle over the samples with the CG in `[from_m, to_m]`: the run's and the
+/// hand one at each sample's position.
+fn mean_ltr(
+    run: &Crossing,
+    hand: impl Fn(f64) -> [f64; 2],
+    from_m: f64,
+    to_m: f64,
+) -> ([f64; 2], [f64; 2], usize) {
+    let picked: Vec<(f64, &[f64; 2])> = run
         .x_m
         .iter()
         .zip(&run.ltr)
         .filter(|(x, _)| **x >= from_m && **x <= to_m)
-        .map(|(_, l)| l)
+        .map(|(x, l)| (*x, l))
         .collect();
     let n = picked.len();
-    let mean = std::array::from_fn(|a| picked.iter().map(|l| l[a]).sum::<f64>() / n as f64);
-    (mean, n)
+    let hands: Vec<[f64; 2]> = picked.iter().map(|(x, _)| hand(*x)).collect();
+    let code = std::array::from_fn(|a| picked.iter().map(|(_, l)| l[a]).sum::<f64>() / n as f64);
+    let hand = std::array::from_fn(|a| hands.iter().map(|l| l[a]).sum::<f64>() / n as f64);
+    (code, hand, n)
 }
 
 #[test]
@@ -159,14 +188,15 @@ fn steady_wind_ltr_per_axle_equals_the_hand_moment_balance_on_platform_and_bridg
     for (basic_wind_speed_mps, vehicle_speed_kmh) in [(20.0, 100.0), (15.0, 60.0)] {
         let c = steady_config(basic_wind_speed_mps, vehicle_speed_kmh);
         let run = crossing(&c, dir.path());
+        let wind = deck_mean_wind(&bridge, basic_wind_speed_mps);
+        let hand_at = |x_m: f64| hand_ltr(&truck, &wind, &c, x_m);
         let name = format!("U_b = {basic_wind_speed_mps} m/s, {vehicle_speed_kmh} km/h");
         // Rigid platform: the CG from its start until the front axle is 5 m before the deck
         // (the averaging window stays on the platform's held wind).
         let front = truck.front_axle.distance_from_cg_m;
         let from = run.x_m[0];
         let to = west - front - 5.0;
-        let (code, n) = mean_ltr(&run, from, to);
-        let hand = hand_ltr(&truck, &bridge, &c, from, to);
+        let (code, hand, n) = mean_ltr(&run, hand_at, from, to);
         eprintln!("{name}, platform: LTR {code:?}, hand {hand:?}");
         assert!(n > 50, "{name}: {n} platform samples");
         for a in 0..2 {
@@ -181,8 +211,7 @@ fn steady_wind_ltr_per_axle_equals_the_hand_moment_balance_on_platform_and_bridg
         }
         // The flexible deck around the crown: +-10 m.
         let (from, to) = (crown_m - 10.0, crown_m + 10.0);
-        let (code, n) = mean_ltr(&run, from, to);
-        let hand = hand_ltr(&truck, &bridge, &c, from, to);
+        let (code, hand, n) = mean_ltr(&run, hand_at, from, to);
         eprintln!("{name}, crown: LTR {code:?}, hand {hand:?}");
         assert!(n > 50, "{name}: {n} crown samples");
         for a in 0..2 {

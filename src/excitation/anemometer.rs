@@ -46,6 +46,7 @@ use super::spectrum::{kaimal_fraction_below, kaimal_psd};
 use super::{ExcitationError, MeanWind, TerrainCategory, Turbulence, require_positive};
 use crate::config::{ConfigError, SourceFile};
 use crate::model::Bridge;
+use crate::model::wind_points::Ground;
 
 /// The averaging period of the mean wind and the observation period of the gusts, s
 /// (EN 1991-1-4 4.2: the basic wind velocity is a 10-minute mean).
@@ -57,15 +58,16 @@ const EULER_GAMMA: f64 = 0.577_215_664_901_532_9;
 /// EN 1991-1-4 eq. 4.8: q_p = (1 + PEAK_PRESSURE_FACTOR I_v) q_m.
 const PEAK_PRESSURE_FACTOR: f64 = 7.0;
 
-/// The plan extent of the site and its ground elevation, in the bridge's frame.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The plan extent of the site and its ground, in the bridge's frame.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Site {
     /// Smallest and largest x, m.
     pub x_range_m: [f64; 2],
     /// Smallest and largest y, m.
     pub y_range_m: [f64; 2],
-    /// The ground's z, m: heights above ground are z - ground_z_m.
-    pub ground_z_m: f64,
+    /// The ground under the site (the bridge's `[site]`): a height above ground is measured
+    /// from the ground beneath the point.
+    pub ground: Ground,
 }
 
 impl Site {
@@ -95,7 +97,7 @@ impl Site {
         Ok(Site {
             x_range_m,
             y_range_m,
-            ground_z_m,
+            ground: Ground::Flat { z_m: ground_z_m },
         })
     }
 
@@ -122,7 +124,7 @@ impl Site {
         Site {
             x_range_m: x,
             y_range_m: y,
-            ground_z_m: bridge.ground_z_m,
+            ground: bridge.ground.clone(),
         }
     }
 }
@@ -226,7 +228,7 @@ impl Anemometer {
             }
         }
         let (height_m, height_field) = match (raw.z_m, raw.height_above_ground_m) {
-            (Some(z), None) => (z - site.ground_z_m, "z_m"),
+            (Some(z), None) => (z - site.ground.z_at_m(raw.x_m), "z_m"),
             (None, Some(h)) => (h, "height_above_ground_m"),
             _ => {
                 return Err(ExcitationError::invalid(
@@ -242,7 +244,7 @@ impl Anemometer {
                     "the anemometer would stand {height_m} m above the ground (z = {} m): \
                      expected a height in (0, {MAX_HEIGHT_M}] m, the range of the EN 1991-1-4 \
                      profile",
-                    site.ground_z_m
+                    site.ground.z_at_m(raw.x_m)
                 ),
             ));
         }

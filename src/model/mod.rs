@@ -3,6 +3,7 @@
 //! - [`input`]: the raw TOML form (serde, unknown fields are errors);
 //! - [`arch`]: expansion of the parametric arch bridge;
 //! - [`bridge`]: validation and cross-checks, resolved properties ([`Bridge`]);
+//! - [`geometry`]: members that fold back on each other or overlap in space;
 //! - [`element`]: the 12-DOF frame element;
 //! - [`assembly`]: sparse K and M in reduced coordinates (supports removed, rigid links eliminated);
 //! - [`modal`]: shift-invert block Krylov-Schur (thick-restart block Lanczos), static solves;
@@ -11,6 +12,7 @@
 //! - [`field`]: the displacement field inside a member (shape functions), in reduced DOFs.
 //! - [`loads`]: point forces on members as consistent nodal forces.
 //! - [`export`]: the model as an OpenSeesPy script (an independent code's check).
+//! - [`wind_points`]: the ground under the bridge (`[site]`), member chains, the wind field's points.
 //!
 //! No IO here: callers read files into [`crate::config::SourceFile`].
 
@@ -22,9 +24,11 @@ pub mod classify;
 pub mod element;
 pub mod export;
 pub mod field;
+pub mod geometry;
 pub mod input;
 pub mod loads;
 pub mod modal;
+pub mod wind_points;
 
 pub use assembly::{FeModel, assemble};
 pub use bridge::Bridge;

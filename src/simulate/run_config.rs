@@ -74,6 +74,10 @@ pub struct WindSettings {
     /// Largest spacing of the wind points along the deck, m.
     #[serde(default = "default_deck_spacing_m")]
     pub deck_spacing_m: f64,
+    /// Largest spacing of the wind points along the arch, pier and column chains, m (the nodes
+    /// between points are loaded from them: `model::wind_points`).
+    #[serde(default = "default_structure_spacing_m")]
+    pub structure_spacing_m: f64,
     /// Air density, kg/m3.
     #[serde(default = "default_air_density")]
     pub air_density_kgpm3: f64,
@@ -105,7 +109,11 @@ fn default_wind_time() -> RawTime {
 }
 
 fn default_deck_spacing_m() -> f64 {
-    5.0
+    crate::model::wind_points::DEFAULT_DECK_SPACING_M
+}
+
+fn default_structure_spacing_m() -> f64 {
+    crate::model::wind_points::DEFAULT_STRUCTURE_SPACING_M
 }
 
 fn default_air_density() -> f64 {
@@ -121,6 +129,7 @@ impl Default for WindSettings {
             turbulence: Turbulence::default(),
             coherence: RawCoherence::default(),
             deck_spacing_m: default_deck_spacing_m(),
+            structure_spacing_m: default_structure_spacing_m(),
             air_density_kgpm3: default_air_density(),
             turbulent: true,
         }
@@ -239,6 +248,15 @@ pub struct SimulationSettings {
     /// Gravity, m/s2.
     #[serde(default = "default_gravity")]
     pub gravity_mps2: f64,
+    /// The sidewalk channel's points: the deck path nodes at most this far apart, m (default
+    /// 2.5: every node of the shipped Wild Bridge's 2.5 m deck elements), so that the recorded
+    /// output does not follow the mesh.
+    #[serde(default = "default_sidewalk_spacing_m")]
+    pub sidewalk_spacing_m: f64,
+}
+
+fn default_sidewalk_spacing_m() -> f64 {
+    2.5
 }
 
 fn default_solver() -> Solver {
@@ -281,6 +299,7 @@ impl Default for SimulationSettings {
             contact: default_contact(),
             lane: default_lane(),
             gravity_mps2: default_gravity(),
+            sidewalk_spacing_m: default_sidewalk_spacing_m(),
         }
     }
 }
