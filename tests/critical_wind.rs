@@ -3,7 +3,7 @@
 //! a crossing at the lowest speed (an upper bound), failed runs skipped, statistics over seeds
 //! with censored seeds, groups and thresholds.
 
-use wvbi::pipeline::critical::{CriticalOptions, CurvePoint, critical_wind};
+use wvbi::pipeline::critical::{CriterionColumns, CriticalOptions, CurvePoint, critical_wind};
 use wvbi::table::CriticalWindRow;
 
 fn point(group: &str, v: f64, seed: &str, u: f64, ltr: Option<f64>) -> CurvePoint {
@@ -19,7 +19,13 @@ fn point(group: &str, v: f64, seed: &str, u: f64, ltr: Option<f64>) -> CurvePoin
 fn options(thresholds: &[f64]) -> CriticalOptions {
     CriticalOptions {
         thresholds: thresholds.to_vec(),
-        axle: "any".into(),
+        criterion: CriterionColumns {
+            criterion: "raw".into(),
+            axle: "any".into(),
+            lowpass_hz: None,
+            min_duration_s: 0.0,
+            zone: "path".into(),
+        },
         quantile: 0.25,
     }
 }

@@ -255,3 +255,75 @@ fn shards_partition_the_plan_evenly() {
     );
     assert_eq!(Shard::from_slurm_env(|_| None).unwrap(), None);
 }
+
+/// `[analysis.safety]`: the defaults of data/safety/criterion.toml, zones resolved from the
+/// bridge file, and each bad setting an error naming the setting and its value.
+#[test]
+fn safety_settings_resolve_and_bad_ones_are_named() {
+    use wvbi::analysis::safety::ZoneSetting;
+    let p = from_text(MINIMAL, &[]).unwrap();
+    let s = &p.analysis.safety;
+    assert_eq!(s.axles, ["front", "rear"]);
+    assert_eq!(s.cutoff_hz(), Some(2.0));
+    // The Wild Bridge's deck path runs from x = 0 to 157 m.
+    assert_eq!(
+        s.zone,
+        ZoneSetting::Range {
+            name: Some("bridge".into()),
+            from_m: 0.0,
+            to_m: 157.0
+        }
+    );
+    let arch = from_text(MINIMAL, &["analysis.safety.zone=arch_span"]).unwrap();
+    assert_eq!(
+        arch.analysis.safety.criterion().zone,
+        wvbi::analysis::safety::Zone {
+            name: "arch_span".into(),
+            from_m: Some(43.5),
+            to_m: Some(113.5)
+        }
+    );
+    let none = from_text(MINIMAL, &["analysis.safety.lowpass_hz=none"]).unwrap();
+    assert_eq!(none.analysis.safety.criterion().lowpass_hz, None);
+    let text = |extra: &str| format!("{MINIMAL}[analysis.safety]\n{extra}\n");
+    for (extra, field, value) in [
+        ("lowpass_hz = 125.0", "analysis.safety.lowpass_hz", "125"),
+        (
+            "lowpass_hz = \"sometimes\"",
+            "analysis.safety.lowpass_hz",
+            "sometimes",
+        ),
+        (
+            "zone = { from_m = 300.0, to_m = 400.0 }",
+            "analysis.safety.zone",
+            "300",
+        ),
+        ("zone = \"pylon\"", "analysis.safety.zone", "pylon"),
+        (
+            "min_duration_s = 60.0",
+            "analysis.safety.min_duration_s",
+            "60",
+        ),
+        ("probability = 1.0", "analysis.safety.probability", "1"),
+        ("probability = 0.0", "analysis.safety.probability", "0"),
+        ("axles = []", "analysis.safety.axles", "[]"),
+    ] {
+        let e = err(from_text(&text(extra), &[]));
+        assert!(
+            e.contains(field) && e.contains(value) && e.contains("t.toml"),
+            "{extra}: {e}"
+        );
+    }
+    // The log rate's Nyquist follows the simulation setting.
+    let e = err(from_text(
+        MINIMAL,
+        &[
+            "simulation.log_rate_hz=100",
+            "analysis.safety.lowpass_hz=50",
+        ],
+    ));
+    assert!(
+        e.contains("analysis.safety.lowpass_hz") && e.contains("50"),
+        "{e}"
+    );
+}

@@ -77,8 +77,12 @@ fn table_bytes(dir: &Path) -> Vec<(String, Vec<u8>)> {
         .collect()
 }
 
+/// The raw criterion's rows (the synthetic LTR is the oracle of the raw max abs(LTR); the
+/// stated criterion's rows are checked in `stated_criterion_rows_carry_their_settings`).
 fn critical(dir: &Path) -> Vec<CriticalWindRow> {
-    table::read_rows(&dir.join("tables/critical_wind.parquet")).unwrap()
+    let all: Vec<CriticalWindRow> =
+        table::read_rows(&dir.join("tables/critical_wind.parquet")).unwrap();
+    all.into_iter().filter(|r| r.criterion == "raw").collect()
 }
 
 fn close(got: Option<f64>, want: f64, tol: f64, what: &str) {
@@ -142,6 +146,36 @@ fn synthetic_sweep_gives_tables_critical_wind_and_report() {
         .find(|r| r.statistic == "mean" && r.vehicle_speed_kmh == 80.0)
         .unwrap();
     close(mean.critical_basic_wind_speed_mps, 25.0, 1e-4, "mean");
+    // The stated criterion (defaults: front+rear, 2 Hz low-pass, zone bridge): the synthetic
+    // transfer (0.08 Hz, the same on both axles) passes the filter at gain 1 - 3e-6 and the
+    // vehicle stays on the bridge (0-67 m), so the crossing is the raw one's.
+    let all: Vec<CriticalWindRow> =
+        table::read_rows(&dir.join("tables/critical_wind.parquet")).unwrap();
+    let stated = all
+        .iter()
+        .find(|r| r.criterion == "stated" && r.statistic == "seed" && r.vehicle_speed_kmh == 80.0)
+        .unwrap();
+    assert_eq!(
+        (
+            stated.axle.as_str(),
+            stated.lowpass_hz,
+            stated.min_duration_s,
+            stated.zone.as_str()
+        ),
+        ("front+rear", Some(2.0), 0.0, "bridge")
+    );
+    close(
+        stated.critical_basic_wind_speed_mps,
+        25.0,
+        1e-3,
+        "stated, 80 km/h",
+    );
+    assert!(
+        safety
+            .iter()
+            .all(|r| r.criterion_zone == "bridge" && r.judged == (r.axle != "vehicle"))
+    );
+    assert!(all.iter().any(|r| r.statistic == "fragility_p05"));
 
     // The report: every figure in both formats and an index naming them.
     let index = std::fs::read_to_string(dir.join("report/index.html")).unwrap();
@@ -151,6 +185,8 @@ fn synthetic_sweep_gives_tables_critical_wind_and_report() {
         "fig12b_seat_weighted_rms_vertical",
         "fig15a_ltr_along_deck",
         "fig15b_critical_wind_curve",
+        "fig15c_fragility_curves",
+        "fig15d_probabilistic_critical_wind",
     ] {
         assert!(index.contains(stem), "{stem} not in index.html");
         let png = std::fs::read(dir.join(format!("report/{stem}.png"))).unwrap();

@@ -538,3 +538,92 @@ fn a_unilateral_single_contact_stays_closed_under_compression() {
     assert_eq!(guided.mass_mps2, unilateral.mass_mps2);
     assert_eq!(guided.midspan_m, unilateral.midspan_m);
 }
+
+/// A parked sprung mass (the Yang-Wu vehicle: m_v = 5750 kg on k_v = 1595 kN/m, no dashpot) on
+/// the rigid approach platform with the unilateral contact, lifted by an upward load P = 2 m_v g
+/// applied at t0 and removed at t0 + T. Hand solution (u from the unloaded spring, up):
+/// - closed: m u'' = -k u - m g + P, u(t0) = u0 = -m g / k at rest, so u = u_e + (u0 - u_e)
+///   cos(w s), u_e = (P - m g) / k, w = sqrt(k / m), s = t - t0; the spring force -k u reaches 0
+///   (the tyre opens) at cos(w s) = (P - m g) / P, with velocity v_o = w (P / k) sin(w s);
+/// - open, load on: u'' = (P - m g) / m until t0 + T (u1, v1 at T), then u'' = -g;
+/// - it re-closes when u returns to 0: s_c = (v1 + sqrt(v1^2 + 2 g u1)) / g after t0 + T.
+///
+/// The simulated contact force is exactly zero while open; `signal::lift_offs` on it gives the
+/// event's start and end within 2 steps of the hand instants (the load's step is smeared over one
+/// step by the trapezoidal rule, and the opening and closing are found at the step after the
+/// instant), and the error shrinks with the step.
+#[test]
+fn a_lifted_sprung_mass_opens_and_recloses_at_the_hand_instants() {
+    let b = YANG_WU;
+    let beam = Beam::new(&b, 4);
+    let (m, k, g) = (b.vehicle_kg, b.spring_npm, b.gravity_mps2);
+    let p = 2.0 * m * g;
+    let (t0, duration) = (0.1, 0.2);
+    let w = (k / m).sqrt();
+    let (u0, ue) = (-m * g / k, (p - m * g) / k);
+    let s_open = ((p - m * g) / p).acos() / w;
+    let v_open = w * (ue - u0) * (w * s_open).sin();
+    let s1 = duration - s_open;
+    let a_up = (p - m * g) / m;
+    let (u1, v1) = (v_open * s1 + 0.5 * a_up * s1 * s1, v_open + a_up * s1);
+    let s_close = (v1 + (v1 * v1 + 2.0 * g * u1).sqrt()) / g;
+    let (open_s, close_s) = (t0 + s_open, t0 + duration + s_close);
+    eprintln!("hand: opens at {open_s:.5} s, re-closes at {close_s:.5} s");
+    let mut errors = Vec::new();
+    for dt in [1e-3, 2.5e-4] {
+        let params = HhtParams {
+            alpha: 0.0,
+            time_step_s: dt,
+        };
+        let one = |value: f64| Mat::from_fn(1, 1, |_, _| value);
+        let tyres = Tyres {
+            selection: [[1.0]],
+            stiffness_npm: [k],
+            damping_nspm: [0.0],
+            normal_of: [0],
+        };
+        let block = beam.direct(params);
+        let mut c: Coupled<_, 1, 1> =
+            Coupled::new(block, one(m), one(0.0), one(0.0), tyres, 0.0, true, params).unwrap();
+        let zero = vec![0.0; c.bridge.dim()];
+        // x = -5 m: on the rigid platform west of the beam (no deck rows).
+        let mut geometry = ContactGeometry::<1>::default();
+        beam.contact(-5.0, &mut geometry);
+        assert!(geometry.rows[0].is_empty());
+        let load = |step: usize| {
+            let t = step as f64 * dt;
+            let on = t >= t0 - 1e-12 && t < t0 + duration - 1e-12;
+            [-m * g + if on { p } else { 0.0 }]
+        };
+        c.initialise([u0], &geometry, &zero, &load(0)).unwrap();
+        let steps = ((close_s + 0.05) / dt).round() as usize;
+        let mut force = vec![c.tyre_forces_n[0]];
+        for n in 1..=steps {
+            c.step(&geometry, (&zero, &zero), (&load(n - 1), &load(n)))
+                .unwrap();
+            force.push(c.tyre_forces_n[0]);
+        }
+        assert!((force[0] - m * g).abs() < 1e-6 * m * g, "{}", force[0]);
+        assert!(
+            force.iter().all(|f| *f >= 0.0),
+            "a unilateral tyre in tension"
+        );
+        let events = wvbi::signal::lift_offs("mass", &force, 0.0, 1.0 / dt, 0.0, None);
+        let first = &events[0];
+        let end_s = first.start_time_s + first.duration_s;
+        let e = ((first.start_time_s - open_s).abs(), (end_s - close_s).abs());
+        eprintln!(
+            "dt {dt}: opens at {:.5} s, re-closes at {end_s:.5} s; errors {:.2e} / {:.2e} s",
+            first.start_time_s, e.0, e.1
+        );
+        assert!(e.0 <= 2.0 * dt && e.1 <= 2.0 * dt, "dt {dt}: {e:?}");
+        // While open the force is exactly zero.
+        assert!(
+            force[first.start_index..first.end_index]
+                .iter()
+                .all(|f| *f == 0.0)
+        );
+        errors.push(e.0.max(e.1));
+    }
+    assert!(errors[1] < errors[0], "{errors:?}");
+}

@@ -61,10 +61,11 @@ fn code_and_documents_agree() {
     }
 }
 
-/// The frozen column list of version 1: a change here is a schema change.
+/// The frozen column list of version 2 (version 1 before the safety criterion, the lift-off
+/// columns and the probability tables): a change here is a schema change.
 #[test]
-fn golden_columns_of_schema_version_1() {
-    assert_eq!(table::TABLE_SCHEMA_VERSION, "1");
+fn golden_columns_of_schema_version_2() {
+    assert_eq!(table::TABLE_SCHEMA_VERSION, "2");
     let golden: &[(&str, &str)] = &[
         (
             "runs",
@@ -92,11 +93,19 @@ fn golden_columns_of_schema_version_1() {
         ),
         (
             "safety",
-            "run_id:string axle:string ltr_max:double ltr_min:double time_of_max_s:double x_of_max_m:double? lift_off:bool lift_off_events:int64 first_lift_off_s:double?",
+            "run_id:string axle:string ltr_max:double ltr_min:double time_of_max_s:double x_of_max_m:double? lift_off:bool lift_off_events:int64 first_lift_off_s:double? longest_lift_off_s:double? x_of_longest_lift_off_m:double? judged:bool criterion_ltr:double criterion_time_s:double criterion_x_m:double? criterion_lowpass_hz:double? criterion_min_duration_s:double criterion_zone:string criterion_zone_from_m:double? criterion_zone_to_m:double?",
         ),
         (
             "critical_wind",
-            "group_json:string vehicle_speed_kmh:double threshold:double axle:string seed:string? statistic:string critical_basic_wind_speed_mps:double? lower_basic_wind_speed_mps:double? upper_basic_wind_speed_mps:double? ltr_at_lower:double? ltr_at_upper:double? n_runs:int64 n_seeds:int64 n_no_crossing:int64 note:string?",
+            "group_json:string vehicle_speed_kmh:double threshold:double axle:string criterion:string lowpass_hz:double? min_duration_s:double zone:string seed:string? statistic:string critical_basic_wind_speed_mps:double? lower_basic_wind_speed_mps:double? upper_basic_wind_speed_mps:double? ltr_at_lower:double? ltr_at_upper:double? n_runs:int64 n_seeds:int64 n_no_crossing:int64 note:string?",
+        ),
+        (
+            "overturning_probability",
+            "group_json:string criterion:string threshold:double vehicle_speed_kmh:double basic_wind_speed_mps:double n_runs:int64 n_overturning:int64 fraction:double wilson_lower:double wilson_upper:double fitted_probability:double?",
+        ),
+        (
+            "fragility",
+            "group_json:string criterion:string threshold:double vehicle_speed_kmh:double status:string n_runs:int64 n_overturning:int64 median_basic_wind_speed_mps:double? log_std:double? se_log_median:double? se_log_std:double? basic_wind_speed_p01_mps:double? basic_wind_speed_p05_mps:double? basic_wind_speed_p50_mps:double? log_likelihood:double? note:string?",
         ),
     ];
     let tables = table::all_tables();
@@ -174,6 +183,10 @@ fn rows_read_back_and_parts_concatenate() {
         vehicle_speed_kmh: v,
         threshold: 1.0,
         axle: "any".into(),
+        criterion: "raw".into(),
+        lowpass_hz: None,
+        min_duration_s: 0.0,
+        zone: "path".into(),
         seed: Some("0".into()),
         statistic: "seed".into(),
         critical_basic_wind_speed_mps: c,

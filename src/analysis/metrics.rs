@@ -12,17 +12,16 @@
 //! frequency left out. Limits: `data/limits/*.csv` ([`super::limits`]); peak limits
 //! 0.5 sqrt(f0) vertical (with `vertical_f0_hz`) and 0.8 m/s2 lateral.
 //!
-//! Safety rows come from the tyre forces of a wvbi log (`signal::load_transfer`): wheels labelled `<axle>_left` and
-//! `<axle>_right` (left = leeward, +y), LTR = (F_left - F_right) / (F_left + F_right) per axle
-//! and for the whole vehicle (paper eq. 15); a lift-off is a vertical force <= 0.
+//! Safety rows come from the tyre forces of a wvbi log: [`super::safety`] (raw LTR per axle and
+//! for the vehicle, paper eq. 15; lift-offs; the stated criterion of [`AnalysisOptions::safety`]).
 
 use super::AnalysisError;
 use super::Tables;
-use super::extract::{Extracted, Signal, TyreForces};
+use super::extract::{Extracted, Signal};
 use super::limits::Limits;
 use super::map::{Axis, Kind};
 use crate::signal::{self, ComfortMetrics, ComfortOptions, Weighting, WeightingFilter, Window};
-use crate::table::{ComfortRow, PeakEnvelopeRow, SafetyRow, SpectrumRow, ThirdOctaveRow};
+use crate::table::{ComfortRow, PeakEnvelopeRow, SpectrumRow, ThirdOctaveRow};
 
 /// What the analysis computes beyond the defaults.
 #[derive(Clone, Debug)]
@@ -47,6 +46,9 @@ pub struct AnalysisOptions {
     /// factor that keeps the rate at or above it, with `signal::Decimator`'s anti-alias filter
     /// (none: analyse at the logged rate).
     pub max_rate_hz: Option<f64>,
+    /// The stated overturning criterion of the `safety` rows (default: the data file's, over
+    /// the whole path).
+    pub safety: super::SafetyCriterion,
 }
 
 impl Default for AnalysisOptions {
@@ -60,6 +62,7 @@ impl Default for AnalysisOptions {
             band_range_hz: (0.5, 80.0),
             limits_dir: None,
             max_rate_hz: None,
+            safety: super::SafetyCriterion::default(),
         }
     }
 }
@@ -229,80 +232,6 @@ fn third_octave_rows(
     Ok(())
 }
 
-fn safety_rows(
-    run_id: &str,
-    t: &TyreForces,
-    path: Option<&super::extract::VehiclePath>,
-    notes: &mut Vec<String>,
-) -> Result<Vec<SafetyRow>, AnalysisError> {
-    let mut wheels = Vec::new();
-    for (name, forces) in t.wheels.iter().zip(&t.vertical_n) {
-        let (axle, side) = if let Some(a) = name.strip_suffix("_left") {
-            (a, signal::Side::Leeward)
-        } else if let Some(a) = name.strip_suffix("_right") {
-            (a, signal::Side::Windward)
-        } else {
-            notes.push(format!(
-                "tyre force label `{name}` is not <axle>_left or <axle>_right: no safety rows"
-            ));
-            return Ok(Vec::new());
-        };
-        wheels.push(signal::Wheel {
-            name,
-            axle,
-            side,
-            vertical_n: forces,
-        });
-    }
-    if wheels.is_empty() {
-        return Ok(Vec::new());
-    }
-    let n = t.vertical_n[0].len();
-    let x_m: Option<Vec<f64>> = path.and_then(|p| {
-        (0..n)
-            .map(|k| p.x_at(t.start_s + k as f64 / t.sample_rate_hz))
-            .collect()
-    });
-    let ltr = signal::load_transfer(
-        &wheels,
-        t.sample_rate_hz,
-        t.start_s,
-        x_m.as_deref(),
-        &signal::LtrOptions::default(),
-    )
-    .map_err(|source| AnalysisError::Signal {
-        what: "/vehicle/tyre/force (load transfer ratio)".into(),
-        source,
-    })?;
-    Ok(ltr
-        .into_iter()
-        .map(|a| {
-            // The extreme of largest magnitude, whichever its sign.
-            let worst = if a.max.value.abs() >= a.min.value.abs() {
-                a.max
-            } else {
-                a.min
-            };
-            let first = a
-                .lift_offs
-                .iter()
-                .map(|l| l.start_time_s)
-                .min_by(f64::total_cmp);
-            SafetyRow {
-                run_id: run_id.to_string(),
-                axle: a.axle,
-                ltr_max: a.max.value,
-                ltr_min: a.min.value,
-                time_of_max_s: worst.time_s,
-                x_of_max_m: worst.x_m,
-                lift_off: !a.lift_offs.is_empty(),
-                lift_off_events: a.lift_offs.len() as i64,
-                first_lift_off_s: first,
-            }
-        })
-        .collect())
-}
-
 /// The rows of one run, and the notes the run row should carry.
 pub fn rows(
     run_id: &str,
@@ -392,7 +321,13 @@ pub fn rows(
         }
     }
     if let Some(tyres) = &extracted.tyres {
-        t.safety = safety_rows(run_id, tyres, extracted.path.as_ref(), &mut notes)?;
+        t.safety = super::safety::safety_rows(
+            run_id,
+            tyres,
+            extracted.path.as_ref(),
+            &o.safety,
+            &mut notes,
+        )?;
     }
     Ok((t, notes))
 }

@@ -12,6 +12,7 @@ pub mod extract;
 pub mod limits;
 pub mod map;
 pub mod metrics;
+pub mod safety;
 
 use std::path::{Path, PathBuf};
 
@@ -23,6 +24,7 @@ use crate::table::{
 
 pub use map::ChannelMap;
 pub use metrics::AnalysisOptions;
+pub use safety::{SafetyCriterion, SafetySettings};
 
 /// Why a log could not be analysed.
 #[derive(Debug, thiserror::Error)]
@@ -42,6 +44,13 @@ pub enum AnalysisError {
     /// The data cannot be analysed (too short, bad timestamps, ...).
     #[error("{0}")]
     Data(String),
+    /// A setting of the analysis does not fit this log (the setting, its value, why).
+    #[error("{setting} = {value}: {message}")]
+    Setting {
+        setting: &'static str,
+        value: String,
+        message: String,
+    },
     /// A signal function refused its input.
     #[error("{what}: {source}")]
     Signal {

@@ -114,6 +114,16 @@ pub struct Deck {
     pub control_points: Vec<ControlPoint>,
     pub approach_west_length_m: f64,
     pub approach_east_length_m: f64,
+    /// Named ranges of x along the road (`[deck] zones`), within the road (platforms included).
+    pub zones: Vec<Zone>,
+}
+
+/// A named range of x along the road, m (from < to).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Zone {
+    pub name: String,
+    pub from_m: f64,
+    pub to_m: f64,
 }
 
 /// Rayleigh damping C = alpha M + beta K.
@@ -659,6 +669,30 @@ impl Bridge {
                 )?;
                 let half_width_m = d.half_width_m.unwrap_or(1.0);
                 positive(&err, "deck.half_width_m", half_width_m)?;
+                let (road0, road1) = (x0 - d.approach_west_length_m, x1 + d.approach_east_length_m);
+                for (k, z) in d.zones.iter().enumerate() {
+                    if z.name.trim().is_empty()
+                        || d.zones[..k].iter().any(|o| o.name == z.name)
+                        || ["path", "bridge"].contains(&z.name.as_str())
+                    {
+                        return Err(err(
+                            &format!("deck.zones[{k}].name"),
+                            format!(
+                                "`{}`: expected a unique non-empty name other than `path` and `bridge`",
+                                z.name
+                            ),
+                        ));
+                    }
+                    if !(z.from_m >= road0 && z.from_m < z.to_m && z.to_m <= road1) {
+                        return Err(err(
+                            &format!("deck.zones[{k}]"),
+                            format!(
+                                "[{}, {}] m: expected from_m < to_m within the road [{road0}, {road1}] m",
+                                z.from_m, z.to_m
+                            ),
+                        ));
+                    }
+                }
                 Some(Deck {
                     path,
                     lanes: d
@@ -682,6 +716,15 @@ impl Bridge {
                         .collect(),
                     approach_west_length_m: d.approach_west_length_m,
                     approach_east_length_m: d.approach_east_length_m,
+                    zones: d
+                        .zones
+                        .iter()
+                        .map(|z| Zone {
+                            name: z.name.clone(),
+                            from_m: z.from_m,
+                            to_m: z.to_m,
+                        })
+                        .collect(),
                 })
             }
         };

@@ -252,6 +252,17 @@ pub struct RawDeck {
     pub approach_west_length_m: f64,
     #[serde(default)]
     pub approach_east_length_m: f64,
+    /// Named ranges of x along the road (e.g. the arch span), for the safety criterion's zone.
+    #[serde(default)]
+    pub zones: Vec<RawZone>,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawZone {
+    pub name: String,
+    pub from_m: f64,
+    pub to_m: f64,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize)]

@@ -1,6 +1,7 @@
 //! The aggregate stage: the per-run parts of every planned run, in plan order, into the sweep
 //! tables `DIR/tables/<table>.parquet` (streamed: one record batch in memory at a time), then the
-//! critical wind curve `DIR/tables/critical_wind.parquet`.
+//! critical wind curve `DIR/tables/critical_wind.parquet` (stated and raw criteria) and the
+//! probability of overturning over seeds (`overturning_probability`, `fragility`).
 //!
 //! The sweep tables depend only on the parts and the plan order, so a sharded sweep (any number
 //! of shards, any `--jobs`) gives the same bytes as a single process.
@@ -8,11 +9,13 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use super::critical::{CriticalOptions, CurvePoint, critical_wind};
+use super::critical::{CriterionColumns, CriticalOptions, CurvePoint, critical_wind};
 use super::format::{SEED_KEY, VEHICLE_KEY, WIND_KEY};
 use super::layout::{Layout, RUN_TABLES};
+use super::probability::probability_tables;
 use super::stages::{Marker, PlanFile, analysis_sha256};
 use super::{PipelineError, Progress, Stage};
+use crate::analysis::SafetyCriterion;
 use crate::table::{
     self, ComfortRow, CriticalWindRow, PeakEnvelopeRow, RunParameterRow, RunRow, SafetyRow,
     SpectrumRow, Table, ThirdOctaveRow,
@@ -38,10 +41,17 @@ fn concat<T: Table>(layout: &Layout, ids: &[&str]) -> Result<PathBuf, PipelineEr
     Ok(out)
 }
 
-/// The largest |LTR| of a run's safety rows for `axle` (`any`: every row).
+/// The largest |LTR| of a run's safety rows for `axle` (`any`: every row): the raw criterion.
 pub fn max_abs_ltr<'a>(rows: impl Iterator<Item = &'a SafetyRow>, axle: &str) -> Option<f64> {
     rows.filter(|r| axle == "any" || r.axle == axle)
         .map(|r| r.ltr_max.abs().max(r.ltr_min.abs()))
+        .reduce(f64::max)
+}
+
+/// The stated criterion's value of a run: the largest `criterion_ltr` of its judged rows.
+pub fn stated_value<'a>(rows: impl Iterator<Item = &'a SafetyRow>) -> Option<f64> {
+    rows.filter(|r| r.judged)
+        .map(|r| r.criterion_ltr)
         .reduce(f64::max)
 }
 
@@ -104,9 +114,10 @@ pub fn aggregate(
     for s in &safety {
         by_run.entry(s.run_id.as_str()).or_default().push(s);
     }
-    let axle = plan.analysis.ltr_axle.clone();
+    let criterion = plan.analysis_options().safety;
     let included: std::collections::HashSet<&str> = ids.iter().copied().collect();
-    let mut points = Vec::new();
+    let mut raw_points = Vec::new();
+    let mut stated_points = Vec::new();
     let mut notes = Vec::new();
     for r in plan
         .runs
@@ -122,41 +133,64 @@ pub fn aggregate(
             .iter()
             .filter(|(k, _)| ![WIND_KEY, VEHICLE_KEY, SEED_KEY].contains(&k.as_str()))
             .collect();
-        let ltr = if ok.contains(r.run_id.as_str()) {
-            max_abs_ltr(
-                by_run
-                    .get(r.run_id.as_str())
-                    .map(|v| v.as_slice())
-                    .unwrap_or_default()
-                    .iter()
-                    .copied(),
-                &axle,
-            )
+        let rows: &[&SafetyRow] = if ok.contains(r.run_id.as_str()) {
+            by_run
+                .get(r.run_id.as_str())
+                .map(|v| v.as_slice())
+                .unwrap_or_default()
         } else {
-            None
+            &[]
         };
-        points.push(CurvePoint {
+        let point = |value: Option<f64>| CurvePoint {
             group_json: serde_json::to_string(&group).expect("strings serialise"),
             vehicle_speed_kmh: v,
             seed: r.parameters.get(SEED_KEY).cloned().unwrap_or_default(),
             basic_wind_speed_mps: u,
-            max_abs_ltr: ltr,
-        });
+            max_abs_ltr: value,
+        };
+        raw_points.push(point(max_abs_ltr(rows.iter().copied(), "any")));
+        stated_points.push(point(stated_value(rows.iter().copied())));
     }
-    let no_ltr = points.iter().filter(|p| p.max_abs_ltr.is_none()).count();
+    let no_ltr = stated_points
+        .iter()
+        .filter(|p| p.max_abs_ltr.is_none())
+        .count();
     if no_ltr > 0 {
         notes.push(format!(
-            "critical wind: {no_ltr} run(s) without an LTR for axle `{axle}` (failed, or no such axle) left out"
+            "critical wind: {no_ltr} run(s) without a judged axle ({}) left out (failed, or no such axle)",
+            criterion.axle_label()
         ));
     }
-    let rows: Vec<CriticalWindRow> = critical_wind(
-        &points,
-        &CriticalOptions {
-            thresholds: plan.thresholds.clone(),
-            axle,
-            quantile: plan.analysis.critical_quantile,
-        },
-    );
+    let mut rows: Vec<CriticalWindRow> = Vec::new();
+    let mut probability_rows = Vec::new();
+    let mut fragility_rows = Vec::new();
+    for (columns, points) in [
+        (CriterionColumns::of("stated", &criterion), &stated_points),
+        (
+            CriterionColumns::of("raw", &SafetyCriterion::raw()),
+            &raw_points,
+        ),
+    ] {
+        rows.extend(critical_wind(
+            points,
+            &CriticalOptions {
+                thresholds: plan.thresholds.clone(),
+                criterion: columns.clone(),
+                quantile: plan.analysis.critical_quantile,
+            },
+        ));
+        let (p, f, c) = probability_tables(
+            points,
+            &plan.thresholds,
+            &columns,
+            plan.analysis.safety.probability,
+        );
+        probability_rows.extend(p);
+        fragility_rows.extend(f);
+        rows.extend(c);
+    }
+    tables.push(table::write_table(dir, &probability_rows)?);
+    tables.push(table::write_table(dir, &fragility_rows)?);
     let path = table::write_table(dir, &rows)?;
     tables.push(path);
     progress.advance(Stage::Aggregate, 1);

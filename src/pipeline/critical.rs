@@ -27,8 +27,69 @@ pub struct CurvePoint {
     pub seed: String,
     /// Basic wind speed, m/s.
     pub basic_wind_speed_mps: f64,
-    /// The run's max |LTR| (none: the run failed or has no LTR).
+    /// The run's criterion value: the stated criterion's `criterion_ltr`, or the raw max |LTR|
+    /// (none: the run failed or has no LTR).
     pub max_abs_ltr: Option<f64>,
+}
+
+/// The criterion a curve is drawn for: the columns every `critical_wind` row carries.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CriterionColumns {
+    /// `stated` or `raw`.
+    pub criterion: String,
+    /// The axles judged (`any` or names joined by `+`).
+    pub axle: String,
+    /// Low-pass cut-off, Hz (none: unfiltered).
+    pub lowpass_hz: Option<f64>,
+    /// Hold time, s.
+    pub min_duration_s: f64,
+    /// The zone's name.
+    pub zone: String,
+}
+
+impl CriterionColumns {
+    /// The columns of a criterion under a name.
+    pub fn of(name: &str, c: &crate::analysis::SafetyCriterion) -> CriterionColumns {
+        CriterionColumns {
+            criterion: name.into(),
+            axle: c.axle_label(),
+            lowpass_hz: c.lowpass_hz,
+            min_duration_s: c.min_duration_s,
+            zone: c.zone.name.clone(),
+        }
+    }
+
+    /// A `critical_wind` row of this criterion with every value empty.
+    pub fn row(
+        &self,
+        group_json: &str,
+        vehicle_speed_kmh: f64,
+        threshold: f64,
+        seed: Option<String>,
+        statistic: String,
+    ) -> CriticalWindRow {
+        CriticalWindRow {
+            group_json: group_json.to_string(),
+            vehicle_speed_kmh,
+            threshold,
+            axle: self.axle.clone(),
+            criterion: self.criterion.clone(),
+            lowpass_hz: self.lowpass_hz,
+            min_duration_s: self.min_duration_s,
+            zone: self.zone.clone(),
+            seed,
+            statistic,
+            critical_basic_wind_speed_mps: None,
+            lower_basic_wind_speed_mps: None,
+            upper_basic_wind_speed_mps: None,
+            ltr_at_lower: None,
+            ltr_at_upper: None,
+            n_runs: 0,
+            n_seeds: 0,
+            n_no_crossing: 0,
+            note: None,
+        }
+    }
 }
 
 /// What to compute.
@@ -36,8 +97,8 @@ pub struct CurvePoint {
 pub struct CriticalOptions {
     /// LTR thresholds.
     pub thresholds: Vec<f64>,
-    /// The `axle` column's value (`any` or an axle name): the caller chose the LTR.
-    pub axle: String,
+    /// The criterion whose values the points carry (its columns go into every row).
+    pub criterion: CriterionColumns,
     /// The low quantile level in (0, 1).
     pub quantile: f64,
 }
@@ -172,22 +233,8 @@ pub fn critical_wind(points: &[CurvePoint], o: &CriticalOptions) -> Vec<Critical
         for &threshold in &o.thresholds {
             for (speed, seeds) in &mut speeds {
                 seeds.sort_by(|a, b| seed_order(a.0, b.0));
-                let row = |seed: Option<String>, statistic: String| CriticalWindRow {
-                    group_json: group.to_string(),
-                    vehicle_speed_kmh: *speed,
-                    threshold,
-                    axle: o.axle.clone(),
-                    seed,
-                    statistic,
-                    critical_basic_wind_speed_mps: None,
-                    lower_basic_wind_speed_mps: None,
-                    upper_basic_wind_speed_mps: None,
-                    ltr_at_lower: None,
-                    ltr_at_upper: None,
-                    n_runs: 0,
-                    n_seeds: 0,
-                    n_no_crossing: 0,
-                    note: None,
+                let row = |seed: Option<String>, statistic: String| {
+                    o.criterion.row(group, *speed, threshold, seed, statistic)
                 };
                 let mut values: Vec<Option<f64>> = Vec::new();
                 let mut n_runs = 0;

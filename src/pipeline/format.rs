@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::PipelineError;
+use crate::analysis::SafetySettings;
 use crate::config::{ConfigError, SourceFile};
 pub use crate::report::{LtrRun, ReportSettings};
 use crate::simulate::{EmbeddedFile, RoadSettings, SimulationSettings, WindSettings};
@@ -92,13 +93,13 @@ pub struct AnalysisSettings {
     /// The LTR threshold of the critical wind curve (paper: 1.0, the verge of overturning).
     #[serde(default = "one")]
     pub ltr_threshold: f64,
-    /// Whose LTR: `any` (the largest over every axle and the vehicle) or an axle name of the
-    /// `safety` table (`rear`, `front`, `vehicle`).
-    #[serde(default = "default_ltr_axle")]
-    pub ltr_axle: String,
     /// The low quantile of the critical wind speed over seeds (0.05: the 5 % quantile).
     #[serde(default = "default_quantile")]
     pub critical_quantile: f64,
+    /// `[analysis.safety]`: the stated overturning criterion (defaults and sources in
+    /// `data/safety/criterion.toml`); after validation its zone is a range of x.
+    #[serde(default)]
+    pub safety: SafetySettings,
 }
 
 fn one() -> f64 {
@@ -116,9 +117,6 @@ fn default_welch_segment_s() -> f64 {
 fn default_band_range_hz() -> [f64; 2] {
     [0.5, 80.0]
 }
-fn default_ltr_axle() -> String {
-    "any".into()
-}
 fn default_quantile() -> f64 {
     0.05
 }
@@ -135,8 +133,8 @@ impl Default for AnalysisSettings {
             limits_dir: None,
             max_rate_hz: None,
             ltr_threshold: one(),
-            ltr_axle: default_ltr_axle(),
             critical_quantile: default_quantile(),
+            safety: SafetySettings::default(),
         }
     }
 }
@@ -656,12 +654,7 @@ impl Pipeline {
                 format!("{}: expected a level in (0, 1)", a.critical_quantile),
             ));
         }
-        if a.ltr_axle.trim().is_empty() {
-            return Err(at(
-                "analysis.ltr_axle",
-                "expected `any` or an axle name".into(),
-            ));
-        }
+        a.safety.check().map_err(|(field, m)| at(field, m))?;
         let limits_dir = a.limits_dir.as_ref().map(|d| match &base {
             Base::Dir(dir) => dir.join(d),
             Base::Embedded => PathBuf::from(d),
@@ -681,6 +674,14 @@ impl Pipeline {
             ));
         }
         let effective_toml = toml::to_string(&raw).expect("a pipeline serialises (plain data)");
+        let mut analysis = raw.analysis;
+        analysis.safety.zone = super::safety::resolve(
+            &analysis.safety,
+            &bridge,
+            &super::safety::log_rates_hz(&simulation, &axes),
+            &super::safety::vehicle_speeds_kmh(&axes),
+        )
+        .map_err(|(field, m)| at(field, m))?;
         Ok(Pipeline {
             name: raw.name,
             description: raw.description,
@@ -695,7 +696,7 @@ impl Pipeline {
             wind,
             road,
             simulation,
-            analysis: raw.analysis,
+            analysis,
             limits_dir,
             report: raw.report,
             output: raw.output,

@@ -19,6 +19,8 @@ pub mod format;
 pub mod layout;
 pub mod lock;
 pub mod plan;
+pub mod probability;
+pub mod safety;
 pub mod stages;
 pub mod verify;
 

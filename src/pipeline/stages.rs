@@ -241,6 +241,7 @@ pub fn analysis_options(a: &AnalysisSettings, limits_dir: Option<&Path>) -> Anal
         band_range_hz: (a.band_range_hz[0], a.band_range_hz[1]),
         limits_dir: limits_dir.map(Path::to_path_buf),
         max_rate_hz: a.max_rate_hz,
+        safety: a.safety.criterion(),
     }
 }
 

@@ -14,12 +14,15 @@
 //! | `fig13a`-`fig13d` | the same, lateral (Wd) | |
 //! | `fig14a_seat_spectrum_vertical`, `fig14b_...lateral` | seat amplitude spectra | `spectra` |
 //! | `fig15a_ltr_along_deck` | LTR per axle against the vehicle position | the run's log |
-//! | `fig15b_critical_wind_curve` | critical basic wind speed against vehicle speed | `critical_wind` |
+//! | `fig15b_critical_wind_curve` | critical basic wind speed against vehicle speed, stated and raw criteria | `critical_wind` |
+//! | `fig15c_fragility_curves` | probability of reaching the threshold against U_b per vehicle speed: observed fractions over seeds, fitted lognormal CDF | `overturning_probability`, `fragility` |
+//! | `fig15d_probabilistic_critical_wind` | the fragility curve's U_b at the chosen probability against vehicle speed, beside the single-seed curve | `critical_wind` |
 //!
 //! The slice drawn: the first value of every sweep axis other than the two speeds (the lowest
 //! seed), the report's vehicle speed and wind speeds (nearest swept values).
 
 pub mod chart;
+mod safety;
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -28,8 +31,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::progress::{Progress, Stage};
 use crate::table::{
-    self, ComfortRow, CriticalWindRow, PeakEnvelopeRow, RunParameterRow, RunRow, SpectrumRow,
-    ThirdOctaveRow,
+    self, ComfortRow, PeakEnvelopeRow, RunParameterRow, RunRow, SpectrumRow, ThirdOctaveRow,
 };
 use chart::{Chart, Series};
 
@@ -604,71 +606,12 @@ pub fn report(
     });
     progress.advance(Stage::Report, 1);
 
-    // Fig. 15b: the critical wind curve.
-    let critical: Vec<CriticalWindRow> = table::read_rows(&tables.join("critical_wind.parquet"))?;
-    let first_group = critical
-        .first()
-        .map(|r| (r.group_json.clone(), r.threshold));
-    let rows: Vec<&CriticalWindRow> = critical
-        .iter()
-        .filter(|r| Some((r.group_json.clone(), r.threshold)) == first_group)
-        .collect();
-    let mut series = Vec::new();
-    let seeds: BTreeSet<&str> = rows.iter().filter_map(|r| r.seed.as_deref()).collect();
-    let curve = |pick: &dyn Fn(&CriticalWindRow) -> bool| -> Vec<(f64, f64)> {
-        rows.iter()
-            .filter(|r| pick(r))
-            .filter_map(|r| {
-                r.critical_basic_wind_speed_mps
-                    .map(|c| (r.vehicle_speed_kmh, c))
-            })
-            .collect()
-    };
-    if seeds.len() <= 1 {
-        let mut l = line(
-            "critical wind speed".into(),
-            curve(&|r| r.statistic == "seed"),
-            true,
-        );
-        l.markers = true;
-        series.push(l);
-    } else {
-        for stat in ["mean", "min"] {
-            let mut l = line(stat.to_string(), curve(&|r| r.statistic == stat), true);
-            l.markers = true;
-            series.push(l);
-        }
-        if let Some(q) = rows
-            .iter()
-            .map(|r| r.statistic.clone())
-            .find(|s| s.starts_with('q'))
-        {
-            let mut l = line(format!("{q} quantile"), curve(&|r| r.statistic == q), true);
-            l.markers = true;
-            series.push(l);
-        }
+    // Figs. 15b-d: the critical wind curves (stated and raw criteria), fragility curves, the
+    // probabilistic critical wind curve.
+    for f in safety::figures(&tables)? {
+        figures.push(f);
+        progress.advance(Stage::Report, 1);
     }
-    let threshold = first_group.as_ref().map_or(1.0, |g| g.1);
-    figures.push(Figure {
-        stem: "fig15b_critical_wind_curve".into(),
-        caption: format!(
-            "Critical wind curve: the lowest basic wind speed at which max |LTR| reaches {threshold}, against the vehicle speed{} (paper fig. 15b). Speeds with no crossing up to the top swept wind speed are left out (see the critical_wind table).",
-            if seeds.len() > 1 {
-                format!(", over {} seeds", seeds.len())
-            } else {
-                String::new()
-            }
-        ),
-        chart: Chart {
-            title: format!("Critical wind curve (|LTR| = {threshold})"),
-            x_label: "vehicle speed (km/h)".into(),
-            y_label: "critical basic wind speed U_b (m/s)".into(),
-            x_log: false,
-            y_log: false,
-            series,
-        },
-    });
-    progress.advance(Stage::Report, 1);
 
     let out = dir.join("report");
     std::fs::create_dir_all(&out).map_err(|source| ReportError::Io {
@@ -697,7 +640,7 @@ pub fn report(
 }
 
 /// The number of figures [`report`] draws (for progress).
-pub const FIGURE_COUNT: u64 = 20;
+pub const FIGURE_COUNT: u64 = 22;
 
 fn escape(s: &str) -> String {
     s.replace('&', "&amp;")

@@ -6,8 +6,12 @@
 //! F_L the summed leeward reactions and F_R the summed windward ones: 0 for equal loads,
 //! positive when load moves to the leeward side (the overturning direction under crosswind),
 //! +1 when the windward wheels carry nothing. Forces are taken as given: a linear tyre model
-//! that goes into tension (F < 0, a wheel that would have lifted) gives |LTR| > 1, and the
-//! lift-off events report it.
+//! that goes into tension (F < 0, a wheel that would have lifted: the guided contact) gives
+//! |LTR| > 1, and the lift-off events report it; with the unilateral contact the forces are >= 0
+//! and |LTR| <= 1.
+//!
+//! The stated safety criterion ([`held_abs_max`]) judges the level of |LTR| held for a minimum
+//! number of consecutive samples within a zone of the path.
 
 use super::error::{SignalError, check_sample_rate};
 
@@ -59,6 +63,8 @@ pub struct LiftOff {
     pub start_time_s: f64,
     /// Duration, s (number of samples / fs).
     pub duration_s: f64,
+    /// The vehicle's position at the start, m (when positions are given).
+    pub start_x_m: Option<f64>,
 }
 
 /// The LTR of one axle, or of the whole vehicle (`axle` = "vehicle").
@@ -140,13 +146,15 @@ fn extremes(series: &[f64], fs: f64, start_time_s: f64, x_m: Option<&[f64]>) -> 
     (make(imax), make(imin))
 }
 
-/// Runs of force <= threshold in one wheel's record.
+/// Runs of force <= threshold in one wheel's record (`position_m`: the vehicle's x per sample,
+/// optional, same length).
 pub fn lift_offs(
     wheel: &str,
     vertical_n: &[f64],
     threshold_n: f64,
     sample_rate_hz: f64,
     start_time_s: f64,
+    position_m: Option<&[f64]>,
 ) -> Vec<LiftOff> {
     let mut out = Vec::new();
     let mut start = None;
@@ -161,6 +169,7 @@ pub fn lift_offs(
                     end_index: i,
                     start_time_s: start_time_s + s as f64 / sample_rate_hz,
                     duration_s: (i - s) as f64 / sample_rate_hz,
+                    start_x_m: position_m.and_then(|x| x.get(s).copied()),
                 });
                 start = None;
             }
@@ -230,6 +239,7 @@ pub fn load_transfer(
                 options.lift_off_threshold_n,
                 fs,
                 start_time_s,
+                position_m,
             ));
         }
         let ltr = ltr_series(&lee, &wind)?;
@@ -248,4 +258,75 @@ pub fn load_transfer(
     }
     out.push(group(&|_: &Wheel| true, "vehicle")?);
     Ok(out)
+}
+
+/// The number of consecutive samples that make a hold of `min_duration_s` at `sample_rate_hz`
+/// (a run of m samples lasts m / fs, as a lift-off's duration): ceil(D fs), at least 1.
+pub fn hold_samples(min_duration_s: f64, sample_rate_hz: f64) -> usize {
+    ((min_duration_s * sample_rate_hz - 1e-9).ceil().max(1.0)) as usize
+}
+
+/// The largest level that |x| holds for `min_samples` consecutive samples, all with
+/// `include[i]` true: max over such windows of min |x| in the window (`min_samples` = 1: the
+/// largest |x| among the included samples). Returns (level, index of the window's first sample)
+/// of the first window reaching it, or `None` when no window fits (fewer consecutive included
+/// samples than `min_samples`). A sliding-window minimum over each included run: O(n).
+pub fn held_abs_max(x: &[f64], include: &[bool], min_samples: usize) -> Option<(f64, usize)> {
+    let m = min_samples.max(1);
+    let mut best: Option<(f64, usize)> = None;
+    let mut deque: std::collections::VecDeque<usize> = std::collections::VecDeque::new();
+    let mut run_start = 0;
+    for i in 0..x.len() {
+        if !include.get(i).copied().unwrap_or(false) {
+            deque.clear();
+            run_start = i + 1;
+            continue;
+        }
+        let v = x[i].abs();
+        while deque.back().is_some_and(|&j| x[j].abs() >= v) {
+            deque.pop_back();
+        }
+        deque.push_back(i);
+        if i + 1 < run_start + m {
+            continue;
+        }
+        let start = i + 1 - m;
+        while deque.front().is_some_and(|&j| j < start) {
+            deque.pop_front();
+        }
+        let level = x[*deque.front().expect("the window holds i")].abs();
+        if best.is_none_or(|(b, _)| level > b) {
+            best = Some((level, start));
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn held_level_by_hand() {
+        // |x| = 1 3 3 2 5 1 4 4 4
+        let x = [1.0, -3.0, 3.0, 2.0, 5.0, 1.0, 4.0, -4.0, 4.0];
+        let all = [true; 9];
+        assert_eq!(held_abs_max(&x, &all, 1), Some((5.0, 4)));
+        assert_eq!(held_abs_max(&x, &all, 2), Some((4.0, 6)));
+        assert_eq!(held_abs_max(&x, &all, 3), Some((4.0, 6)));
+        assert_eq!(held_abs_max(&x, &all, 4), Some((2.0, 1)));
+        assert_eq!(held_abs_max(&x, &all, 10), None);
+        // Samples 6.. excluded: the 4s do not count.
+        let mut zone = all;
+        zone[6..].fill(false);
+        assert_eq!(held_abs_max(&x, &zone, 2), Some((3.0, 1)));
+        // A window may not bridge an excluded sample.
+        zone = all;
+        zone[2] = false;
+        zone[7] = false;
+        assert_eq!(held_abs_max(&x, &zone, 3), Some((1.0, 3)));
+        assert_eq!(hold_samples(0.0, 250.0), 1);
+        assert_eq!(hold_samples(0.1, 250.0), 25);
+        assert_eq!(hold_samples(0.101, 250.0), 26);
+    }
 }

@@ -53,6 +53,14 @@
 //! the LTR series, its max/min ([`Extreme`]: value, index, time, x) and [`LiftOff`] events.
 //! Sign convention: forces positive in compression, LTR = (F_lee - F_wind) / (F_lee + F_wind),
 //! positive when the load moves leeward (+y). [`ltr_series`] for two summed sides.
+//! The stated criterion: [`lowpass_zero_phase`]`(&x, fs, cutoff_hz)` on the tyre loads
+//! (Butterworth order 2, forward and backward: |H|^2 exactly), then [`held_abs_max`]`(&ltr,
+//! &in_zone, hold_samples(min_duration_s, fs))`.
+//!
+//! Probability of overturning: [`wilson`]`(k, n, 0.95)` (Wilson score interval),
+//! [`fit_fragility`]`(&[(u_b, overturned)])` -> [`Fragility`] (lognormal CDF in U_b by maximum
+//! likelihood, standard errors from the observed information, [`FitStatus`] for the degenerate
+//! cases), [`normal_cdf`], [`normal_quantile`].
 //!
 //! Decimation: [`Decimator::new`]`(factor, fs, &DecimatorOptions::default())` then
 //! `.decimate(&x)`: Kaiser FIR, passband ripple <= 1e-4 to 0.8 x new Nyquist, >= 80 dB above
@@ -66,9 +74,11 @@ mod biquad;
 mod decimate;
 mod error;
 mod limits;
+mod lowpass;
 mod ltr;
 mod metrics;
 mod peaks;
+mod probability;
 mod spectrum;
 mod weighting;
 
@@ -80,8 +90,10 @@ pub use biquad::{AnalogSection, Biquad, Cascade};
 pub use decimate::{Decimator, DecimatorOptions};
 pub use error::{SignalError, check_finite};
 pub use limits::{LimitComparison, LimitCurve, LimitError, PeakLimits, Status, compare_with_limit};
+pub use lowpass::{lowpass_gain, lowpass_zero_phase};
 pub use ltr::{
-    AxleLtr, Extreme, LiftOff, LtrOptions, Side, Wheel, lift_offs, load_transfer, ltr_series,
+    AxleLtr, Extreme, LiftOff, LtrOptions, Side, Wheel, held_abs_max, hold_samples, lift_offs,
+    load_transfer, ltr_series,
 };
 pub use metrics::{
     COMFORT_THRESHOLDS_MPS2, ComfortClass, ComfortMetrics, ComfortOptions, Integration,
@@ -89,6 +101,9 @@ pub use metrics::{
     vdv,
 };
 pub use peaks::{Peak, abs_max, peak_envelope, peak_envelope_frames};
+pub use probability::{
+    FitStatus, Fragility, fit_fragility, normal_cdf, normal_pdf, normal_quantile, wilson,
+};
 pub use spectrum::{Spectrum, Window, amplitude_spectrum, bin_power, real_fft, welch_psd};
 pub use weighting::{
     FilterDesign, Step, Transition, Weighting, WeightingFilter, WeightingParams,

@@ -3,7 +3,8 @@
 //! The vehicle drives along +x at constant speed on the configured lane, from its rear axle at
 //! the start of the west platform to its front axle at the end of the east platform. Every
 //! channel is recorded at the integration rate, decimated (Kaiser FIR, zero phase) to the log
-//! rate, and written on the reserved channels. Accelerations are absolute (the bridge's ground is
+//! rate (the tyre forces and the position sampled instead: exact values at the logged instants),
+//! and written on the reserved channels. Accelerations are absolute (the bridge's ground is
 //! fixed, the vehicle's DOFs are inertial); signs: vertical +z up, lateral +y (leeward).
 
 use std::collections::HashMap;
@@ -560,6 +561,12 @@ fn write_log(
             })
             .collect()
     };
+    let sample = |series: &[Vec<f64>]| -> Vec<Vec<f64>> {
+        series
+            .iter()
+            .map(|s| s.iter().step_by(factor).copied().collect())
+            .collect()
+    };
     let mut parameters: std::collections::BTreeMap<String, String> = config
         .parameters
         .iter()
@@ -644,7 +651,10 @@ fn write_log(
             log_rate,
             WHEELS.iter().map(|w| w.name.to_string()).collect(),
         ),
-        down(&rec.tyres),
+        // Sampled, not filtered: the contact forces at the logged instants, exact (>= 0 with
+        // the unilateral contact, so LTR stays in [-1, 1] and a lift-off reads as zeros);
+        // the anti-alias filter would ring around a contact's opening.
+        sample(&rec.tyres),
     )?;
     // The position is exact at the decimated instants (a ramp needs no filter).
     let position: Vec<f64> = rec.position.iter().step_by(factor).copied().collect();

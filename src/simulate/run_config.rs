@@ -224,7 +224,8 @@ pub struct SimulationSettings {
     /// decimation when below it).
     #[serde(default = "default_log_rate_hz")]
     pub log_rate_hz: f64,
-    /// `guided` or `unilateral`.
+    /// `unilateral` (the default: a tyre carries no tension, so LTR stays in [-1, 1] and a
+    /// lift-off is an event) or `guided` (the paper's: the tyre follows the surface).
     #[serde(default = "default_contact")]
     pub contact: ContactModel,
     /// The lane the vehicle drives on (a `deck.lanes` name of the bridge file).
@@ -252,7 +253,7 @@ fn default_log_rate_hz() -> f64 {
 }
 
 fn default_contact() -> ContactModel {
-    ContactModel::Guided
+    ContactModel::Unilateral
 }
 
 fn default_lane() -> String {

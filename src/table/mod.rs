@@ -19,12 +19,12 @@ use parquet::basic::{Compression, Encoding, ZstdLevel};
 use parquet::file::properties::WriterProperties;
 
 pub use rows::{
-    ComfortRow, CriticalWindRow, PeakEnvelopeRow, RunParameterRow, RunRow, SafetyRow, SpectrumRow,
-    ThirdOctaveRow,
+    ComfortRow, CriticalWindRow, FragilityRow, OverturningProbabilityRow, PeakEnvelopeRow,
+    RunParameterRow, RunRow, SafetyRow, SpectrumRow, ThirdOctaveRow,
 };
 
 /// The table schema version: bumped when a column is added, removed, renamed or retyped.
-pub const TABLE_SCHEMA_VERSION: &str = "1";
+pub const TABLE_SCHEMA_VERSION: &str = "2";
 
 /// Why a table could not be written or read.
 #[derive(Debug, thiserror::Error)]
@@ -558,5 +558,10 @@ pub fn all_tables() -> Vec<(&'static str, Vec<ColumnDef>)> {
         (SpectrumRow::NAME, SpectrumRow::columns()),
         (SafetyRow::NAME, SafetyRow::columns()),
         (CriticalWindRow::NAME, CriticalWindRow::columns()),
+        (
+            OverturningProbabilityRow::NAME,
+            OverturningProbabilityRow::columns(),
+        ),
+        (FragilityRow::NAME, FragilityRow::columns()),
     ]
 }

@@ -177,6 +177,28 @@ table! {
         lift_off_events: i64,
         /// Time of the first lift-off, s.
         first_lift_off_s: Option<f64>,
+        /// Duration of the longest lift-off of this axle's wheels, s (null: none).
+        longest_lift_off_s: Option<f64>,
+        /// Vehicle position at the start of the longest lift-off, m.
+        x_of_longest_lift_off_m: Option<f64>,
+        /// Whether the stated criterion judges this axle (`analysis.safety.axles`).
+        judged: bool,
+        /// The stated criterion's value: the largest abs(LTR) of the low-pass filtered tyre loads held for `criterion_min_duration_s` with the vehicle in `criterion_zone`.
+        criterion_ltr: f64,
+        /// Start of the window where `criterion_ltr` is held, s.
+        criterion_time_s: f64,
+        /// Vehicle position at `criterion_time_s`, m.
+        criterion_x_m: Option<f64>,
+        /// The criterion's low-pass cut-off on the tyre loads, Hz (null: unfiltered).
+        criterion_lowpass_hz: Option<f64>,
+        /// The criterion's hold time, s.
+        criterion_min_duration_s: f64,
+        /// The criterion's zone: `path`, `bridge`, a bridge-file zone name, or `x_<from>-<to>`.
+        criterion_zone: String,
+        /// Start of the zone, m (null: unbounded).
+        criterion_zone_from_m: Option<f64>,
+        /// End of the zone, m (null: unbounded).
+        criterion_zone_to_m: Option<f64>,
     }
 }
 
@@ -191,11 +213,19 @@ table! {
         vehicle_speed_kmh: f64,
         /// The LTR threshold (paper: 1.0).
         threshold: f64,
-        /// Which LTR: `any` (the largest over every axle and the vehicle) or an axle name.
+        /// The axles judged: `any` (every axle and the vehicle) or axle names joined by `+`.
         axle: String,
+        /// `stated` (the `[analysis.safety]` criterion) or `raw` (unfiltered LTR, whole path, any axle, one sample).
+        criterion: String,
+        /// The criterion's low-pass cut-off on the tyre loads, Hz (null: unfiltered).
+        lowpass_hz: Option<f64>,
+        /// The criterion's hold time, s.
+        min_duration_s: f64,
+        /// The criterion's zone (`path`, `bridge`, a bridge-file zone, `x_<from>-<to>`).
+        zone: String,
         /// The seed (the sweep's `seed` value) of a per-seed row; null on statistic rows.
         seed: Option<String>,
-        /// `seed` (one seed's curve) or a statistic over seeds: `mean`, `min`, `max`, `std`, `qNN` (the NN % quantile).
+        /// `seed` (one seed's curve), a statistic over seeds: `mean`, `min`, `max`, `std`, `qNN` (the NN % quantile), or `fragility_pNN`: the fitted fragility curve's wind speed at NN % probability (table `fragility`).
         statistic: String,
         /// The critical basic wind speed, m/s, interpolated linearly between the bracketing speeds; null when the threshold is not reached (or, for a statistic, when it depends on a seed that does not reach it).
         critical_basic_wind_speed_mps: Option<f64>,
@@ -214,6 +244,76 @@ table! {
         /// Of those, seeds whose LTR never reaches the threshold.
         n_no_crossing: i64,
         /// What a reader should know (no crossing, reached at the lowest speed, failed runs skipped).
+        note: Option<String>,
+    }
+}
+
+table! {
+    /// `overturning_probability`: over the seeds of a sweep, per (group, criterion, threshold,
+    /// vehicle speed, basic wind speed), the fraction of runs that meet the criterion (reach the
+    /// threshold) with its 95 % Wilson interval, and the fitted fragility curve's value.
+    OverturningProbabilityRow, "overturning_probability", {
+        /// The other sweep parameters, a JSON object of strings (as in `critical_wind`).
+        group_json: String,
+        /// `stated` or `raw` (as in `critical_wind`).
+        criterion: String,
+        /// The LTR threshold.
+        threshold: f64,
+        /// Vehicle speed, km/h.
+        vehicle_speed_kmh: f64,
+        /// Basic wind speed, m/s.
+        basic_wind_speed_mps: f64,
+        /// Runs (ok, one per seed) at this point.
+        n_runs: i64,
+        /// Of those, runs whose criterion value reaches the threshold.
+        n_overturning: i64,
+        /// n_overturning / n_runs.
+        fraction: f64,
+        /// Lower end of the 95 % Wilson score interval of the fraction.
+        wilson_lower: f64,
+        /// Upper end of the 95 % Wilson score interval.
+        wilson_upper: f64,
+        /// The fitted fragility curve at this wind speed (null when the fit has no maximum, see `fragility.status`).
+        fitted_probability: Option<f64>,
+    }
+}
+
+table! {
+    /// `fragility`: per (group, criterion, threshold, vehicle speed) the lognormal fragility
+    /// curve P(U_b) = Phi(ln(U_b / theta) / beta) fitted by maximum likelihood to the runs'
+    /// outcomes over seeds and wind speeds.
+    FragilityRow, "fragility", {
+        /// The other sweep parameters, a JSON object of strings.
+        group_json: String,
+        /// `stated` or `raw`.
+        criterion: String,
+        /// The LTR threshold.
+        threshold: f64,
+        /// Vehicle speed, km/h.
+        vehicle_speed_kmh: f64,
+        /// `ok`, `all_pass`, `all_fail`, `separated` (a wind speed separates passes from failures: no finite maximum), `not_increasing`, `fails_without_wind` or `no_runs`.
+        status: String,
+        /// Runs with wind (U_b > 0) that entered the fit.
+        n_runs: i64,
+        /// Of those, runs that reach the threshold.
+        n_overturning: i64,
+        /// theta, the median: the U_b of 50 % probability, m/s.
+        median_basic_wind_speed_mps: Option<f64>,
+        /// beta, the standard deviation of ln U_b.
+        log_std: Option<f64>,
+        /// Standard error of ln theta (observed information).
+        se_log_median: Option<f64>,
+        /// Standard error of beta (observed information).
+        se_log_std: Option<f64>,
+        /// U_b at 1 % probability, m/s.
+        basic_wind_speed_p01_mps: Option<f64>,
+        /// U_b at 5 % probability, m/s.
+        basic_wind_speed_p05_mps: Option<f64>,
+        /// U_b at 50 % probability, m/s.
+        basic_wind_speed_p50_mps: Option<f64>,
+        /// The maximised log-likelihood.
+        log_likelihood: Option<f64>,
+        /// What a reader should know (why there is no fit; the separating bracket).
         note: Option<String>,
     }
 }
