@@ -133,7 +133,7 @@ fn pyarrow_and_duckdb_read_every_table_with_the_documented_types() {
     assert!(!tables.safety.is_empty() && !tables.run_parameters.is_empty());
     tables.write(&out).unwrap();
     // The aggregate stage's table too, with a crossing and a censored seed (nulls).
-    use wvbi::pipeline::critical::{CriticalOptions, CurvePoint, critical_wind};
+    use wvbi::pipeline::critical::{CriterionColumns, CriticalOptions, CurvePoint, critical_wind};
     let points: Vec<CurvePoint> = [("0", 1.0), ("1", 0.3)]
         .into_iter()
         .flat_map(|(seed, scale)| {
@@ -150,7 +150,13 @@ fn pyarrow_and_duckdb_read_every_table_with_the_documented_types() {
         &points,
         &CriticalOptions {
             thresholds: vec![1.0],
-            axle: "any".into(),
+            criterion: CriterionColumns {
+                criterion: "raw".into(),
+                axle: "any".into(),
+                lowpass_hz: None,
+                min_duration_s: 0.0,
+                zone: "path".into(),
+            },
             quantile: 0.05,
         },
     );

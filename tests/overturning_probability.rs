@@ -163,10 +163,17 @@ fn degenerate_outcomes_are_named_not_nan() {
     let all_fail = fit_fragility(&outcomes(&[(0.0, 3, 0), (10.0, 3, 3), (20.0, 3, 3)]));
     assert_eq!(all_fail.status, FitStatus::AllFail);
     // Every pass at or below every failure: a step, no finite maximum.
+    let separated = |f: &wvbi::signal::Fragility, pass: f64, fail: f64| match f.status {
+        FitStatus::Separated(a, b) => {
+            assert!((a - pass).abs() < 1e-12 && (b - fail).abs() < 1e-12, "{f:?}");
+            assert_eq!((f.median_mps, f.log_std), (None, None));
+        }
+        _ => panic!("not separated: {f:?}"),
+    };
     let step = fit_fragility(&outcomes(&[(10.0, 3, 0), (15.0, 3, 1), (20.0, 3, 3)]));
-    assert_eq!(step.status, FitStatus::Separated(15.0, 15.0));
+    separated(&step, 15.0, 15.0);
     let clean = fit_fragility(&outcomes(&[(10.0, 3, 0), (20.0, 3, 3)]));
-    assert_eq!(clean.status, FitStatus::Separated(10.0, 20.0));
+    separated(&clean, 10.0, 20.0);
     assert_eq!(
         fit_fragility(&outcomes(&[(0.0, 1, 1), (10.0, 2, 1)])).status,
         FitStatus::FailsWithoutWind
@@ -224,11 +231,16 @@ fn probability_tables_of_a_small_sweep() {
         (20.0, 3, 1),
         (30.0, 3, 3),
     ]));
-    assert_eq!(f[0].median_basic_wind_speed_mps, fit.median_mps);
+    // The same outcomes in another order: the same fit (to rounding).
+    let near = |a: Option<f64>, b: Option<f64>| {
+        let (a, b) = (a.unwrap(), b.unwrap());
+        assert!((a - b).abs() < 1e-9 * b.abs(), "{a} vs {b}");
+    };
+    near(f[0].median_basic_wind_speed_mps, fit.median_mps);
     assert_eq!(c.len(), 1);
     assert_eq!(c[0].statistic, "fragility_p05");
-    assert_eq!(c[0].critical_basic_wind_speed_mps, fit.wind_at(0.05));
+    near(c[0].critical_basic_wind_speed_mps, fit.wind_at(0.05));
     assert_eq!((c[0].n_runs, c[0].n_seeds), (12, 3));
     assert_eq!(c[0].criterion, "stated");
-    assert_eq!(p[1].fitted_probability, fit.probability(10.0));
+    near(p[1].fitted_probability, fit.probability(10.0));
 }
