@@ -165,7 +165,10 @@ fn degenerate_outcomes_are_named_not_nan() {
     // Every pass at or below every failure: a step, no finite maximum.
     let separated = |f: &wvbi::signal::Fragility, pass: f64, fail: f64| match f.status {
         FitStatus::Separated(a, b) => {
-            assert!((a - pass).abs() < 1e-12 && (b - fail).abs() < 1e-12, "{f:?}");
+            assert!(
+                (a - pass).abs() < 1e-12 && (b - fail).abs() < 1e-12,
+                "{f:?}"
+            );
             assert_eq!((f.median_mps, f.log_std), (None, None));
         }
         _ => panic!("not separated: {f:?}"),
