@@ -25,7 +25,8 @@ use wvbi::log::LogReader;
 use wvbi::model::Bridge;
 use wvbi::model::bridge::MemberGroup;
 use wvbi::simulate::{
-    EmbeddedFile, RoadSettings, RunConfig, SimulationSettings, Solver, WindSettings, simulate_run,
+    ContactModel, EmbeddedFile, RoadSettings, RunConfig, SimulationSettings, Solver, WindSettings,
+    simulate_run,
 };
 use wvbi::units::STANDARD_AIR_DENSITY_KGPM3 as RHO_AIR;
 use wvbi::vehicle::{self, Truck};
@@ -61,6 +62,9 @@ fn steady_config(basic_wind_speed_mps: f64, vehicle_speed_kmh: f64) -> RunConfig
         },
         simulation: SimulationSettings {
             solver: Solver::Direct,
+            // The hand moment balance lets a windward tyre pull (LTR > 1 past the verge of
+            // overturning); the unilateral default caps LTR at 1 by construction.
+            contact: ContactModel::Guided,
             ..SimulationSettings::default()
         },
     }

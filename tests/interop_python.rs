@@ -133,7 +133,7 @@ fn pyarrow_and_duckdb_read_every_table_with_the_documented_types() {
     assert!(!tables.safety.is_empty() && !tables.run_parameters.is_empty());
     tables.write(&out).unwrap();
     // The aggregate stage's table too, with a crossing and a censored seed (nulls).
-    use wvbi::pipeline::critical::{CriticalOptions, CurvePoint, critical_wind};
+    use wvbi::pipeline::critical::{CriterionColumns, CriticalOptions, CurvePoint, critical_wind};
     let points: Vec<CurvePoint> = [("0", 1.0), ("1", 0.3)]
         .into_iter()
         .flat_map(|(seed, scale)| {
@@ -146,15 +146,27 @@ fn pyarrow_and_duckdb_read_every_table_with_the_documented_types() {
             })
         })
         .collect();
+    let columns = CriterionColumns {
+        criterion: "raw".into(),
+        axle: "any".into(),
+        lowpass_hz: None,
+        min_duration_s: 0.0,
+        zone: "path".into(),
+    };
     let critical = critical_wind(
         &points,
         &CriticalOptions {
             thresholds: vec![1.0],
-            axle: "any".into(),
+            criterion: columns.clone(),
             quantile: 0.05,
         },
     );
     wvbi::table::write_table(&out, &critical).unwrap();
+    // And the probability tables of the same outcomes (two seeds: fractions and a fit).
+    let (probability, fragility, _) =
+        wvbi::pipeline::probability::probability_tables(&points, &[1.0], &columns, 0.05);
+    wvbi::table::write_table(&out, &probability).unwrap();
+    wvbi::table::write_table(&out, &fragility).unwrap();
     let docs = format!("{}/schemas/tables", env!("CARGO_MANIFEST_DIR"));
     let mut args: Vec<std::ffi::OsString> = vec![out.join("tables").into(), docs.into()];
     if std::env::var_os("CI").is_some() {

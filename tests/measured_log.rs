@@ -608,9 +608,10 @@ fn cli_analyze_writes_every_table() {
     // Some inputs failed: exit code 3 (issue 12 part 7), the tables still written.
     assert_eq!(o.status.code(), Some(3), "{err}");
     assert!(err.contains("2 logs analysed, 1 failed"), "{err}");
-    // Every table of the analyze stage (critical_wind is the aggregate stage's).
+    // Every table of the analyze stage (the tables over a sweep's runs are the aggregate
+    // stage's).
     for (name, _) in table::all_tables() {
-        if name == "critical_wind" {
+        if ["critical_wind", "overturning_probability", "fragility"].contains(&name) {
             continue;
         }
         assert!(table::table_path(&out, name).exists(), "{name}");
