@@ -31,7 +31,11 @@ fn find<'a>(
     seed: Option<&str>,
 ) -> &'a CriticalWindRow {
     rows.iter()
-        .find(|r| r.vehicle_speed_kmh == v && r.statistic == stat && r.seed.as_deref() == seed)
+        .find(|r| {
+            r.vehicle_speed_kmh == v
+                && r.statistic == stat
+                && r.seed == seed.map(|s| s.parse::<u64>().unwrap())
+        })
         .unwrap_or_else(|| panic!("no row {v} {stat} {seed:?}"))
 }
 
@@ -155,8 +159,8 @@ fn statistics_over_seeds() {
     }
     let rows = critical_wind(&pts, &options(&[1.0]));
     // Seeds in numeric order.
-    let seeds: Vec<&str> = rows.iter().filter_map(|r| r.seed.as_deref()).collect();
-    assert_eq!(seeds, ["0", "1", "2", "3", "10"]);
+    let seeds: Vec<u64> = rows.iter().filter_map(|r| r.seed).collect();
+    assert_eq!(seeds, [0, 1, 2, 3, 10]);
     // Piecewise-linear interpolation of a straight line is exact.
     close(
         find(&rows, 100.0, "seed", Some("1")).critical_basic_wind_speed_mps,

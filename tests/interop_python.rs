@@ -1,6 +1,6 @@
 //! Interoperability with other readers: the Python `mcap` reader with `mcap-ros2-support` decodes
-//! our logs and finds the same values; pyarrow and DuckDB read every table with the documented
-//! types. The Python packages are in .ci/requirements.txt (CI installs them). Without them the
+//! our logs and finds the same values; pyarrow, DuckDB, polars, pandas and fastparquet read every
+//! table with the documented types and its parameter block. The Python packages are in .ci/requirements.txt (CI installs them). Without them the
 //! test fails when `CI` is set and prints a skip notice otherwise.
 
 use std::collections::BTreeMap;
@@ -109,7 +109,7 @@ fn python_mcap_reader_decodes_our_logs() {
 }
 
 #[test]
-fn pyarrow_and_duckdb_read_every_table_with_the_documented_types() {
+fn every_reader_reads_every_table_with_the_documented_types() {
     if !python_ready("pyarrow") {
         return;
     }
@@ -154,11 +154,35 @@ fn pyarrow_and_duckdb_read_every_table_with_the_documented_types() {
             quantile: 0.05,
         },
     );
-    wvbi::table::write_table(&out, &critical).unwrap();
+    // Its parameter block: the group's solver.
+    let group = wvbi::table::ParameterBlock::new(
+        "group_json",
+        [(
+            "{}".to_string(),
+            [(
+                "solver".to_string(),
+                wvbi::table::ParameterValue::Text("synthetic".into()),
+            )]
+            .into_iter()
+            .collect(),
+        )],
+    )
+    .unwrap();
+    let ctx = wvbi::table::FileContext {
+        parameters: group,
+        ..wvbi::table::FileContext::none()
+    };
+    wvbi::table::write_table_with(&out, &critical, &ctx).unwrap();
     let docs = format!("{}/schemas/tables", env!("CARGO_MANIFEST_DIR"));
-    let mut args: Vec<std::ffi::OsString> = vec![out.join("tables").into(), docs.into()];
+    // The example log states two parameters and its solver; the bad one none (nulls).
+    let mut args: Vec<std::ffi::OsString> = vec![
+        out.join("tables").into(),
+        docs.into(),
+        "--expect-parameters".into(),
+        "basic_wind_speed_mps,vehicle_speed_kmh,solver".into(),
+    ];
     if std::env::var_os("CI").is_some() {
-        args.push("--require-duckdb".into());
+        args.push("--require-all".into());
     }
     let refs: Vec<&std::ffi::OsStr> = args.iter().map(|a| a.as_os_str()).collect();
     run_script("check_tables.py", &refs);

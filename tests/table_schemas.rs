@@ -61,14 +61,16 @@ fn code_and_documents_agree() {
     }
 }
 
-/// The frozen column list of version 1: a change here is a schema change.
+/// The frozen column list of version 2 (the table's own columns; the parameter block follows
+/// them, `schemas/README.md`): a change here is a schema change. Version 1 had `runs.seed` as
+/// text, no `comfort_class_rank`, `critical_wind.seed` as text, and no parameter block.
 #[test]
-fn golden_columns_of_schema_version_1() {
-    assert_eq!(table::TABLE_SCHEMA_VERSION, "1");
+fn golden_columns_of_schema_version_2() {
+    assert_eq!(table::TABLE_SCHEMA_VERSION, "2");
     let golden: &[(&str, &str)] = &[
         (
             "runs",
-            "run_id:string log_path:string log_sha256:string? log_bytes:int64? status:string error:string? notes:string? truncated:bool seed:string? solver:string? log_program_version:string? config_sha256:string? parameters_json:string analysis_program_version:string",
+            "run_id:string log_path:string log_sha256:string? log_bytes:int64? status:string error:string? notes:string? truncated:bool run_seed:uint64? solver:string? log_program_version:string? config_sha256:string? parameters_json:string analysis_program_version:string",
         ),
         (
             "run_parameters",
@@ -76,7 +78,7 @@ fn golden_columns_of_schema_version_1() {
         ),
         (
             "comfort",
-            "run_id:string location:string axis:string weighting:string weighting_method:string weighted_rms_mps2:double mtvv_mps2:double vdv_mps175:double crest_factor:double peak_mps2:double unweighted_peak_mps2:double comfort_class:string additional_methods_advised:bool duration_s:double sample_rate_hz:double",
+            "run_id:string location:string axis:string weighting:string weighting_method:string weighted_rms_mps2:double mtvv_mps2:double vdv_mps175:double crest_factor:double peak_mps2:double unweighted_peak_mps2:double comfort_class:string comfort_class_rank:int64 additional_methods_advised:bool duration_s:double sample_rate_hz:double",
         ),
         (
             "third_octave",
@@ -96,7 +98,7 @@ fn golden_columns_of_schema_version_1() {
         ),
         (
             "critical_wind",
-            "group_json:string vehicle_speed_kmh:double threshold:double axle:string seed:string? statistic:string critical_basic_wind_speed_mps:double? lower_basic_wind_speed_mps:double? upper_basic_wind_speed_mps:double? ltr_at_lower:double? ltr_at_upper:double? n_runs:int64 n_seeds:int64 n_no_crossing:int64 note:string?",
+            "group_json:string vehicle_speed_kmh:double threshold:double axle:string seed:uint64? statistic:string critical_basic_wind_speed_mps:double? lower_basic_wind_speed_mps:double? upper_basic_wind_speed_mps:double? ltr_at_lower:double? ltr_at_upper:double? n_runs:int64 n_seeds:int64 n_no_crossing:int64 note:string?",
         ),
     ];
     let tables = table::all_tables();
@@ -134,6 +136,7 @@ fn written_file_has_schema_and_versions() {
         peak_mps2: 0.7,
         unweighted_peak_mps2: 1.0,
         comfort_class: "a little uncomfortable".into(),
+        comfort_class_rank: 1,
         additional_methods_advised: false,
         duration_s: 10.0,
         sample_rate_hz: 200.0,
@@ -174,7 +177,7 @@ fn rows_read_back_and_parts_concatenate() {
         vehicle_speed_kmh: v,
         threshold: 1.0,
         axle: "any".into(),
-        seed: Some("0".into()),
+        seed: Some(0),
         statistic: "seed".into(),
         critical_basic_wind_speed_mps: c,
         lower_basic_wind_speed_mps: Some(20.0),
@@ -193,16 +196,185 @@ fn rows_read_back_and_parts_concatenate() {
     table::write_table_to(&pb, &b).unwrap();
     assert_eq!(table::read_rows::<CriticalWindRow>(&pa).unwrap(), a);
     let all = dir.path().join("all.parquet");
-    let n = table::concat_parts::<CriticalWindRow>(&[pa.clone(), pb.clone()], &all).unwrap();
+    let none = table::FileContext::none();
+    let n = table::concat_parts::<CriticalWindRow>(&[pa.clone(), pb.clone()], &all, &none).unwrap();
     assert_eq!(n, 3);
     let mut want = a.clone();
     want.extend(b.clone());
     assert_eq!(table::read_rows::<CriticalWindRow>(&all).unwrap(), want);
     // Same parts, same bytes.
     let again = dir.path().join("again.parquet");
-    table::concat_parts::<CriticalWindRow>(&[pa, pb], &again).unwrap();
+    table::concat_parts::<CriticalWindRow>(&[pa, pb], &again, &none).unwrap();
     assert_eq!(std::fs::read(&all).unwrap(), std::fs::read(&again).unwrap());
     // A table of another type is refused by name.
     let e = table::read_rows::<ComfortRow>(&all).unwrap_err();
     assert!(e.to_string().contains("column `run_id`"), "{e}");
+}
+
+/// The parameter block: typed columns after the table's own, the same in every part (types from
+/// the whole block, not one run), read back by pyarrow-compatible Arrow as declared, listed in
+/// `wvbi.parameter_columns`, with the provenance entries.
+#[test]
+fn parts_carry_the_parameter_block_and_provenance() {
+    use std::collections::BTreeMap;
+    use wvbi::table::{FileContext, ParameterBlock, ParameterValue, SafetyRow};
+    let dir = tempfile::tempdir().unwrap();
+    let params = |u: ParameterValue, class: &str| -> BTreeMap<String, ParameterValue> {
+        [
+            ("basic_wind_speed_mps".to_string(), u),
+            ("vehicle_speed_kmh".to_string(), ParameterValue::Float(80.0)),
+            ("seed".to_string(), ParameterValue::UInt(u64::MAX)),
+            ("solver".to_string(), ParameterValue::Text("modal".into())),
+            (
+                "road.spectrum.class".to_string(),
+                ParameterValue::Text(class.into()),
+            ),
+            ("simulation.hht_alpha".to_string(), ParameterValue::Int(0)),
+        ]
+        .into_iter()
+        .collect()
+    };
+    let mut b = params(ParameterValue::Float(20.0), "A");
+    b.insert("simulation.hht_alpha".into(), ParameterValue::Float(-0.05));
+    let block = ParameterBlock::new(
+        "run_id",
+        [
+            ("r1".to_string(), params(ParameterValue::Float(0.0), "A")),
+            ("r2".to_string(), b),
+        ],
+    )
+    .unwrap();
+    let ctx = FileContext {
+        parameters: block,
+        provenance: [("wvbi.pipeline".to_string(), "quick".to_string())]
+            .into_iter()
+            .collect(),
+    };
+    let row = |run: &str| SafetyRow {
+        run_id: run.into(),
+        axle: "rear".into(),
+        ltr_max: 0.5,
+        ltr_min: -0.1,
+        time_of_max_s: 1.0,
+        x_of_max_m: None,
+        lift_off: false,
+        lift_off_events: 0,
+        first_lift_off_s: None,
+    };
+    let (p1, p2) = (dir.path().join("1.parquet"), dir.path().join("2.parquet"));
+    table::write_part_to(&p1, &[row("r1")], &ctx).unwrap();
+    table::write_part_to(&p2, &[row("r2"), row("r2")], &ctx).unwrap();
+    let all = dir.path().join("safety.parquet");
+    assert_eq!(
+        table::concat_parts::<SafetyRow>(&[p1, p2], &all, &ctx).unwrap(),
+        3
+    );
+    let back = table::read_table(&all).unwrap();
+    assert_eq!(back.metadata["wvbi.pipeline"], "quick");
+    assert_eq!(
+        back.metadata["wvbi.parameter_columns"],
+        r#"["basic_wind_speed_mps","vehicle_speed_kmh","seed","solver","road.spectrum.class","simulation.hht_alpha"]"#
+    );
+    let batch = &back.batches[0];
+    let own = SafetyRow::columns().len();
+    let types: Vec<String> = batch.schema().fields()[own..]
+        .iter()
+        .map(|f| format!("{}:{}", f.name(), f.data_type()))
+        .collect();
+    assert_eq!(
+        types,
+        [
+            "basic_wind_speed_mps:Float64",
+            "vehicle_speed_kmh:Float64",
+            "seed:UInt64",
+            "solver:Utf8",
+            "road.spectrum.class:Utf8",
+            "simulation.hht_alpha:Float64"
+        ]
+    );
+    use arrow_array::cast::AsArray;
+    let u = batch
+        .column_by_name("basic_wind_speed_mps")
+        .unwrap()
+        .as_primitive::<arrow_array::types::Float64Type>();
+    assert_eq!(u.values().to_vec(), [0.0, 20.0, 20.0]);
+    let seed = batch
+        .column_by_name("seed")
+        .unwrap()
+        .as_primitive::<arrow_array::types::UInt64Type>();
+    assert_eq!(seed.value(0), u64::MAX);
+    let alpha = batch
+        .column_by_name("simulation.hht_alpha")
+        .unwrap()
+        .as_primitive::<arrow_array::types::Float64Type>();
+    assert_eq!(alpha.values().to_vec(), [0.0, -0.05, -0.05]);
+    // The rows read back typed, the block ignored.
+    assert_eq!(table::read_rows::<SafetyRow>(&all).unwrap().len(), 3);
+}
+
+/// The block's column order and types follow the rule (schemas/README.md): the four run facts
+/// first with their fixed types, then the others by name, each typed from its values.
+#[test]
+fn parameter_columns_follow_the_rule() {
+    use wvbi::table::{ColumnType, ParameterBlock, ParameterValue::*, TableError};
+    let entry = |key: &str, params: Vec<(&str, wvbi::table::ParameterValue)>| {
+        (
+            key.to_string(),
+            params
+                .into_iter()
+                .map(|(k, v)| (k.to_string(), v))
+                .collect::<std::collections::BTreeMap<_, _>>(),
+        )
+    };
+    let b = ParameterBlock::new(
+        "run_id",
+        [
+            entry(
+                "a",
+                vec![
+                    ("road.spectrum.class", Text("A".into())),
+                    ("seed", Int(0)),
+                    ("vehicle_speed_kmh", Float(80.0)),
+                    ("basic_wind_speed_mps", Int(20)),
+                    ("simulation.hht_alpha", Int(0)),
+                    ("solver", Text("modal".into())),
+                ],
+            ),
+            entry(
+                "b",
+                vec![("simulation.hht_alpha", Float(-0.05)), ("flag", Bool(true))],
+            ),
+        ],
+    )
+    .unwrap();
+    let got: Vec<(&str, ColumnType)> = b
+        .columns()
+        .iter()
+        .map(|c| (c.name.as_str(), c.ty))
+        .collect();
+    assert_eq!(
+        got,
+        [
+            ("basic_wind_speed_mps", ColumnType::Float64),
+            ("vehicle_speed_kmh", ColumnType::Float64),
+            ("seed", ColumnType::UInt64),
+            ("solver", ColumnType::String),
+            ("flag", ColumnType::Bool),
+            ("road.spectrum.class", ColumnType::String),
+            ("simulation.hht_alpha", ColumnType::Float64),
+        ]
+    );
+    // A seed that is no unsigned integer is a typed error naming it.
+    let e =
+        ParameterBlock::new("run_id", [entry("r1", vec![("seed", Text("x".into()))])]).unwrap_err();
+    assert!(
+        matches!(e, TableError::Parameter { ref parameter, .. } if parameter == "seed"),
+        "{e}"
+    );
+    // Text (a log's metadata) is typed by what it reads.
+    use wvbi::table::ParameterValue;
+    assert_eq!(ParameterValue::from_text("3"), Int(3));
+    assert_eq!(ParameterValue::from_text("2.5"), Float(2.5));
+    assert_eq!(ParameterValue::from_text("true"), Bool(true));
+    assert_eq!(ParameterValue::from_text("B"), Text("B".into()));
 }

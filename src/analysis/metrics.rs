@@ -110,6 +110,7 @@ fn comfort_row(run_id: &str, s: &Signal) -> Result<ComfortRow, AnalysisError> {
             .map_err(sig_err(s, "peak"))?
             .abs_value,
         comfort_class: m.comfort_class.label().into(),
+        comfort_class_rank: i64::from(m.comfort_class.rank()),
         additional_methods_advised: m.additional_methods_advised,
         duration_s: m.duration_s,
         sample_rate_hz: s.sample_rate_hz,

@@ -82,16 +82,21 @@ impl Tables {
         self.safety.extend(other.safety);
     }
 
-    /// Writes every table under `out_dir/tables/` (each atomically); returns the paths.
+    /// Writes every table under `out_dir/tables/` (each atomically), with the parameter block
+    /// the logs state ([`table::ParameterBlock::from_text_rows`]); returns the paths.
     pub fn write(&self, out_dir: &Path) -> Result<Vec<PathBuf>, TableError> {
+        let ctx = table::FileContext {
+            parameters: table::ParameterBlock::from_text_rows(&self.runs, &self.run_parameters)?,
+            ..table::FileContext::none()
+        };
         Ok(vec![
-            table::write_table(out_dir, &self.runs)?,
-            table::write_table(out_dir, &self.run_parameters)?,
-            table::write_table(out_dir, &self.comfort)?,
-            table::write_table(out_dir, &self.third_octave)?,
-            table::write_table(out_dir, &self.peak_envelope)?,
-            table::write_table(out_dir, &self.spectra)?,
-            table::write_table(out_dir, &self.safety)?,
+            table::write_table_with(out_dir, &self.runs, &ctx)?,
+            table::write_table_with(out_dir, &self.run_parameters, &ctx)?,
+            table::write_table_with(out_dir, &self.comfort, &ctx)?,
+            table::write_table_with(out_dir, &self.third_octave, &ctx)?,
+            table::write_table_with(out_dir, &self.peak_envelope, &ctx)?,
+            table::write_table_with(out_dir, &self.spectra, &ctx)?,
+            table::write_table_with(out_dir, &self.safety, &ctx)?,
         ])
     }
 }
@@ -118,7 +123,7 @@ fn base_row(path: &Path) -> RunRow {
         error: None,
         notes: None,
         truncated: false,
-        seed: None,
+        run_seed: None,
         solver: None,
         log_program_version: None,
         config_sha256: None,
@@ -150,7 +155,7 @@ fn facts(
         Some(Err(e)) => notes.push(format!("{e}; run_id is the file stem `{}`", row.run_id)),
         Some(Ok(rec)) => {
             row.run_id = rec.run.run_id.clone();
-            row.seed = Some(rec.run.seed.to_string());
+            row.run_seed = Some(rec.run.seed);
             row.solver = Some(rec.run.solver.clone());
             row.log_program_version = Some(rec.program_version.clone());
             row.config_sha256 = Some(rec.config_sha256.clone());

@@ -24,6 +24,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     bars.start(Stage::Report, wvbi::report::FIGURE_COUNT, 0);
     let r = wvbi::report::report(&args.dir, &plan.axes, &plan.report, &bars)?;
     bars.finish(Stage::Report);
+    // The folder changed: its manifest follows (`wvbi verify DIR`).
+    wvbi::pipeline::folder::write_manifest(&layout)?;
     eprintln!(
         "wvbi report: {} files; open {}",
         r.files.len(),

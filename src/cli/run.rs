@@ -58,6 +58,10 @@ pub struct Args {
     /// Simulate again the runs that failed before (otherwise a failed run is kept as failed).
     #[arg(long)]
     pub retry_failed: bool,
+    /// Into a folder that holds another plan: remove that plan's files first (its logs, parts,
+    /// tables and report; the runs both plans have are kept). Without it such a run is refused.
+    #[arg(long)]
+    pub replace: bool,
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -170,6 +174,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         stages,
         retry_failed: args.retry_failed,
         only: Vec::new(),
+        replace: args.replace,
     };
     let bars = Bars::new(args.quiet || args.json);
     let summary = wvbi::pipeline::run_sweep(&pipeline, &out, &options, &bars)?;

@@ -11,11 +11,11 @@ use std::path::{Path, PathBuf};
 use super::critical::{CriticalOptions, CurvePoint, critical_wind};
 use super::format::{SEED_KEY, VEHICLE_KEY, WIND_KEY};
 use super::layout::{Layout, RUN_TABLES};
-use super::stages::{Marker, PlanFile, analysis_sha256};
+use super::plan_file::{Marker, PlanFile, analysis_sha256};
 use super::{PipelineError, Progress, Stage};
 use crate::table::{
-    self, ComfortRow, CriticalWindRow, PeakEnvelopeRow, RunParameterRow, RunRow, SafetyRow,
-    SpectrumRow, Table, ThirdOctaveRow,
+    self, ComfortRow, CriticalWindRow, FileContext, PeakEnvelopeRow, RunParameterRow, RunRow,
+    SafetyRow, SpectrumRow, Table, ThirdOctaveRow,
 };
 
 /// What aggregate did.
@@ -31,10 +31,15 @@ pub struct AggregateSummary {
     pub notes: Vec<String>,
 }
 
-fn concat<T: Table>(layout: &Layout, ids: &[&str]) -> Result<PathBuf, PipelineError> {
+fn concat<T: Table>(
+    layout: &Layout,
+    ids: &[&str],
+    tables_dir: &Path,
+    ctx: &FileContext,
+) -> Result<PathBuf, PipelineError> {
     let parts: Vec<PathBuf> = ids.iter().map(|id| layout.part(T::NAME, id)).collect();
-    let out = layout.tables().join(format!("{}.parquet", T::NAME));
-    table::concat_parts::<T>(&parts, &out)?;
+    let out = tables_dir.join(format!("{}.parquet", T::NAME));
+    table::concat_parts::<T>(&parts, &out, ctx)?;
     Ok(out)
 }
 
@@ -52,9 +57,21 @@ pub fn aggregate(
     partial: bool,
     progress: &dyn Progress,
 ) -> Result<AggregateSummary, PipelineError> {
+    aggregate_into(dir, &Layout::new(dir).tables(), partial, progress)
+}
+
+/// As [`aggregate`], writing the sweep tables into `tables_dir` (`wvbi verify` rebuilds them
+/// elsewhere and compares the bytes).
+pub fn aggregate_into(
+    dir: &Path,
+    tables_dir: &Path,
+    partial: bool,
+    progress: &dyn Progress,
+) -> Result<AggregateSummary, PipelineError> {
     let layout = Layout::new(dir);
-    let plan = PlanFile::read(&layout)?;
-    let analysis = analysis_sha256(&plan.analysis_options());
+    let (plan, plan_sha256) = PlanFile::read_with_sha256(&layout)?;
+    let analysis = analysis_sha256(&plan.analysis_options(dir));
+    let files = plan.file_context(&plan_sha256, plan.run_parameter_block()?);
     let mut ids = Vec::new();
     let mut missing = Vec::new();
     for r in &plan.runs {
@@ -80,7 +97,7 @@ pub fn aggregate(
     let mut tables = Vec::new();
     macro_rules! one {
         ($t:ty) => {{
-            tables.push(concat::<$t>(&layout, &ids)?);
+            tables.push(concat::<$t>(&layout, &ids, tables_dir, &files)?);
             progress.advance(Stage::Aggregate, 1);
         }};
     }
@@ -93,13 +110,13 @@ pub fn aggregate(
     one!(SafetyRow);
 
     // The critical wind curve from the plan's parameters and the safety rows of the ok runs.
-    let runs: Vec<RunRow> = table::read_rows(&layout.tables().join("runs.parquet"))?;
+    let runs: Vec<RunRow> = table::read_rows(&tables_dir.join("runs.parquet"))?;
     let ok: std::collections::HashSet<&str> = runs
         .iter()
         .filter(|r| r.status == "ok")
         .map(|r| r.run_id.as_str())
         .collect();
-    let safety: Vec<SafetyRow> = table::read_rows(&layout.tables().join("safety.parquet"))?;
+    let safety: Vec<SafetyRow> = table::read_rows(&tables_dir.join("safety.parquet"))?;
     let mut by_run: BTreeMap<&str, Vec<&SafetyRow>> = BTreeMap::new();
     for s in &safety {
         by_run.entry(s.run_id.as_str()).or_default().push(s);
@@ -117,11 +134,6 @@ pub fn aggregate(
         let (Some(u), Some(v)) = (num(WIND_KEY), num(VEHICLE_KEY)) else {
             continue;
         };
-        let group: BTreeMap<&String, &String> = r
-            .parameters
-            .iter()
-            .filter(|(k, _)| ![WIND_KEY, VEHICLE_KEY, SEED_KEY].contains(&k.as_str()))
-            .collect();
         let ltr = if ok.contains(r.run_id.as_str()) {
             max_abs_ltr(
                 by_run
@@ -136,7 +148,7 @@ pub fn aggregate(
             None
         };
         points.push(CurvePoint {
-            group_json: serde_json::to_string(&group).expect("strings serialise"),
+            group_json: r.group_json(),
             vehicle_speed_kmh: v,
             seed: r.parameters.get(SEED_KEY).cloned().unwrap_or_default(),
             basic_wind_speed_mps: u,
@@ -157,7 +169,9 @@ pub fn aggregate(
             quantile: plan.analysis.critical_quantile,
         },
     );
-    let path = table::write_table(dir, &rows)?;
+    let critical_files = plan.file_context(&plan_sha256, plan.group_parameter_block()?);
+    let path = tables_dir.join(format!("{}.parquet", CriticalWindRow::NAME));
+    table::write_table_to_with(&path, &rows, &critical_files)?;
     tables.push(path);
     progress.advance(Stage::Aggregate, 1);
     progress.finish(Stage::Aggregate);

@@ -172,7 +172,7 @@ pub fn critical_wind(points: &[CurvePoint], o: &CriticalOptions) -> Vec<Critical
         for &threshold in &o.thresholds {
             for (speed, seeds) in &mut speeds {
                 seeds.sort_by(|a, b| seed_order(a.0, b.0));
-                let row = |seed: Option<String>, statistic: String| CriticalWindRow {
+                let row = |seed: Option<u64>, statistic: String| CriticalWindRow {
                     group_json: group.to_string(),
                     vehicle_speed_kmh: *speed,
                     threshold,
@@ -193,7 +193,8 @@ pub fn critical_wind(points: &[CurvePoint], o: &CriticalOptions) -> Vec<Critical
                 let mut n_runs = 0;
                 for (seed, pts) in seeds.iter() {
                     let c = crossing(pts, threshold);
-                    let mut r = row(Some(seed.to_string()), "seed".into());
+                    // The sweep validates seeds as non-negative integers.
+                    let mut r = row(seed.parse().ok(), "seed".into());
                     r.critical_basic_wind_speed_mps = c.critical;
                     r.lower_basic_wind_speed_mps = c.lower.map(|p| p.0);
                     r.ltr_at_lower = c.lower.map(|p| p.1);

@@ -226,8 +226,26 @@ pub struct Pipeline {
     pub report: ReportSettings,
     /// `[output]`.
     pub output: OutputSettings,
-    /// The effective document (after `--set`) as canonical TOML, for the output folder.
+    /// The effective document (after `--set`) as canonical TOML, for the output folder: it
+    /// names the folder's copies of the inputs ([`Pipeline::inputs`]), so that the folder
+    /// reruns wherever it is.
     pub effective_toml: String,
+    /// Every input file the plan uses, by its path in a run folder (`inputs/...`) and text: the
+    /// bridge, the vehicle and the full set of limit curves the analysis compares with.
+    pub inputs: Vec<(String, String)>,
+}
+
+/// Where a run folder keeps its copy of the limit curves (every curve the analysis uses).
+pub const INPUT_LIMITS_DIR: &str = "inputs/limits";
+
+/// The path a run folder keeps an input under: `inputs/<kind>/<file name>`.
+fn input_path(kind: &str, file: &str) -> String {
+    let name = Path::new(file)
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .filter(|n| !n.is_empty())
+        .unwrap_or_else(|| format!("{kind}.toml"));
+    format!("inputs/{kind}/{name}")
 }
 
 /// A `--set key=value` override.
@@ -427,8 +445,15 @@ impl Pipeline {
                 ),
             ));
         }
-        let bridge = embed(&base, &raw.bridge).map_err(|m| at("bridge", m))?;
-        let vehicle = embed(&base, &raw.vehicle).map_err(|m| at("vehicle", m))?;
+        // The run configurations name the inputs by their place in the run folder, whatever
+        // their place here, so that the folder's own pipeline.toml plans the same runs.
+        let mut raw = raw;
+        let mut bridge = embed(&base, &raw.bridge).map_err(|m| at("bridge", m))?;
+        let mut vehicle = embed(&base, &raw.vehicle).map_err(|m| at("vehicle", m))?;
+        bridge.file = input_path("bridge", &raw.bridge);
+        vehicle.file = input_path("vehicle", &raw.vehicle);
+        raw.bridge = bridge.file.clone();
+        raw.vehicle = vehicle.file.clone();
         let wind = section_table(&raw.wind);
         let road = section_table(&raw.road);
         let simulation = section_table(&raw.simulation);
@@ -680,6 +705,16 @@ impl Pipeline {
                 "expected a positive speed".into(),
             ));
         }
+        let mut inputs = vec![
+            (bridge.file.clone(), bridge.text.clone()),
+            (vehicle.file.clone(), vehicle.text.clone()),
+        ];
+        for (name, text) in
+            limit_curve_texts(limits_dir.as_deref()).map_err(|m| at("analysis.limits_dir", m))?
+        {
+            inputs.push((format!("{INPUT_LIMITS_DIR}/{name}.csv"), text));
+        }
+        raw.analysis.limits_dir = Some(INPUT_LIMITS_DIR.to_string());
         let effective_toml = toml::to_string(&raw).expect("a pipeline serialises (plain data)");
         Ok(Pipeline {
             name: raw.name,
@@ -700,6 +735,7 @@ impl Pipeline {
             report: raw.report,
             output: raw.output,
             effective_toml,
+            inputs,
         })
     }
 
@@ -781,6 +817,28 @@ fn embed(base: &Base, file: &str) -> Result<EmbeddedFile, String> {
         file: file.to_string(),
         text,
     })
+}
+
+/// The text of every limit curve the analysis uses: a file of `dir` where it has one of that
+/// name, else the embedded curve.
+pub fn limit_curve_texts(dir: Option<&Path>) -> Result<Vec<(&'static str, String)>, String> {
+    if let Some(d) = dir
+        && !d.is_dir()
+    {
+        return Err(format!("{}: not a folder", d.display()));
+    }
+    crate::analysis::limits::EMBEDDED
+        .iter()
+        .map(|(name, embedded)| {
+            let own = dir.map(|d| d.join(format!("{name}.csv")));
+            match own.filter(|p| p.exists()) {
+                Some(p) => std::fs::read_to_string(&p)
+                    .map(|t| (*name, t))
+                    .map_err(|e| format!("cannot read {}: {e}", p.display())),
+                None => Ok((*name, embedded.to_string())),
+            }
+        })
+        .collect()
 }
 
 fn section_table<T: Serialize>(settings: &T) -> toml::Table {

@@ -2,8 +2,15 @@
 //!
 //! ```text
 //! DIR/
-//!   pipeline.toml                      the effective pipeline (after --set), for the record
-//!   plan.json                          the planned runs: ids, seeds, parameters, settings
+//!   pipeline.toml                      the effective pipeline (after --set), naming the copies
+//!                                      under inputs/: `wvbi run DIR/pipeline.toml` reruns it
+//!                                      wherever the folder is
+//!   inputs/bridge/<file>, inputs/vehicle/<file>, inputs/limits/<curve>.csv
+//!                                      every input the plan uses (wind and road settings are
+//!                                      pipeline.toml's own tables)
+//!   plan.json                          the planned runs: ids, seeds, parameters, settings;
+//!                                      one plan per folder (another is refused, --replace)
+//!   manifest.json                      every file with its size and sha256 (`wvbi verify DIR`)
 //!   logs/<run_id>.mcap                 one log per run (atomic: .mcap.tmp, then rename)
 //!   parts/<table>/run=<run_id>/part.parquet
 //!                                      per-run table parts, key=value partitioned: DuckDB
@@ -50,6 +57,16 @@ impl Layout {
     /// `DIR/plan.json`.
     pub fn plan(&self) -> PathBuf {
         self.dir.join("plan.json")
+    }
+
+    /// `DIR/manifest.json`.
+    pub fn manifest(&self) -> PathBuf {
+        self.dir.join("manifest.json")
+    }
+
+    /// `DIR/inputs`: the copies of the plan's inputs.
+    pub fn inputs(&self) -> PathBuf {
+        self.dir.join("inputs")
     }
 
     /// `DIR/pipeline.toml`.

@@ -9,18 +9,24 @@
 //! - [`stages`]: simulate and analyze per run in a rayon pool of `--jobs` threads, skipping the
 //!   runs already complete; the sweep summary.
 //! - [`aggregate`]: per-run parts to the sweep tables; [`critical`]: the critical wind curve.
-//! - [`verify`]: a log against a re-simulation of its embedded configuration.
+//! - [`plan_file`]: `plan.json`, the run markers, the analysis hash.
+//! - [`folder`]: one folder, one plan; the copies of the inputs; the manifest.
+//! - [`verify`]: a log against a re-simulation of its embedded configuration;
+//!   [`verify_folder`]: a whole run folder (manifest, logs, sweep tables, re-simulation).
 //!
 //! Stage progress goes to a [`Progress`] (the CLI draws bars; the library draws nothing).
 
 pub mod aggregate;
 pub mod critical;
+pub mod folder;
 pub mod format;
 pub mod layout;
 pub mod lock;
 pub mod plan;
+pub mod plan_file;
 pub mod stages;
 pub mod verify;
+pub mod verify_folder;
 
 use std::path::PathBuf;
 
@@ -66,6 +72,16 @@ pub enum PipelineError {
     /// A log could not be read.
     #[error(transparent)]
     Log(#[from] crate::log::LogError),
+    /// The folder holds another plan.
+    #[error(
+        "{} holds the plan {old}; this run's plan is {new}: choose another --out, or pass --replace to remove the old plan's files (its logs, parts, tables and report; the runs both plans have are kept)",
+        dir.display()
+    )]
+    OtherPlan {
+        dir: PathBuf,
+        old: String,
+        new: String,
+    },
     /// The output folder is not what the command expects (no plan, missing runs, ...).
     #[error("{}: {message}", dir.display())]
     Output { dir: PathBuf, message: String },

@@ -16,8 +16,9 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use super::PipelineError;
-use super::format::{Pipeline, VEHICLE_KEY, WIND_KEY, set_dotted};
+use super::format::{Pipeline, SEED_KEY, VEHICLE_KEY, WIND_KEY, set_dotted};
 use crate::simulate::{RoadSettings, RunConfig, SimulationSettings, WindSettings};
+use crate::table::ParameterValue;
 
 /// One planned run.
 #[derive(Clone, Debug)]
@@ -31,6 +32,38 @@ pub struct PlannedRun {
 }
 
 impl PlannedRun {
+    /// The run's values of the tables' parameter block: the basic wind speed, the vehicle
+    /// speed, the sweep's `seed`, the solver, and every other sweep key (`simulation.solver`
+    /// is `solver`), typed from its TOML value.
+    pub fn typed_parameters(&self) -> BTreeMap<String, ParameterValue> {
+        let c = &self.config;
+        let solver = match toml::Value::try_from(c.simulation.solver) {
+            Ok(toml::Value::String(s)) => s,
+            other => format!("{other:?}"),
+        };
+        let seed = c
+            .parameters
+            .get(SEED_KEY)
+            .and_then(toml::Value::as_integer)
+            .and_then(|i| u64::try_from(i).ok())
+            .unwrap_or(0);
+        let mut out: BTreeMap<String, ParameterValue> = [
+            (WIND_KEY, ParameterValue::Float(c.basic_wind_speed_mps)),
+            (VEHICLE_KEY, ParameterValue::Float(c.vehicle_speed_kmh)),
+            (SEED_KEY, ParameterValue::UInt(seed)),
+            ("solver", ParameterValue::Text(solver)),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect();
+        for (k, v) in &c.parameters {
+            if ![WIND_KEY, VEHICLE_KEY, SEED_KEY, "simulation.solver"].contains(&k.as_str()) {
+                out.insert(k.clone(), ParameterValue::from_toml(v));
+            }
+        }
+        out
+    }
+
     /// The run's parameters as text (`parameter_text`).
     pub fn parameter_texts(&self) -> BTreeMap<String, String> {
         self.config

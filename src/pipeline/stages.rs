@@ -12,18 +12,21 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
-use super::format::{AnalysisSettings, Pipeline};
-use super::layout::{Layout, RUN_TABLES};
+use super::format::Pipeline;
+use super::layout::Layout;
 use super::lock::DirLock;
 use super::plan::{PlannedRun, Shard, plan};
 use super::{PipelineError, Progress, Stage};
 use crate::analysis::{self, AnalysisOptions, Tables};
 use crate::log::LogReader;
 use crate::log::run::sha256_hex;
-use crate::report::ReportSettings;
-use crate::table::{self, RunParameterRow, RunRow};
+use crate::table::{self, FileContext, RunParameterRow, RunRow};
+
+pub use super::plan_file::{
+    Marker, PLAN_FORMAT, PlanFile, PlanFileRun, analysis_options, analysis_sha256,
+};
 
 /// Which stages to run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -93,6 +96,8 @@ pub struct RunOptions {
     pub retry_failed: bool,
     /// Only the runs whose parameters have these values (`key`, value text), all of them.
     pub only: Vec<(String, String)>,
+    /// Into a folder that holds another plan: remove that plan's files first (else refused).
+    pub replace: bool,
 }
 
 impl Default for RunOptions {
@@ -103,6 +108,7 @@ impl Default for RunOptions {
             stages: Stages::ALL,
             retry_failed: false,
             only: Vec::new(),
+            replace: false,
         }
     }
 }
@@ -159,147 +165,6 @@ pub struct SweepSummary {
     pub notes: Vec<String>,
 }
 
-/// `plan.json`: what aggregate and report need, without the pipeline file.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-pub struct PlanFile {
-    /// `wvbi-plan/1`.
-    pub format: String,
-    /// The pipeline's name.
-    pub pipeline: String,
-    /// The LTR thresholds of the critical wind curve.
-    pub thresholds: Vec<f64>,
-    /// `[analysis]`.
-    pub analysis: AnalysisSettings,
-    /// The resolved limit-curve folder.
-    pub limits_dir: Option<String>,
-    /// `[report]`.
-    pub report: ReportSettings,
-    /// The sweep axes, outermost first, values as text.
-    pub axes: Vec<(String, Vec<String>)>,
-    /// The runs in plan order.
-    pub runs: Vec<PlanFileRun>,
-}
-
-/// One run of `plan.json`.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-pub struct PlanFileRun {
-    /// Plan index.
-    pub index: usize,
-    /// Run id.
-    pub run_id: String,
-    /// Run seed (decimal).
-    pub seed: String,
-    /// sha256 of the run's `run.toml`.
-    pub config_sha256: String,
-    /// Parameters as text.
-    pub parameters: BTreeMap<String, String>,
-}
-
-/// The format tag of `plan.json`.
-pub const PLAN_FORMAT: &str = "wvbi-plan/1";
-
-impl PlanFile {
-    /// Reads `DIR/plan.json`.
-    pub fn read(layout: &Layout) -> Result<PlanFile, PipelineError> {
-        let path = layout.plan();
-        let text = std::fs::read_to_string(&path).map_err(|e| PipelineError::Output {
-            dir: layout.dir.clone(),
-            message: format!(
-                "no readable plan.json ({e}): not a wvbi run folder (run `wvbi run` first)"
-            ),
-        })?;
-        let plan: PlanFile = serde_json::from_str(&text).map_err(|e| PipelineError::Output {
-            dir: layout.dir.clone(),
-            message: format!("plan.json: {e}"),
-        })?;
-        if plan.format != PLAN_FORMAT {
-            return Err(PipelineError::Output {
-                dir: layout.dir.clone(),
-                message: format!(
-                    "plan.json has format `{}`, this program reads `{PLAN_FORMAT}`",
-                    plan.format
-                ),
-            });
-        }
-        Ok(plan)
-    }
-
-    /// The analysis options of the plan.
-    pub fn analysis_options(&self) -> AnalysisOptions {
-        analysis_options(&self.analysis, self.limits_dir.as_deref().map(Path::new))
-    }
-}
-
-/// The analysis options of `[analysis]`.
-pub fn analysis_options(a: &AnalysisSettings, limits_dir: Option<&Path>) -> AnalysisOptions {
-    AnalysisOptions {
-        vertical_f0_hz: a.vertical_f0_hz,
-        irwin_multipliers: a.irwin_multipliers.clone(),
-        spectra: a.spectra,
-        spectrum_max_hz: a.spectrum_max_hz,
-        welch_segment_s: a.welch_segment_s,
-        band_range_hz: (a.band_range_hz[0], a.band_range_hz[1]),
-        limits_dir: limits_dir.map(Path::to_path_buf),
-        max_rate_hz: a.max_rate_hz,
-    }
-}
-
-/// The hash of what the per-run parts depend on besides the log: the analysis options and the
-/// program version.
-pub fn analysis_sha256(o: &AnalysisOptions) -> String {
-    sha256_hex(format!("{o:?}\n{}", crate::PROGRAM_VERSION).as_bytes())
-}
-
-/// A run's completion marker (`parts/_done/<run_id>.json`).
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-pub struct Marker {
-    /// The run id.
-    pub run_id: String,
-    /// sha256 of the run's `run.toml`.
-    pub config_sha256: String,
-    /// [`analysis_sha256`] of the analysis that wrote the parts.
-    pub analysis_sha256: String,
-    /// `ok` or `failed`.
-    pub status: String,
-    /// The log's size, bytes (none for a run without a log).
-    pub log_bytes: Option<u64>,
-    /// The error of a failed run.
-    pub error: Option<String>,
-}
-
-impl Marker {
-    /// Reads a run's marker when it says the run is complete for this configuration and
-    /// analysis: the parts all there, the log of the recorded size.
-    pub fn complete(
-        layout: &Layout,
-        run_id: &str,
-        config_sha256: &str,
-        analysis_sha256: &str,
-    ) -> Option<Marker> {
-        let text = std::fs::read_to_string(layout.marker(run_id)).ok()?;
-        let m: Marker = serde_json::from_str(&text).ok()?;
-        if m.run_id != run_id
-            || m.config_sha256 != config_sha256
-            || m.analysis_sha256 != analysis_sha256
-        {
-            return None;
-        }
-        if !RUN_TABLES
-            .iter()
-            .all(|t| table::is_readable(&layout.part(t, run_id)))
-        {
-            return None;
-        }
-        if let Some(bytes) = m.log_bytes {
-            let len = std::fs::metadata(layout.log(run_id)).ok()?.len();
-            if len != bytes {
-                return None;
-            }
-        }
-        Some(m)
-    }
-}
-
 /// Whether a log is there and embeds the planned configuration.
 fn log_matches(path: &Path, run_id: &str, config_sha256: &str) -> bool {
     let Ok(reader) = LogReader::open(path) else {
@@ -323,6 +188,7 @@ struct RunResult {
 
 struct Context<'a> {
     layout: &'a Layout,
+    files: &'a FileContext,
     options: &'a AnalysisOptions,
     analysis_sha256: &'a str,
     stages: Stages,
@@ -343,7 +209,7 @@ fn failed_tables(run: &PlannedRun, config_sha256: &str, error: String) -> Tables
             error: Some(error),
             notes: None,
             truncated: false,
-            seed: Some(run.config.seed.to_string()),
+            run_seed: Some(run.config.seed),
             solver: None,
             log_program_version: None,
             config_sha256: Some(config_sha256.to_string()),
@@ -363,15 +229,20 @@ fn failed_tables(run: &PlannedRun, config_sha256: &str, error: String) -> Tables
     }
 }
 
-fn write_parts(layout: &Layout, run_id: &str, t: &Tables) -> Result<(), PipelineError> {
+fn write_parts(
+    layout: &Layout,
+    run_id: &str,
+    t: &Tables,
+    ctx: &FileContext,
+) -> Result<(), PipelineError> {
     let p = |name: &str| layout.part(name, run_id);
-    table::write_part_to(&p("runs"), &t.runs)?;
-    table::write_part_to(&p("run_parameters"), &t.run_parameters)?;
-    table::write_part_to(&p("comfort"), &t.comfort)?;
-    table::write_part_to(&p("third_octave"), &t.third_octave)?;
-    table::write_part_to(&p("peak_envelope"), &t.peak_envelope)?;
-    table::write_part_to(&p("spectra"), &t.spectra)?;
-    table::write_part_to(&p("safety"), &t.safety)?;
+    table::write_part_to(&p("runs"), &t.runs, ctx)?;
+    table::write_part_to(&p("run_parameters"), &t.run_parameters, ctx)?;
+    table::write_part_to(&p("comfort"), &t.comfort, ctx)?;
+    table::write_part_to(&p("third_octave"), &t.third_octave, ctx)?;
+    table::write_part_to(&p("peak_envelope"), &t.peak_envelope, ctx)?;
+    table::write_part_to(&p("spectra"), &t.spectra, ctx)?;
+    table::write_part_to(&p("safety"), &t.safety, ctx)?;
     Ok(())
 }
 
@@ -452,7 +323,7 @@ fn process(run: &PlannedRun, ctx: &Context<'_>) -> Result<RunResult, PipelineErr
     let row = tables.runs.first();
     let status = row.map_or("failed".to_string(), |r| r.status.clone());
     let error = row.and_then(|r| r.error.clone());
-    write_parts(ctx.layout, &run.run_id, &tables)?;
+    write_parts(ctx.layout, &run.run_id, &tables, ctx.files)?;
     let marker = Marker {
         run_id: run.run_id.clone(),
         config_sha256,
@@ -499,7 +370,7 @@ fn write_unsynced(path: &Path, bytes: &[u8]) -> Result<(), PipelineError> {
 
 /// Writes `bytes` to `path` atomically unless the file already has them (shards write the same
 /// plan concurrently).
-fn write_if_changed(path: &Path, bytes: &[u8]) -> Result<(), PipelineError> {
+pub(crate) fn write_if_changed(path: &Path, bytes: &[u8]) -> Result<(), PipelineError> {
     if std::fs::read(path).ok().as_deref() == Some(bytes) {
         return Ok(());
     }
@@ -515,7 +386,7 @@ fn plan_file(p: &Pipeline, runs: &[PlannedRun]) -> PlanFile {
         pipeline: p.name.clone(),
         thresholds: p.thresholds.clone(),
         analysis: p.analysis.clone(),
-        limits_dir: p.limits_dir.as_ref().map(|d| d.display().to_string()),
+        limits_dir: Some(super::format::INPUT_LIMITS_DIR.to_string()),
         report: p.report.clone(),
         axes: p
             .axes
@@ -535,6 +406,7 @@ fn plan_file(p: &Pipeline, runs: &[PlannedRun]) -> PlanFile {
                 seed: r.config.seed.to_string(),
                 config_sha256: sha256_hex(r.config.to_toml().as_bytes()),
                 parameters: r.parameter_texts(),
+                typed_parameters: r.typed_parameters(),
             })
             .collect(),
     }
@@ -578,10 +450,14 @@ pub fn run_sweep(
             )));
         }
     }
-    let plan_json =
-        serde_json::to_string_pretty(&plan_file(p, &plan.runs)).expect("a plan serialises");
+    let plan_file = plan_file(p, &plan.runs);
+    let plan_json = serde_json::to_string_pretty(&plan_file).expect("a plan serialises");
+    let plan_sha256 = sha256_hex(plan_json.as_bytes());
+    let replaced = super::folder::check_plan(&layout, &plan_file, &plan_sha256, o.replace)?;
+    super::folder::write_inputs(&layout, &p.inputs)?;
     write_if_changed(&layout.pipeline(), p.effective_toml.as_bytes())?;
     write_if_changed(&layout.plan(), plan_json.as_bytes())?;
+    let files = plan_file.file_context(&plan_sha256, plan_file.run_parameter_block()?);
     let mut runs = selected(&plan.runs, o);
     // Execution order (not the table order): the vehicle speed fastest, so that runs sharing
     // everything but the vehicle speed (the same wind field) run one after another on a worker.
@@ -592,10 +468,12 @@ pub fn run_sweep(
         let within = r.index % block;
         (r.index / block, within % n_wind, within / n_wind)
     });
-    let options = analysis_options(&p.analysis, p.limits_dir.as_deref());
+    // The analysis reads the folder's copies of the limit curves (the plan's inputs).
+    let options = plan_file.analysis_options(&layout.dir);
     let analysis_sha = analysis_sha256(&options);
     let ctx = Context {
         layout: &layout,
+        files: &files,
         options: &options,
         analysis_sha256: &analysis_sha,
         stages: o.stages,
@@ -620,7 +498,7 @@ pub fn run_sweep(
         seconds: BTreeMap::new(),
         elapsed_s: 0.0,
         outputs: BTreeMap::new(),
-        notes: Vec::new(),
+        notes: replaced.into_iter().collect(),
     };
     if o.stages.simulate || o.stages.analyze {
         let t = Instant::now();
@@ -686,6 +564,10 @@ pub fn run_sweep(
                 .insert("report".into(), r.index.display().to_string());
             summary.notes.extend(r.notes);
         }
+        let m = super::folder::write_manifest(&layout)?;
+        summary
+            .outputs
+            .insert("manifest".into(), m.display().to_string());
     } else if !o.shard.is_all() {
         summary.notes.push(format!(
             "shard {}: run `wvbi aggregate {}` and `wvbi report {}` once every shard is done",
@@ -693,6 +575,11 @@ pub fn run_sweep(
             dir.display(),
             dir.display()
         ));
+    } else {
+        let m = super::folder::write_manifest(&layout)?;
+        summary
+            .outputs
+            .insert("manifest".into(), m.display().to_string());
     }
     drop(lock);
     summary.elapsed_s = t0.elapsed().as_secs_f64();

@@ -614,7 +614,7 @@ pub fn report(
         .filter(|r| Some((r.group_json.clone(), r.threshold)) == first_group)
         .collect();
     let mut series = Vec::new();
-    let seeds: BTreeSet<&str> = rows.iter().filter_map(|r| r.seed.as_deref()).collect();
+    let seeds: BTreeSet<u64> = rows.iter().filter_map(|r| r.seed).collect();
     let curve = |pick: &dyn Fn(&CriticalWindRow) -> bool| -> Vec<(f64, f64)> {
         rows.iter()
             .filter(|r| pick(r))

@@ -214,6 +214,12 @@ impl ComfortClass {
             ComfortClass::ExtremelyUncomfortable => "extremely uncomfortable",
         }
     }
+
+    /// The class's rank in increasing order of discomfort: 0 (not uncomfortable) to 5
+    /// (extremely uncomfortable), its position in [`ComfortClass::ALL`].
+    pub fn rank(self) -> u8 {
+        self as u8
+    }
 }
 
 impl std::fmt::Display for ComfortClass {

@@ -6,18 +6,25 @@
 //! in `schemas/tables/<name>.md`; a golden test compares those files with [`Table::columns`].
 //! Writes are atomic (a temporary file in the same folder, then rename).
 
+mod parameters;
 mod rows;
 
+use std::collections::BTreeMap;
 use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use arrow_array::{ArrayRef, BooleanArray, Float64Array, Int64Array, RecordBatch, StringArray};
+use arrow_array::{
+    ArrayRef, BooleanArray, Float64Array, Int64Array, RecordBatch, StringArray, UInt64Array,
+};
 use arrow_schema::{DataType, Field, Schema};
 use parquet::arrow::ArrowWriter;
-use parquet::basic::{Compression, Encoding, ZstdLevel};
+use parquet::basic::{Compression, ZstdLevel};
 use parquet::file::properties::WriterProperties;
 
+pub use parameters::{
+    LEADING_PARAMETERS, PARAMETER_COLUMNS_KEY, ParameterBlock, ParameterColumn, ParameterValue,
+};
 pub use rows::{
     ComfortRow, CriticalWindRow, PeakEnvelopeRow, RunParameterRow, RunRow, SafetyRow, SpectrumRow,
     ThirdOctaveRow,
@@ -52,6 +59,19 @@ pub enum TableError {
         column: String,
         expected: &'static str,
     },
+    /// A parameter value does not fit its column's type.
+    #[error("run parameters of `{key}`: `{parameter}` = `{value}`: expected {expected}")]
+    Parameter {
+        key: String,
+        parameter: String,
+        value: String,
+        expected: &'static str,
+    },
+    /// A parameter has the name of one of the table's own columns.
+    #[error(
+        "table `{table}`: the run parameter `{column}` has the name of one of the table's columns"
+    )]
+    ParameterName { table: String, column: String },
     /// Arrow.
     #[error("table `{table}`: arrow: {source}")]
     Arrow {
@@ -70,6 +90,8 @@ pub enum ColumnType {
     Float64,
     /// 64-bit signed integer (pyarrow `int64`, DuckDB `BIGINT`).
     Int64,
+    /// 64-bit unsigned integer (pyarrow `uint64`, DuckDB `UBIGINT`; seeds).
+    UInt64,
     /// Boolean (pyarrow `bool`, DuckDB `BOOLEAN`).
     Bool,
 }
@@ -81,6 +103,7 @@ impl ColumnType {
             ColumnType::String => "string",
             ColumnType::Float64 => "double",
             ColumnType::Int64 => "int64",
+            ColumnType::UInt64 => "uint64",
             ColumnType::Bool => "bool",
         }
     }
@@ -90,6 +113,7 @@ impl ColumnType {
             ColumnType::String => DataType::Utf8,
             ColumnType::Float64 => DataType::Float64,
             ColumnType::Int64 => DataType::Int64,
+            ColumnType::UInt64 => DataType::UInt64,
             ColumnType::Bool => DataType::Boolean,
         }
     }
@@ -207,6 +231,28 @@ impl ColumnValue for Option<i64> {
     }
 }
 
+impl ColumnValue for u64 {
+    const TYPE: ColumnType = ColumnType::UInt64;
+    const NULLABLE: bool = false;
+    fn array(values: Vec<Self>) -> ArrayRef {
+        Arc::new(UInt64Array::from(values))
+    }
+    fn from_array(array: &ArrayRef) -> Option<Vec<Self>> {
+        required(nullable_values::<UInt64Array, _>(array, |a, i| a.value(i)))
+    }
+}
+
+impl ColumnValue for Option<u64> {
+    const TYPE: ColumnType = ColumnType::UInt64;
+    const NULLABLE: bool = true;
+    fn array(values: Vec<Self>) -> ArrayRef {
+        Arc::new(UInt64Array::from(values))
+    }
+    fn from_array(array: &ArrayRef) -> Option<Vec<Self>> {
+        nullable_values::<UInt64Array, _>(array, |a, i| a.value(i))
+    }
+}
+
 impl ColumnValue for bool {
     const TYPE: ColumnType = ColumnType::Bool;
     const NULLABLE: bool = false;
@@ -222,6 +268,8 @@ impl ColumnValue for bool {
 pub trait Table: Sized {
     /// The table name (file stem).
     const NAME: &'static str;
+    /// Whether the table's files carry the parameter block after their own columns.
+    const PARAMETERS: bool;
     /// The columns, in order.
     fn columns() -> Vec<ColumnDef>;
     /// The rows as an Arrow record batch.
@@ -259,7 +307,7 @@ pub fn arrow_schema<T: Table>() -> Schema {
 macro_rules! table {
     (
         $(#[$meta:meta])*
-        $row:ident, $name:literal, {
+        $row:ident, $name:literal, parameters: $params:literal, {
             $( $(#[$cmeta:meta])* $col:ident : $ty:ty ),* $(,)?
         }
     ) => {
@@ -271,6 +319,7 @@ macro_rules! table {
 
         impl $crate::table::Table for $row {
             const NAME: &'static str = $name;
+            const PARAMETERS: bool = $params;
 
             fn columns() -> Vec<$crate::table::ColumnDef> {
                 vec![$( $crate::table::ColumnDef {
@@ -315,30 +364,91 @@ macro_rules! table {
 }
 pub(crate) use table;
 
+/// What a table file carries besides its rows: the parameter block (in the tables that carry
+/// one: [`Table::PARAMETERS`]) and provenance entries for the key-value metadata
+/// (`wvbi.pipeline`, `wvbi.plan_sha256`).
+#[derive(Clone, Debug, Default)]
+pub struct FileContext {
+    /// The parameter columns and their values per run (or group).
+    pub parameters: ParameterBlock,
+    /// Extra key-value metadata, by key.
+    pub provenance: BTreeMap<String, String>,
+}
+
+impl FileContext {
+    /// No parameters, no provenance (what [`write_table`] writes).
+    pub fn none() -> FileContext {
+        FileContext::default()
+    }
+}
+
+/// The schema of table `T`'s files under `ctx`: its own columns, then the parameter block (when
+/// `T` carries one), with the wvbi key-value metadata and the provenance.
+pub fn file_schema<T: Table>(ctx: &FileContext) -> Result<Schema, TableError> {
+    let base = arrow_schema::<T>();
+    let mut metadata = base.metadata().clone();
+    metadata.extend(ctx.provenance.clone());
+    if !T::PARAMETERS {
+        return Ok(base.with_metadata(metadata));
+    }
+    let block = own_block::<T>(&ctx.parameters);
+    metadata.insert(PARAMETER_COLUMNS_KEY.to_string(), block.metadata_value());
+    block.extend_schema(T::NAME, &base.with_metadata(metadata))
+}
+
+/// The block as table `T` carries it: without the parameters that are its own columns.
+fn own_block<T: Table>(block: &ParameterBlock) -> ParameterBlock {
+    let own: Vec<&str> = T::columns().iter().map(|c| c.name).collect();
+    block.without(&own)
+}
+
 /// The path of a table under an output folder: `DIR/tables/<name>.parquet`.
 pub fn table_path(out_dir: &Path, name: &str) -> PathBuf {
     out_dir.join("tables").join(format!("{name}.parquet"))
 }
 
-/// Writes a table to `DIR/tables/<name>.parquet` atomically; returns the path.
+/// Writes a table to `DIR/tables/<name>.parquet` atomically, without parameters or provenance;
+/// returns the path.
 pub fn write_table<T: Table>(out_dir: &Path, rows: &[T]) -> Result<PathBuf, TableError> {
+    write_table_with(out_dir, rows, &FileContext::none())
+}
+
+/// As [`write_table`], with a parameter block and provenance.
+pub fn write_table_with<T: Table>(
+    out_dir: &Path,
+    rows: &[T],
+    ctx: &FileContext,
+) -> Result<PathBuf, TableError> {
     let path = table_path(out_dir, T::NAME);
-    write_table_to::<T>(&path, rows)?;
+    write_rows::<T>(&path, rows, ctx, true)?;
     Ok(path)
 }
 
 /// Writes a table to a given file atomically (a part of a partitioned table, for example).
 pub fn write_table_to<T: Table>(path: &Path, rows: &[T]) -> Result<(), TableError> {
-    write_rows::<T>(path, rows, true)
+    write_table_to_with(path, rows, &FileContext::none())
 }
 
-/// As [`write_table_to`], without syncing the file to the disk before the rename: atomic for
-/// the process (a kill at any moment leaves the old file or the new one, never a partial one),
-/// not against a machine crash, where the file may come back empty or torn; the pipeline writes
-/// its thousands of per-run parts this way and checks a part's footer ([`is_readable`]) before
-/// it trusts it.
-pub fn write_part_to<T: Table>(path: &Path, rows: &[T]) -> Result<(), TableError> {
-    write_rows::<T>(path, rows, false)
+/// As [`write_table_to`], with a parameter block and provenance.
+pub fn write_table_to_with<T: Table>(
+    path: &Path,
+    rows: &[T],
+    ctx: &FileContext,
+) -> Result<(), TableError> {
+    write_rows::<T>(path, rows, ctx, true)
+}
+
+/// As [`write_table_to`] with a context, without syncing the file to the disk before the
+/// rename: atomic for the process (a kill at any moment leaves the old file or the new one,
+/// never a partial one), not against a machine crash, where the file may come back empty or
+/// torn; the pipeline writes its thousands of per-run parts this way and checks a part's footer
+/// ([`is_readable`]) before it trusts it.
+pub fn write_part_to<T: Table>(
+    path: &Path,
+    rows: &[T],
+    ctx: &FileContext,
+) -> Result<(), TableError> {
+    write_rows::<T>(path, rows, ctx, false)
 }
 
 /// Whether a file is a Parquet file with a complete footer (a torn file is not).
@@ -349,9 +459,25 @@ pub fn is_readable(path: &Path) -> bool {
         .is_some()
 }
 
-fn write_rows<T: Table>(path: &Path, rows: &[T], sync: bool) -> Result<(), TableError> {
+fn write_rows<T: Table>(
+    path: &Path,
+    rows: &[T],
+    ctx: &FileContext,
+    sync: bool,
+) -> Result<(), TableError> {
+    let schema = Arc::new(file_schema::<T>(ctx)?);
     let batch = T::to_batch(rows)?;
-    write_atomically::<T>(path, sync, |writer, tmp| {
+    let batch = if T::PARAMETERS {
+        own_block::<T>(&ctx.parameters).extend_batch(T::NAME, &batch, schema.clone())?
+    } else {
+        RecordBatch::try_new(schema.clone(), batch.columns().to_vec()).map_err(|source| {
+            TableError::Arrow {
+                table: T::NAME.to_string(),
+                source,
+            }
+        })?
+    };
+    write_atomically(path, schema, sync, |writer, tmp| {
         writer.write(&batch).map_err(|source| TableError::Parquet {
             path: tmp.to_path_buf(),
             source,
@@ -361,12 +487,17 @@ fn write_rows<T: Table>(path: &Path, rows: &[T], sync: bool) -> Result<(), Table
     .map(|_| ())
 }
 
-/// Concatenates parts of table `T` (files written by [`write_table_to`], read in the order
-/// given) into one file, atomically, streaming (one record batch in memory at a time); returns
-/// the number of rows. The bytes depend only on the parts' content and order.
-pub fn concat_parts<T: Table>(parts: &[PathBuf], path: &Path) -> Result<usize, TableError> {
-    let schema = Arc::new(arrow_schema::<T>());
-    write_atomically::<T>(path, true, |writer, tmp| {
+/// Concatenates parts of table `T` (files written by [`write_part_to`] with the same context,
+/// read in the order given) into one file, atomically, streaming (one record batch in memory at
+/// a time); returns the number of rows. The bytes depend only on the parts' content and order
+/// and the context.
+pub fn concat_parts<T: Table>(
+    parts: &[PathBuf],
+    path: &Path,
+    ctx: &FileContext,
+) -> Result<usize, TableError> {
+    let schema = Arc::new(file_schema::<T>(ctx)?);
+    write_atomically(path, schema.clone(), true, |writer, tmp| {
         let mut rows = 0;
         for part in parts {
             for batch in batches(part)? {
@@ -387,10 +518,11 @@ pub fn concat_parts<T: Table>(parts: &[PathBuf], path: &Path) -> Result<usize, T
     })
 }
 
-/// The writer properties of table `T`: zstd level 3, wvbi key-value metadata, byte-stream-split
-/// floats without dictionaries.
-fn writer_properties<T: Table>(schema: &Schema) -> WriterProperties {
-    let mut props = WriterProperties::builder()
+/// The writer properties of a table: zstd level 3, the schema's key-value metadata (sorted),
+/// and the encodings every reader knows (see `schemas/README.md`, "Readers"): dictionary
+/// encoding where it pays, else PLAIN; data page v1, Parquet format 1.0 logical types.
+fn writer_properties(schema: &Schema) -> WriterProperties {
+    WriterProperties::builder()
         .set_compression(Compression::ZSTD(
             ZstdLevel::try_new(3).expect("zstd level 3"),
         ))
@@ -401,27 +533,19 @@ fn writer_properties<T: Table>(schema: &Schema) -> WriterProperties {
             schema
                 .metadata()
                 .iter()
-                .collect::<std::collections::BTreeMap<_, _>>()
+                .collect::<BTreeMap<_, _>>()
                 .into_iter()
                 .map(|(k, v)| parquet::file::metadata::KeyValue::new(k.clone(), v.clone()))
                 .collect(),
-        ));
-    // Float columns: byte-stream-split encoding compresses full-mantissa doubles better.
-    for c in T::columns() {
-        if c.ty == ColumnType::Float64 {
-            let col = parquet::schema::types::ColumnPath::from(c.name);
-            props = props
-                .set_column_dictionary_enabled(col.clone(), false)
-                .set_column_encoding(col, Encoding::BYTE_STREAM_SPLIT);
-        }
-    }
-    props.build()
+        ))
+        .build()
 }
 
 /// Opens `path.tmp`, lets `fill` write batches, closes, syncs (when `sync`) and renames;
 /// removes the temporary file on error.
-fn write_atomically<T: Table>(
+fn write_atomically(
     path: &Path,
+    schema: Arc<Schema>,
     sync: bool,
     fill: impl FnOnce(&mut ArrowWriter<&File>, &Path) -> Result<usize, TableError>,
 ) -> Result<usize, TableError> {
@@ -432,8 +556,7 @@ fn write_atomically<T: Table>(
     if let Some(parent) = path.parent() {
         std::fs::create_dir_all(parent).map_err(io)?;
     }
-    let schema = Arc::new(arrow_schema::<T>());
-    let props = writer_properties::<T>(&schema);
+    let props = writer_properties(&schema);
     let mut name = path.file_name().unwrap_or_default().to_os_string();
     name.push(".tmp");
     let tmp = path.with_file_name(name);

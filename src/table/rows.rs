@@ -1,10 +1,11 @@
 //! The row types of the tables. Column documentation lives in `schemas/tables/<name>.md`.
+//! `parameters: true`: the table's files carry the parameter block after these columns.
 
 use super::table;
 
 table! {
     /// `runs`: one row per analysed log, ok or failed.
-    RunRow, "runs", {
+    RunRow, "runs", parameters: true, {
         /// The run id (`wvbi.run` run_id, else the log's file stem).
         run_id: String,
         /// The log's path as given.
@@ -21,8 +22,10 @@ table! {
         notes: Option<String>,
         /// Whether the log was truncated (read up to its last complete record).
         truncated: bool,
-        /// The run's seed (decimal text: u64 does not fit int64).
-        seed: Option<String>,
+        /// The run's own seed (derived from the sweep seed and the run's `seed_from` parameters;
+        /// the wind and road streams derive from it). The sweep's `seed` value is the
+        /// parameter column `seed`.
+        run_seed: Option<u64>,
         /// The solver.
         solver: Option<String>,
         /// The program version that wrote the log.
@@ -38,7 +41,7 @@ table! {
 
 table! {
     /// `run_parameters`: every run parameter in long format.
-    RunParameterRow, "run_parameters", {
+    RunParameterRow, "run_parameters", parameters: false, {
         /// The run id.
         run_id: String,
         /// The parameter name (with its unit, e.g. `basic_wind_speed_mps`).
@@ -52,7 +55,7 @@ table! {
 
 table! {
     /// `comfort`: ISO 2631-1 metrics per location and axis.
-    ComfortRow, "comfort", {
+    ComfortRow, "comfort", parameters: true, {
         /// The run id.
         run_id: String,
         /// The location (`seat`, a control point name, ...).
@@ -77,6 +80,8 @@ table! {
         unweighted_peak_mps2: f64,
         /// ISO 2631-1 Annex C class (lower-bound thresholds 0.315/0.5/0.8/1.25/2.0 m/s2).
         comfort_class: String,
+        /// The class's rank, 0 (not uncomfortable) to 5 (extremely uncomfortable).
+        comfort_class_rank: i64,
         /// True when ISO 2631-1 6.3 advises the additional methods (MTVV, VDV).
         additional_methods_advised: bool,
         /// Record duration, s.
@@ -88,7 +93,7 @@ table! {
 
 table! {
     /// `third_octave`: one-third-octave band rms against limit curves, long format.
-    ThirdOctaveRow, "third_octave", {
+    ThirdOctaveRow, "third_octave", parameters: true, {
         /// The run id.
         run_id: String,
         /// The location.
@@ -112,7 +117,7 @@ table! {
 
 table! {
     /// `peak_envelope`: peak acceleration along an array of points.
-    PeakEnvelopeRow, "peak_envelope", {
+    PeakEnvelopeRow, "peak_envelope", parameters: true, {
         /// The run id.
         run_id: String,
         /// The location (`sidewalk`, `control`).
@@ -138,7 +143,7 @@ table! {
 
 table! {
     /// `spectra`: amplitude spectra and Welch PSDs, long format.
-    SpectrumRow, "spectra", {
+    SpectrumRow, "spectra", parameters: true, {
         /// The run id.
         run_id: String,
         /// The location.
@@ -158,7 +163,7 @@ table! {
 
 table! {
     /// `safety`: load transfer ratios per axle and for the vehicle.
-    SafetyRow, "safety", {
+    SafetyRow, "safety", parameters: true, {
         /// The run id.
         run_id: String,
         /// The axle (`front`, `rear`, ...) or `vehicle`.
@@ -183,7 +188,7 @@ table! {
 table! {
     /// `critical_wind`: the critical wind curve: for each vehicle speed, the lowest basic wind
     /// speed at which max abs(LTR) reaches the threshold, per seed and as statistics over seeds.
-    CriticalWindRow, "critical_wind", {
+    CriticalWindRow, "critical_wind", parameters: true, {
         /// The other sweep parameters the curve is drawn for, a JSON object of strings (`{}`
         /// when the sweep has only wind speed, vehicle speed and seed).
         group_json: String,
@@ -194,7 +199,7 @@ table! {
         /// Which LTR: `any` (the largest over every axle and the vehicle) or an axle name.
         axle: String,
         /// The seed (the sweep's `seed` value) of a per-seed row; null on statistic rows.
-        seed: Option<String>,
+        seed: Option<u64>,
         /// `seed` (one seed's curve) or a statistic over seeds: `mean`, `min`, `max`, `std`, `qNN` (the NN % quantile).
         statistic: String,
         /// The critical basic wind speed, m/s, interpolated linearly between the bracketing speeds; null when the threshold is not reached (or, for a statistic, when it depends on a seed that does not reach it).

@@ -35,3 +35,13 @@ assert n == 2 * runs, n
 peak = one(f"select max(peak_mps2) from '{d}/tables/peak_envelope.parquet' where location = 'sidewalk'")
 assert peak > 0
 print(f"runs {runs}, seat comfort rows {n}, largest sidewalk peak {peak:.3f} m/s2")
+# The typed parameter columns: the dashboard query without a join gives what the join gives.
+direct = c.sql(f"""select vehicle_speed_kmh, avg(weighted_rms_mps2) from '{d}/tables/comfort.parquet'
+                   group by 1 order by 1""").fetchall()
+joined = c.sql(f"""select p.value_number, avg(c.weighted_rms_mps2) from '{d}/tables/comfort.parquet' c
+                   join '{d}/tables/run_parameters.parquet' p on c.run_id = p.run_id
+                   where p.parameter = 'vehicle_speed_kmh' group by 1 order by 1""").fetchall()
+# (the same rows averaged: equal up to the summation order)
+assert len(direct) == speeds and all(a[0] == b[0] and abs(a[1] - b[1]) <= 1e-12 * abs(b[1])
+                                     for a, b in zip(direct, joined)), (direct, joined)
+print("avg weighted rms by vehicle speed (no join):", direct)

@@ -1,0 +1,251 @@
+//! `plan.json` (what aggregate, report and verify need, without the pipeline file), the run
+//! markers, and the hash of the analysis the per-run parts depend on.
+//!
+//! A folder holds one plan: its identity is the list of planned runs (ids and configuration
+//! hashes, in plan order); `plan.json`'s sha256 is what the tables' key-value metadata names
+//! (`wvbi.plan_sha256`).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::PipelineError;
+use super::format::{AnalysisSettings, SEED_KEY, VEHICLE_KEY, WIND_KEY};
+use super::layout::{Layout, RUN_TABLES};
+use crate::analysis::AnalysisOptions;
+use crate::log::run::sha256_hex;
+use crate::report::ReportSettings;
+use crate::table::{self, FileContext, ParameterBlock, ParameterValue};
+
+/// `plan.json`: what aggregate and report need, without the pipeline file.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct PlanFile {
+    /// `wvbi-plan/2`.
+    pub format: String,
+    /// The pipeline's name.
+    pub pipeline: String,
+    /// The LTR thresholds of the critical wind curve.
+    pub thresholds: Vec<f64>,
+    /// `[analysis]`.
+    pub analysis: AnalysisSettings,
+    /// The limit-curve folder, relative to the run folder (`inputs/limits`).
+    pub limits_dir: Option<String>,
+    /// `[report]`.
+    pub report: ReportSettings,
+    /// The sweep axes, outermost first, values as text.
+    pub axes: Vec<(String, Vec<String>)>,
+    /// The runs in plan order.
+    pub runs: Vec<PlanFileRun>,
+}
+
+/// One run of `plan.json`.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct PlanFileRun {
+    /// Plan index.
+    pub index: usize,
+    /// Run id.
+    pub run_id: String,
+    /// Run seed (decimal).
+    pub seed: String,
+    /// sha256 of the run's `run.toml`.
+    pub config_sha256: String,
+    /// Parameters as text.
+    pub parameters: BTreeMap<String, String>,
+    /// The parameter block's values: the four run facts (`basic_wind_speed_mps`,
+    /// `vehicle_speed_kmh`, `seed`, `solver`) and every other sweep key, typed.
+    pub typed_parameters: BTreeMap<String, ParameterValue>,
+}
+
+/// The format tag of `plan.json`.
+pub const PLAN_FORMAT: &str = "wvbi-plan/2";
+
+impl PlanFile {
+    /// Reads `DIR/plan.json`.
+    pub fn read(layout: &Layout) -> Result<PlanFile, PipelineError> {
+        PlanFile::read_with_sha256(layout).map(|(p, _)| p)
+    }
+
+    /// Reads `DIR/plan.json` and the sha256 of its bytes.
+    pub fn read_with_sha256(layout: &Layout) -> Result<(PlanFile, String), PipelineError> {
+        let path = layout.plan();
+        let text = std::fs::read_to_string(&path).map_err(|e| PipelineError::Output {
+            dir: layout.dir.clone(),
+            message: format!(
+                "no readable plan.json ({e}): not a wvbi run folder (run `wvbi run` first)"
+            ),
+        })?;
+        let plan: PlanFile = serde_json::from_str(&text).map_err(|e| PipelineError::Output {
+            dir: layout.dir.clone(),
+            message: format!("plan.json: {e}"),
+        })?;
+        if plan.format != PLAN_FORMAT {
+            return Err(PipelineError::Output {
+                dir: layout.dir.clone(),
+                message: format!(
+                    "plan.json has format `{}`, this program reads `{PLAN_FORMAT}`",
+                    plan.format
+                ),
+            });
+        }
+        Ok((plan, sha256_hex(text.as_bytes())))
+    }
+
+    /// The analysis options of the plan in the folder `dir` (the limit curves are its copies).
+    pub fn analysis_options(&self, dir: &Path) -> AnalysisOptions {
+        let limits = self.limits_dir.as_deref().map(|l| dir.join(l));
+        analysis_options(&self.analysis, limits.as_deref())
+    }
+
+    /// A short name for messages: `` `quick` (8 runs, plan sha256 0123456789ab) ``.
+    pub fn describe(&self, sha256: &str) -> String {
+        format!(
+            "`{}` ({} runs, plan sha256 {})",
+            self.pipeline,
+            self.runs.len(),
+            &sha256[..sha256.len().min(12)]
+        )
+    }
+
+    /// Whether another plan has the same runs (ids and configurations, in order): then it is
+    /// the same sweep, whatever its analysis or report settings.
+    pub fn same_runs(&self, other: &PlanFile) -> bool {
+        self.runs.len() == other.runs.len()
+            && self
+                .runs
+                .iter()
+                .zip(&other.runs)
+                .all(|(a, b)| a.run_id == b.run_id && a.config_sha256 == b.config_sha256)
+    }
+
+    /// The parameter block of the per-run tables (by `run_id`).
+    pub fn run_parameter_block(&self) -> Result<ParameterBlock, PipelineError> {
+        Ok(ParameterBlock::new(
+            "run_id",
+            self.runs
+                .iter()
+                .map(|r| (r.run_id.clone(), r.typed_parameters.clone())),
+        )?)
+    }
+
+    /// The parameter block of `critical_wind` (by `group_json`): the solver and the other sweep
+    /// keys of each group.
+    pub fn group_parameter_block(&self) -> Result<ParameterBlock, PipelineError> {
+        Ok(ParameterBlock::new(
+            "group_json",
+            self.runs.iter().map(|r| {
+                let typed = r
+                    .typed_parameters
+                    .iter()
+                    .filter(|(k, _)| ![WIND_KEY, VEHICLE_KEY, SEED_KEY].contains(&k.as_str()))
+                    .map(|(k, v)| (k.clone(), v.clone()))
+                    .collect();
+                (r.group_json(), typed)
+            }),
+        )?)
+    }
+
+    /// What every table file of the folder carries: the parameter block and the provenance.
+    pub fn file_context(&self, sha256: &str, parameters: ParameterBlock) -> FileContext {
+        FileContext {
+            parameters,
+            provenance: [
+                ("wvbi.pipeline".to_string(), self.pipeline.clone()),
+                ("wvbi.plan_sha256".to_string(), sha256.to_string()),
+            ]
+            .into_iter()
+            .collect(),
+        }
+    }
+}
+
+impl PlanFileRun {
+    /// The run's group in the critical wind curve: its parameters other than the two speeds and
+    /// the seed, a JSON object of strings.
+    pub fn group_json(&self) -> String {
+        let group: BTreeMap<&String, &String> = self
+            .parameters
+            .iter()
+            .filter(|(k, _)| ![WIND_KEY, VEHICLE_KEY, SEED_KEY].contains(&k.as_str()))
+            .collect();
+        serde_json::to_string(&group).expect("strings serialise")
+    }
+}
+
+/// The analysis options of `[analysis]`.
+pub fn analysis_options(a: &AnalysisSettings, limits_dir: Option<&Path>) -> AnalysisOptions {
+    AnalysisOptions {
+        vertical_f0_hz: a.vertical_f0_hz,
+        irwin_multipliers: a.irwin_multipliers.clone(),
+        spectra: a.spectra,
+        spectrum_max_hz: a.spectrum_max_hz,
+        welch_segment_s: a.welch_segment_s,
+        band_range_hz: (a.band_range_hz[0], a.band_range_hz[1]),
+        limits_dir: limits_dir.map(Path::to_path_buf),
+        max_rate_hz: a.max_rate_hz,
+    }
+}
+
+/// The hash of what the per-run parts depend on besides the log: the analysis options (the
+/// limit curves by content, not by path: a folder moved elsewhere keeps its parts) and the
+/// program version.
+pub fn analysis_sha256(o: &AnalysisOptions) -> String {
+    let curves = super::format::limit_curve_texts(o.limits_dir.as_deref())
+        .map(|c| format!("{c:?}"))
+        .unwrap_or_else(|e| e);
+    let o = AnalysisOptions {
+        limits_dir: None,
+        ..o.clone()
+    };
+    sha256_hex(format!("{o:?}\n{curves}\n{}", crate::PROGRAM_VERSION).as_bytes())
+}
+
+/// A run's completion marker (`parts/_done/<run_id>.json`).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Marker {
+    /// The run id.
+    pub run_id: String,
+    /// sha256 of the run's `run.toml`.
+    pub config_sha256: String,
+    /// [`analysis_sha256`] of the analysis that wrote the parts.
+    pub analysis_sha256: String,
+    /// `ok` or `failed`.
+    pub status: String,
+    /// The log's size, bytes (none for a run without a log).
+    pub log_bytes: Option<u64>,
+    /// The error of a failed run.
+    pub error: Option<String>,
+}
+
+impl Marker {
+    /// Reads a run's marker when it says the run is complete for this configuration and
+    /// analysis: the parts all there, the log of the recorded size.
+    pub fn complete(
+        layout: &Layout,
+        run_id: &str,
+        config_sha256: &str,
+        analysis_sha256: &str,
+    ) -> Option<Marker> {
+        let text = std::fs::read_to_string(layout.marker(run_id)).ok()?;
+        let m: Marker = serde_json::from_str(&text).ok()?;
+        if m.run_id != run_id
+            || m.config_sha256 != config_sha256
+            || m.analysis_sha256 != analysis_sha256
+        {
+            return None;
+        }
+        if !RUN_TABLES
+            .iter()
+            .all(|t| table::is_readable(&layout.part(t, run_id)))
+        {
+            return None;
+        }
+        if let Some(bytes) = m.log_bytes {
+            let len = std::fs::metadata(layout.log(run_id)).ok()?.len();
+            if len != bytes {
+                return None;
+            }
+        }
+        Some(m)
+    }
+}
