@@ -126,7 +126,11 @@ fn remove_tree(path: &Path) -> Result<(), PipelineError> {
 /// with the same bytes.
 pub fn write_inputs(layout: &Layout, inputs: &[(String, String)]) -> Result<(), PipelineError> {
     for (rel, text) in inputs {
-        super::stages::write_if_changed(&layout.dir.join(rel), text.as_bytes())?;
+        let path = layout.dir.join(rel);
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent).map_err(io(parent))?;
+        }
+        super::stages::write_if_changed(&path, text.as_bytes())?;
     }
     Ok(())
 }

@@ -388,10 +388,12 @@ pub fn file_schema<T: Table>(ctx: &FileContext) -> Result<Schema, TableError> {
     let base = arrow_schema::<T>();
     let mut metadata = base.metadata().clone();
     metadata.extend(ctx.provenance.clone());
-    if !T::PARAMETERS {
-        return Ok(base.with_metadata(metadata));
-    }
-    let block = own_block::<T>(&ctx.parameters);
+    // A table without a block lists none (`[]`).
+    let block = if T::PARAMETERS {
+        own_block::<T>(&ctx.parameters)
+    } else {
+        ParameterBlock::none()
+    };
     metadata.insert(PARAMETER_COLUMNS_KEY.to_string(), block.metadata_value());
     block.extend_schema(T::NAME, &base.with_metadata(metadata))
 }
@@ -519,10 +521,12 @@ pub fn concat_parts<T: Table>(
 }
 
 /// The writer properties of a table: zstd level 3, the schema's key-value metadata (sorted),
-/// and the encodings every reader knows (see `schemas/README.md`, "Readers"): dictionary
-/// encoding where it pays, else PLAIN; data page v1, Parquet format 1.0 logical types.
+/// and encodings every reader knows (`schemas/README.md`, "Readers"): PLAIN doubles without a
+/// dictionary (full-mantissa values: a dictionary only adds a page), dictionary encoding for
+/// the other columns (falling back to PLAIN); data page v1, Parquet format 1.0 logical types.
+/// No BYTE_STREAM_SPLIT: fastparquet cannot decode it ("Encoding 9").
 fn writer_properties(schema: &Schema) -> WriterProperties {
-    WriterProperties::builder()
+    let mut props = WriterProperties::builder()
         .set_compression(Compression::ZSTD(
             ZstdLevel::try_new(3).expect("zstd level 3"),
         ))
@@ -537,8 +541,14 @@ fn writer_properties(schema: &Schema) -> WriterProperties {
                 .into_iter()
                 .map(|(k, v)| parquet::file::metadata::KeyValue::new(k.clone(), v.clone()))
                 .collect(),
-        ))
-        .build()
+        ));
+    for f in schema.fields() {
+        if f.data_type() == &DataType::Float64 {
+            let col = parquet::schema::types::ColumnPath::new(vec![f.name().clone()]);
+            props = props.set_column_dictionary_enabled(col, false);
+        }
+    }
+    props.build()
 }
 
 /// Opens `path.tmp`, lets `fill` write batches, closes, syncs (when `sync`) and renames;

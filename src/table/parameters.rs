@@ -212,18 +212,28 @@ impl ParameterBlock {
     }
 
     /// The block of tables analysed from logs alone (no plan): each run's parameters as its
-    /// log states them (text, typed by [`ParameterValue::from_text`]; `seed` unsigned), and its
-    /// solver; a log without parameters adds nothing.
+    /// log states them (text, typed by [`ParameterValue::from_text`]; `seed` unsigned, a value
+    /// that does not fit a run fact's type left null), and its solver; a log without parameters
+    /// adds nothing.
     pub fn from_text_rows(
         runs: &[super::RunRow],
         parameters: &[super::RunParameterRow],
     ) -> Result<ParameterBlock, TableError> {
         let mut by_run: BTreeMap<String, BTreeMap<String, ParameterValue>> = BTreeMap::new();
         for p in parameters {
-            by_run
-                .entry(p.run_id.clone())
-                .or_default()
-                .insert(p.parameter.clone(), ParameterValue::from_text(&p.value));
+            let value = ParameterValue::from_text(&p.value);
+            // A foreign log's run fact that does not fit its fixed type (a seed `abc`) is left
+            // null here; `run_parameters` keeps its text.
+            let fits = LEADING_PARAMETERS
+                .iter()
+                .find(|(name, _)| *name == p.parameter)
+                .is_none_or(|(_, ty)| convert(&value, *ty).is_some());
+            if fits {
+                by_run
+                    .entry(p.run_id.clone())
+                    .or_default()
+                    .insert(p.parameter.clone(), value);
+            }
         }
         for r in runs {
             if let Some(solver) = &r.solver {

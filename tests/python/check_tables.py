@@ -134,11 +134,13 @@ def main():
                     failures.append(f"{name}: fastparquet reads {list(df.columns)} ({len(df)} rows)")
                 # Same values as pyarrow, column by column (floats bit for bit, nulls as nulls).
                 ref = table.to_pandas()
+                import pandas as pd
+
+                def norm(values):
+                    return [None if pd.isna(v) else v for v in values]
+
                 for c, _, _ in all_cols:
-                    a, b = ref[c].tolist(), df[c].tolist()
-                    same = all((x == y) or (x != x and y != y) or (x is None and y != y) or (y is None and x != x)
-                               for x, y in zip(a, b))
-                    if not same:
+                    if norm(ref[c].tolist()) != norm(df[c].tolist()):
                         failures.append(f"{name}: fastparquet reads other values in {c}")
                         break
         checked += 1
