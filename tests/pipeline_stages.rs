@@ -307,7 +307,7 @@ fn a_run_without_a_log_is_a_failed_row_and_the_sweep_goes_on() {
             row.error.as_deref().unwrap().starts_with("simulate: "),
             "{row:?}"
         );
-        assert!(row.config_sha256.is_some() && row.seed.is_some());
+        assert!(row.config_sha256.is_some() && row.run_seed.is_some());
     }
 }
 

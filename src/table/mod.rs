@@ -31,7 +31,7 @@ pub use rows::{
 };
 
 /// The table schema version: bumped when a column is added, removed, renamed or retyped.
-pub const TABLE_SCHEMA_VERSION: &str = "1";
+pub const TABLE_SCHEMA_VERSION: &str = "2";
 
 /// Why a table could not be written or read.
 #[derive(Debug, thiserror::Error)]
