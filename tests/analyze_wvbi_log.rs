@@ -35,7 +35,7 @@ fn example_log_gives_its_oracle_values() {
     let run = &t.runs[0];
     assert_eq!(run.status, "ok", "{:?}", run.error);
     assert_eq!(run.run_id, "example");
-    assert_eq!(run.seed.as_deref(), Some("1"));
+    assert_eq!(run.run_seed, Some(1));
     assert!(run.notes.is_none(), "{:?}", run.notes);
     assert_eq!(t.run_parameters.len(), 2);
     let speed = t
