@@ -12,6 +12,41 @@ use super::layout::{Layout, RUN_TABLES};
 use super::plan_file::PlanFile;
 use crate::log::run::sha256_hex;
 
+/// Where a run folder keeps its copy of the limit curves (every curve the analysis uses).
+pub const INPUT_LIMITS_DIR: &str = "inputs/limits";
+
+/// The path a run folder keeps an input under: `inputs/<kind>/<file name>`.
+pub(crate) fn input_path(kind: &str, file: &str) -> String {
+    let name = Path::new(file)
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .filter(|n| !n.is_empty())
+        .unwrap_or_else(|| format!("{kind}.toml"));
+    format!("inputs/{kind}/{name}")
+}
+
+/// The text of every limit curve the analysis uses: a file of `dir` where it has one of that
+/// name, else the embedded curve.
+pub fn limit_curve_texts(dir: Option<&Path>) -> Result<Vec<(&'static str, String)>, String> {
+    if let Some(d) = dir
+        && !d.is_dir()
+    {
+        return Err(format!("{}: not a folder", d.display()));
+    }
+    crate::analysis::limits::EMBEDDED
+        .iter()
+        .map(|(name, embedded)| {
+            let own = dir.map(|d| d.join(format!("{name}.csv")));
+            match own.filter(|p| p.exists()) {
+                Some(p) => std::fs::read_to_string(&p)
+                    .map(|t| (*name, t))
+                    .map_err(|e| format!("cannot read {}: {e}", p.display())),
+                None => Ok((*name, embedded.to_string())),
+            }
+        })
+        .collect()
+}
+
 /// The format tag of `manifest.json`.
 pub const MANIFEST_FORMAT: &str = "wvbi-manifest/1";
 

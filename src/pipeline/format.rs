@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::PipelineError;
+use super::folder::{INPUT_LIMITS_DIR, input_path, limit_curve_texts};
 use crate::config::{ConfigError, SourceFile};
 pub use crate::report::{LtrRun, ReportSettings};
 use crate::simulate::{EmbeddedFile, RoadSettings, SimulationSettings, WindSettings};
@@ -233,19 +234,6 @@ pub struct Pipeline {
     /// Every input file the plan uses, by its path in a run folder (`inputs/...`) and text: the
     /// bridge, the vehicle and the full set of limit curves the analysis compares with.
     pub inputs: Vec<(String, String)>,
-}
-
-/// Where a run folder keeps its copy of the limit curves (every curve the analysis uses).
-pub const INPUT_LIMITS_DIR: &str = "inputs/limits";
-
-/// The path a run folder keeps an input under: `inputs/<kind>/<file name>`.
-fn input_path(kind: &str, file: &str) -> String {
-    let name = Path::new(file)
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .filter(|n| !n.is_empty())
-        .unwrap_or_else(|| format!("{kind}.toml"));
-    format!("inputs/{kind}/{name}")
 }
 
 /// A `--set key=value` override.
@@ -817,28 +805,6 @@ fn embed(base: &Base, file: &str) -> Result<EmbeddedFile, String> {
         file: file.to_string(),
         text,
     })
-}
-
-/// The text of every limit curve the analysis uses: a file of `dir` where it has one of that
-/// name, else the embedded curve.
-pub fn limit_curve_texts(dir: Option<&Path>) -> Result<Vec<(&'static str, String)>, String> {
-    if let Some(d) = dir
-        && !d.is_dir()
-    {
-        return Err(format!("{}: not a folder", d.display()));
-    }
-    crate::analysis::limits::EMBEDDED
-        .iter()
-        .map(|(name, embedded)| {
-            let own = dir.map(|d| d.join(format!("{name}.csv")));
-            match own.filter(|p| p.exists()) {
-                Some(p) => std::fs::read_to_string(&p)
-                    .map(|t| (*name, t))
-                    .map_err(|e| format!("cannot read {}: {e}", p.display())),
-                None => Ok((*name, embedded.to_string())),
-            }
-        })
-        .collect()
 }
 
 fn section_table<T: Serialize>(settings: &T) -> toml::Table {

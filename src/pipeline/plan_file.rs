@@ -190,7 +190,7 @@ pub fn analysis_options(a: &AnalysisSettings, limits_dir: Option<&Path>) -> Anal
 /// limit curves by content, not by path: a folder moved elsewhere keeps its parts) and the
 /// program version.
 pub fn analysis_sha256(o: &AnalysisOptions) -> String {
-    let curves = super::format::limit_curve_texts(o.limits_dir.as_deref())
+    let curves = super::folder::limit_curve_texts(o.limits_dir.as_deref())
         .map(|c| format!("{c:?}"))
         .unwrap_or_else(|e| e);
     let o = AnalysisOptions {

@@ -386,7 +386,7 @@ fn plan_file(p: &Pipeline, runs: &[PlannedRun]) -> PlanFile {
         pipeline: p.name.clone(),
         thresholds: p.thresholds.clone(),
         analysis: p.analysis.clone(),
-        limits_dir: Some(super::format::INPUT_LIMITS_DIR.to_string()),
+        limits_dir: Some(super::folder::INPUT_LIMITS_DIR.to_string()),
         report: p.report.clone(),
         axes: p
             .axes
