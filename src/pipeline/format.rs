@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::PipelineError;
+use super::folder::{INPUT_LIMITS_DIR, input_path, limit_curve_texts};
 use crate::analysis::SafetySettings;
 use crate::config::{ConfigError, SourceFile};
 pub use crate::report::{LtrRun, ReportSettings};
@@ -224,8 +225,13 @@ pub struct Pipeline {
     pub report: ReportSettings,
     /// `[output]`.
     pub output: OutputSettings,
-    /// The effective document (after `--set`) as canonical TOML, for the output folder.
+    /// The effective document (after `--set`) as canonical TOML, for the output folder: it
+    /// names the folder's copies of the inputs ([`Pipeline::inputs`]), so that the folder
+    /// reruns wherever it is.
     pub effective_toml: String,
+    /// Every input file the plan uses, by its path in a run folder (`inputs/...`) and text: the
+    /// bridge, the vehicle and the full set of limit curves the analysis compares with.
+    pub inputs: Vec<(String, String)>,
 }
 
 /// A `--set key=value` override.
@@ -425,8 +431,15 @@ impl Pipeline {
                 ),
             ));
         }
-        let bridge = embed(&base, &raw.bridge).map_err(|m| at("bridge", m))?;
-        let vehicle = embed(&base, &raw.vehicle).map_err(|m| at("vehicle", m))?;
+        // The run configurations name the inputs by their place in the run folder, whatever
+        // their place here, so that the folder's own pipeline.toml plans the same runs.
+        let mut raw = raw;
+        let mut bridge = embed(&base, &raw.bridge).map_err(|m| at("bridge", m))?;
+        let mut vehicle = embed(&base, &raw.vehicle).map_err(|m| at("vehicle", m))?;
+        bridge.file = input_path("bridge", &raw.bridge);
+        vehicle.file = input_path("vehicle", &raw.vehicle);
+        raw.bridge = bridge.file.clone();
+        raw.vehicle = vehicle.file.clone();
         let wind = section_table(&raw.wind);
         let road = section_table(&raw.road);
         let simulation = section_table(&raw.simulation);
@@ -673,6 +686,16 @@ impl Pipeline {
                 "expected a positive speed".into(),
             ));
         }
+        let mut inputs = vec![
+            (bridge.file.clone(), bridge.text.clone()),
+            (vehicle.file.clone(), vehicle.text.clone()),
+        ];
+        for (name, text) in
+            limit_curve_texts(limits_dir.as_deref()).map_err(|m| at("analysis.limits_dir", m))?
+        {
+            inputs.push((format!("{INPUT_LIMITS_DIR}/{name}.csv"), text));
+        }
+        raw.analysis.limits_dir = Some(INPUT_LIMITS_DIR.to_string());
         let effective_toml = toml::to_string(&raw).expect("a pipeline serialises (plain data)");
         let mut analysis = raw.analysis;
         analysis.safety.zone = super::safety::resolve(
@@ -701,6 +724,7 @@ impl Pipeline {
             report: raw.report,
             output: raw.output,
             effective_toml,
+            inputs,
         })
     }
 

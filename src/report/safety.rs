@@ -40,7 +40,7 @@ pub(super) fn figures(tables: &Path) -> Result<Vec<Figure>, ReportError> {
         .filter(|r| Some((r.group_json.clone(), r.threshold)) == first)
         .collect();
     let threshold = first.as_ref().map_or(1.0, |g| g.1);
-    let seeds: BTreeSet<&str> = rows.iter().filter_map(|r| r.seed.as_deref()).collect();
+    let seeds: BTreeSet<u64> = rows.iter().filter_map(|r| r.seed).collect();
     let first_seed = seeds.iter().next().copied();
     let curve = |criterion: &str, pick: &dyn Fn(&CriticalWindRow) -> bool| -> Vec<(f64, f64)> {
         rows.iter()
@@ -56,7 +56,7 @@ pub(super) fn figures(tables: &Path) -> Result<Vec<Figure>, ReportError> {
             .find(|r| r.criterion == criterion)
             .map_or(criterion.to_string(), |r| describe(r))
     };
-    let seed_row = |r: &CriticalWindRow| r.statistic == "seed" && r.seed.as_deref() == first_seed;
+    let seed_row = |r: &CriticalWindRow| r.statistic == "seed" && r.seed == first_seed;
 
     // Fig. 15b: per seed (one seed) or the statistics over seeds, both criteria.
     let mut series = Vec::new();
@@ -193,7 +193,7 @@ pub(super) fn figures(tables: &Path) -> Result<Vec<Figure>, ReportError> {
         caption: format!(
             "Probabilistic critical wind curve: the basic wind speed at which the fitted fragility curve reaches the chosen probability ({}), stated criterion and, dashed, raw; beside it the single-seed curve of seed {}.",
             statistic.as_deref().unwrap_or("none"),
-            first_seed.unwrap_or("-")
+            first_seed.map_or("-".to_string(), |s| s.to_string())
         ),
         chart: Chart {
             title: "Probabilistic critical wind curve".into(),
