@@ -171,8 +171,25 @@ fn truncated_log_is_analysed_and_flagged() {
     std::fs::write(&cut, &bytes[..bytes.len() * 7 / 10]).unwrap();
     let t = analysis::analyze_logs(&[cut], None, &AnalysisOptions::default());
     let run = &t.runs[0];
-    assert_eq!(run.status, "ok", "{:?}", run.error);
+    // Analysed over what the log keeps, but never `ok`: the rows cover only part of the run.
+    assert_eq!(run.status, "partial", "{:?}", run.error);
     assert!(run.truncated);
+    let notes = run.notes.as_deref().unwrap();
+    assert!(notes.contains("partial run"), "{notes}");
+    // Every channel is kept up to about the cut (chunks follow time across channels): each one
+    // covers more than half of the 10 s run.
+    for topic in [
+        "/bridge/sidewalk/acceleration",
+        "/bridge/control/acceleration",
+        "/vehicle/seat/acceleration",
+        "/vehicle/tyre/force",
+        "/vehicle/position",
+    ] {
+        let at = notes.find(&format!("{topic} 0.000 to ")).unwrap_or_else(|| panic!("{topic}: {notes}"));
+        let rest = &notes[at + topic.len() + " 0.000 to ".len()..];
+        let end_s: f64 = rest[..rest.find(' ').unwrap()].parse().unwrap();
+        assert!(end_s > 5.0 && end_s < 7.5, "{topic} ends at {end_s} s: {notes}");
+    }
     assert_eq!(
         run.run_id, "example",
         "the run's identity survives at the start of the file"
@@ -310,5 +327,93 @@ fn a_log_without_analysed_channels_says_so() {
             .as_deref()
             .unwrap()
             .contains("none of the channels")
+    );
+}
+
+/// The same example log stamped at the default epoch (2000-01-01) and at the Unix epoch: the log
+/// times differ by the epoch, and every analysis row is the same (the analysis counts time from
+/// the run's epoch, exactly).
+#[test]
+fn an_absolute_epoch_changes_no_result() {
+    use wvbi::log::{LogEpoch, LogReader};
+    let dir = tempfile::tempdir().unwrap();
+    let ex = ExampleLog {
+        duration_s: 6.0,
+        ..ExampleLog::default()
+    };
+    let at_zero = dir.path().join("zero.mcap");
+    ex.write(&at_zero).unwrap();
+    let epoch = LogEpoch::default();
+    assert_eq!(epoch.as_str(), "2000-01-01T00:00:00Z");
+    let mut meta = ex.run_metadata();
+    meta.log_epoch_ns = epoch.unix_ns();
+    let stamped = dir.path().join("stamped.mcap");
+    ex.write_run(&stamped, &meta, &ex.config_toml()).unwrap();
+    let reader = LogReader::open(&stamped).unwrap();
+    let seat = reader.read_channel("/vehicle/seat/acceleration").unwrap();
+    assert_eq!(seat.time_ns[0], 946_684_800_000_000_000);
+    assert_eq!(
+        seat.time_ns[1],
+        946_684_800_000_000_000 + wvbi::log::step_time_ns(1, ex.rate_hz)
+    );
+    assert_eq!(reader.attachments()[0].log_time, 946_684_800_000_000_000);
+    assert_eq!(
+        reader.run_record().unwrap().unwrap().run.log_epoch_ns,
+        epoch.unix_ns()
+    );
+    let options = AnalysisOptions::default();
+    let a = analysis::analyze_logs(&[at_zero], None, &options);
+    let b = analysis::analyze_logs(&[stamped], None, &options);
+    assert_eq!(a.runs[0].status, "ok");
+    assert_eq!(b.runs[0].status, "ok", "{:?}", b.runs[0].notes);
+    assert_eq!(a.runs[0].notes, b.runs[0].notes);
+    let rows = |t: &analysis::Tables| {
+        format!(
+            "{:?}{:?}{:?}{:?}{:?}",
+            t.comfort, t.third_octave, t.peak_envelope, t.spectra, t.safety
+        )
+    };
+    assert!(!a.comfort.is_empty() && !a.safety.is_empty());
+    assert_eq!(rows(&a), rows(&b));
+}
+
+/// A complete log whose seat channel stops early (the writer wrote less of it) is `partial`,
+/// with the channel named.
+#[test]
+fn a_channel_ending_early_makes_the_run_partial() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("short_seat.mcap");
+    let mut w = RunLogWriter::create(&path, &RunMetadata::default(), "").unwrap();
+    let seat = w
+        .add_channel(ChannelSpec::reserved(
+            Reserved::SeatAcceleration,
+            100.0,
+            vec![],
+        ))
+        .unwrap();
+    let position = w
+        .add_channel(ChannelSpec::reserved(
+            Reserved::VehiclePosition,
+            100.0,
+            vec![],
+        ))
+        .unwrap();
+    for k in 0..1000u64 {
+        let t = wvbi::log::step_time_ns(k, 100.0);
+        if k < 400 {
+            let s = (2.0 * PI * 4.0 * k as f64 / 100.0).sin();
+            w.write(seat, t, &[s, 0.5 * s]).unwrap();
+        }
+        w.write(position, t, &[k as f64 * 0.1]).unwrap();
+    }
+    w.finish().unwrap();
+    let t = analysis::analyze_logs(&[path], None, &AnalysisOptions::default());
+    let run = &t.runs[0];
+    assert_eq!(run.status, "partial", "{:?}", run.error);
+    assert!(!run.truncated);
+    let notes = run.notes.as_deref().unwrap();
+    assert!(
+        notes.contains("channels end early: /vehicle/seat/acceleration 0.000 to 3.990 s (400 messages)"),
+        "{notes}"
     );
 }

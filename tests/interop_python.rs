@@ -108,6 +108,55 @@ fn python_mcap_reader_decodes_our_logs() {
     run_script("check_log.py", &[log.as_os_str(), expected.as_os_str()]);
 }
 
+/// A log cut at 25 %, 50 % and 75 % of its bytes: the Python stream reader finds every channel
+/// up to about the cut (the writer's chunks follow time across channels), and wvbi's analysis
+/// calls the run `partial`, with the time each channel covers.
+#[test]
+fn python_mcap_reader_finds_every_channel_up_to_the_cut() {
+    if !python_ready("mcap, mcap_ros2") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("example.mcap");
+    let example = ExampleLog {
+        duration_s: 8.0,
+        ..ExampleLog::default()
+    };
+    example.write(&log).unwrap();
+    let reader = LogReader::open(&log).unwrap();
+    let mut channels = BTreeMap::new();
+    for c in reader.channels() {
+        channels.insert(
+            c.topic.clone(),
+            json!(reader.read_channel(&c.topic).unwrap().time_ns),
+        );
+    }
+    // One writer window (1 s) plus two samples.
+    let tolerance_ns = 1_000_000_000 + 2 * wvbi::log::step_time_ns(1, example.rate_hz);
+    let expected = dir.path().join("expected.json");
+    std::fs::write(
+        &expected,
+        serde_json::to_vec(&json!({"tolerance_ns": tolerance_ns, "channels": channels})).unwrap(),
+    )
+    .unwrap();
+    let bytes = std::fs::read(&log).unwrap();
+    for percent in [25, 50, 75] {
+        let cut = dir.path().join(format!("cut{percent}.mcap"));
+        std::fs::write(&cut, &bytes[..bytes.len() * percent / 100]).unwrap();
+        run_script(
+            "check_truncated_log.py",
+            &[cut.as_os_str(), expected.as_os_str()],
+        );
+        let t = analysis::analyze_logs(&[cut], None, &AnalysisOptions::default());
+        let run = &t.runs[0];
+        assert_eq!(run.status, "partial", "{percent} %: {:?}", run.error);
+        let notes = run.notes.as_deref().unwrap();
+        for topic in ["/vehicle/seat/acceleration", "/vehicle/tyre/force", "/vehicle/position"] {
+            assert!(notes.contains(&format!("{topic} 0.000 to ")), "{notes}");
+        }
+    }
+}
+
 #[test]
 fn pyarrow_and_duckdb_read_every_table_with_the_documented_types() {
     if !python_ready("pyarrow") {

@@ -47,6 +47,7 @@ fn every_reserved_channel_round_trips_bit_exact() {
             ("basic_wind_speed_mps".into(), "20".into()),
             ("vehicle_speed_kmh".into(), "60".into()),
         ]),
+        log_epoch_ns: 0,
     };
     let config = "[sweep]\nseed = 123\n";
     let mut log = RunLogWriter::create(&path, &run, config).unwrap();
@@ -135,6 +136,77 @@ fn chunks_hold_one_channel_each() {
     }
     assert_eq!(summary.metadata_indexes.len(), 1);
     assert_eq!(summary.attachment_indexes.len(), 1);
+}
+
+/// Chunks follow time across channels: in file order, each chunk starts in the same 1 s window
+/// as the one before it or in a later one, and every window holds one chunk of every channel.
+#[test]
+fn chunks_follow_time_across_channels() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("ex.mcap");
+    let example = ExampleLog {
+        duration_s: 4.5,
+        ..ExampleLog::default()
+    };
+    example.write(&path).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let mut chunks = summary.chunk_indexes.clone();
+    chunks.sort_by_key(|c| c.chunk_start_offset);
+    let window = |c: &mcap::records::ChunkIndex| c.message_start_time / 1_000_000_000;
+    for pair in chunks.windows(2) {
+        assert!(window(&pair[1]) >= window(&pair[0]), "{pair:?}");
+        // A chunk never spans two windows.
+        assert_eq!(pair[0].message_end_time / 1_000_000_000, window(&pair[0]));
+    }
+    let channels = summary.channels.len();
+    let windows = 5; // 0-1, ..., 4-4.5 s
+    assert_eq!(chunks.len(), channels * windows);
+    for w in 0..windows as u64 {
+        let mut ids: Vec<u16> = chunks
+            .iter()
+            .filter(|c| window(c) == w)
+            .flat_map(|c| c.message_index_offsets.keys().copied())
+            .collect();
+        ids.sort();
+        ids.dedup();
+        assert_eq!(ids.len(), channels, "window {w}");
+    }
+}
+
+/// A log cut anywhere keeps every channel up to about the cut (one 1 s window).
+#[test]
+fn a_cut_log_keeps_every_channel_up_to_the_cut() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("full.mcap");
+    ExampleLog {
+        duration_s: 8.0,
+        ..ExampleLog::default()
+    }
+    .write(&path)
+    .unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let full = LogReader::open(&path).unwrap();
+    for percent in [10, 25, 50, 75, 95] {
+        let cut = dir.path().join(format!("cut{percent}.mcap"));
+        std::fs::write(&cut, &bytes[..bytes.len() * percent / 100]).unwrap();
+        let r = LogReader::open(&cut).unwrap();
+        let mut ends = BTreeMap::new();
+        for c in full.channels() {
+            let d = r.read_channel(&c.topic).unwrap();
+            let all = full.read_channel(&c.topic).unwrap();
+            assert!(!d.is_empty(), "{percent} %: {} has no message", c.topic);
+            assert_eq!(d.time_ns[..], all.time_ns[..d.len()], "{}", c.topic);
+            ends.insert(c.topic.clone(), *d.time_ns.last().unwrap());
+        }
+        let latest = *ends.values().max().unwrap();
+        for (topic, end) in &ends {
+            assert!(
+                latest - end <= 1_000_000_000 + 10_000_000,
+                "{percent} %: {topic} ends at {end} ns, the latest channel at {latest} ns"
+            );
+        }
+    }
 }
 
 #[test]

@@ -36,6 +36,7 @@ fn synthetic_logs(p: &Pipeline, dir: &Path, skip: &[usize]) {
             seed: r.config.seed,
             solver: "synthetic".into(),
             parameters: r.parameter_texts(),
+            log_epoch_ns: r.config.simulation.log_epoch_utc.unix_ns(),
         };
         ExampleLog {
             ltr_amplitude: amplitude(r.config.basic_wind_speed_mps, r.config.vehicle_speed_kmh),

@@ -86,9 +86,38 @@ impl VehiclePath {
     }
 }
 
+/// The time one channel (or mapped signal) of a log covers, s since the run's start (the log
+/// epoch of a wvbi log, the Unix epoch otherwise).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Coverage {
+    /// The topic (or the mapped signal).
+    pub what: String,
+    /// Messages read.
+    pub messages: usize,
+    /// First and last message time, s (None without messages).
+    pub span_s: Option<(f64, f64)>,
+    /// The channel's sample period, s (when known).
+    pub period_s: Option<f64>,
+}
+
+impl std::fmt::Display for Coverage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.span_s {
+            Some((a, b)) => write!(
+                f,
+                "{} {:.3} to {:.3} s ({} messages)",
+                self.what, a, b, self.messages
+            ),
+            None => write!(f, "{} no messages", self.what),
+        }
+    }
+}
+
 /// Everything the metrics need from one log.
 #[derive(Clone, Debug, Default)]
 pub struct Extracted {
+    /// The time each analysed channel covers.
+    pub coverage: Vec<Coverage>,
     /// Acceleration signals.
     pub signals: Vec<Signal>,
     /// Tyre forces (wvbi logs).
@@ -213,8 +242,22 @@ fn regularise(
     })
 }
 
-fn times_s(time_ns: &[u64]) -> Vec<f64> {
-    time_ns.iter().map(|&t| t as f64 * 1e-9).collect()
+/// Log time in s since `epoch_ns` (exact integer difference first, so that an epoch of 1e18 ns
+/// costs no precision).
+fn seconds_since(time_ns: u64, epoch_ns: u64) -> f64 {
+    (i128::from(time_ns) - i128::from(epoch_ns)) as f64 * 1e-9
+}
+
+fn times_s(time_ns: &[u64], epoch_ns: u64) -> Vec<f64> {
+    time_ns.iter().map(|&t| seconds_since(t, epoch_ns)).collect()
+}
+
+/// The log time of the run's start: the `wvbi.run` epoch of a wvbi log, else 0 (the Unix epoch).
+pub fn log_epoch_ns(reader: &LogReader) -> u64 {
+    match reader.run_record() {
+        Some(Ok(r)) => r.run.log_epoch_ns,
+        _ => 0,
+    }
 }
 
 /// The reserved channels of a wvbi log that the analysis reads.
@@ -238,9 +281,18 @@ pub fn from_wvbi_log(
         .collect();
     let topics: Vec<&str> = present.iter().map(|r| r.topic()).collect();
     let data = reader.read_channels(&topics)?;
+    let epoch_ns = log_epoch_ns(reader);
     let mut out = Extracted::default();
     for (r, d) in present.iter().zip(data) {
         let topic = r.topic();
+        out.coverage.push(Coverage {
+            what: topic.to_string(),
+            messages: d.len(),
+            span_s: d.time_ns.first().zip(d.time_ns.last()).map(|(&a, &b)| {
+                (seconds_since(a, epoch_ns), seconds_since(b, epoch_ns))
+            }),
+            period_s: (d.spec.sample_rate_hz > 0.0).then(|| 1.0 / d.spec.sample_rate_hz),
+        });
         let columns = d.columns();
         if d.len() < 2 {
             out.notes
@@ -249,7 +301,7 @@ pub fn from_wvbi_log(
         }
         let mut grid = regularise(
             topic,
-            times_s(&d.time_ns),
+            times_s(&d.time_ns, epoch_ns),
             columns,
             Some(d.spec.sample_rate_hz),
             target_hz.filter(|_| *r != Reserved::VehiclePosition),
@@ -420,6 +472,7 @@ pub fn from_map(reader: &LogReader, map: &ChannelMap) -> Result<Extracted, Analy
         by_topic.entry(s.topic.as_str()).or_default().push(s);
     }
     let mut out = Extracted::default();
+    let epoch_ns = log_epoch_ns(reader);
     let sig_err = |s: &MappedSignal, message: String| AnalysisError::Map {
         map: map.path.clone(),
         signal: s.index,
@@ -486,7 +539,7 @@ pub fn from_map(reader: &LogReader, map: &ChannelMap) -> Result<Extracted, Analy
                     let x = number_at(&value, &s.path).and_then(|x| {
                         let t = match &s.time_path {
                             Some(tp) => time_at(&value, tp, s.time_to_s)?,
-                            None => log_time as f64 * 1e-9,
+                            None => seconds_since(log_time, epoch_ns),
                         };
                         Ok((t, x))
                     });
@@ -513,6 +566,17 @@ pub fn from_map(reader: &LogReader, map: &ChannelMap) -> Result<Extracted, Analy
         }
         for (k, s) in signals.iter().enumerate() {
             let what = format!("signal[{}] {} `{}`", s.index, s.topic, s.field);
+            let (lo, hi) = times[k]
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &t| {
+                    (a.min(t), b.max(t))
+                });
+            out.coverage.push(Coverage {
+                what: what.clone(),
+                messages: times[k].len(),
+                span_s: (lo <= hi).then_some((lo, hi)),
+                period_s: map.rate_hz.filter(|r| *r > 0.0).map(|r| 1.0 / r),
+            });
             let grid = regularise(
                 &what,
                 std::mem::take(&mut times[k]),

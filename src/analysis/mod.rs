@@ -4,9 +4,12 @@
 //! - [`map`]: the channel map for logs wvbi did not write.
 //! - [`metrics`]: signals to rows, through `crate::signal` (weightings, bands, spectra, limits).
 //!
-//! One log's failure never stops the others: [`analyze_logs`] gives every log a `runs` row, `ok`
-//! or `failed` with its error. A signal with NaN or infinite samples is left out of the metrics
-//! and the run's `notes` say which and where (the other signals are analysed).
+//! One log's failure never stops the others: [`analyze_logs`] gives every log a `runs` row, `ok`,
+//! `partial` or `failed` with its error. `partial`: the rows were computed but cover less than the
+//! run: the log is truncated, or some analysed channel ends before the others (see
+//! [`Status`]); the notes give the time each channel covers. A signal with NaN or infinite
+//! samples is left out of the metrics and the run's `notes` say which and where (the other
+//! signals are analysed).
 
 pub mod extract;
 pub mod limits;
@@ -17,12 +20,55 @@ use std::path::{Path, PathBuf};
 
 use crate::log::{LogError, LogReader};
 use crate::table::{
-    self, ComfortRow, PeakEnvelopeRow, RunParameterRow, RunRow, SafetyRow, SpectrumRow, TableError,
+    self, ComfortRow, Table, PeakEnvelopeRow, RunParameterRow, RunRow, SafetyRow, SpectrumRow, TableError,
     ThirdOctaveRow,
 };
 
 pub use map::ChannelMap;
 pub use metrics::AnalysisOptions;
+
+/// The `status` of a `runs` row.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    /// Analysed over the whole run.
+    Ok,
+    /// Analysed, but the log is truncated or a channel ends early: the rows cover only the time
+    /// the notes give per channel. Not used by the sweep tables' aggregates (critical wind).
+    Partial,
+    /// Not analysed; `error` says why.
+    Failed,
+}
+
+impl Status {
+    /// The text in the `status` column.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Ok => "ok",
+            Status::Partial => "partial",
+            Status::Failed => "failed",
+        }
+    }
+}
+
+/// The channels that end early: more than two sample periods (or 1 % of the longest span,
+/// when that is more) before the channel that ends last.
+fn ending_early(coverage: &[extract::Coverage]) -> Vec<&extract::Coverage> {
+    let spans: Vec<(f64, f64)> = coverage.iter().filter_map(|c| c.span_s).collect();
+    let Some(last_end) = spans.iter().map(|s| s.1).reduce(f64::max) else {
+        return Vec::new();
+    };
+    let longest = spans.iter().map(|s| s.1 - s.0).fold(0.0, f64::max);
+    coverage
+        .iter()
+        .filter(|c| match c.span_s {
+            None => true,
+            Some((_, end)) => {
+                let slack = (2.0 * c.period_s.unwrap_or(0.0)).max(0.01 * longest);
+                end < last_end - slack
+            }
+        })
+        .collect()
+}
 
 /// Why a log could not be analysed.
 #[derive(Debug, thiserror::Error)]
@@ -80,6 +126,42 @@ impl Tables {
         self.peak_envelope.extend(other.peak_envelope);
         self.spectra.extend(other.spectra);
         self.safety.extend(other.safety);
+    }
+
+    /// Writes every table as `dir/<table>.parquet` (each atomically, unsynced: staging parts).
+    fn write_parts(&self, dir: &Path) -> Result<(), TableError> {
+        let p = |name: &str| dir.join(format!("{name}.parquet"));
+        table::write_part_to(&p(RunRow::NAME), &self.runs)?;
+        table::write_part_to(&p(RunParameterRow::NAME), &self.run_parameters)?;
+        table::write_part_to(&p(ComfortRow::NAME), &self.comfort)?;
+        table::write_part_to(&p(ThirdOctaveRow::NAME), &self.third_octave)?;
+        table::write_part_to(&p(PeakEnvelopeRow::NAME), &self.peak_envelope)?;
+        table::write_part_to(&p(SpectrumRow::NAME), &self.spectra)?;
+        table::write_part_to(&p(SafetyRow::NAME), &self.safety)?;
+        Ok(())
+    }
+
+    /// Concatenates the parts of [`Tables::write_parts`] folders, in order, into every table
+    /// under `out_dir/tables/`; returns the paths.
+    fn concat(dirs: &[PathBuf], out_dir: &Path) -> Result<Vec<PathBuf>, TableError> {
+        fn one<T: Table>(dirs: &[PathBuf], out_dir: &Path) -> Result<PathBuf, TableError> {
+            let parts: Vec<PathBuf> = dirs
+                .iter()
+                .map(|d| d.join(format!("{}.parquet", T::NAME)))
+                .collect();
+            let path = table::table_path(out_dir, T::NAME);
+            table::concat_parts::<T>(&parts, &path)?;
+            Ok(path)
+        }
+        Ok(vec![
+            one::<RunRow>(dirs, out_dir)?,
+            one::<RunParameterRow>(dirs, out_dir)?,
+            one::<ComfortRow>(dirs, out_dir)?,
+            one::<ThirdOctaveRow>(dirs, out_dir)?,
+            one::<PeakEnvelopeRow>(dirs, out_dir)?,
+            one::<SpectrumRow>(dirs, out_dir)?,
+            one::<SafetyRow>(dirs, out_dir)?,
+        ])
     }
 
     /// Writes every table under `out_dir/tables/` (each atomically); returns the paths.
@@ -210,12 +292,32 @@ pub fn analyze_log(path: &Path, map: Option<&ChannelMap>, options: &AnalysisOpti
             Some(m) => extract::from_map(&reader, m)?,
             None => extract::from_wvbi_log(&reader, None)?,
         };
-        metrics::rows(&row.run_id, extracted, options)
+        let coverage = extracted.coverage.clone();
+        metrics::rows(&row.run_id, extracted, options).map(|(t, n)| (t, n, coverage))
     })();
     match result {
-        Ok((tables, more_notes)) => {
+        Ok((tables, more_notes, coverage)) => {
             notes.extend(more_notes);
-            row.status = "ok".into();
+            let early = ending_early(&coverage);
+            let status = if row.truncated || !early.is_empty() {
+                Status::Partial
+            } else {
+                Status::Ok
+            };
+            if status == Status::Partial {
+                let list = |c: &[&extract::Coverage]| {
+                    c.iter().map(|c| c.to_string()).collect::<Vec<_>>().join(", ")
+                };
+                if !early.is_empty() {
+                    notes.push(format!("channels end early: {}", list(&early)));
+                }
+                let all: Vec<&extract::Coverage> = coverage.iter().collect();
+                notes.push(format!(
+                    "partial run: the rows cover only the time each channel has: {}",
+                    list(&all)
+                ));
+            }
+            row.status = status.as_str().into();
             out.extend(tables);
         }
         Err(e) => {
@@ -246,4 +348,96 @@ pub fn analyze_logs(
         all.extend(p);
     }
     all
+}
+
+/// Logs analysed together before their rows are written out: bounds the rows in memory whatever
+/// the number of logs (a fixed count, not the thread count, so the bytes never depend on it).
+pub const STREAM_BATCH_LOGS: usize = 16;
+
+/// What [`analyze_logs_to`] did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StreamedAnalysis {
+    /// Logs analysed.
+    pub logs: usize,
+    /// Runs per status (`ok`, `partial`, `failed`).
+    pub ok: usize,
+    /// See `ok`.
+    pub partial: usize,
+    /// See `ok`.
+    pub failed: usize,
+    /// The tables written.
+    pub tables: Vec<PathBuf>,
+    /// Two logs of the same run id (both are kept, each row with its `log_path`).
+    pub warnings: Vec<String>,
+}
+
+/// Analyses logs like [`analyze_logs`] and writes every table under `out_dir/tables/`, streaming:
+/// the logs are analysed [`STREAM_BATCH_LOGS`] at a time (in parallel within a batch), each
+/// batch's rows go to staging parts under `out_dir/tables/.analyze-staging-<pid>/`, and the parts are
+/// concatenated into the tables at the end (one record batch in memory at a time), so memory
+/// stays bounded whatever the number of logs. `on_run` sees every `runs` row in the order of
+/// `paths`. The tables are written atomically; the staging folder is removed.
+pub fn analyze_logs_to(
+    paths: &[PathBuf],
+    map: Option<&ChannelMap>,
+    options: &AnalysisOptions,
+    out_dir: &Path,
+    mut on_run: impl FnMut(&RunRow),
+) -> Result<StreamedAnalysis, TableError> {
+    use rayon::prelude::*;
+    let staging = out_dir
+        .join("tables")
+        .join(format!(".analyze-staging-{}", std::process::id()));
+    let io = |path: &Path, source| TableError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    if staging.exists() {
+        std::fs::remove_dir_all(&staging).map_err(|e| io(&staging, e))?;
+    }
+    let mut summary = StreamedAnalysis::default();
+    let mut first_path: std::collections::HashMap<String, String> = Default::default();
+    let mut batches = Vec::new();
+    let result = (|| {
+        for (k, group) in paths.chunks(STREAM_BATCH_LOGS).enumerate() {
+            let parts: Vec<Tables> = group
+                .par_iter()
+                .map(|p| analyze_log(p, map, options))
+                .collect();
+            let mut batch = Tables::default();
+            for p in parts {
+                batch.extend(p);
+            }
+            for r in &batch.runs {
+                summary.logs += 1;
+                match r.status.as_str() {
+                    "ok" => summary.ok += 1,
+                    "partial" => summary.partial += 1,
+                    _ => summary.failed += 1,
+                }
+                if let Some(first) = first_path.get(&r.run_id) {
+                    summary.warnings.push(format!(
+                        "run id {} appears in two logs, {first} and {}: both are kept (tell them apart by log_path)",
+                        r.run_id, r.log_path
+                    ));
+                } else {
+                    first_path.insert(r.run_id.clone(), r.log_path.clone());
+                }
+                on_run(r);
+            }
+            let dir = staging.join(format!("batch-{k:06}"));
+            batch.write_parts(&dir)?;
+            batches.push(dir);
+        }
+        if batches.is_empty() {
+            let dir = staging.join("batch-empty");
+            Tables::default().write_parts(&dir)?;
+            batches.push(dir);
+        }
+        Tables::concat(&batches, out_dir)
+    })();
+    let cleanup = std::fs::remove_dir_all(&staging);
+    summary.tables = result?;
+    cleanup.map_err(|e| io(&staging, e))?;
+    Ok(summary)
 }

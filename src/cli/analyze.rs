@@ -59,28 +59,28 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         max_rate_hz: args.max_rate_hz,
         ..AnalysisOptions::default()
     };
-    let tables = analysis::analyze_logs(&args.logs, map.as_ref(), &options);
-    let written = tables
-        .write(&args.out)
-        .with_context(|| format!("cannot write the tables under {}", args.out.display()))?;
-    let failed = tables.runs.iter().filter(|r| r.status != "ok").count();
-    for r in &tables.runs {
+    let streamed = analysis::analyze_logs_to(&args.logs, map.as_ref(), &options, &args.out, |r| {
         match &r.error {
-            Some(e) => eprintln!("failed: {} ({}): {e}", r.log_path, r.run_id),
-            None => eprintln!("ok: {} ({})", r.log_path, r.run_id),
+            Some(e) => eprintln!("{}: {} ({}): {e}", r.status, r.log_path, r.run_id),
+            None => eprintln!("{}: {} ({})", r.status, r.log_path, r.run_id),
         }
         if let Some(n) = &r.notes {
             eprintln!("  note: {n}");
         }
+    })
+    .with_context(|| format!("cannot write the tables under {}", args.out.display()))?;
+    for w in &streamed.warnings {
+        eprintln!("warning: {w}");
     }
     eprintln!(
-        "{} logs analysed, {} failed; {} tables in {}",
-        tables.runs.len(),
-        failed,
-        written.len(),
+        "{} logs analysed, {} failed, {} partial (truncated or channels ending early); {} tables in {}",
+        streamed.logs,
+        streamed.failed,
+        streamed.partial,
+        streamed.tables.len(),
         args.out.join("tables").display()
     );
-    if failed == tables.runs.len() {
+    if streamed.failed == streamed.logs {
         anyhow::bail!("every log failed (see above); the runs table says why");
     }
     Ok(())

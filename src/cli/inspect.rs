@@ -60,6 +60,9 @@ fn units_of(channel: &wvbi::log::ChannelInfo) -> String {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let log = LogReader::open(&args.input)
         .with_context(|| format!("cannot inspect {}", args.input.display()))?;
+    // Times are shown since the run's start: the log epoch of a wvbi log, else the Unix epoch.
+    let epoch_ns = wvbi::analysis::extract::log_epoch_ns(&log);
+    let since_s = |t: u64| (i128::from(t) - i128::from(epoch_ns)) as f64 * 1e-9;
     let mut rows = Vec::new();
     for c in log.channels() {
         let range_ns = log.time_range(&c.topic)?;
@@ -103,8 +106,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     "message_count": r.messages,
                     "sample_rate_hz": r.declared_rate_hz,
                     "measured_rate_hz": r.measured_rate_hz,
-                    "start_time_s": r.range_ns.map(|(a, _)| a as f64 * 1e-9),
-                    "end_time_s": r.range_ns.map(|(_, b)| b as f64 * 1e-9),
+                    "start_time_s": r.range_ns.map(|(a, _)| since_s(a)),
+                    "end_time_s": r.range_ns.map(|(_, b)| since_s(b)),
                     "units": r.units,
                     "entries": r.entries,
                     "metadata": r.metadata,
@@ -115,6 +118,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "path": args.input.display().to_string(),
             "indexed": log.is_indexed(),
             "truncated": log.truncation().map(|t| t.to_string()),
+            "log_epoch_ns": epoch_ns,
             "channels": channels,
             "metadata": log.metadata().iter().map(|m| json!({"name": m.name, "entries": m.entries})).collect::<Vec<_>>(),
             "attachments": log.attachments().iter().map(|a| json!({
@@ -128,6 +132,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(t) = log.truncation() {
         println!("warning: {t}");
     }
+    println!("log epoch: {epoch_ns} ns since 1970-01-01T00:00:00Z (time_s below counts from it)");
     println!("\nchannels ({}):", rows.len());
     let w = rows.iter().map(|r| r.topic.len()).max().unwrap_or(5).max(5);
     let ws = rows
@@ -147,7 +152,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             (None, None) => "-".into(),
         };
         let range = r.range_ns.map_or("-".to_string(), |(a, b)| {
-            format!("{:.3}..{:.3}", a as f64 * 1e-9, b as f64 * 1e-9)
+            format!("{:.3}..{:.3}", since_s(a), since_s(b))
         });
         println!(
             "  {:<w$}  {:<ws$}  {:<14}  {:>9}  {:>10}  {:>19}  {:>7}  {}",

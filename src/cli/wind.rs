@@ -101,6 +101,8 @@ fn write_log(
         seed: cfg.seed,
         solver: "veers".into(),
         parameters,
+        // The run logs' default epoch: viewers place the field in time the same way.
+        log_epoch_ns: wvbi::log::LogEpoch::default().unix_ns(),
     };
     // Full-mantissa floats barely compress: zstd level 1, and blocks of a minute of field
     // (chunks of a few hundred kB) rather than the default second.

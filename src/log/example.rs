@@ -108,6 +108,7 @@ impl ExampleLog {
                 ("vehicle_speed_kmh".to_string(), "60".to_string()),
             ]
             .into(),
+            log_epoch_ns: 0,
         }
     }
 

@@ -14,6 +14,7 @@
 //! message (arrays over labelled entries).
 
 pub mod cdr;
+pub mod epoch;
 pub mod example;
 pub mod reader;
 pub mod registry;
@@ -24,6 +25,7 @@ pub mod writer;
 
 use std::path::PathBuf;
 
+pub use epoch::{DEFAULT_LOG_EPOCH_UTC, LogEpoch};
 pub use reader::{AttachmentInfo, ChannelData, ChannelInfo, LogReader, MetadataRecord, Truncation};
 pub use registry::{ChannelSpec, RESERVED, Reserved, ReservedChannel};
 pub use run::{RunMetadata, RunRecord};
@@ -79,4 +81,19 @@ pub enum LogError {
     /// The `wvbi.run` record is incomplete.
     #[error("run metadata: {message}")]
     BadRunMetadata { message: String },
+}
+
+impl LogError {
+    /// Whether the file system failed (a full disk, a read-only folder), as opposed to the log's
+    /// content: the run itself is not at fault and can be written again once the disk allows.
+    pub fn is_io(&self) -> bool {
+        matches!(
+            self,
+            LogError::Io { .. }
+                | LogError::Mcap {
+                    source: mcap::McapError::Io(_),
+                    ..
+                }
+        )
+    }
 }

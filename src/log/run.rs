@@ -11,6 +11,7 @@
 //! | `program_version` | [`crate::PROGRAM_VERSION`] of the writer |
 //! | `log_schema_version` | [`super::LOG_SCHEMA_VERSION`] |
 //! | `config_sha256` | sha256 (hex) of the attachment `run.toml`, byte for byte |
+//! | `log_epoch_ns` | the log time of simulation time 0, ns since the Unix epoch ([`super::epoch`]; absent in older logs: 0) |
 //! | `param.<name>` | every sweep parameter, e.g. `param.basic_wind_speed_mps` = `20` |
 
 use std::collections::BTreeMap;
@@ -26,6 +27,8 @@ pub const RUN_METADATA_NAME: &str = "wvbi.run";
 pub const CONFIG_ATTACHMENT_NAME: &str = "run.toml";
 /// Its media type.
 pub const CONFIG_MEDIA_TYPE: &str = "application/toml";
+/// The `wvbi.run` key of the log epoch.
+pub const LOG_EPOCH_KEY: &str = "log_epoch_ns";
 /// The prefix of sweep parameter keys in `wvbi.run`.
 pub const PARAM_PREFIX: &str = "param.";
 
@@ -40,6 +43,9 @@ pub struct RunMetadata {
     pub solver: String,
     /// Every sweep parameter, name (with unit suffix, `basic_wind_speed_mps`) to value.
     pub parameters: BTreeMap<String, String>,
+    /// The log time of simulation time 0, ns since the Unix epoch: the writer stamps every
+    /// message `log_epoch_ns + time` (0 by default here; runs take `simulation.log_epoch_utc`).
+    pub log_epoch_ns: u64,
 }
 
 /// The `wvbi.run` record as read back from a log.
@@ -79,6 +85,7 @@ impl RunMetadata {
         m.insert("solver".into(), self.solver.clone());
         m.insert("program_version".into(), crate::PROGRAM_VERSION.into());
         m.insert("log_schema_version".into(), LOG_SCHEMA_VERSION.into());
+        m.insert(LOG_EPOCH_KEY.into(), self.log_epoch_ns.to_string());
         m.insert(
             "config_sha256".into(),
             sha256_hex(resolved_config_toml.as_bytes()),
@@ -105,6 +112,14 @@ impl RunRecord {
         let seed = seed_text.parse().map_err(|_| LogError::BadRunMetadata {
             message: format!("seed `{seed_text}` is not an unsigned integer"),
         })?;
+        let log_epoch_ns = match rest.remove(LOG_EPOCH_KEY) {
+            None => 0,
+            Some(text) => text.parse().map_err(|_| LogError::BadRunMetadata {
+                message: format!(
+                    "{LOG_EPOCH_KEY} `{text}` is not an unsigned integer (ns since the Unix epoch)"
+                ),
+            })?,
+        };
         let mut parameters = BTreeMap::new();
         let mut other = BTreeMap::new();
         for (k, v) in rest {
@@ -123,6 +138,7 @@ impl RunRecord {
                 seed,
                 solver,
                 parameters,
+                log_epoch_ns,
             },
             program_version,
             log_schema_version,
@@ -151,6 +167,7 @@ mod tests {
             seed: 42,
             solver: "hht-alpha/modal".into(),
             parameters: [("basic_wind_speed_mps".to_string(), "20".to_string())].into(),
+            log_epoch_ns: 946_684_800_000_000_000,
         };
         let rec = RunRecord::from_record(&meta.to_record("a = 1\n")).unwrap();
         assert_eq!(rec.run, meta);

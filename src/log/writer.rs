@@ -17,9 +17,18 @@
 //! ```
 //!
 //! Layout: the `wvbi.run` metadata and the `run.toml` attachment first (so that a truncated log
-//! still has them), then zstd chunks that each hold one channel: every channel buffers about a
-//! second of messages (or 4 MiB) and then writes them as its own chunk. The summary carries every
-//! index (chunk, message, metadata, attachment, statistics). zstd runs in the calling thread.
+//! still has them), then zstd chunks that each hold one channel's messages of one time window
+//! (1 s of simulation time by default). Windows follow each other in time across channels: when
+//! a message falls past the open window, every channel writes its buffered messages as its own
+//! chunk (in the order the channels were added) and the next window opens. A log cut anywhere
+//! therefore keeps every channel up to about one window before the cut, and reading one channel
+//! still decompresses only that channel's chunks. A channel whose buffer reaches 4 MiB within a
+//! window writes it early. The summary carries every index (chunk, message, metadata, attachment,
+//! statistics). zstd runs in the calling thread.
+//!
+//! Log time = the run's epoch ([`RunMetadata::log_epoch_ns`], see [`super::epoch`]) + the time
+//! given to [`RunLogWriter::write`] (simulation time); the `run.toml` attachment is stamped at
+//! the epoch.
 //!
 //! An unfinished writer (an error, a panic, a drop without `finish`) leaves only
 //! `NAME.mcap.tmp`, never `NAME.mcap`.
@@ -44,7 +53,8 @@ pub struct ChannelId(usize);
 /// Tuning of the writer; the defaults are what wvbi uses.
 #[derive(Clone, Debug)]
 pub struct WriterOptions {
-    /// Log time a channel buffers before it writes its block as one chunk, ns (default 1 s).
+    /// The time window whose messages each channel writes as one chunk, ns of simulation time
+    /// (default 1 s).
     pub block_duration_ns: u64,
     /// Uncompressed bytes a channel buffers at most before it writes its block (default 4 MiB).
     pub block_bytes: usize,
@@ -95,6 +105,10 @@ pub struct RunLogWriter {
     options: WriterOptions,
     schema_ids: BTreeMap<&'static str, u16>,
     channels: Vec<ChannelState>,
+    /// Added to every message's time: the log time of simulation time 0, ns.
+    epoch_ns: u64,
+    /// The end of the open time window (simulation time, ns), once a message was written.
+    window_end_ns: Option<u64>,
 }
 
 /// The temporary path a log is written to before the rename.
@@ -152,8 +166,8 @@ impl RunLogWriter {
         })
         .map_err(mcap_err)?;
         mcap.attach(&mcap::Attachment {
-            log_time: 0,
-            create_time: 0,
+            log_time: run.log_epoch_ns,
+            create_time: run.log_epoch_ns,
             name: CONFIG_ATTACHMENT_NAME.into(),
             media_type: CONFIG_MEDIA_TYPE.into(),
             data: std::borrow::Cow::Borrowed(resolved_config_toml.as_bytes()),
@@ -166,6 +180,8 @@ impl RunLogWriter {
             options,
             schema_ids: BTreeMap::new(),
             channels: Vec::new(),
+            epoch_ns: run.log_epoch_ns,
+            window_end_ns: None,
         })
     }
 
@@ -234,8 +250,9 @@ impl RunLogWriter {
     }
 
     /// Writes one time step of a channel: `values` laid out field by field (see
-    /// [`super::schema`]), `time_ns` the simulation time. Times must increase per channel.
-    /// Non-finite values are written as they are (the analysis reports them).
+    /// [`super::schema`]), `time_ns` the simulation time (the log time is the epoch plus it).
+    /// Times must increase per channel. Non-finite values are written as they are (the analysis
+    /// reports them).
     pub fn write(&mut self, id: ChannelId, time_ns: u64, values: &[f64]) -> Result<(), LogError> {
         let Some(ch) = self.channels.get_mut(id.0) else {
             return Err(LogError::BadChannel {
@@ -263,14 +280,34 @@ impl RunLogWriter {
                 message: format!("time {time_ns} ns does not increase (last {last} ns)"),
             });
         }
+        let Some(log_time) = self.epoch_ns.checked_add(time_ns) else {
+            return Err(LogError::BadChannel {
+                topic: ch.spec.topic.clone(),
+                message: format!(
+                    "time {time_ns} ns after the epoch {} ns is past the last log time MCAP can hold",
+                    self.epoch_ns
+                ),
+            });
+        };
         ch.last_time_ns = Some(time_ns);
+        let window = self.options.block_duration_ns.max(1);
+        let next_end = (time_ns / window).saturating_add(1).saturating_mul(window);
+        match self.window_end_ns {
+            Some(end) if time_ns >= end => {
+                // The open window is over: every channel writes its part of it, in order.
+                for i in 0..self.channels.len() {
+                    self.flush_channel(i)?;
+                }
+                self.window_end_ns = Some(next_end);
+            }
+            None => self.window_end_ns = Some(next_end),
+            Some(_) => {}
+        }
+        let ch = &mut self.channels[id.0];
         let before = ch.buf.len();
         cdr::encode(ch.spec.message, ch.entries, values, &mut ch.buf);
-        ch.pending.push((time_ns, ch.buf.len() - before));
-        let block_start = ch.pending[0].0;
-        let full = time_ns - block_start >= self.options.block_duration_ns
-            || ch.buf.len() >= self.options.block_bytes;
-        if full {
+        ch.pending.push((log_time, ch.buf.len() - before));
+        if ch.buf.len() >= self.options.block_bytes {
             self.flush_channel(id.0)?;
         }
         Ok(())

@@ -148,6 +148,34 @@ pub struct OutputSettings {
     /// The output folder when `--out` is not given, relative to the current directory
     /// (default `out/<name>`).
     pub dir: Option<String>,
+    /// Which run logs stay in `DIR/logs/` once their run is analysed (default all).
+    #[serde(default)]
+    pub keep_logs: KeepLogs,
+}
+
+/// `[output] keep_logs`: the log retention of a sweep. A run is reproducible from its
+/// configuration (`plan.json`, the log's `run.toml`), so a dropped log can be simulated again.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum KeepLogs {
+    /// Keep every log.
+    #[default]
+    All,
+    /// Keep the logs of runs that are not `ok` (failed or partial), for a post-mortem.
+    Failed,
+    /// Keep none: the tables are the result; a log is simulated again when it is needed.
+    None,
+}
+
+impl KeepLogs {
+    /// Whether the log of a run with this `runs` status is kept.
+    pub fn keeps(self, status: &str) -> bool {
+        match self {
+            KeepLogs::All => true,
+            KeepLogs::Failed => status != "ok",
+            KeepLogs::None => false,
+        }
+    }
 }
 
 /// The raw pipeline file.

@@ -14,7 +14,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use super::format::{AnalysisSettings, Pipeline};
+use super::format::{AnalysisSettings, KeepLogs, Pipeline};
 use super::layout::{Layout, RUN_TABLES};
 use super::lock::DirLock;
 use super::plan::{PlannedRun, Shard, plan};
@@ -261,10 +261,17 @@ pub struct Marker {
     pub analysis_sha256: String,
     /// `ok` or `failed`.
     pub status: String,
-    /// The log's size, bytes (none for a run without a log).
+    /// The log's size, bytes (none for a run without a log, or whose log was not kept).
     pub log_bytes: Option<u64>,
+    /// Whether the log was kept (`[output] keep_logs`; absent in older markers: kept).
+    #[serde(default = "kept_by_default")]
+    pub log_kept: bool,
     /// The error of a failed run.
     pub error: Option<String>,
+}
+
+fn kept_by_default() -> bool {
+    true
 }
 
 impl Marker {
@@ -327,6 +334,7 @@ struct Context<'a> {
     analysis_sha256: &'a str,
     stages: Stages,
     retry_failed: bool,
+    keep_logs: KeepLogs,
     progress: &'a dyn Progress,
 }
 
@@ -411,6 +419,11 @@ fn process(run: &PlannedRun, ctx: &Context<'_>) -> Result<RunResult, PipelineErr
         })?;
         match crate::simulate::simulate_run(&run.config, &log) {
             Ok(_) => simulated = true,
+            // A full disk or a read-only folder is not the run's failure: stop with the error
+            // (no marker), so that the run is simulated again once the disk allows.
+            Err(e) if matches!(&e, crate::simulate::SimulateError::Log(l) if l.is_io()) => {
+                return Err(PipelineError::Simulate(e));
+            }
             Err(e) => sim_error = Some(format!("simulate: {e}")),
         }
         if simulated && !log_matches(&log, &run.run_id, &config_sha256) {
@@ -453,12 +466,14 @@ fn process(run: &PlannedRun, ctx: &Context<'_>) -> Result<RunResult, PipelineErr
     let status = row.map_or("failed".to_string(), |r| r.status.clone());
     let error = row.and_then(|r| r.error.clone());
     write_parts(ctx.layout, &run.run_id, &tables)?;
+    let log_kept = ctx.keep_logs.keeps(&status);
     let marker = Marker {
         run_id: run.run_id.clone(),
         config_sha256,
         analysis_sha256: ctx.analysis_sha256.to_string(),
         status: status.clone(),
-        log_bytes,
+        log_bytes: log_bytes.filter(|_| log_kept),
+        log_kept,
         error: error.clone(),
     };
     let marker_path = ctx.layout.marker(&run.run_id);
@@ -468,6 +483,14 @@ fn process(run: &PlannedRun, ctx: &Context<'_>) -> Result<RunResult, PipelineErr
             .expect("a marker serialises")
             .as_bytes(),
     )?;
+    if !log_kept {
+        // After the marker: a kill in between leaves the log, which the next run keeps.
+        match std::fs::remove_file(&log) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(source) => return Err(PipelineError::Io { path: log, source }),
+        }
+    }
     ctx.progress.advance(Stage::Analyze, 1);
     if let Some(e) = &error {
         ctx.progress
@@ -600,6 +623,7 @@ pub fn run_sweep(
         analysis_sha256: &analysis_sha,
         stages: o.stages,
         retry_failed: o.retry_failed,
+        keep_logs: p.output.keep_logs,
         progress,
     };
     let mut summary = SweepSummary {

@@ -33,7 +33,7 @@ pub enum SimulateError {
     Integration(String),
     /// The log could not be written.
     #[error("cannot write the log: {0}")]
-    Log(String),
+    Log(#[from] crate::log::LogError),
 }
 
 /// What a finished run reports besides its log.

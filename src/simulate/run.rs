@@ -578,8 +578,9 @@ fn write_log(
         seed: config.seed,
         solver: solver.to_string(),
         parameters,
+        log_epoch_ns: config.simulation.log_epoch_utc.unix_ns(),
     };
-    let log_error = |e: crate::log::LogError| SimulateError::Log(e.to_string());
+    let log_error = SimulateError::Log;
     let mut log = RunLogWriter::create(path, &metadata, &config.to_toml()).map_err(log_error)?;
     let deck = run.bridge.deck.as_ref().expect("validated deck");
     let sidewalk_x: Vec<f64> = deck.path.iter().map(|n| run.bridge.nodes[*n].x_m).collect();

@@ -233,6 +233,10 @@ pub struct SimulationSettings {
     /// Gravity, m/s2.
     #[serde(default = "default_gravity")]
     pub gravity_mps2: f64,
+    /// The UTC instant simulation time 0 is stamped at in the log (RFC 3339; default
+    /// `crate::log::DEFAULT_LOG_EPOCH_UTC`, fixed so that logs stay byte-identical).
+    #[serde(default)]
+    pub log_epoch_utc: crate::log::LogEpoch,
 }
 
 fn default_solver() -> Solver {
@@ -275,6 +279,7 @@ impl Default for SimulationSettings {
             contact: default_contact(),
             lane: default_lane(),
             gravity_mps2: default_gravity(),
+            log_epoch_utc: crate::log::LogEpoch::default(),
         }
     }
 }

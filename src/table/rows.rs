@@ -13,7 +13,7 @@ table! {
         log_sha256: Option<String>,
         /// Size of the log, bytes.
         log_bytes: Option<i64>,
-        /// `ok` or `failed`.
+        /// `ok` (analysed over the whole run), `partial` (analysed, but the log is truncated or an analysed channel ends early: the rows cover only the time `notes` gives per channel; sweep aggregates such as the critical wind curve use `ok` runs only) or `failed` (not analysed; `error` says why).
         status: String,
         /// The error, for a failed run.
         error: Option<String>,
