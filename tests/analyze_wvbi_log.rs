@@ -185,10 +185,15 @@ fn truncated_log_is_analysed_and_flagged() {
         "/vehicle/tyre/force",
         "/vehicle/position",
     ] {
-        let at = notes.find(&format!("{topic} 0.000 to ")).unwrap_or_else(|| panic!("{topic}: {notes}"));
+        let at = notes
+            .find(&format!("{topic} 0.000 to "))
+            .unwrap_or_else(|| panic!("{topic}: {notes}"));
         let rest = &notes[at + topic.len() + " 0.000 to ".len()..];
         let end_s: f64 = rest[..rest.find(' ').unwrap()].parse().unwrap();
-        assert!(end_s > 5.0 && end_s < 7.5, "{topic} ends at {end_s} s: {notes}");
+        assert!(
+            end_s > 5.0 && end_s < 7.5,
+            "{topic} ends at {end_s} s: {notes}"
+        );
     }
     assert_eq!(
         run.run_id, "example",
@@ -400,7 +405,7 @@ fn a_channel_ending_early_makes_the_run_partial() {
         .unwrap();
     for k in 0..1000u64 {
         let t = wvbi::log::step_time_ns(k, 100.0);
-        if k < 400 {
+        if k < 600 {
             let s = (2.0 * PI * 4.0 * k as f64 / 100.0).sin();
             w.write(seat, t, &[s, 0.5 * s]).unwrap();
         }
@@ -413,7 +418,9 @@ fn a_channel_ending_early_makes_the_run_partial() {
     assert!(!run.truncated);
     let notes = run.notes.as_deref().unwrap();
     assert!(
-        notes.contains("channels end early: /vehicle/seat/acceleration 0.000 to 3.990 s (400 messages)"),
+        notes.contains(
+            "channels end early: /vehicle/seat/acceleration 0.000 to 5.990 s (600 messages)"
+        ),
         "{notes}"
     );
 }

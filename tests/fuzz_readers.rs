@@ -29,7 +29,11 @@ impl Rng {
         z ^ (z >> 31)
     }
     fn below(&mut self, n: usize) -> usize {
-        if n == 0 { 0 } else { (self.next() % n as u64) as usize }
+        if n == 0 {
+            0
+        } else {
+            (self.next() % n as u64) as usize
+        }
     }
 }
 
@@ -155,7 +159,7 @@ fn fuzz(
     dir: &Path,
     mut read: impl FnMut(&Path, &[u8]),
 ) {
-    let mut rng = Rng(0x5eed ^ target.len() as u64 ^ (seed_input.len() as u64) << 20);
+    let mut rng = Rng(0x5eed ^ (target.len() as u64) ^ ((seed_input.len() as u64) << 20));
     let file = dir.join(format!("{}.input", target.replace(['/', ' '], "_")));
     for i in 0..iterations * scale() {
         let state = rng.0;
@@ -285,19 +289,40 @@ fn toml_formats_survive_mutations() {
     let pipelines = dir.path().join("pipelines");
     std::fs::create_dir_all(&pipelines).unwrap();
     let quick = read_repo("pipelines/quick.toml");
-    fuzz("pipeline", quick.as_bytes(), true, 300, &pipelines, |p, _| {
-        let _ = wvbi::pipeline::Pipeline::read(p, &[]);
-    });
-    fuzz("bridge", bridge.as_bytes(), true, 200, dir.path(), |p, _| {
-        if let Ok(src) = SourceFile::read(p) {
-            let _ = wvbi::model::Bridge::from_source(&src);
-        }
-    });
-    fuzz("vehicle", vehicle.as_bytes(), true, 300, dir.path(), |p, _| {
-        if let Ok(src) = SourceFile::read(p) {
-            let _ = wvbi::vehicle::Truck::from_source(&src);
-        }
-    });
+    fuzz(
+        "pipeline",
+        quick.as_bytes(),
+        true,
+        300,
+        &pipelines,
+        |p, _| {
+            let _ = wvbi::pipeline::Pipeline::read(p, &[]);
+        },
+    );
+    fuzz(
+        "bridge",
+        bridge.as_bytes(),
+        true,
+        200,
+        dir.path(),
+        |p, _| {
+            if let Ok(src) = SourceFile::read(p) {
+                let _ = wvbi::model::Bridge::from_source(&src);
+            }
+        },
+    );
+    fuzz(
+        "vehicle",
+        vehicle.as_bytes(),
+        true,
+        300,
+        dir.path(),
+        |p, _| {
+            if let Ok(src) = SourceFile::read(p) {
+                let _ = wvbi::vehicle::Truck::from_source(&src);
+            }
+        },
+    );
     for wind in ["data/wind/example.toml", "data/wind/line53.toml"] {
         let text = read_repo(wind);
         fuzz(wind, text.as_bytes(), true, 300, dir.path(), |p, _| {
@@ -318,20 +343,41 @@ fn toml_formats_survive_mutations() {
 fn limit_curves_survive_mutations() {
     let dir = tempfile::tempdir().unwrap();
     let curve = read_repo("data/limits/iso2631_2_base_vertical.csv");
-    fuzz("limit_curve", curve.as_bytes(), true, 500, dir.path(), |_, b| {
-        let text = String::from_utf8_lossy(b);
-        let _ = wvbi::signal::limits::LimitCurve::parse_csv("curve.csv", &text);
-    });
+    fuzz(
+        "limit_curve",
+        curve.as_bytes(),
+        true,
+        500,
+        dir.path(),
+        |_, b| {
+            let text = String::from_utf8_lossy(b);
+            let _ = wvbi::signal::LimitCurve::parse_csv("curve.csv", &text);
+        },
+    );
     let peaks = read_repo("data/limits/deck_peak_limits.csv");
-    fuzz("peak_limits", peaks.as_bytes(), true, 500, dir.path(), |_, b| {
-        let text = String::from_utf8_lossy(b);
-        let _ = wvbi::signal::limits::PeakLimits::parse_csv("peaks.csv", &text);
-    });
+    fuzz(
+        "peak_limits",
+        peaks.as_bytes(),
+        true,
+        500,
+        dir.path(),
+        |_, b| {
+            let text = String::from_utf8_lossy(b);
+            let _ = wvbi::signal::PeakLimits::parse_csv("peaks.csv", &text);
+        },
+    );
     // A limits folder with a mutated curve, as `--limits` reads it.
     let limits = dir.path().join("limits");
     std::fs::create_dir_all(&limits).unwrap();
-    fuzz("limits_dir", curve.as_bytes(), true, 200, dir.path(), |_, b| {
-        std::fs::write(limits.join("iso2631_2_base_vertical.csv"), b).unwrap();
-        let _ = wvbi::analysis::limits::Limits::load(Some(&limits), &[1.0]);
-    });
+    fuzz(
+        "limits_dir",
+        curve.as_bytes(),
+        true,
+        200,
+        dir.path(),
+        |_, b| {
+            std::fs::write(limits.join("iso2631_2_base_vertical.csv"), b).unwrap();
+            let _ = wvbi::analysis::limits::Limits::load(Some(&limits), &[1.0]);
+        },
+    );
 }

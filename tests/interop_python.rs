@@ -151,7 +151,11 @@ fn python_mcap_reader_finds_every_channel_up_to_the_cut() {
         let run = &t.runs[0];
         assert_eq!(run.status, "partial", "{percent} %: {:?}", run.error);
         let notes = run.notes.as_deref().unwrap();
-        for topic in ["/vehicle/seat/acceleration", "/vehicle/tyre/force", "/vehicle/position"] {
+        for topic in [
+            "/vehicle/seat/acceleration",
+            "/vehicle/tyre/force",
+            "/vehicle/position",
+        ] {
             assert!(notes.contains(&format!("{topic} 0.000 to ")), "{notes}");
         }
     }

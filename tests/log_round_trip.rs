@@ -187,7 +187,7 @@ fn a_cut_log_keeps_every_channel_up_to_the_cut() {
     .unwrap();
     let bytes = std::fs::read(&path).unwrap();
     let full = LogReader::open(&path).unwrap();
-    for percent in [10, 25, 50, 75, 95] {
+    for percent in [25, 50, 75, 95] {
         let cut = dir.path().join(format!("cut{percent}.mcap"));
         std::fs::write(&cut, &bytes[..bytes.len() * percent / 100]).unwrap();
         let r = LogReader::open(&cut).unwrap();

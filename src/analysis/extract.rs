@@ -249,7 +249,10 @@ fn seconds_since(time_ns: u64, epoch_ns: u64) -> f64 {
 }
 
 fn times_s(time_ns: &[u64], epoch_ns: u64) -> Vec<f64> {
-    time_ns.iter().map(|&t| seconds_since(t, epoch_ns)).collect()
+    time_ns
+        .iter()
+        .map(|&t| seconds_since(t, epoch_ns))
+        .collect()
 }
 
 /// The log time of the run's start: the `wvbi.run` epoch of a wvbi log, else 0 (the Unix epoch).
@@ -288,10 +291,12 @@ pub fn from_wvbi_log(
         out.coverage.push(Coverage {
             what: topic.to_string(),
             messages: d.len(),
-            span_s: d.time_ns.first().zip(d.time_ns.last()).map(|(&a, &b)| {
-                (seconds_since(a, epoch_ns), seconds_since(b, epoch_ns))
-            }),
-            period_s: (d.spec.sample_rate_hz > 0.0).then(|| 1.0 / d.spec.sample_rate_hz),
+            span_s: d
+                .time_ns
+                .first()
+                .zip(d.time_ns.last())
+                .map(|(&a, &b)| (seconds_since(a, epoch_ns), seconds_since(b, epoch_ns))),
+            period_s: (d.spec.sample_rate_hz > 0.0).then_some(1.0 / d.spec.sample_rate_hz),
         });
         let columns = d.columns();
         if d.len() < 2 {

@@ -20,8 +20,8 @@ use std::path::{Path, PathBuf};
 
 use crate::log::{LogError, LogReader};
 use crate::table::{
-    self, ComfortRow, Table, PeakEnvelopeRow, RunParameterRow, RunRow, SafetyRow, SpectrumRow, TableError,
-    ThirdOctaveRow,
+    self, ComfortRow, PeakEnvelopeRow, RunParameterRow, RunRow, SafetyRow, SpectrumRow, Table,
+    TableError, ThirdOctaveRow,
 };
 
 pub use map::ChannelMap;
@@ -306,7 +306,10 @@ pub fn analyze_log(path: &Path, map: Option<&ChannelMap>, options: &AnalysisOpti
             };
             if status == Status::Partial {
                 let list = |c: &[&extract::Coverage]| {
-                    c.iter().map(|c| c.to_string()).collect::<Vec<_>>().join(", ")
+                    c.iter()
+                        .map(|c| c.to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 };
                 if !early.is_empty() {
                     notes.push(format!("channels end early: {}", list(&early)));
