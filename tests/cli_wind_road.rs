@@ -57,7 +57,10 @@ fn wind_log_holds_the_field() {
         let data = log.read_channel(topic).unwrap();
         assert_eq!(data.len(), 600);
         assert_eq!(data.width, 3);
-        assert_eq!(data.time_ns[1], 50_000_000);
+        // Stamped on the default log epoch (2000-01-01), one wind step (0.05 s) apart.
+        let epoch_ns = wvbi::log::LogEpoch::default().unix_ns();
+        assert_eq!(data.time_ns[0], epoch_ns);
+        assert_eq!(data.time_ns[1] - epoch_ns, 50_000_000);
         for j in 0..3 {
             let mean = if c == Component::U {
                 field.mean_speed_mps[j]

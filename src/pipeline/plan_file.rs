@@ -212,10 +212,17 @@ pub struct Marker {
     pub analysis_sha256: String,
     /// `ok` or `failed`.
     pub status: String,
-    /// The log's size, bytes (none for a run without a log).
+    /// The log's size, bytes (none for a run without a log, or whose log was not kept).
     pub log_bytes: Option<u64>,
+    /// Whether the log was kept (`[output] keep_logs`; absent in older markers: kept).
+    #[serde(default = "kept_by_default")]
+    pub log_kept: bool,
     /// The error of a failed run.
     pub error: Option<String>,
+}
+
+fn kept_by_default() -> bool {
+    true
 }
 
 impl Marker {

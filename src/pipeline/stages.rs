@@ -14,7 +14,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::format::Pipeline;
+use super::format::{KeepLogs, Pipeline};
 use super::layout::Layout;
 use super::lock::DirLock;
 use super::plan::{PlannedRun, Shard, plan};
@@ -193,6 +193,7 @@ struct Context<'a> {
     analysis_sha256: &'a str,
     stages: Stages,
     retry_failed: bool,
+    keep_logs: KeepLogs,
     progress: &'a dyn Progress,
 }
 
@@ -282,6 +283,11 @@ fn process(run: &PlannedRun, ctx: &Context<'_>) -> Result<RunResult, PipelineErr
         })?;
         match crate::simulate::simulate_run(&run.config, &log) {
             Ok(_) => simulated = true,
+            // A full disk or a read-only folder is not the run's failure: stop with the error
+            // (no marker), so that the run is simulated again once the disk allows.
+            Err(e) if matches!(&e, crate::simulate::SimulateError::Log(l) if l.is_io()) => {
+                return Err(PipelineError::Simulate(e));
+            }
             Err(e) => sim_error = Some(format!("simulate: {}", crate::error_text(&e))),
         }
         if simulated && !log_matches(&log, &run.run_id, &config_sha256) {
@@ -324,12 +330,14 @@ fn process(run: &PlannedRun, ctx: &Context<'_>) -> Result<RunResult, PipelineErr
     let status = row.map_or("failed".to_string(), |r| r.status.clone());
     let error = row.and_then(|r| r.error.clone());
     write_parts(ctx.layout, &run.run_id, &tables, ctx.files)?;
+    let log_kept = ctx.keep_logs.keeps(&status);
     let marker = Marker {
         run_id: run.run_id.clone(),
         config_sha256,
         analysis_sha256: ctx.analysis_sha256.to_string(),
         status: status.clone(),
-        log_bytes,
+        log_bytes: log_bytes.filter(|_| log_kept),
+        log_kept,
         error: error.clone(),
     };
     let marker_path = ctx.layout.marker(&run.run_id);
@@ -339,6 +347,14 @@ fn process(run: &PlannedRun, ctx: &Context<'_>) -> Result<RunResult, PipelineErr
             .expect("a marker serialises")
             .as_bytes(),
     )?;
+    if !log_kept {
+        // After the marker: a kill in between leaves the log, which the next run keeps.
+        match std::fs::remove_file(&log) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(source) => return Err(PipelineError::Io { path: log, source }),
+        }
+    }
     ctx.progress.advance(Stage::Analyze, 1);
     if let Some(e) = &error {
         ctx.progress
@@ -516,6 +532,7 @@ pub fn run_sweep(
         analysis_sha256: &analysis_sha,
         stages: o.stages,
         retry_failed: o.retry_failed,
+        keep_logs: p.output.keep_logs,
         progress,
     };
     let mut summary = SweepSummary {

@@ -668,8 +668,9 @@ fn write_log(
         seed: config.seed,
         solver: solver.to_string(),
         parameters,
+        log_epoch_ns: config.simulation.log_epoch_utc.unix_ns(),
     };
-    let log_error = |e: crate::log::LogError| SimulateError::Log(crate::error_text(&e));
+    let log_error = SimulateError::Log;
     let mut log = RunLogWriter::create(path, &metadata, &config.to_toml()).map_err(log_error)?;
     let deck = run.bridge.deck.as_ref().expect("validated deck");
     let sidewalk = sidewalk_nodes(config, run);

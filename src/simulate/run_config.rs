@@ -254,6 +254,10 @@ pub struct SimulationSettings {
     /// output does not follow the mesh.
     #[serde(default = "default_sidewalk_spacing_m")]
     pub sidewalk_spacing_m: f64,
+    /// The UTC instant simulation time 0 is stamped at in the log (RFC 3339; default
+    /// `crate::log::DEFAULT_LOG_EPOCH_UTC`, fixed so that logs stay byte-identical).
+    #[serde(default)]
+    pub log_epoch_utc: crate::log::LogEpoch,
 }
 
 fn default_sidewalk_spacing_m() -> f64 {
@@ -301,6 +305,7 @@ impl Default for SimulationSettings {
             lane: default_lane(),
             gravity_mps2: default_gravity(),
             sidewalk_spacing_m: default_sidewalk_spacing_m(),
+            log_epoch_utc: crate::log::LogEpoch::default(),
         }
     }
 }

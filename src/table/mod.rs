@@ -498,17 +498,55 @@ pub fn concat_parts<T: Table>(
     path: &Path,
     ctx: &FileContext,
 ) -> Result<usize, TableError> {
+    concat_with::<T>(parts, path, ctx, |batch, schema| {
+        RecordBatch::try_new(schema, batch.columns().to_vec()).map_err(|source| TableError::Arrow {
+            table: T::NAME.to_string(),
+            source,
+        })
+    })
+}
+
+/// As [`concat_parts`], from parts written without a parameter block
+/// ([`FileContext::none`]): each batch gets the block of `ctx` as it is copied (`wvbi analyze`
+/// streams its logs' rows into such parts and knows the block's columns only at the end).
+pub fn concat_bare_parts<T: Table>(
+    parts: &[PathBuf],
+    path: &Path,
+    ctx: &FileContext,
+) -> Result<usize, TableError> {
+    let block = own_block::<T>(&ctx.parameters);
+    concat_with::<T>(parts, path, ctx, |batch, schema| {
+        if T::PARAMETERS {
+            block.extend_batch(T::NAME, &batch, schema)
+        } else {
+            RecordBatch::try_new(schema, batch.columns().to_vec()).map_err(|source| {
+                TableError::Arrow {
+                    table: T::NAME.to_string(),
+                    source,
+                }
+            })
+        }
+    })
+}
+
+fn concat_with<T: Table>(
+    parts: &[PathBuf],
+    path: &Path,
+    ctx: &FileContext,
+    convert: impl Fn(RecordBatch, Arc<Schema>) -> Result<RecordBatch, TableError>,
+) -> Result<usize, TableError> {
     let schema = Arc::new(file_schema::<T>(ctx)?);
     write_atomically(path, schema.clone(), true, |writer, tmp| {
         let mut rows = 0;
         for part in parts {
             for batch in batches(part)? {
-                let batch = batch?;
-                let batch = RecordBatch::try_new(schema.clone(), batch.columns().to_vec())
-                    .map_err(|source| TableError::Arrow {
+                let batch = convert(batch?, schema.clone()).map_err(|e| match e {
+                    TableError::Arrow { source, .. } => TableError::Arrow {
                         table: format!("{} ({})", T::NAME, part.display()),
                         source,
-                    })?;
+                    },
+                    other => other,
+                })?;
                 rows += batch.num_rows();
                 writer.write(&batch).map_err(|source| TableError::Parquet {
                     path: tmp.to_path_buf(),
