@@ -331,10 +331,17 @@ fn bad_runs_are_refused_with_the_field_and_leave_no_log() {
     // A state that overflows: the run fails with the time, no log that looks complete. A mean
     // wind of 1e100 m/s makes the aeroelastic stiffness K_ae ~ U^2 overwhelm the deck's
     // torsion (C_M' > 0): the bridge diverges within a step.
+    // With the default unilateral contact the truck cannot stand in that wind at all: it
+    // overturns at the start, before the bridge is integrated; with guided tyres it holds on
+    // and the bridge diverges.
     let mut c = ok;
     c.basic_wind_speed_mps = 1e100;
     c.wind.turbulent = false;
     let dir = tempfile::tempdir().unwrap();
+    let e = simulate_run(&c, &dir.path().join("x.mcap")).unwrap_err();
+    assert!(matches!(e, SimulateError::OverturnedAtStart(_)), "{e}");
+    assert!(std::fs::read_dir(dir.path()).unwrap().next().is_none());
+    c.simulation.contact = ContactModel::Guided;
     let e = simulate_run(&c, &dir.path().join("x.mcap")).unwrap_err();
     assert!(matches!(e, SimulateError::Integration(_)), "{e}");
     assert!(e.to_string().contains("non-finite"), "{e}");

@@ -592,3 +592,74 @@ fn suspensions_do_not_resist_rigid_motions_of_the_whole_truck() {
         .collect();
     assert!(s_roll.iter().all(|v| v.abs() < 1e-15), "{s_roll:?}");
 }
+
+/// The start of a unilateral run: a tyre carries no tension. Below lift-off the equilibrium
+/// is the linear one; under a lateral load that lifts one wheel of the rear axle only, the
+/// solution meets the contact conditions (the lifted tyre carries nothing and its wheel is
+/// above the road, every other vertical tyre pushes) and the whole truck's balance (vertical
+/// reactions = the weight, lateral ones = the load); far beyond, there is no equilibrium.
+#[test]
+fn unilateral_static_start_lifts_the_pulling_wheel_and_keeps_the_balance() {
+    let t = truck();
+    let m = TruckModel::new(&t, G).unwrap();
+    let road = [0.0; vehicle::CONTACT_COUNT];
+    let with_force = |force: f64| {
+        let mut load = m.gravity;
+        load[dof::BODY_Y] += force;
+        load
+    };
+    // Gravity loads point down (-z); the tyres push up.
+    let weight: f64 = -m.gravity.iter().sum::<f64>();
+    // The linear response is affine in the force: the force at which each axle's LTR is 1.
+    let probe = 20e3;
+    let linear = m.static_response(&with_force(probe)).tyre_forces_n;
+    let at_one: Vec<f64> = (0..2)
+        .map(|a| probe / vehicle::load_transfer_ratio(&linear[..4], Some(a)).abs())
+        .collect();
+    assert!(
+        at_one[0] < at_one[1],
+        "the rear axle lifts first: {at_one:?}"
+    );
+
+    // Below: the same bits as the linear solution.
+    let below = with_force(0.9 * at_one[0]);
+    let (eq, closed) = m.unilateral_static_response(&below, &road).unwrap();
+    assert_eq!(closed, [true; vehicle::CONTACT_COUNT]);
+    assert_eq!(eq.displacement, m.static_response(&below).displacement);
+
+    // Between: the rear axle's windward wheel lifts.
+    let force = at_one[0] + 0.3 * (at_one[1] - at_one[0]);
+    let (eq, closed) = m
+        .unilateral_static_response(&with_force(force), &road)
+        .unwrap();
+    let f = eq.tyre_forces_n;
+    let open: Vec<usize> = (0..4).filter(|w| !closed[*w]).collect();
+    assert_eq!(open.len(), 1, "one wheel lifted: {closed:?}");
+    let w = open[0];
+    assert!(w < 2, "a rear wheel: {w}");
+    assert!(!closed[w + 4], "its lateral tyre opens with it");
+    assert_eq!((f[w], f[w + 4]), (0.0, 0.0));
+    let free = m.contact.forces(&eq.displacement, &[0.0; 11], &road, &road);
+    assert!(
+        free[w] < 0.0,
+        "the lifted wheel is above the road: {}",
+        free[w]
+    );
+    for i in (0..4).filter(|i| *i != w) {
+        assert!(f[i] > 0.0, "tyre {i} pushes: {}", f[i]);
+    }
+    let vertical: f64 = f[..4].iter().sum();
+    let lateral: f64 = f[4..].iter().sum();
+    assert!(rel(vertical, weight) < 1e-9, "{vertical} vs {weight}");
+    assert!(rel(-lateral, force) < 1e-9, "{lateral} vs {force}");
+    assert!(
+        (vehicle::load_transfer_ratio(&f[..4], Some(0)).abs() - 1.0).abs() < 1e-12,
+        "the rear axle's LTR is 1 with a wheel off"
+    );
+
+    // Far beyond the front axle's lift-off: the truck cannot stand.
+    let e = m
+        .unilateral_static_response(&with_force(3.0 * at_one[1]), &road)
+        .unwrap_err();
+    assert!(e.to_string().contains("overturns"), "{e}");
+}

@@ -131,12 +131,31 @@ pub fn aggregate_into(
     one!(SafetyRow);
 
     // The critical wind curve from the plan's parameters and the safety rows of the ok runs.
+    let mut notes = Vec::new();
     let runs: Vec<RunRow> = table::read_rows(&tables_dir.join("runs.parquet"))?;
     let ok: std::collections::HashSet<&str> = runs
         .iter()
         .filter(|r| r.status == "ok")
         .map(|r| r.run_id.as_str())
         .collect();
+    // Runs whose vehicle cannot stand in the steady wind at the start have no log, but their
+    // outcome is known: the windward wheels are off, LTR = 1 on every axle (any zone: the wind
+    // on the approach is the abutment's, below the bridge's).
+    let overturned: std::collections::HashSet<&str> = runs
+        .iter()
+        .filter(|r| {
+            r.error
+                .as_deref()
+                .is_some_and(|e| e.contains(crate::simulate::OVERTURNED_AT_START))
+        })
+        .map(|r| r.run_id.as_str())
+        .collect();
+    if !overturned.is_empty() {
+        notes.push(format!(
+            "critical wind: {} run(s) overturn at the start (no static equilibrium in the steady wind on the approach) and count with LTR = 1",
+            overturned.len()
+        ));
+    }
     let safety: Vec<SafetyRow> = table::read_rows(&tables_dir.join("safety.parquet"))?;
     let mut by_run: BTreeMap<&str, Vec<&SafetyRow>> = BTreeMap::new();
     for s in &safety {
@@ -146,7 +165,6 @@ pub fn aggregate_into(
     let included: std::collections::HashSet<&str> = ids.iter().copied().collect();
     let mut raw_points = Vec::new();
     let mut stated_points = Vec::new();
-    let mut notes = Vec::new();
     for r in plan
         .runs
         .iter()
@@ -171,6 +189,11 @@ pub fn aggregate_into(
             basic_wind_speed_mps: u,
             max_abs_ltr: value,
         };
+        if overturned.contains(r.run_id.as_str()) {
+            raw_points.push(point(Some(1.0)));
+            stated_points.push(point(Some(1.0)));
+            continue;
+        }
         raw_points.push(point(max_abs_ltr(rows.iter().copied(), "any")));
         stated_points.push(point(stated_value(rows.iter().copied())));
     }

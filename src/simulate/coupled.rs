@@ -490,6 +490,25 @@ where
         bridge_force: &[f64],
         vehicle_force: &[f64; NV],
     ) -> Result<(), DynamicsError> {
+        self.initialise_with_contacts(
+            vehicle_displacement,
+            geometry,
+            bridge_force,
+            vehicle_force,
+            [true; NC],
+        )
+    }
+
+    /// As [`Coupled::initialise`], with the contacts `in_contact` closed and the others open
+    /// (no force): the start of a unilateral run whose static equilibrium lifts a wheel.
+    pub fn initialise_with_contacts(
+        &mut self,
+        vehicle_displacement: [f64; NV],
+        geometry: &ContactGeometry<NC>,
+        bridge_force: &[f64],
+        vehicle_force: &[f64; NV],
+        in_contact: [bool; NC],
+    ) -> Result<(), DynamicsError> {
         let n = self.bridge.dim();
         let mut rows: [B::Row; NC] = std::array::from_fn(|_| B::Row::default());
         let mut slope_rows: [B::Row; NC] = std::array::from_fn(|_| B::Row::default());
@@ -506,8 +525,9 @@ where
             (&zero, &zero),
             (&vehicle_displacement, &[0.0; NV]),
         );
+        let f: [f64; NC] = std::array::from_fn(|i| if in_contact[i] { f[i] } else { 0.0 });
         self.tyre_forces_n = f;
-        self.in_contact = [true; NC];
+        self.in_contact = in_contact;
         self.set_interaction(&rows, &f);
         let mut fb = bridge_force.to_vec();
         for (a, b) in fb.iter_mut().zip(&self.bridge_interaction) {

@@ -34,7 +34,15 @@ pub enum SimulateError {
     /// The log could not be written.
     #[error("cannot write the log: {0}")]
     Log(#[from] crate::log::LogError),
+    /// With unilateral contact, the vehicle has no static equilibrium in the steady wind where
+    /// it starts (on the approach platform): it overturns before the crossing begins.
+    #[error("{OVERTURNED_AT_START}, in the steady wind on the approach platform")]
+    OverturnedAtStart(#[source] crate::vehicle::NoStaticEquilibrium),
 }
+
+/// The start of [`SimulateError::OverturnedAtStart`]'s message: a sweep's aggregate finds those
+/// runs by it in the `runs` table's `error` (they count as overturning: LTR 1).
+pub const OVERTURNED_AT_START: &str = "the vehicle overturns at the start";
 
 /// What a finished run reports besides its log.
 #[derive(Clone, Debug, Default, PartialEq)]

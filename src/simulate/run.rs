@@ -499,10 +499,22 @@ fn integrate<B: BridgeBlock>(
     contact_geometry(run, x_start, &mut geometry);
     let mut wind_weights = Vec::new();
     let (f_v0, rel0) = vehicle_force(run, x_start, 0.0, &mut wind_weights);
+    // With unilateral contact a wheel whose tyre would pull in that equilibrium starts lifted;
+    // a truck that cannot stand at all is an error (it overturns before the crossing starts).
     let w0: [f64; CONTACT_COUNT] = geometry.offset_m;
-    let contact_load = tm.contact.generalized_forces(&w0, &[0.0; CONTACT_COUNT]);
-    let load: [f64; DOF_COUNT] = std::array::from_fn(|j| f_v0[j] + contact_load[j]);
-    let x0 = tm.static_response(&load).displacement;
+    let (x0, closed0) = if config.simulation.contact == ContactModel::Unilateral {
+        let (equilibrium, closed) = tm
+            .unilateral_static_response(&f_v0, &w0)
+            .map_err(SimulateError::OverturnedAtStart)?;
+        (equilibrium.displacement, closed)
+    } else {
+        let contact_load = tm.contact.generalized_forces(&w0, &[0.0; CONTACT_COUNT]);
+        let load: [f64; DOF_COUNT] = std::array::from_fn(|j| f_v0[j] + contact_load[j]);
+        (
+            tm.static_response(&load).displacement,
+            [true; CONTACT_COUNT],
+        )
+    };
     let n_reduced = run.model.dof_count();
     let mut reduced = vec![0.0; n_reduced];
     let wind_dt = run.wind.as_ref().map(|w| w.field.grid.dt_s);
@@ -556,7 +568,7 @@ fn integrate<B: BridgeBlock>(
     );
     let mut f_v_now = f_v0;
     coupled
-        .initialise(x0, &geometry, &f_b_now, &f_v_now)
+        .initialise_with_contacts(x0, &geometry, &f_b_now, &f_v_now, closed0)
         .map_err(|e| config_error("simulation", e.to_string()))?;
     let record = |rec: &mut Records, c: &Coupled<B>, x_cg: f64, rel: [f64; 2]| {
         let b = &c.bridge_state;

@@ -149,6 +149,19 @@ pub struct TruckModel {
     pub seat: [[f64; DOF_COUNT]; 2],
 }
 
+/// A truck that cannot stand in a steady load with its tyres carrying no tension: with the
+/// wheels whose tyres would pull lifted, what remains does not hold it (it overturns).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error(
+    "the vehicle has no static equilibrium with its tyres carrying no tension: with wheels \
+     {open_wheels:?} (rr, rl, fr, fl = 0..3) lifted the rest cannot hold it; it overturns in \
+     this steady load"
+)]
+pub struct NoStaticEquilibrium {
+    /// The wheels lifted when the remaining stiffness stopped being positive definite.
+    pub open_wheels: Vec<usize>,
+}
+
 /// A truck that rolls over under its own weight: the suspensions' and tyres' roll stiffness is
 /// below the gravity moment of the rolled body and axles (module doc).
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -348,6 +361,64 @@ impl TruckModel {
             displacement,
             tyre_forces_n,
         }
+    }
+
+    /// The static equilibrium under the external `load` (gravity, a steady wind) on a road
+    /// displaced by `road_m` at the contacts, when a tyre carries no tension: the wheels whose
+    /// vertical tyre would pull are opened (with their lateral tyre) and the equilibrium is
+    /// solved again without them, until the set of open wheels settles. Returns the
+    /// equilibrium and which contacts are closed; an error when the truck cannot stand on the
+    /// wheels that still push (it overturns).
+    pub fn unilateral_static_response(
+        &self,
+        load: &[f64; DOF_COUNT],
+        road_m: &[f64; CONTACT_COUNT],
+    ) -> Result<(StaticEquilibrium, [bool; CONTACT_COUNT]), NoStaticEquilibrium> {
+        let c = &self.contact;
+        let wheels = WHEELS.len();
+        let mut closed = [true; CONTACT_COUNT];
+        // A set of closed wheels is consistent when every closed tyre pushes and no open one
+        // would penetrate the road; there are 2^4 sets, so 16 passes visit them all.
+        for _ in 0..1 << wheels {
+            let open_wheels: Vec<usize> = (0..wheels).filter(|w| !closed[*w]).collect();
+            let k = DMatrix::from_fn(DOF_COUNT, DOF_COUNT, |r, col| {
+                self.stiffness[(r, col)]
+                    - (0..CONTACT_COUNT)
+                        .filter(|i| !closed[*i])
+                        .map(|i| c.stiffness_npm[i] * c.selection[(i, r)] * c.selection[(i, col)])
+                        .sum::<f64>()
+            });
+            let chol = k.cholesky().ok_or(NoStaticEquilibrium {
+                open_wheels: open_wheels.clone(),
+            })?;
+            let road: [f64; CONTACT_COUNT] =
+                std::array::from_fn(|i| if closed[i] { road_m[i] } else { 0.0 });
+            let through_tyres = c.generalized_forces(&road, &[0.0; CONTACT_COUNT]);
+            let f = nalgebra::DVector::from_fn(DOF_COUNT, |j, _| load[j] + through_tyres[j]);
+            let x = chol.solve(&f);
+            let displacement: [f64; DOF_COUNT] = std::array::from_fn(|i| x[i]);
+            // Every tyre's spring force against the real road (an open one's: would it push?).
+            let spring = c.forces(
+                &displacement,
+                &[0.0; DOF_COUNT],
+                road_m,
+                &[0.0; CONTACT_COUNT],
+            );
+            let next: [bool; CONTACT_COUNT] = std::array::from_fn(|i| spring[i % wheels] >= 0.0);
+            if next == closed {
+                let tyre_forces_n =
+                    std::array::from_fn(|i| if closed[i] { spring[i] } else { 0.0 });
+                let equilibrium = StaticEquilibrium {
+                    displacement,
+                    tyre_forces_n,
+                };
+                return Ok((equilibrium, closed));
+            }
+            closed = next;
+        }
+        Err(NoStaticEquilibrium {
+            open_wheels: (0..wheels).filter(|w| !closed[*w]).collect(),
+        })
     }
 
     /// The static equilibrium under gravity on a rigid, flat road: the initial state.

@@ -17,7 +17,7 @@ pub mod matrices;
 pub mod truck;
 
 pub use aero::{CoefficientTable, Coefficients, RelativeWind, WindLoads};
-pub use matrices::{ContactMap, StaticEquilibrium, TruckModel, UnstableTruck};
+pub use matrices::{ContactMap, NoStaticEquilibrium, StaticEquilibrium, TruckModel, UnstableTruck};
 pub use truck::Truck;
 
 /// Number of vehicle DOFs.
