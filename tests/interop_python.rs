@@ -238,6 +238,13 @@ fn every_reader_reads_every_table_with_the_documented_types() {
         wvbi::pipeline::probability::probability_tables(&points, &[1.0], &columns, 0.05);
     wvbi::table::write_table_with(&out, &probability, &ctx).unwrap();
     wvbi::table::write_table_with(&out, &fragility, &ctx).unwrap();
+    // The report stage's comparison with the paper, on these tables: evaluated claims (a bool)
+    // and not evaluable ones (nulls).
+    let claims = wvbi::report::comparison::shipped_claims().unwrap();
+    let comparison = wvbi::report::comparison::evaluate(&out, &claims).unwrap();
+    assert!(comparison.iter().any(|r| r.reproduced.is_some()));
+    assert!(comparison.iter().any(|r| r.reproduced.is_none()));
+    wvbi::table::write_table(&out, &comparison).unwrap();
     let docs = format!("{}/schemas/tables", env!("CARGO_MANIFEST_DIR"));
     // The example log states two parameters and its solver; the bad one none (nulls).
     let mut args: Vec<std::ffi::OsString> = vec![

@@ -611,7 +611,14 @@ fn cli_analyze_writes_every_table() {
     // Every table of the analyze stage (the tables over a sweep's runs are the aggregate
     // stage's).
     for (name, _) in table::all_tables() {
-        if ["critical_wind", "overturning_probability", "fragility"].contains(&name) {
+        if [
+            "critical_wind",
+            "overturning_probability",
+            "fragility",
+            "paper_comparison",
+        ]
+        .contains(&name)
+        {
             continue;
         }
         assert!(table::table_path(&out, name).exists(), "{name}");

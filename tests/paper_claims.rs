@@ -90,3 +90,397 @@ fn the_acceptance_rule_is_checked() {
     );
     assert!(e.contains("used twice"), "{e}");
 }
+
+// The evaluator on a synthetic folder whose answers are known by hand.
+
+use std::path::Path;
+
+use wvbi::report::comparison::{evaluate, shipped_claims};
+use wvbi::table::{
+    self, ComfortRow, CriticalWindRow, PaperComparisonRow, PeakEnvelopeRow, RunParameterRow,
+    RunRow, SafetyRow, ThirdOctaveRow,
+};
+
+/// (run id, U_b m/s, V km/h, status).
+const RUNS: &[(&str, f64, f64, &str)] = &[
+    ("r0", 0.0, 100.0, "ok"),
+    ("r5", 5.0, 100.0, "ok"),
+    ("r25", 25.0, 100.0, "ok"),
+    // Failed at the same point: its rows (a huge peak) must not count.
+    ("r25_failed", 25.0, 100.0, "failed"),
+    ("r60", 20.0, 60.0, "ok"),
+];
+
+fn run_tables(dir: &Path) {
+    let runs: Vec<RunRow> = RUNS
+        .iter()
+        .map(|(id, _, _, status)| RunRow {
+            run_id: id.to_string(),
+            log_path: format!("{id}.mcap"),
+            log_sha256: None,
+            log_bytes: None,
+            status: status.to_string(),
+            error: None,
+            notes: None,
+            truncated: false,
+            run_seed: Some(0),
+            solver: None,
+            log_program_version: None,
+            config_sha256: None,
+            parameters_json: "{}".into(),
+            analysis_program_version: "test".into(),
+        })
+        .collect();
+    table::write_table(dir, &runs).unwrap();
+    let params: Vec<RunParameterRow> = RUNS
+        .iter()
+        .flat_map(|(id, u, v, _)| {
+            [("basic_wind_speed_mps", *u), ("vehicle_speed_kmh", *v)].map(|(p, x)| {
+                RunParameterRow {
+                    run_id: id.to_string(),
+                    parameter: p.into(),
+                    value: x.to_string(),
+                    value_number: Some(x),
+                }
+            })
+        })
+        .collect();
+    table::write_table(dir, &params).unwrap();
+}
+
+fn peak(run: &str, label: &str, axis: &str, peak_mps2: f64) -> PeakEnvelopeRow {
+    let limit = 1.0 / 0.6;
+    PeakEnvelopeRow {
+        run_id: run.into(),
+        location: label.into(),
+        point_index: 0,
+        point_label: label.into(),
+        x_m: Some(50.0),
+        axis: axis.into(),
+        peak_mps2,
+        time_of_peak_s: 1.0,
+        limit_mps2: Some(limit),
+        ratio_to_limit: Some(peak_mps2 / limit),
+    }
+}
+
+fn comfort(run: &str, axis: &str, weighted_rms_mps2: f64) -> ComfortRow {
+    ComfortRow {
+        run_id: run.into(),
+        location: "seat".into(),
+        axis: axis.into(),
+        weighting: "Wk".into(),
+        weighting_method: "filter".into(),
+        weighted_rms_mps2,
+        mtvv_mps2: 0.0,
+        vdv_mps175: 0.0,
+        crest_factor: 0.0,
+        peak_mps2: 0.0,
+        unweighted_peak_mps2: 0.0,
+        comfort_class: "x".into(),
+        comfort_class_rank: 0,
+        additional_methods_advised: false,
+        duration_s: 1.0,
+        sample_rate_hz: 500.0,
+    }
+}
+
+fn safety(run: &str, axle: &str, ltr_max: f64, x_of_max_m: f64) -> SafetyRow {
+    SafetyRow {
+        run_id: run.into(),
+        axle: axle.into(),
+        ltr_max,
+        ltr_min: -0.1,
+        time_of_max_s: 1.0,
+        x_of_max_m: Some(x_of_max_m),
+        lift_off: false,
+        lift_off_events: 0,
+        first_lift_off_s: None,
+        longest_lift_off_s: None,
+        x_of_longest_lift_off_m: None,
+        judged: true,
+        criterion_ltr: ltr_max,
+        criterion_time_s: 1.0,
+        criterion_x_m: None,
+        criterion_lowpass_hz: None,
+        criterion_min_duration_s: 0.0,
+        criterion_zone: "bridge".into(),
+        criterion_zone_from_m: None,
+        criterion_zone_to_m: None,
+    }
+}
+
+fn critical(statistic: &str, speed: Option<f64>) -> CriticalWindRow {
+    CriticalWindRow {
+        group_json: "{}".into(),
+        vehicle_speed_kmh: 100.0,
+        threshold: 1.0,
+        axle: "any".into(),
+        criterion: "stated".into(),
+        lowpass_hz: None,
+        min_duration_s: 0.0,
+        zone: "bridge".into(),
+        seed: None,
+        statistic: statistic.into(),
+        critical_basic_wind_speed_mps: speed,
+        lower_basic_wind_speed_mps: None,
+        upper_basic_wind_speed_mps: None,
+        ltr_at_lower: None,
+        ltr_at_upper: None,
+        n_runs: 1,
+        n_seeds: 1,
+        n_no_crossing: 0,
+        note: None,
+    }
+}
+
+/// The synthetic folder: no `third_octave` table.
+fn folder() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    run_tables(dir.path());
+    let peaks = vec![
+        peak("r0", "C1", "vertical", 0.2),
+        peak("r5", "C1", "vertical", 0.3),
+        peak("r25", "C1", "vertical", 2.0),
+        peak("r25", "C1", "lateral", 9.0),
+        peak("r25", "C2", "vertical", 9.0),
+        peak("r25_failed", "C1", "vertical", 100.0),
+    ];
+    table::write_table(dir.path(), &peaks).unwrap();
+    let comforts = vec![
+        comfort("r0", "vertical", 0.9),
+        comfort("r5", "vertical", 1.1),
+        comfort("r25", "vertical", 0.85),
+        comfort("r25", "lateral", 0.1),
+        comfort("r25_failed", "vertical", 0.01),
+    ];
+    table::write_table(dir.path(), &comforts).unwrap();
+    let safeties = vec![
+        safety("r60", "rear", 0.8, 120.0),
+        safety("r60", "front", 0.5, 60.0),
+        safety("r25", "rear", 5.0, 70.0),
+    ];
+    table::write_table(dir.path(), &safeties).unwrap();
+    let criticals = vec![
+        critical("seed", None),
+        critical("seed", Some(18.0)),
+        critical("mean", Some(3.0)),
+    ];
+    table::write_table(dir.path(), &criticals).unwrap();
+    dir
+}
+
+fn by_id<'a>(rows: &'a [PaperComparisonRow], id: &str) -> &'a PaperComparisonRow {
+    rows.iter().find(|r| r.claim_id == id).unwrap()
+}
+
+fn assert_value(r: &PaperComparisonRow, want: f64, reproduced: bool) {
+    let got = r
+        .wvbi_value
+        .unwrap_or_else(|| panic!("{}: {}", r.claim_id, r.why));
+    assert!(
+        (got - want).abs() <= 1e-12 * want.abs(),
+        "{}: {got} vs {want}: {}",
+        r.claim_id,
+        r.why
+    );
+    assert_eq!(r.reproduced, Some(reproduced), "{}: {}", r.claim_id, r.why);
+    let status = if reproduced {
+        "reproduced"
+    } else {
+        "not_reproduced"
+    };
+    assert_eq!(r.status, status, "{}", r.claim_id);
+}
+
+#[test]
+fn the_shipped_claims_give_the_hand_values_on_a_synthetic_folder() {
+    let dir = folder();
+    let rows = evaluate(dir.path(), &shipped_claims().unwrap()).unwrap();
+    assert_eq!(rows.len(), shipped_claims().unwrap().claim.len());
+    // 2.0 / 0.2 = 10: abs(10 / 10.5 - 1) = 0.048 <= 0.3 (the failed run's 100 and the other
+    // points and axes left out).
+    let r = by_id(&rows, "fig09a_c1_peak_25_vs_no_wind");
+    assert_value(r, 10.0, true);
+    assert_eq!(
+        (r.measure_value, r.reference_value, r.n_values),
+        (Some(2.0), Some(0.2), 2)
+    );
+    // 2.0 / (1 / 0.6) = 1.2: abs(1.2 / 1.5 - 1) = 0.2 <= 0.3.
+    assert_value(by_id(&rows, "fig09a_c1_peak_25_vs_a_lim"), 1.2, true);
+    // 0.3 / 0.2 = 1.5: abs(1.5 - 1) = 0.5 > 0.2: must fail.
+    assert_value(
+        by_id(&rows, "fig09a_c1_peak_5_close_to_no_wind"),
+        1.5,
+        false,
+    );
+    // min(0.9, 1.1, 0.85) = 0.85 >= 0.8 (lateral and failed rows left out).
+    assert_value(
+        by_id(&rows, "fig12_seat_vertical_all_uncomfortable"),
+        0.85,
+        true,
+    );
+    // At 20 m/s, 60 km/h: rear 0.8 / front 0.5 = 1.6 >= 1.
+    assert_value(by_id(&rows, "fig15a_rear_above_front"), 1.6, true);
+    // The rear's largest LTR at x = 120 m: outside the arch span [43.5, 113.5] (the 70 m of
+    // another run does not count).
+    assert_value(
+        by_id(&rows, "fig15a_largest_on_the_arch_span"),
+        120.0,
+        false,
+    );
+    // Seed rows: min(null = above the sweep, 18) = 18 >= 15 (the mean row's 3 left out).
+    let r = by_id(&rows, "fig15b_no_restriction_below_15");
+    assert_value(r, 18.0, true);
+    assert!(r.why.contains("1 nulls counted as above"), "{}", r.why);
+    // No third-octave table: not evaluable, with the reason.
+    for id in [
+        "fig10b_c1_lateral_bands_25_nearly_reach_irwin",
+        "fig13_seat_lateral_1hz_nearly_reaches_fdp",
+    ] {
+        let r = by_id(&rows, id);
+        assert_eq!(
+            (r.status.as_str(), r.reproduced, r.wvbi_value),
+            ("not_evaluable", None, None)
+        );
+        assert!(
+            r.why.contains("table `third_octave` is absent"),
+            "{}",
+            r.why
+        );
+    }
+    // The table and its section.
+    table::write_table(dir.path(), &rows).unwrap();
+    let back: Vec<PaperComparisonRow> =
+        table::read_rows(&table::table_path(dir.path(), "paper_comparison")).unwrap();
+    assert_eq!(back, rows);
+    let html = wvbi::report::comparison::html_section(&rows);
+    assert!(
+        html.contains("5 reproduced, 2 not reproduced, 2 not evaluable"),
+        "{html}"
+    );
+}
+
+const CUSTOM: &str = r#"
+[[claim]]
+id = "band_mean"
+source = "test"
+statement = "mean of the 0.8 and 1 Hz seat lateral bands"
+paper_value = 0.5
+measure = { table = "third_octave", column = "ratio_to_limit", where = { location = "seat", axis = "lateral", band_nominal_hz = "0.8|1" }, runs = { vehicle_speed_kmh = 100.0 }, reduce = "mean" }
+accept = { relative = 0.1 }
+
+[[claim]]
+id = "nulls_skipped"
+source = "test"
+statement = "max ratio where the 2 Hz band has no limit (null)"
+measure = { table = "third_octave", column = "ratio_to_limit", where = { band_nominal_hz = "1.25|2" }, reduce = "max" }
+accept = { at_least = 1.0 }
+
+[[claim]]
+id = "not_swept"
+source = "test"
+statement = "a wind speed the folder lacks"
+measure = { table = "comfort", column = "weighted_rms_mps2", where = { location = "seat" }, runs = { basic_wind_speed_mps = 7.0 }, reduce = "max" }
+accept = { at_least = 0.0 }
+
+[[claim]]
+id = "no_rows"
+source = "test"
+statement = "a location no row has"
+measure = { table = "comfort", column = "weighted_rms_mps2", where = { location = "roof" }, reduce = "max" }
+accept = { at_least = 0.0 }
+
+[[claim]]
+id = "all_censored"
+source = "test"
+statement = "no crossing anywhere"
+measure = { table = "critical_wind", column = "critical_basic_wind_speed_mps", where = { statistic = "seed" }, reduce = "min", nulls = "above" }
+accept = { at_least = 15.0 }
+"#;
+
+fn third(run: &str, band: f64, ratio: Option<f64>) -> ThirdOctaveRow {
+    ThirdOctaveRow {
+        run_id: run.into(),
+        location: "seat".into(),
+        axis: "lateral".into(),
+        band_nominal_hz: band,
+        band_center_hz: band,
+        rms_mps2: 0.1,
+        limit_curve: ratio.map(|_| "fdp".into()),
+        limit_mps2: ratio.map(|r| 0.1 / r),
+        ratio_to_limit: ratio,
+    }
+}
+
+#[test]
+fn means_alternatives_nulls_and_what_is_not_evaluable() {
+    let dir = folder();
+    let thirds = vec![
+        third("r0", 0.8, Some(0.4)),
+        third("r25", 1.0, Some(0.62)),
+        third("r25", 1.25, Some(0.9)),
+        third("r25", 2.0, None),
+        third("r60", 1.0, Some(9.0)),
+    ];
+    table::write_table(dir.path(), &thirds).unwrap();
+    // Every seed row null: above the sweep.
+    table::write_table(
+        dir.path(),
+        &[critical("seed", None), critical("seed", None)],
+    )
+    .unwrap();
+    let claims = ClaimsFile::from_source(&SourceFile::from_text("custom.toml", CUSTOM)).unwrap();
+    let rows = evaluate(dir.path(), &claims).unwrap();
+    // (0.4 + 0.62) / 2 = 0.51 at 100 km/h (r60 at 60 km/h left out): abs(0.51 / 0.5 - 1) = 0.02.
+    assert_value(by_id(&rows, "band_mean"), 0.51, true);
+    // max(0.9) with the null band left out: 0.9 < 1.
+    let r = by_id(&rows, "nulls_skipped");
+    assert_value(r, 0.9, false);
+    assert!(r.why.contains("1 nulls left out"), "{}", r.why);
+    let r = by_id(&rows, "not_swept");
+    assert_eq!(r.status, "not_evaluable");
+    assert!(
+        r.why.contains("`basic_wind_speed_mps` = 7 is not swept") && r.why.contains("0, 5, 20, 25"),
+        "{}",
+        r.why
+    );
+    let r = by_id(&rows, "no_rows");
+    assert_eq!(r.status, "not_evaluable");
+    assert!(
+        r.why
+            .contains("no row of `comfort` matches location = roof"),
+        "{}",
+        r.why
+    );
+    let r = by_id(&rows, "all_censored");
+    assert_eq!(
+        (r.reproduced, r.wvbi_value, r.n_values),
+        (Some(true), None, 2)
+    );
+    assert!(
+        r.why.contains("2 nulls counted as above the sweep"),
+        "{}",
+        r.why
+    );
+}
+
+#[test]
+fn runs_on_a_table_without_run_id_and_above_with_a_reference_are_errors() {
+    let e = error_with(
+        "where = { statistic = \"seed\", axle = \"any\" }, reduce",
+        "where = { statistic = \"seed\", axle = \"any\" }, runs = { vehicle_speed_kmh = 60.0 }, reduce",
+    );
+    assert!(
+        e.contains("runs.vehicle_speed_kmh") && e.contains("no `run_id` column"),
+        "{e}"
+    );
+    let e = error_with(
+        "axis = \"vertical\" }, runs = { basic_wind_speed_mps = 25.0, vehicle_speed_kmh = 100.0 }, reduce = \"max\" }",
+        "axis = \"vertical\" }, runs = { basic_wind_speed_mps = 25.0, vehicle_speed_kmh = 100.0 }, reduce = \"max\", nulls = \"above\" }",
+    );
+    assert!(
+        e.contains("measure.nulls") && e.contains("reference"),
+        "{e}"
+    );
+}

@@ -64,7 +64,7 @@ fn code_and_documents_agree() {
 /// The frozen column list of version 2 (the table's own columns; the parameter block follows
 /// them, `schemas/README.md`): a change here is a schema change. Version 1 had `runs.seed` as
 /// text, no `comfort_class_rank`, `critical_wind.seed` as text, no parameter block, and none of
-/// the safety criterion's columns, the lift-off columns or the probability tables.
+/// the safety criterion's columns, the lift-off columns, the probability tables or `paper_comparison`.
 #[test]
 fn golden_columns_of_schema_version_2() {
     assert_eq!(table::TABLE_SCHEMA_VERSION, "2");
@@ -108,6 +108,10 @@ fn golden_columns_of_schema_version_2() {
         (
             "fragility",
             "group_json:string criterion:string threshold:double vehicle_speed_kmh:double status:string n_runs:int64 n_overturning:int64 median_basic_wind_speed_mps:double? log_std:double? se_log_median:double? se_log_std:double? basic_wind_speed_p01_mps:double? basic_wind_speed_p05_mps:double? basic_wind_speed_p50_mps:double? log_likelihood:double? note:string?",
+        ),
+        (
+            "paper_comparison",
+            "claim_id:string source:string statement:string paper_value:double? wvbi_value:double? tolerance:string status:string reproduced:bool? measure_value:double? reference_value:double? n_values:int64 why:string",
         ),
     ];
     let tables = table::all_tables();

@@ -2,15 +2,16 @@
 //! the sweep tables' schemas, so that a claim naming an unknown table or column is an error
 //! naming the claim's field, the value and what exists. Pure: the caller reads the file.
 //!
-//! Not built yet: the evaluator (each measure over the sweep tables, the `paper_comparison`
-//! table and its index.html section). The file's tolerances are pre-registered (see its header).
+//! The evaluator (each measure over a run folder's tables, the `paper_comparison` table and its
+//! index.html section) is `report/comparison.rs`. The file's tolerances are pre-registered (see
+//! its header).
 
 use std::collections::BTreeMap;
 
 use serde::Deserialize;
 
 use crate::config::{ConfigError, SourceFile};
-use crate::table::{self, ColumnType};
+use crate::table::{self, ColumnType, Table};
 
 /// The file: `[[claim]]` entries.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -50,6 +51,21 @@ pub struct Measure {
     #[serde(default)]
     pub runs: BTreeMap<String, f64>,
     pub reduce: Reduce,
+    /// What a null of the measured column means.
+    #[serde(default)]
+    pub nulls: Nulls,
+}
+
+/// What a null of the measured column means.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Nulls {
+    /// Not a value: left out of the reduction.
+    #[default]
+    Skip,
+    /// A censored value above the sweep (`critical_wind`: no crossing up to the top speed):
+    /// counts as +infinity.
+    Above,
 }
 
 /// How the selected values become one.
@@ -79,7 +95,11 @@ impl ClaimsFile {
     /// sane bounds, a paper value where the rule needs one.
     pub fn from_source(source: &SourceFile) -> Result<ClaimsFile, ConfigError> {
         let file: ClaimsFile = source.parse()?;
-        let tables = table::all_tables();
+        // Every table but the comparison itself (written from these claims).
+        let tables: Tables = table::all_tables()
+            .into_iter()
+            .filter(|(name, _)| *name != table::PaperComparisonRow::NAME)
+            .collect();
         for (i, claim) in file.claim.iter().enumerate() {
             let at = |field: &str| format!("claim[{i}].{field}");
             if file.claim[..i].iter().any(|c| c.id == claim.id) {
@@ -89,6 +109,12 @@ impl ClaimsFile {
                 ));
             }
             check_measure(source, &tables, &at("measure"), &claim.measure)?;
+            if claim.reference.is_some() && claim.measure.nulls == Nulls::Above {
+                return Err(source.error_at(
+                    at("measure.nulls"),
+                    "`above` with a reference: a ratio of a censored value has no number",
+                ));
+            }
             if let Some(r) = &claim.reference {
                 check_measure(source, &tables, &at("reference"), r)?;
             }
@@ -157,6 +183,17 @@ fn check_measure(
                 format!("`{bad}` is not a number: column `{name}` is numeric"),
             ));
         }
+    }
+    if let Some(name) = m.runs.keys().next()
+        && !columns.iter().any(|c| c.name == "run_id")
+    {
+        return Err(source.error_at(
+            format!("{at}.runs.{name}"),
+            format!(
+                "table `{}` has no `run_id` column: run parameters select runs of a per-run table",
+                m.table
+            ),
+        ));
     }
     if let Some((name, v)) = m.runs.iter().find(|(_, v)| !v.is_finite()) {
         return Err(source.error_at(

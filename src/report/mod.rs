@@ -23,6 +23,7 @@
 
 pub mod chart;
 pub mod claims;
+pub mod comparison;
 mod safety;
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -52,6 +53,9 @@ pub enum ReportError {
     /// Plotting.
     #[error("figure `{figure}`: {message}")]
     Draw { figure: String, message: String },
+    /// The claims file.
+    #[error(transparent)]
+    Claims(#[from] crate::config::ConfigError),
     /// The folder has no sweep tables.
     #[error("{}: {message}", dir.display())]
     Input { dir: PathBuf, message: String },
@@ -658,13 +662,23 @@ pub fn report(
         }
         files.extend(f.chart.write(&out, &f.stem, &s.formats)?);
     }
+    // The paper, claim by claim: table `paper_comparison` and a section of the index.
+    let claims = comparison::evaluate(dir, &comparison::shipped_claims()?)?;
+    let ctx = table::FileContext {
+        provenance: comparison::provenance(dir),
+        ..table::FileContext::none()
+    };
+    table::write_table_with(dir, &claims, &ctx)?;
+    let (yes, no, na) = comparison::counts(&claims);
+    notes.push(format!(
+        "paper_comparison: {yes} claims reproduced, {no} not reproduced, {na} not evaluable"
+    ));
+    let html = index_html(&figures, &s.formats, &comparison::html_section(&claims));
     let index = out.join("index.html");
-    crate::config::write_atomic(&index, index_html(&figures, &s.formats).as_bytes()).map_err(
-        |source| ReportError::Io {
-            path: index.clone(),
-            source,
-        },
-    )?;
+    crate::config::write_atomic(&index, html.as_bytes()).map_err(|source| ReportError::Io {
+        path: index.clone(),
+        source,
+    })?;
     Ok(ReportSummary {
         index,
         files,
@@ -682,9 +696,9 @@ fn escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-fn index_html(figures: &[Figure], formats: &[String]) -> String {
+fn index_html(figures: &[Figure], formats: &[String], claims: &str) -> String {
     let mut h = String::from(
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>wvbi report</title>\n<style>body{font-family:sans-serif;max-width:1000px;margin:auto}figure{margin:2em 0}img{max-width:100%;border:1px solid #ddd}</style>\n</head>\n<body>\n<h1>wvbi report</h1>\n<p>Figures from the sweep tables in <code>../tables/</code> (the paper's figs. 9-15).</p>\n<ul>\n",
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>wvbi report</title>\n<style>body{font-family:sans-serif;max-width:1000px;margin:auto}figure{margin:2em 0}img{max-width:100%;border:1px solid #ddd}table{border-collapse:collapse}td,th{border:1px solid #ddd;padding:4px;vertical-align:top}</style>\n</head>\n<body>\n<h1>wvbi report</h1>\n<p>Figures from the sweep tables in <code>../tables/</code> (the paper's figs. 9-15).</p>\n<ul>\n",
     );
     for f in figures {
         h.push_str(&format!(
@@ -692,7 +706,7 @@ fn index_html(figures: &[Figure], formats: &[String]) -> String {
             escape(&f.stem)
         ));
     }
-    h.push_str("</ul>\n");
+    h.push_str("<li><a href=\"#paper_comparison\">the paper, claim by claim</a></li>\n</ul>\n");
     let png = formats.iter().any(|f| f == "png");
     for f in figures {
         let stem = escape(&f.stem);
@@ -712,6 +726,7 @@ fn index_html(figures: &[Figure], formats: &[String]) -> String {
             links.join(", ")
         ));
     }
+    h.push_str(claims);
     h.push_str("</body>\n</html>\n");
     h
 }

@@ -26,8 +26,8 @@ pub use parameters::{
     LEADING_PARAMETERS, PARAMETER_COLUMNS_KEY, ParameterBlock, ParameterColumn, ParameterValue,
 };
 pub use rows::{
-    ComfortRow, CriticalWindRow, FragilityRow, OverturningProbabilityRow, PeakEnvelopeRow,
-    RunParameterRow, RunRow, SafetyRow, SpectrumRow, ThirdOctaveRow,
+    ComfortRow, CriticalWindRow, FragilityRow, OverturningProbabilityRow, PaperComparisonRow,
+    PeakEnvelopeRow, RunParameterRow, RunRow, SafetyRow, SpectrumRow, ThirdOctaveRow,
 };
 
 /// The table schema version: bumped when a column is added, removed, renamed or retyped.
@@ -261,6 +261,17 @@ impl ColumnValue for bool {
     }
     fn from_array(array: &ArrayRef) -> Option<Vec<Self>> {
         required(nullable_values::<BooleanArray, _>(array, |a, i| a.value(i)))
+    }
+}
+
+impl ColumnValue for Option<bool> {
+    const TYPE: ColumnType = ColumnType::Bool;
+    const NULLABLE: bool = true;
+    fn array(values: Vec<Self>) -> ArrayRef {
+        Arc::new(BooleanArray::from(values))
+    }
+    fn from_array(array: &ArrayRef) -> Option<Vec<Self>> {
+        nullable_values::<BooleanArray, _>(array, |a, i| a.value(i))
     }
 }
 
@@ -734,5 +745,52 @@ pub fn all_tables() -> Vec<(&'static str, Vec<ColumnDef>)> {
             OverturningProbabilityRow::columns(),
         ),
         (FragilityRow::NAME, FragilityRow::columns()),
+        (PaperComparisonRow::NAME, PaperComparisonRow::columns()),
     ]
+}
+
+/// One cell of a table read by column name ([`read_columns`]): integers and doubles as numbers.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Cell {
+    /// A null.
+    Null,
+    /// Text.
+    Text(String),
+    /// A double or an integer.
+    Number(f64),
+    /// A boolean.
+    Bool(bool),
+}
+
+/// The named columns of a table file, column by column (`out[k][row]` is column `names[k]`), for
+/// readers that pick columns by name at run time (the paper's claims). A name the file lacks is
+/// a [`TableError::Column`]; a column of another type than the five is one too.
+pub fn read_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<Cell>>, TableError> {
+    let mut out: Vec<Vec<Cell>> = vec![Vec::new(); names.len()];
+    for batch in batches(path)? {
+        let batch = batch?;
+        for (k, name) in names.iter().enumerate() {
+            let column_error = || TableError::Column {
+                table: path.display().to_string(),
+                column: name.to_string(),
+                expected: "a string, double, integer or boolean column",
+            };
+            let a = batch.column_by_name(name).ok_or_else(column_error)?;
+            let cells = None
+                .or_else(|| {
+                    nullable_values::<StringArray, _>(a, |a, i| Cell::Text(a.value(i).into()))
+                })
+                .or_else(|| nullable_values::<Float64Array, _>(a, |a, i| Cell::Number(a.value(i))))
+                .or_else(|| {
+                    nullable_values::<Int64Array, _>(a, |a, i| Cell::Number(a.value(i) as f64))
+                })
+                .or_else(|| {
+                    nullable_values::<UInt64Array, _>(a, |a, i| Cell::Number(a.value(i) as f64))
+                })
+                .or_else(|| nullable_values::<BooleanArray, _>(a, |a, i| Cell::Bool(a.value(i))))
+                .ok_or_else(column_error)?;
+            out[k].extend(cells.into_iter().map(|c| c.unwrap_or(Cell::Null)));
+        }
+    }
+    Ok(out)
 }

@@ -322,3 +322,34 @@ table! {
         note: Option<String>,
     }
 }
+
+table! {
+    /// `paper_comparison`: the paper's quantitative claims (`data/paper/claims.toml`), each
+    /// measured on the sweep's tables and judged with its pre-registered tolerance.
+    PaperComparisonRow, "paper_comparison", parameters: false, {
+        /// The claim's id.
+        claim_id: String,
+        /// The paper's figure or table.
+        source: String,
+        /// The paper's words.
+        statement: String,
+        /// The paper's number (null for a qualitative claim).
+        paper_value: Option<f64>,
+        /// wvbi's value: the measure, or measure / reference (null when not evaluable, or when every selected value is a censored null counted as above the sweep).
+        wvbi_value: Option<f64>,
+        /// The acceptance rule: `relative r` (abs(wvbi / paper - 1) <= r), `within [lo, hi]` or `at least v`.
+        tolerance: String,
+        /// `reproduced`, `not_reproduced` or `not_evaluable`.
+        status: String,
+        /// Whether the claim is reproduced (null when not evaluable).
+        reproduced: Option<bool>,
+        /// The measure alone (before the division by the reference; null when not evaluable or censored above the sweep).
+        measure_value: Option<f64>,
+        /// The reference, when the claim has one.
+        reference_value: Option<f64>,
+        /// Table values the measure reduced.
+        n_values: i64,
+        /// What was compared (tables, selections, reductions), or why the claim is not evaluable.
+        why: String,
+    }
+}
