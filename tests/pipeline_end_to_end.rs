@@ -95,6 +95,7 @@ fn quick_pipeline_writes_logs_tables_and_report() {
         "spectra",
         "safety",
         "critical_wind",
+        "paper_comparison",
     ] {
         assert!(dir.join(format!("tables/{t}.parquet")).is_file(), "{t}");
     }
@@ -103,6 +104,7 @@ fn quick_pipeline_writes_logs_tables_and_report() {
     assert!(runs.iter().all(|r| r.status == "ok"), "{runs:?}");
     let index = std::fs::read_to_string(dir.join("report/index.html")).unwrap();
     assert!(index.contains("fig15b_critical_wind_curve.png"));
+    assert!(index.contains("The paper, claim by claim"));
     // The second time: nothing to simulate.
     let again = tempfile::tempdir().unwrap();
     let copy = again.path().join("copy");
@@ -210,6 +212,8 @@ fn four_shards_from_the_slurm_environment_give_the_same_tables() {
     assert_eq!(files(&dir, "parts/runs").len(), 8);
     assert!(!dir.join("tables").exists());
     ok(&wvbi().arg("aggregate").arg(&dir).output().unwrap());
+    // The report stage adds `paper_comparison` to the tables.
+    ok(&wvbi().arg("report").arg(&dir).output().unwrap());
     same_files(reference(), &dir, "logs");
     same_files(reference(), &dir, "tables");
 }

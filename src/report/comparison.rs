@@ -192,22 +192,24 @@ impl Folder {
         }
         let columns = table::read_columns(&path, &names)?;
         let rows = columns.first().map_or(0, Vec::len);
+        // Column k of row i.
+        let cell = |k: usize, i: usize| &columns[k][i];
         let mut values = Vec::new();
         let mut skipped = 0;
         for i in 0..rows {
             if let Some((ids, _)) = &runs
-                && !matches!(&columns[names.len() - 1][i], Cell::Text(id) if ids.contains(id))
+                && !matches!(cell(names.len() - 1, i), Cell::Text(id) if ids.contains(id))
             {
                 continue;
             }
             let keep = filters
                 .iter()
                 .enumerate()
-                .all(|(k, (_, alts))| matches_any(&columns[k + 1][i], alts));
+                .all(|(k, (_, alts))| matches_any(cell(k + 1, i), alts));
             if !keep {
                 continue;
             }
-            match (&columns[0][i], m.nulls) {
+            match (cell(0, i), m.nulls) {
                 (Cell::Number(x), _) => values.push(*x),
                 (Cell::Null, Nulls::Above) => values.push(f64::INFINITY),
                 _ => skipped += 1,
