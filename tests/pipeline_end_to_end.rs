@@ -184,10 +184,11 @@ fn killed_and_run_again_gives_the_uninterrupted_bytes() {
 fn one_job_and_two_jobs_give_the_same_logs_and_tables() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("one");
+    // With the report: it adds `paper_comparison` to the tables.
     ok(&run_quick(
         &dir,
         1,
-        &["--stages", "simulate,analyze,aggregate"],
+        &["--stages", "simulate,analyze,aggregate,report"],
     ));
     same_files(reference(), &dir, "logs");
     same_files(reference(), &dir, "tables");
