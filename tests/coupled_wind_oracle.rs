@@ -25,8 +25,8 @@ use wvbi::log::LogReader;
 use wvbi::model::Bridge;
 use wvbi::model::bridge::MemberGroup;
 use wvbi::simulate::{
-    ContactModel, EmbeddedFile, RoadSettings, RunConfig, SimulationSettings, Solver, WindSettings,
-    simulate_run,
+    ContactModel, Direction, EmbeddedFile, RoadSettings, RunConfig, SimulationSettings, Solver,
+    WindSettings, simulate_run,
 };
 use wvbi::units::STANDARD_AIR_DENSITY_KGPM3 as RHO_AIR;
 use wvbi::vehicle::{self, Truck};
@@ -231,4 +231,82 @@ fn steady_wind_ltr_per_axle_equals_the_hand_moment_balance_on_platform_and_bridg
         // The rear axle governs (it carries less of the body's weight).
         assert!(hand[0] > hand[1], "{name}: {hand:?}");
     }
+}
+
+/// The direction rule (`simulation.direction`): a westbound truck is an eastbound one turned
+/// 180 degrees about z, so in a steady crosswind its yaw is -atan(U / V) (the wind from its
+/// left) and its per-axle LTR (left minus right) is the hand moment balance at that yaw: the
+/// windward wheels swap and the LTR changes sign. Checked on the rigid east platform (where a
+/// westbound crossing starts) and around the crown, with the hand values of the eastbound test.
+#[test]
+fn westbound_the_yaw_and_the_ltr_change_sign_against_the_hand_moment_balance() {
+    let dir = tempfile::tempdir().unwrap();
+    let truck = Truck::from_source(&SourceFile::read(VEHICLE).unwrap()).unwrap();
+    let bridge = Bridge::from_source(&SourceFile::read(BRIDGE).unwrap()).unwrap();
+    let deck = bridge.deck.as_ref().unwrap();
+    let deck_x: Vec<f64> = deck.path.iter().map(|n| bridge.nodes[*n].x_m).collect();
+    let (west, east) = (deck_x[0], deck_x[deck_x.len() - 1]);
+    let crown_m = 0.5 * (west + east);
+    let (basic_wind_speed_mps, vehicle_speed_kmh) = (20.0, 100.0);
+    let mut c = steady_config(basic_wind_speed_mps, vehicle_speed_kmh);
+    c.simulation.direction = Direction::Westbound;
+    let run = crossing(&c, dir.path());
+    assert!(
+        run.x_m[0] > east && run.x_m[run.x_m.len() - 1] < west,
+        "drives along -x"
+    );
+    let wind = deck_mean_wind(&bridge, basic_wind_speed_mps);
+    let v = vehicle_speed_kmh / 3.6;
+    let mean_u = |x_m: f64| {
+        let half = 0.5 * truck.aerodynamics.wind_averaging_length_m;
+        integral_of_wind(&wind, x_m - half, x_m + half) / (2.0 * half)
+    };
+    // The hand value at the mirrored yaw: psi = -atan(U / V).
+    let hand_at = |x_m: f64| {
+        let u = mean_u(x_m);
+        hand_axle_ltr(
+            &truck,
+            hand_wind_loads(&truck, u.hypot(v), -u.atan2(v), RHO_AIR),
+        )
+    };
+    let front = truck.front_axle.distance_from_cg_m;
+    for (zone, from, to) in [
+        ("east platform", east + front + 5.0, run.x_m[0]),
+        ("crown", crown_m - 10.0, crown_m + 10.0),
+    ] {
+        let (code, hand, n) = mean_ltr(&run, hand_at, from, to);
+        eprintln!("westbound, {zone}: LTR {code:?}, hand {hand:?}");
+        assert!(n > 50, "{zone}: {n} samples");
+        for a in 0..2 {
+            assert!(hand[a] < 0.0, "{zone}: the load moves to the right wheels");
+            let err = (code[a] - hand[a]).abs() / hand[a].abs();
+            assert!(
+                err < 0.01,
+                "westbound, {zone}, axle {a}: LTR {} vs hand {} ({:.3} %)",
+                code[a],
+                hand[a],
+                100.0 * err
+            );
+        }
+    }
+    // The yaw on the platform, exactly the hand angle of the held end wind.
+    let path = dir.path().join(format!("{}.mcap", c.run_id()));
+    let log = LogReader::open(&path).unwrap();
+    let yaw = log
+        .read_channel("/wind/vehicle")
+        .unwrap()
+        .series("yaw_angle", 0)
+        .unwrap();
+    let k = run
+        .x_m
+        .iter()
+        .position(|x| *x < east + front + 10.0)
+        .unwrap()
+        / 2;
+    let hand_yaw = -mean_u(run.x_m[k]).atan2(v);
+    assert!(
+        (yaw[k] - hand_yaw).abs() < 1e-9,
+        "yaw {} vs hand {hand_yaw}",
+        yaw[k]
+    );
 }

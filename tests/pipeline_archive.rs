@@ -270,7 +270,7 @@ fn every_reader_opens_the_sweep_tables_with_their_parameter_columns() {
         .arg(format!("{root}/schemas/tables"))
         .args([
             "--expect-parameters",
-            "basic_wind_speed_mps,vehicle_speed_kmh,seed,solver,road.spectrum.class",
+            "basic_wind_speed_mps,vehicle_speed_kmh,seed,solver,direction,lane,road.spectrum.class,vehicle_class",
         ]);
     if std::env::var_os("CI").is_some() {
         c.arg("--require-all");

@@ -258,7 +258,9 @@ fn a_failing_run_is_a_row_and_the_exit_code_says_so() {
             "--set",
             "sweep.vehicle_speed_kmh=[120.0]",
             "--set",
-            "sweep.\"simulation.lane\"=[\"lane1\", \"no_such_lane\"]",
+            // A gravity too strong for the truck's roll stiffness: the simulator refuses the
+            // run (an unknown lane is refused with the pipeline, before any run).
+            "sweep.\"simulation.gravity_mps2\"=[9.80665, 1e306]",
             "--stages",
             "simulate,analyze,aggregate",
         ],
@@ -276,7 +278,7 @@ fn a_failing_run_is_a_row_and_the_exit_code_says_so() {
     assert_eq!(failed.len(), 2);
     for r in failed {
         let e = r.error.as_deref().unwrap();
-        assert!(e.contains("no_such_lane"), "{e}");
+        assert!(e.contains("not stable under gravity"), "{e}");
     }
 }
 

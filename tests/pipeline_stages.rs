@@ -328,13 +328,17 @@ fn a_second_run_on_the_same_folder_is_refused() {
 fn a_run_without_a_log_is_a_failed_row_and_the_sweep_goes_on() {
     let tmp = tempfile::tempdir().unwrap();
     let dir: PathBuf = tmp.path().join("out");
-    // A lane the bridge does not have: the simulator refuses the run. Every run but run 3 has
-    // a synthetic log (so it is analysed without simulating); run 3 is simulated and fails.
-    let p = quick(&["simulation.lane=no_such_lane"]);
+    // A gravity too strong for the truck's roll stiffness: the simulator refuses the run. Every
+    // run but run 3 has a synthetic log (so it is analysed without simulating); run 3 is
+    // simulated and fails.
+    let p = quick(&["simulation.gravity_mps2=1e306"]);
     synthetic_logs(&p, &dir, &[3]);
     let s = pipeline::run_sweep(&p, &dir, &options(2, Stages::ALL), &NoProgress).unwrap();
     assert_eq!((s.ok, s.failed), (7, 1), "{s:?}");
-    assert!(s.failed_runs[0].error.contains("no_such_lane"), "{s:?}");
+    assert!(
+        s.failed_runs[0].error.contains("not stable under gravity"),
+        "{s:?}"
+    );
     let runs: Vec<RunRow> = table::read_rows(&dir.join("tables/runs.parquet")).unwrap();
     assert_eq!(runs.len(), 8);
     for f in &s.failed_runs {

@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::PipelineError;
+use super::fleet::{FLEET_KEY, FleetVehicle, LANE_KEY};
 use super::folder::{INPUT_LIMITS_DIR, input_path, limit_curve_texts};
 use crate::analysis::SafetySettings;
 use crate::config::{ConfigError, SourceFile};
@@ -185,7 +186,9 @@ struct RawPipeline {
     #[serde(default)]
     description: String,
     bridge: String,
-    vehicle: String,
+    /// One file, or the fleet (`super::fleet`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    vehicle: Option<toml::Value>,
     seed: u64,
     #[serde(default)]
     seed_from: Option<toml::Value>,
@@ -230,8 +233,8 @@ pub struct Pipeline {
     pub seed_from: Vec<String>,
     /// The bridge file, embedded.
     pub bridge: EmbeddedFile,
-    /// The vehicle file, embedded.
-    pub vehicle: EmbeddedFile,
+    /// The vehicle files, embedded: one, or the fleet of the `vehicle` axis (in its order).
+    pub vehicles: Vec<FleetVehicle>,
     /// The run axes, outermost first (other keys by name, then seed, vehicle speed, wind speed);
     /// the wind axis includes 0 when `baseline.no_wind`.
     pub axes: Vec<Axis>,
@@ -463,11 +466,21 @@ impl Pipeline {
         // their place here, so that the folder's own pipeline.toml plans the same runs.
         let mut raw = raw;
         let mut bridge = embed(&base, &raw.bridge).map_err(|m| at("bridge", m))?;
-        let mut vehicle = embed(&base, &raw.vehicle).map_err(|m| at("vehicle", m))?;
+        let bridge_shown = shown_path(&base, &raw.bridge);
         bridge.file = input_path("bridge", &raw.bridge);
-        vehicle.file = input_path("vehicle", &raw.vehicle);
         raw.bridge = bridge.file.clone();
-        raw.vehicle = vehicle.file.clone();
+        let (entries, fleet_axis) = super::fleet::entries(raw.vehicle.as_ref(), &mut raw.sweep)
+            .map_err(|(keys, m)| at_keys(&keys, m))?;
+        let mut vehicles = Vec::new();
+        for e in &entries {
+            let text = embed(&base, &e.path).map_err(|m| at_keys(&e.keys, m))?.text;
+            vehicles.push(super::fleet::load(
+                &shown_path(&base, &e.path),
+                text,
+                input_path("vehicle", &e.path),
+            )?);
+        }
+        super::fleet::check_distinct(&vehicles).map_err(|m| at_keys(&entries[0].keys, m))?;
         let wind = section_table(&raw.wind);
         let road = section_table(&raw.road);
         let simulation = section_table(&raw.simulation);
@@ -551,7 +564,7 @@ impl Pipeline {
                             return Err(at_keys(
                                 &keys,
                                 format!(
-                                    "unknown sweep key `{key}`: expected `{WIND_KEY}`, `{VEHICLE_KEY}`, `{SEED_KEY}`, `{THRESHOLD_KEY}` or a dotted path into [wind], [road] or [simulation] (e.g. `road.spectrum.class`)"
+                                    "unknown sweep key `{key}`: expected `{WIND_KEY}`, `{VEHICLE_KEY}`, `{SEED_KEY}`, `{THRESHOLD_KEY}`, `{FLEET_KEY}` (the fleet) or a dotted path into [wind], [road] or [simulation] (e.g. `road.spectrum.class`)"
                                 ),
                             ));
                         }
@@ -597,6 +610,41 @@ impl Pipeline {
         check_unique(&seed_values).map_err(|m| at_keys(&["sweep", SEED_KEY], m))?;
         for a in &others {
             check_unique(&a.values).map_err(|m| at_keys(&["sweep", &a.key], m))?;
+        }
+        super::fleet::check_lanes(
+            &bridge,
+            &bridge_shown,
+            &simulation,
+            others
+                .iter()
+                .find(|a| a.key == LANE_KEY)
+                .map(|a| a.values.as_slice()),
+        )
+        .map_err(|(keys, m)| at_keys(&keys, m))?;
+        if fleet_axis {
+            let at = others.partition_point(|a| a.key.as_str() < FLEET_KEY);
+            others.insert(
+                at,
+                Axis {
+                    key: FLEET_KEY.into(),
+                    values: vehicles
+                        .iter()
+                        .map(|v| toml::Value::String(v.class.clone()))
+                        .collect(),
+                },
+            );
+            raw.vehicle = None;
+            raw.sweep.insert(
+                FLEET_KEY.into(),
+                toml::Value::Array(
+                    vehicles
+                        .iter()
+                        .map(|v| toml::Value::String(v.file.file.clone()))
+                        .collect(),
+                ),
+            );
+        } else {
+            raw.vehicle = Some(toml::Value::String(vehicles[0].file.file.clone()));
         }
         let mut axes = others;
         axes.push(Axis {
@@ -714,10 +762,12 @@ impl Pipeline {
                 "expected a positive speed".into(),
             ));
         }
-        let mut inputs = vec![
-            (bridge.file.clone(), bridge.text.clone()),
-            (vehicle.file.clone(), vehicle.text.clone()),
-        ];
+        let mut inputs = vec![(bridge.file.clone(), bridge.text.clone())];
+        inputs.extend(
+            vehicles
+                .iter()
+                .map(|v| (v.file.file.clone(), v.file.text.clone())),
+        );
         for (name, text) in
             limit_curve_texts(limits_dir.as_deref()).map_err(|m| at("analysis.limits_dir", m))?
         {
@@ -740,7 +790,7 @@ impl Pipeline {
             seed: raw.seed,
             seed_from,
             bridge,
-            vehicle,
+            vehicles,
             axes,
             thresholds,
             baseline: raw.baseline,
@@ -806,6 +856,14 @@ fn field_error(
         }
     }
     PipelineError::Config(src.error_at(field, message))
+}
+
+/// The path of a named input as errors show it.
+fn shown_path(base: &Base, file: &str) -> String {
+    match base {
+        Base::Dir(dir) => dir.join(file).display().to_string(),
+        Base::Embedded => file.to_string(),
+    }
 }
 
 fn embed(base: &Base, file: &str) -> Result<EmbeddedFile, String> {

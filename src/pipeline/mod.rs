@@ -18,6 +18,7 @@
 
 pub mod aggregate;
 pub mod critical;
+pub mod fleet;
 pub mod folder;
 pub mod format;
 pub mod layout;

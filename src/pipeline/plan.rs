@@ -16,6 +16,7 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use super::PipelineError;
+use super::fleet::{self, FLEET_KEY};
 use super::format::{Pipeline, SEED_KEY, VEHICLE_KEY, WIND_KEY, set_dotted};
 use crate::simulate::{RoadSettings, RunConfig, SimulationSettings, WindSettings};
 use crate::table::ParameterValue;
@@ -29,6 +30,8 @@ pub struct PlannedRun {
     pub run_id: String,
     /// The resolved configuration.
     pub config: RunConfig,
+    /// The vehicle's class label (`vehicle_class` in the tables).
+    pub vehicle_class: String,
 }
 
 impl PlannedRun {
@@ -57,10 +60,13 @@ impl PlannedRun {
         .map(|(k, v)| (k.to_string(), v))
         .collect();
         for (k, v) in &c.parameters {
-            if ![WIND_KEY, VEHICLE_KEY, SEED_KEY, "simulation.solver"].contains(&k.as_str()) {
+            if ![WIND_KEY, VEHICLE_KEY, SEED_KEY, "simulation.solver"].contains(&k.as_str())
+                && !fleet::FACT_KEYS.contains(&k.as_str())
+            {
                 out.insert(k.clone(), ParameterValue::from_toml(v));
             }
         }
+        out.extend(fleet::run_facts(c, &self.vehicle_class));
         out
     }
 
@@ -158,13 +164,21 @@ pub fn plan(p: &Pipeline) -> Result<Plan, PipelineError> {
         let simulation: SimulationSettings =
             serde_path_to_error::deserialize(toml::Value::Table(simulation))
                 .map_err(|e| settings("simulation", e))?;
+        let vehicle = match parameters.get(FLEET_KEY).and_then(toml::Value::as_str) {
+            Some(class) => p
+                .vehicles
+                .iter()
+                .find(|v| v.class == class)
+                .expect("the fleet axis' values are its classes"),
+            None => &p.vehicles[0],
+        };
         let config = RunConfig {
             seed: derive_seed(p.seed, &seed_parameters),
             basic_wind_speed_mps: number(WIND_KEY),
             vehicle_speed_kmh: number(VEHICLE_KEY),
             parameters,
             bridge: p.bridge.clone(),
-            vehicle: p.vehicle.clone(),
+            vehicle: vehicle.file.clone(),
             wind,
             road,
             simulation,
@@ -180,6 +194,7 @@ pub fn plan(p: &Pipeline) -> Result<Plan, PipelineError> {
             index,
             run_id,
             config,
+            vehicle_class: vehicle.class.clone(),
         });
     }
     Ok(Plan { runs })

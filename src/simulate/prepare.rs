@@ -49,6 +49,8 @@ pub struct RunModel {
     /// for a smooth road.
     pub road: Option<RoadProfile>,
     pub vehicle_speed_mps: f64,
+    /// `simulation.direction`: +1 eastbound (the vehicle's x along the bridge's), -1 westbound.
+    pub travel_sign: f64,
 }
 
 /// A run configuration error at `field` (a path in the run configuration).
@@ -151,6 +153,7 @@ impl RunModel {
             wind,
             road,
             vehicle_speed_mps,
+            travel_sign: sim.direction.sign(),
         })
     }
 

@@ -1,7 +1,8 @@
 //! One run: the coupled integration over the crossing, the recorded channels, the log.
 //!
 //! The vehicle drives along +x at constant speed on the configured lane, from its rear axle at
-//! the start of the west platform to its front axle at the end of the east platform. Every
+//! the start of the west platform to its front axle at the end of the east platform (westbound,
+//! `simulation.direction`: along -x from the east end, turned 180 degrees about z). Every
 //! channel is recorded at the integration rate, decimated (Kaiser FIR, zero phase) to the log
 //! rate (the tyre forces and the position sampled instead: exact values at the logged instants),
 //! and written on the reserved channels. Accelerations are absolute (the bridge's ground is
@@ -208,7 +209,9 @@ fn cached_modes(
     Ok(modes)
 }
 
-/// The vehicle's path: CG start and end, m.
+/// The vehicle's path: CG start and end, m (eastbound: the rear axle at the west end to the
+/// front axle at the east end; westbound: the rear axle at the east end to the front axle at
+/// the west end).
 fn path_m(run: &RunModel) -> (f64, f64) {
     let (west, east) = run.road_range_m();
     let points = &run.truck_model.contact.points_m;
@@ -217,26 +220,33 @@ fn path_m(run: &RunModel) -> (f64, f64) {
         .iter()
         .map(|p| p[0])
         .fold(f64::NEG_INFINITY, f64::max);
-    (west - rear, east - front)
+    if run.travel_sign > 0.0 {
+        (west - rear, east - front)
+    } else {
+        (east + rear, west + front)
+    }
 }
 
 /// The contact geometry with the vehicle's CG at `x_cg`.
 pub fn contact_geometry(run: &RunModel, x_cg: f64, out: &mut ContactGeometry) {
     let points = &run.truck_model.contact.points_m;
     let static_q = run.wind.as_ref().map(|w| w.static_deflection.as_slice());
-    let v = run.vehicle_speed_mps;
+    // The velocity along the bridge's x and the vehicle's axes in the bridge frame
+    // (`Direction`: westbound = turned 180 degrees about z).
+    let s = run.travel_sign;
+    let v = s * run.vehicle_speed_mps;
     for axle in 0..2 {
         // Wheels of this axle (order rr, rl, fr, fl: axle 0 = 0, 1; axle 1 = 2, 3).
         let wheels = [2 * axle, 2 * axle + 1];
-        let x = x_cg + points[wheels[0]][0];
-        let offsets = wheels.map(|j| run.lane_offset_m + points[j][1]);
+        let x = x_cg + s * points[wheels[0]][0];
+        let offsets = wheels.map(|j| run.lane_offset_m + s * points[j][1]);
         let deck = run.deck.points(&run.bridge, &run.model, x, &offsets);
         for (k, j) in wheels.into_iter().enumerate() {
             let (vi, li) = (j, j + CONTACT_COUNT / 2);
             let (rough, rough_slope) = match &run.road {
                 Some(road) => {
-                    // Track 0 carries the left (leeward) wheels.
-                    let track = if WHEELS[j].left { 0 } else { 1 };
+                    // Track 0 lies on the +y side (under an eastbound vehicle's left wheels).
+                    let track = if WHEELS[j].left == (s > 0.0) { 0 } else { 1 };
                     let h = 0.5 * road.step_m;
                     let e = |x: f64| road.elevation_m(track, x);
                     (e(x), (e(x + h) - e(x - h)) / (2.0 * h))
@@ -249,12 +259,18 @@ pub fn contact_geometry(run: &RunModel, x_cg: f64, out: &mut ContactGeometry) {
                     let stat = |row: &SparseRow| static_q.map_or(0.0, |q| dot(row, q));
                     out.offset_m[vi] = rough + stat(&p.vertical);
                     out.offset_rate_mps[vi] = v * (rough_slope + stat(&p.vertical_slope));
-                    out.offset_m[li] = stat(&p.lateral);
-                    out.offset_rate_mps[li] = v * stat(&p.lateral_slope);
+                    // The lateral tyre works along the vehicle's y: s times the bridge's.
+                    out.offset_m[li] = s * stat(&p.lateral);
+                    out.offset_rate_mps[li] = v * s * stat(&p.lateral_slope);
                     out.rows[vi].clone_from(&p.vertical);
                     out.slope_rows[vi].clone_from(&p.vertical_slope);
                     out.rows[li].clone_from(&p.lateral);
                     out.slope_rows[li].clone_from(&p.lateral_slope);
+                    if s < 0.0 {
+                        for row in [&mut out.rows[li], &mut out.slope_rows[li]] {
+                            row.iter_mut().for_each(|(_, c)| *c = -*c);
+                        }
+                    }
                 }
                 None => {
                     out.offset_m[vi] = rough;
@@ -286,15 +302,22 @@ fn vehicle_force(
     let rel = match &run.wind {
         Some(w) => {
             let aero = &run.truck.aerodynamics;
-            let centre_m = x_cg + aero.moment_reference_x_m;
+            let s = run.travel_sign;
+            let centre_m = x_cg + s * aero.moment_reference_x_m;
             let half_m = 0.5 * aero.wind_averaging_length_m;
             w.deck_line
                 .mean_weights(centre_m - half_m, centre_m + half_m, weights);
             let at = |c| LineInterpolator::weighted_at_time(&w.field, c, weights, time_s);
             let mean = LineInterpolator::weighted_mean_speed_mps(&w.field, weights);
+            // The air velocity in the vehicle's frame: the bridge frame's (-v, U + u, w),
+            // mirrored in x and y when westbound.
             let rel = RelativeWind::new(
                 v,
-                [-at(Component::V), mean + at(Component::U), at(Component::W)],
+                [
+                    s * -at(Component::V),
+                    s * (mean + at(Component::U)),
+                    at(Component::W),
+                ],
             );
             let loads = WindLoads::new(&run.truck, rel, w.aero.air_density_kgpm3());
             for (a, b) in f.iter_mut().zip(loads.generalized_forces(&run.truck)) {
@@ -419,7 +442,7 @@ pub fn coupled_system<B: BridgeBlock>(
         without_tyres(&tm.damping, &c.damping_nspm),
         without_tyres(&tm.stiffness, &c.stiffness_npm),
         tyres,
-        run.vehicle_speed_mps,
+        run.travel_sign * run.vehicle_speed_mps,
         contact == ContactModel::Unilateral,
         params,
     )
@@ -435,7 +458,7 @@ fn integrate<B: BridgeBlock>(
     let dt = params.time_step_s;
     let v = run.vehicle_speed_mps;
     let (x_start, x_end) = path_m(run);
-    let steps = ((x_end - x_start) / (v * dt)).ceil() as usize;
+    let steps = ((x_end - x_start).abs() / (v * dt)).ceil() as usize;
     let mut coupled = coupled_system(run, block, config.simulation.contact, params)
         .map_err(|e| config_error("simulation", e.to_string()))?;
     // Outputs.
@@ -593,7 +616,7 @@ fn integrate<B: BridgeBlock>(
     record(&mut rec, &coupled, x_start, rel0);
     for step in 1..=steps {
         let t = step as f64 * dt;
-        let x_cg = x_start + v * t;
+        let x_cg = x_start + run.travel_sign * v * t;
         contact_geometry(run, x_cg, &mut geometry);
         bridge_force_at(
             t,

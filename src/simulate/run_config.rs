@@ -217,6 +217,46 @@ pub enum ContactModel {
     Unilateral,
 }
 
+/// The direction of travel along the deck (`simulation.direction`).
+///
+/// The rule: a westbound vehicle drives along -x, turned 180 degrees about z from an eastbound
+/// one: its wheels at x_cg - x_j, y = lane - y_j (x_j, y_j in the vehicle frame), its lateral
+/// tyre and deck motions and the air velocity in its frame mirrored in x and y, the convective
+/// terms with the velocity -V. The wind field and the bridge are the same for both directions.
+/// So on a steady crosswind a westbound vehicle sees the wind from its left (negative yaw) and
+/// its load moves to its right wheels: LTR (left minus right) changes sign.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Direction {
+    /// Along +x (from the west abutment): the mean wind comes from the driver's right.
+    #[default]
+    Eastbound,
+    /// Along -x: the mean wind comes from the driver's left.
+    Westbound,
+}
+
+impl Direction {
+    /// +1 eastbound, -1 westbound: the vehicle's x axis along the bridge's.
+    pub fn sign(self) -> f64 {
+        match self {
+            Direction::Eastbound => 1.0,
+            Direction::Westbound => -1.0,
+        }
+    }
+
+    /// The name in the pipeline file and the tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Direction::Eastbound => "eastbound",
+            Direction::Westbound => "westbound",
+        }
+    }
+
+    fn is_eastbound(&self) -> bool {
+        *self == Direction::Eastbound
+    }
+}
+
 /// `[simulation]`.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -246,6 +286,11 @@ pub struct SimulationSettings {
     /// The lane the vehicle drives on (a `deck.lanes` name of the bridge file).
     #[serde(default = "default_lane")]
     pub lane: String,
+    /// The direction of travel: `eastbound` (+x, the default: the mean wind, blowing towards
+    /// +y, comes from the driver's right) or `westbound` (-x: the wind from the driver's left).
+    /// Left out of the canonical TOML at its default, so that runs keep their ids.
+    #[serde(default, skip_serializing_if = "Direction::is_eastbound")]
+    pub direction: Direction,
     /// Gravity, m/s2.
     #[serde(default = "default_gravity")]
     pub gravity_mps2: f64,
@@ -303,6 +348,7 @@ impl Default for SimulationSettings {
             log_rate_hz: default_log_rate_hz(),
             contact: default_contact(),
             lane: default_lane(),
+            direction: Direction::Eastbound,
             gravity_mps2: default_gravity(),
             sidewalk_spacing_m: default_sidewalk_spacing_m(),
             log_epoch_utc: crate::log::LogEpoch::default(),

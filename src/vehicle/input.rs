@@ -7,6 +7,9 @@ use serde::Deserialize;
 #[serde(deny_unknown_fields)]
 pub struct RawVehicle {
     pub name: String,
+    /// A short class label for tables (`box_van`); default: the file's stem.
+    #[serde(default)]
+    pub class: Option<String>,
     #[serde(default)]
     pub source: Option<String>,
     pub body: RawBody,

@@ -71,6 +71,8 @@ pub struct Aerodynamics {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Truck {
     pub name: String,
+    /// The class label of the tables: the file's `class`, else its stem (`high_sided_truck`).
+    pub class: String,
     pub source: Option<String>,
     pub body: Body,
     pub rear_axle: Axle,
@@ -213,8 +215,31 @@ impl Truck {
             note: a.note.clone(),
             coefficients,
         };
+        let class = match raw.class {
+            Some(c) => {
+                if c.is_empty()
+                    || !c
+                        .chars()
+                        .all(|ch| ch.is_ascii_alphanumeric() || ch == '_' || ch == '-')
+                {
+                    return Err(source.error_at(
+                        "class",
+                        format!(
+                            "`{c}`: expected a non-empty label of letters, digits, `_` and `-`"
+                        ),
+                    ));
+                }
+                c
+            }
+            None => std::path::Path::new(&source.path)
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .filter(|s| !s.is_empty())
+                .unwrap_or_else(|| "vehicle".into()),
+        };
         Ok(Truck {
             name: raw.name,
+            class,
             source: raw.source,
             body,
             rear_axle,
