@@ -310,3 +310,59 @@ fn westbound_the_yaw_and_the_ltr_change_sign_against_the_hand_moment_balance() {
         yaw[k]
     );
 }
+
+/// A skewed mean wind (`wind.direction_deg = 60`): the truck's relative wind is the full vector,
+/// the deck-normal component U sin(theta) across and U cos(theta) along the travel (a tail
+/// wind eastbound), so on the rigid west platform its yaw is atan2(U sin, V - U cos) and its
+/// per-axle LTR the hand moment balance at that speed and yaw.
+#[test]
+fn a_skewed_wind_gives_the_hand_yaw_and_ltr() {
+    let dir = tempfile::tempdir().unwrap();
+    let truck = Truck::from_source(&SourceFile::read(VEHICLE).unwrap()).unwrap();
+    let bridge = Bridge::from_source(&SourceFile::read(BRIDGE).unwrap()).unwrap();
+    let deck = bridge.deck.as_ref().unwrap();
+    let west = bridge.nodes[deck.path[0]].x_m;
+    let (basic_wind_speed_mps, vehicle_speed_kmh, theta_deg) = (20.0, 100.0, 60.0f64);
+    let mut c = steady_config(basic_wind_speed_mps, vehicle_speed_kmh);
+    c.wind.direction_deg = theta_deg;
+    let run = crossing(&c, dir.path());
+    let wind = deck_mean_wind(&bridge, basic_wind_speed_mps);
+    let v = vehicle_speed_kmh / 3.6;
+    let (ex, ey) = (theta_deg.to_radians().cos(), theta_deg.to_radians().sin());
+    let relative = |x_m: f64| {
+        let half = 0.5 * truck.aerodynamics.wind_averaging_length_m;
+        let u = integral_of_wind(&wind, x_m - half, x_m + half) / (2.0 * half);
+        let (across, along) = (u * ey, v - u * ex);
+        (across.hypot(along), across.atan2(along))
+    };
+    let hand_at = |x_m: f64| {
+        let (speed, yaw) = relative(x_m);
+        hand_axle_ltr(&truck, hand_wind_loads(&truck, speed, yaw, RHO_AIR))
+    };
+    let front = truck.front_axle.distance_from_cg_m;
+    let (code, hand, n) = mean_ltr(&run, hand_at, run.x_m[0], west - front - 5.0);
+    eprintln!("skew 60 deg, platform: LTR {code:?}, hand {hand:?}");
+    assert!(n > 50);
+    for a in 0..2 {
+        let err = (code[a] - hand[a]).abs() / hand[a].abs();
+        assert!(err < 0.01, "axle {a}: LTR {} vs hand {}", code[a], hand[a]);
+    }
+    let log = LogReader::open(dir.path().join(format!("{}.mcap", c.run_id()))).unwrap();
+    let w = log.read_channel("/wind/vehicle").unwrap();
+    let (speed, yaw) = (
+        w.series("speed", 0).unwrap(),
+        w.series("yaw_angle", 0).unwrap(),
+    );
+    let k = 10;
+    let (hand_speed, hand_yaw) = relative(run.x_m[k]);
+    assert!(
+        (yaw[k] - hand_yaw).abs() < 1e-9,
+        "yaw {} vs {hand_yaw}",
+        yaw[k]
+    );
+    assert!(
+        (speed[k] - hand_speed).abs() < 1e-9 * hand_speed,
+        "speed {} vs {hand_speed}",
+        speed[k]
+    );
+}

@@ -14,12 +14,17 @@ use super::{Component, ExcitationError, require_non_negative};
 pub struct Davenport {
     /// Indexed by [`Component::index`], then [along-wind, across-wind, vertical].
     pub decay: [[f64; 3]; 3],
+    /// The mean wind's horizontal unit vector in the bridge frame (x, y); `None`: along +y (the
+    /// along-wind separation is `dy`, the across-wind one `dx`, exactly). With a skewed wind e
+    /// the separation d is projected: along = d . e, across = d . (z x e).
+    pub mean_wind_axis: Option<[f64; 2]>,
 }
 
 impl Default for Davenport {
     fn default() -> Self {
         Davenport {
             decay: [[3.0, 10.0, 10.0], [6.0, 6.5, 6.5], [3.0, 6.5, 3.0]],
+            mean_wind_axis: None,
         }
     }
 }
@@ -39,8 +44,14 @@ impl Davenport {
     /// points given in the bridge frame (x along the deck, y across, z up).
     pub fn weighted_distance_m(&self, component: Component, a_m: [f64; 3], b_m: [f64; 3]) -> f64 {
         let [c_along, c_across, c_vertical] = self.decay[component.index()];
-        let along = c_along * (b_m[1] - a_m[1]);
-        let across = c_across * (b_m[0] - a_m[0]);
+        let (dx, dy) = (b_m[0] - a_m[0], b_m[1] - a_m[1]);
+        let (along, across) = match self.mean_wind_axis {
+            None => (c_along * dy, c_across * dx),
+            Some([ex, ey]) => (
+                c_along * (dx * ex + dy * ey),
+                c_across * (dy * ex - dx * ey),
+            ),
+        };
         let vertical = c_vertical * (b_m[2] - a_m[2]);
         (along * along + across * across + vertical * vertical).sqrt()
     }
@@ -78,9 +89,24 @@ mod tests {
         // 3-4-0 triangle with unit constants and the mean of the two speeds.
         let unit = Davenport {
             decay: [[1.0; 3]; 3],
+            mean_wind_axis: None,
         };
         let c = unit.coherence(Component::W, 2.0, o, [3.0, 4.0, 50.0], 10.0, 30.0);
         assert!((c - (-2.0f64 * 5.0 / 20.0).exp()).abs() < 1e-15);
+        // A wind 30 degrees from the deck axis: 10 m along the deck is 10 cos 30 along the
+        // wind and 10 sin 30 across it: exp(-f sqrt((3 * 8.660)^2 + (10 * 5)^2) / U).
+        let r = 30f64.to_radians();
+        let skew = Davenport {
+            mean_wind_axis: Some([r.cos(), r.sin()]),
+            ..Davenport::default()
+        };
+        let c = skew.coherence(Component::U, 1.0, o, [10.0, 0.0, 50.0], 30.0, 30.0);
+        let hand = (-(3.0f64 * 8.660_254_037_844_386).hypot(10.0 * 5.0) / 30.0).exp();
+        assert!((c - hand).abs() < 1e-15, "{c} vs {hand}");
+        // 10 m across the deck: 10 sin 30 along, 10 cos 30 across.
+        let c = skew.coherence(Component::U, 1.0, o, [0.0, 10.0, 50.0], 30.0, 30.0);
+        let hand = (-(3.0f64 * 5.0).hypot(10.0 * 8.660_254_037_844_386) / 30.0).exp();
+        assert!((c - hand).abs() < 1e-15, "{c} vs {hand}");
         // f = 0: full coherence.
         assert_eq!(
             d.coherence(Component::V, 0.0, o, [50.0, 0.0, 0.0], 1.0, 1.0),

@@ -240,6 +240,7 @@ impl WindConfig {
         let c = &raw.coherence;
         let coherence = Davenport {
             decay: [c.u, c.v, c.w],
+            mean_wind_axis: None,
         };
         let (points, heights, points_field) = resolve_points(src, &raw.points, load_bridge)?;
         if raw.points.bridge.is_some() {

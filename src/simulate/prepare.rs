@@ -29,6 +29,8 @@ pub struct RunWind {
     /// The deck points along x, for the vehicle.
     pub deck_line: LineInterpolator,
     pub aero: BridgeAero,
+    /// `WindSettings::mean_wind_axis`: the skewed mean wind's unit vector, `None` when normal.
+    pub mean_wind_axis: Option<[f64; 2]>,
     /// The static wind deflection of the bridge under F_s, reduced DOFs.
     pub static_deflection: Vec<f64>,
     /// The resolved wind configuration (TOML).
@@ -302,10 +304,17 @@ fn run_wind(
         },
     };
     let text = toml::to_string(&raw).expect("plain data serialises");
-    let wind_config = WindConfig::from_source(&SourceFile::from_text("wind", text.clone()))
+    let mut wind_config = WindConfig::from_source(&SourceFile::from_text("wind", text.clone()))
         .map_err(|e| within("wind", e))?;
+    let axis = w.mean_wind_axis();
+    wind_config.spec.coherence.mean_wind_axis = axis;
+    // The cache key: the field's configuration, with a skewed direction.
+    let key = match axis {
+        None => text.clone(),
+        Some(_) => format!("{text}\ndirection_deg = {}\n", w.direction_deg),
+    };
     let field = if w.turbulent {
-        cached_field(&text, || {
+        cached_field(&key, || {
             veers::generate(&wind_config.spec, config.seed)
                 .map_err(|e| config_error(format!("wind.{}", e.field()), e.to_string_message()))
         })?
@@ -329,11 +338,16 @@ fn run_wind(
             ),
         ));
     }
+    // The cosine rule: the bridge is loaded by the mean wind's component normal to the deck.
+    let normal_speed_mps: Vec<f64> = match axis {
+        None => field.mean_speed_mps.clone(),
+        Some([_, across]) => field.mean_speed_mps.iter().map(|u| u * across).collect(),
+    };
     let aero = BridgeAero::new(
         bridge,
         model,
         &points,
-        &field.mean_speed_mps,
+        &normal_speed_mps,
         w.air_density_kgpm3,
     )
     .map_err(|e| config_error("bridge.text", e.to_string()))?;
@@ -344,6 +358,7 @@ fn run_wind(
         points,
         deck_line,
         aero,
+        mean_wind_axis: axis,
         static_deflection,
         resolved_toml: wind_config.resolved_toml,
     })

@@ -309,16 +309,16 @@ fn vehicle_force(
                 .mean_weights(centre_m - half_m, centre_m + half_m, weights);
             let at = |c| LineInterpolator::weighted_at_time(&w.field, c, weights, time_s);
             let mean = LineInterpolator::weighted_mean_speed_mps(&w.field, weights);
-            // The air velocity in the vehicle's frame: the bridge frame's (-v, U + u, w),
-            // mirrored in x and y when westbound.
-            let rel = RelativeWind::new(
-                v,
-                [
-                    s * -at(Component::V),
-                    s * (mean + at(Component::U)),
-                    at(Component::W),
-                ],
-            );
+            // The air velocity in the vehicle's frame: the bridge frame's (-v, U + u, w) (a
+            // skewed wind: (U + u) e + v (z x e)), mirrored in x and y when westbound.
+            let (along, across) = match w.mean_wind_axis {
+                None => (-at(Component::V), mean + at(Component::U)),
+                Some([ex, ey]) => {
+                    let (u, vv) = (mean + at(Component::U), at(Component::V));
+                    (u * ex - vv * ey, u * ey + vv * ex)
+                }
+            };
+            let rel = RelativeWind::new(v, [s * along, s * across, at(Component::W)]);
             let loads = WindLoads::new(&run.truck, rel, w.aero.air_density_kgpm3());
             for (a, b) in f.iter_mut().zip(loads.generalized_forces(&run.truck)) {
                 *a += b;
@@ -371,7 +371,16 @@ fn buffeting<B: BridgeBlock>(
         let steps = w.field.grid.steps;
         let i = i % steps;
         let n = w.points.len();
-        let u: Vec<f64> = (0..n).map(|p| w.field.series(Component::U, p)[i]).collect();
+        // The turbulence normal to the deck (the cosine rule): u, or u sin + v cos when skewed.
+        let u: Vec<f64> = match w.mean_wind_axis {
+            None => (0..n).map(|p| w.field.series(Component::U, p)[i]).collect(),
+            Some([ex, ey]) => (0..n)
+                .map(|p| {
+                    ey * w.field.series(Component::U, p)[i]
+                        + ex * w.field.series(Component::V, p)[i]
+                })
+                .collect(),
+        };
         let ww: Vec<f64> = (0..n).map(|p| w.field.series(Component::W, p)[i]).collect();
         match columns {
             Some(columns) => {

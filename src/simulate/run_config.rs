@@ -86,6 +86,62 @@ pub struct WindSettings {
     /// still loads the bridge (static force, aeroelastic terms).
     #[serde(default = "yes")]
     pub turbulent: bool,
+    /// The mean wind's direction, degrees from the bridge's +x axis towards +y (the direction it
+    /// blows to): 90 = normal to the deck, blowing towards +y (the default, the only case before
+    /// issue 13); in [0, 180] (a wind from the +y side is not modelled: the bridge's aerodynamic
+    /// data are for a wind from the -y side). Left out of the canonical TOML at 90, so that runs
+    /// keep their ids. The rule: [`WindSettings::mean_wind_axis`].
+    #[serde(
+        default = "default_direction_deg",
+        deserialize_with = "direction_deg",
+        skip_serializing_if = "is_normal_direction"
+    )]
+    pub direction_deg: f64,
+}
+
+/// The default mean wind direction: normal to the deck.
+pub const NORMAL_WIND_DIRECTION_DEG: f64 = 90.0;
+
+fn default_direction_deg() -> f64 {
+    NORMAL_WIND_DIRECTION_DEG
+}
+
+fn is_normal_direction(deg: &f64) -> bool {
+    *deg == NORMAL_WIND_DIRECTION_DEG
+}
+
+fn direction_deg<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    use serde::de::Error;
+    let deg = f64::deserialize(d)?;
+    if !(deg.is_finite() && (0.0..360.0).contains(&deg)) {
+        return Err(D::Error::custom(format!(
+            "{deg}: expected an angle in [0, 360) degrees from the bridge's +x axis (90 = normal to the deck)"
+        )));
+    }
+    if deg > 180.0 {
+        return Err(D::Error::custom(format!(
+            "{deg} degrees: a wind from the +y side (180 < direction_deg < 360) is not modelled (the bridge's aerodynamic data are for a wind from the -y side): expected [0, 180]"
+        )));
+    }
+    Ok(deg)
+}
+
+impl WindSettings {
+    /// The mean wind's unit vector (x along the deck, y across), `None` at the default 90
+    /// degrees (exactly (0, 1): the code keeps its normal-wind path, so results stay byte for
+    /// byte). The skew rule (issue 13 part 3): the field's u is along this vector, v along z x
+    /// it (at 90 degrees: -x, as before), so the air velocity is a = (U + u) e + v (z x e) + w z;
+    /// the coherence sees the separations projected along and across e; the bridge takes the
+    /// component normal to the deck axis (the cosine rule): mean U sin(theta), turbulence u
+    /// sin(theta) + v cos(theta); the vehicle the full vector.
+    pub fn mean_wind_axis(&self) -> Option<[f64; 2]> {
+        if is_normal_direction(&self.direction_deg) {
+            None
+        } else {
+            let r = self.direction_deg.to_radians();
+            Some([r.cos(), r.sin()])
+        }
+    }
 }
 
 fn default_terrain() -> String {
@@ -132,6 +188,7 @@ impl Default for WindSettings {
             structure_spacing_m: default_structure_spacing_m(),
             air_density_kgpm3: default_air_density(),
             turbulent: true,
+            direction_deg: NORMAL_WIND_DIRECTION_DEG,
         }
     }
 }
