@@ -86,6 +86,62 @@ pub struct WindSettings {
     /// still loads the bridge (static force, aeroelastic terms).
     #[serde(default = "yes")]
     pub turbulent: bool,
+    /// The mean wind's direction, degrees from the bridge's +x axis towards +y (the direction it
+    /// blows to): 90 = normal to the deck, blowing towards +y (the default, the only case before
+    /// issue 13); in [0, 180] (a wind from the +y side is not modelled: the bridge's aerodynamic
+    /// data are for a wind from the -y side). Left out of the canonical TOML at 90, so that runs
+    /// keep their ids. The rule: [`WindSettings::mean_wind_axis`].
+    #[serde(
+        default = "default_direction_deg",
+        deserialize_with = "direction_deg",
+        skip_serializing_if = "is_normal_direction"
+    )]
+    pub direction_deg: f64,
+}
+
+/// The default mean wind direction: normal to the deck.
+pub const NORMAL_WIND_DIRECTION_DEG: f64 = 90.0;
+
+fn default_direction_deg() -> f64 {
+    NORMAL_WIND_DIRECTION_DEG
+}
+
+fn is_normal_direction(deg: &f64) -> bool {
+    *deg == NORMAL_WIND_DIRECTION_DEG
+}
+
+fn direction_deg<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    use serde::de::Error;
+    let deg = f64::deserialize(d)?;
+    if !(deg.is_finite() && (0.0..360.0).contains(&deg)) {
+        return Err(D::Error::custom(format!(
+            "{deg}: expected an angle in [0, 360) degrees from the bridge's +x axis (90 = normal to the deck)"
+        )));
+    }
+    if deg > 180.0 {
+        return Err(D::Error::custom(format!(
+            "{deg} degrees: a wind from the +y side (180 < direction_deg < 360) is not modelled (the bridge's aerodynamic data are for a wind from the -y side): expected [0, 180]"
+        )));
+    }
+    Ok(deg)
+}
+
+impl WindSettings {
+    /// The mean wind's unit vector (x along the deck, y across), `None` at the default 90
+    /// degrees (exactly (0, 1): the code keeps its normal-wind path, so results stay byte for
+    /// byte). The skew rule (issue 13 part 3): the field's u is along this vector, v along z x
+    /// it (at 90 degrees: -x, as before), so the air velocity is a = (U + u) e + v (z x e) + w z;
+    /// the coherence sees the separations projected along and across e; the bridge takes the
+    /// component normal to the deck axis (the cosine rule): mean U sin(theta), turbulence u
+    /// sin(theta) + v cos(theta); the vehicle the full vector.
+    pub fn mean_wind_axis(&self) -> Option<[f64; 2]> {
+        if is_normal_direction(&self.direction_deg) {
+            None
+        } else {
+            let r = self.direction_deg.to_radians();
+            Some([r.cos(), r.sin()])
+        }
+    }
 }
 
 fn default_terrain() -> String {
@@ -132,6 +188,7 @@ impl Default for WindSettings {
             structure_spacing_m: default_structure_spacing_m(),
             air_density_kgpm3: default_air_density(),
             turbulent: true,
+            direction_deg: NORMAL_WIND_DIRECTION_DEG,
         }
     }
 }
@@ -217,6 +274,46 @@ pub enum ContactModel {
     Unilateral,
 }
 
+/// The direction of travel along the deck (`simulation.direction`).
+///
+/// The rule: a westbound vehicle drives along -x, turned 180 degrees about z from an eastbound
+/// one: its wheels at x_cg - x_j, y = lane - y_j (x_j, y_j in the vehicle frame), its lateral
+/// tyre and deck motions and the air velocity in its frame mirrored in x and y, the convective
+/// terms with the velocity -V. The wind field and the bridge are the same for both directions.
+/// So on a steady crosswind a westbound vehicle sees the wind from its left (negative yaw) and
+/// its load moves to its right wheels: LTR (left minus right) changes sign.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Direction {
+    /// Along +x (from the west abutment): the mean wind comes from the driver's right.
+    #[default]
+    Eastbound,
+    /// Along -x: the mean wind comes from the driver's left.
+    Westbound,
+}
+
+impl Direction {
+    /// +1 eastbound, -1 westbound: the vehicle's x axis along the bridge's.
+    pub fn sign(self) -> f64 {
+        match self {
+            Direction::Eastbound => 1.0,
+            Direction::Westbound => -1.0,
+        }
+    }
+
+    /// The name in the pipeline file and the tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Direction::Eastbound => "eastbound",
+            Direction::Westbound => "westbound",
+        }
+    }
+
+    fn is_eastbound(&self) -> bool {
+        *self == Direction::Eastbound
+    }
+}
+
 /// `[simulation]`.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -246,6 +343,11 @@ pub struct SimulationSettings {
     /// The lane the vehicle drives on (a `deck.lanes` name of the bridge file).
     #[serde(default = "default_lane")]
     pub lane: String,
+    /// The direction of travel: `eastbound` (+x, the default: the mean wind, blowing towards
+    /// +y, comes from the driver's right) or `westbound` (-x: the wind from the driver's left).
+    /// Left out of the canonical TOML at its default, so that runs keep their ids.
+    #[serde(default, skip_serializing_if = "Direction::is_eastbound")]
+    pub direction: Direction,
     /// Gravity, m/s2.
     #[serde(default = "default_gravity")]
     pub gravity_mps2: f64,
@@ -303,6 +405,7 @@ impl Default for SimulationSettings {
             log_rate_hz: default_log_rate_hz(),
             contact: default_contact(),
             lane: default_lane(),
+            direction: Direction::Eastbound,
             gravity_mps2: default_gravity(),
             sidewalk_spacing_m: default_sidewalk_spacing_m(),
             log_epoch_utc: crate::log::LogEpoch::default(),
