@@ -107,12 +107,9 @@ impl LineInterpolator {
         station_m: f64,
         time_s: f64,
     ) -> f64 {
-        let steps = field.grid.steps;
-        let s = (time_s / field.grid.dt_s).rem_euclid(steps as f64);
-        let i = (s.floor() as usize).min(steps - 1);
-        let t = s - i as f64;
+        let (i, next, t) = field.grid.periodic_bracket(time_s);
         (1.0 - t) * self.at_step(field, component, station_m, i)
-            + t * self.at_step(field, component, station_m, i + 1)
+            + t * self.at_step(field, component, station_m, next)
     }
 
     /// The mean speed at `station_m`, interpolated the same way.
@@ -172,11 +169,7 @@ impl LineInterpolator {
         weights: &[(usize, f64)],
         time_s: f64,
     ) -> f64 {
-        let steps = field.grid.steps;
-        let s = (time_s / field.grid.dt_s).rem_euclid(steps as f64);
-        let i = (s.floor() as usize).min(steps - 1);
-        let t = s - i as f64;
-        let next = (i + 1) % steps;
+        let (i, next, t) = field.grid.periodic_bracket(time_s);
         weights
             .iter()
             .map(|&(p, w)| {

@@ -71,6 +71,14 @@ impl Default for TimeGrid {
 }
 
 impl TimeGrid {
+    /// The steps around `time_s` on the periodic grid (period N_t dt): `(i, i + 1 mod N_t, t)`
+    /// with the value at `time_s` = (1 - t) x[i] + t x[next], t in [0, 1).
+    pub fn periodic_bracket(&self, time_s: f64) -> (usize, usize, f64) {
+        let s = (time_s / self.dt_s).rem_euclid(self.steps as f64);
+        let i = (s.floor() as usize).min(self.steps - 1);
+        (i, (i + 1) % self.steps, s - i as f64)
+    }
+
     /// The largest number of frequencies a grid of `steps` steps can carry: the bins strictly
     /// between DC and Nyquist.
     pub fn max_freq_count(steps: usize) -> usize {
