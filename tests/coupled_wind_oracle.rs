@@ -180,6 +180,31 @@ fn mean_ltr(
     (code, hand, n)
 }
 
+/// Asserts that the run's mean LTR per axle over the CG in `[from_m, to_m]` (more than 50
+/// samples) is within 1 % of the hand value's mean there; returns the hand value.
+fn assert_ltr_is_the_hand_one(
+    run: &Crossing,
+    hand: impl Fn(f64) -> [f64; 2],
+    from_m: f64,
+    to_m: f64,
+    label: &str,
+) -> [f64; 2] {
+    let (code, hand, n) = mean_ltr(run, hand, from_m, to_m);
+    eprintln!("{label}: LTR {code:?}, hand {hand:?}");
+    assert!(n > 50, "{label}: {n} samples");
+    for a in 0..2 {
+        let err = (code[a] - hand[a]).abs() / hand[a].abs();
+        assert!(
+            err < 0.01,
+            "{label}, axle {a}: LTR {} vs hand {} ({:.3} %)",
+            code[a],
+            hand[a],
+            100.0 * err
+        );
+    }
+    hand
+}
+
 #[test]
 fn steady_wind_ltr_per_axle_equals_the_hand_moment_balance_on_platform_and_bridge() {
     let dir = tempfile::tempdir().unwrap();
@@ -200,34 +225,10 @@ fn steady_wind_ltr_per_axle_equals_the_hand_moment_balance_on_platform_and_bridg
         let front = truck.front_axle.distance_from_cg_m;
         let from = run.x_m[0];
         let to = west - front - 5.0;
-        let (code, hand, n) = mean_ltr(&run, hand_at, from, to);
-        eprintln!("{name}, platform: LTR {code:?}, hand {hand:?}");
-        assert!(n > 50, "{name}: {n} platform samples");
-        for a in 0..2 {
-            let err = (code[a] - hand[a]).abs() / hand[a].abs();
-            assert!(
-                err < 0.01,
-                "{name}, platform, axle {a}: LTR {} vs hand {} ({:.3} %)",
-                code[a],
-                hand[a],
-                100.0 * err
-            );
-        }
+        assert_ltr_is_the_hand_one(&run, hand_at, from, to, &format!("{name}, platform"));
         // The flexible deck around the crown: +-10 m.
         let (from, to) = (crown_m - 10.0, crown_m + 10.0);
-        let (code, hand, n) = mean_ltr(&run, hand_at, from, to);
-        eprintln!("{name}, crown: LTR {code:?}, hand {hand:?}");
-        assert!(n > 50, "{name}: {n} crown samples");
-        for a in 0..2 {
-            let err = (code[a] - hand[a]).abs() / hand[a].abs();
-            assert!(
-                err < 0.01,
-                "{name}, crown, axle {a}: LTR {} vs hand {} ({:.3} %)",
-                code[a],
-                hand[a],
-                100.0 * err
-            );
-        }
+        let hand = assert_ltr_is_the_hand_one(&run, hand_at, from, to, &format!("{name}, crown"));
         // The rear axle governs (it carries less of the body's weight).
         assert!(hand[0] > hand[1], "{name}: {hand:?}");
     }
@@ -274,19 +275,10 @@ fn westbound_the_yaw_and_the_ltr_change_sign_against_the_hand_moment_balance() {
         ("east platform", east + front + 5.0, run.x_m[0]),
         ("crown", crown_m - 10.0, crown_m + 10.0),
     ] {
-        let (code, hand, n) = mean_ltr(&run, hand_at, from, to);
-        eprintln!("westbound, {zone}: LTR {code:?}, hand {hand:?}");
-        assert!(n > 50, "{zone}: {n} samples");
-        for a in 0..2 {
-            assert!(hand[a] < 0.0, "{zone}: the load moves to the right wheels");
-            let err = (code[a] - hand[a]).abs() / hand[a].abs();
-            assert!(
-                err < 0.01,
-                "westbound, {zone}, axle {a}: LTR {} vs hand {} ({:.3} %)",
-                code[a],
-                hand[a],
-                100.0 * err
-            );
+        let label = format!("westbound, {zone}");
+        let hand = assert_ltr_is_the_hand_one(&run, hand_at, from, to, &label);
+        for h in hand {
+            assert!(h < 0.0, "{zone}: the load moves to the right wheels");
         }
     }
     // The yaw on the platform, exactly the hand angle of the held end wind.
@@ -340,13 +332,14 @@ fn a_skewed_wind_gives_the_hand_yaw_and_ltr() {
         hand_axle_ltr(&truck, hand_wind_loads(&truck, speed, yaw, RHO_AIR))
     };
     let front = truck.front_axle.distance_from_cg_m;
-    let (code, hand, n) = mean_ltr(&run, hand_at, run.x_m[0], west - front - 5.0);
-    eprintln!("skew 60 deg, platform: LTR {code:?}, hand {hand:?}");
-    assert!(n > 50);
-    for a in 0..2 {
-        let err = (code[a] - hand[a]).abs() / hand[a].abs();
-        assert!(err < 0.01, "axle {a}: LTR {} vs hand {}", code[a], hand[a]);
-    }
+    let platform = (run.x_m[0], west - front - 5.0);
+    assert_ltr_is_the_hand_one(
+        &run,
+        hand_at,
+        platform.0,
+        platform.1,
+        "skew 60 deg, platform",
+    );
     let log = LogReader::open(dir.path().join(format!("{}.mcap", c.run_id()))).unwrap();
     let w = log.read_channel("/wind/vehicle").unwrap();
     let (speed, yaw) = (

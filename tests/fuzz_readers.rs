@@ -17,6 +17,9 @@ use wvbi::config::SourceFile;
 use wvbi::log::LogReader;
 use wvbi::log::example::ExampleLog;
 
+mod measured_map;
+use measured_map::MAP;
+
 /// splitmix64: small, fast, and the same numbers everywhere.
 struct Rng(u64);
 
@@ -225,26 +228,6 @@ fn log_reader_and_analysis_survive_mutations() {
         assert_eq!(t.runs.len(), 1, "every log gets one runs row");
     });
 }
-
-const MAP: &str = r#"
-[[signal]]
-topic = "/imu/seat"
-field = "accel.z"
-location = "seat"
-kind = "seat"
-axis = "vertical"
-unit = "g"
-time_field = "stamp"
-
-[[signal]]
-topic = "/deck/mid"
-field = "values[1]"
-location = "mid_span"
-kind = "deck"
-axis = "vertical"
-unit = "m/s2"
-x_m = 77.0
-"#;
 
 #[test]
 fn channel_map_survives_mutations() {

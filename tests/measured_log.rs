@@ -16,6 +16,9 @@ use wvbi::analysis::{self, AnalysisOptions, ChannelMap};
 use wvbi::config::SourceFile;
 use wvbi::table;
 
+mod measured_map;
+use measured_map::MAP;
+
 const FS: f64 = 1000.0;
 const SECONDS: f64 = 20.0;
 /// Seat vertical: 1 m/s2 peak at 4 Hz (written in g). Wk weighted rms 0.683900 (reference sheet).
@@ -121,26 +124,6 @@ fn json_log(path: &Path, jitter: bool) {
         },
     );
 }
-
-const MAP: &str = r#"
-[[signal]]
-topic = "/imu/seat"
-field = "accel.z"
-location = "seat"
-kind = "seat"
-axis = "vertical"
-unit = "g"
-time_field = "stamp"
-
-[[signal]]
-topic = "/deck/mid"
-field = "values[1]"
-location = "mid_span"
-kind = "deck"
-axis = "vertical"
-unit = "m/s2"
-x_m = 77.0
-"#;
 
 fn map(text: &str) -> ChannelMap {
     ChannelMap::parse(&SourceFile::from_text("map.toml", text)).unwrap()
