@@ -25,8 +25,8 @@ use wvbi::log::LogReader;
 use wvbi::model::Bridge;
 use wvbi::model::bridge::MemberGroup;
 use wvbi::simulate::{
-    ContactModel, Direction, EmbeddedFile, RoadSettings, RunConfig, SimulationSettings, Solver,
-    WindSettings, simulate_run,
+    ContactModel, Direction, EmbeddedFile, RoadSettings, RunConfig, SimulateError,
+    SimulationSettings, Solver, WindSettings, simulate_run,
 };
 use wvbi::units::STANDARD_AIR_DENSITY_KGPM3 as RHO_AIR;
 use wvbi::vehicle::{self, Truck};
@@ -358,4 +358,56 @@ fn a_skewed_wind_gives_the_hand_yaw_and_ltr() {
         "speed {} vs {hand_speed}",
         speed[k]
     );
+}
+
+/// Past overturning, with the default unilateral contact: a steady wind in which the truck
+/// stands on the approach platform (hand LTR below 1 on both axles there) but not at the arch
+/// crown (hand LTR above 1 on both: both windward wheels would pull). The truck starts, the
+/// windward wheels lift on the bridge, the body rolls past the tip-over angle atan(b1 / h) and
+/// the run stops with `Overturned` on the deck, leaving no log.
+#[test]
+fn a_truck_past_overturning_stops_the_run_on_the_bridge() {
+    let dir = tempfile::tempdir().unwrap();
+    let truck = Truck::from_source(&SourceFile::read(VEHICLE).unwrap()).unwrap();
+    let bridge = Bridge::from_source(&SourceFile::read(BRIDGE).unwrap()).unwrap();
+    let deck = bridge.deck.as_ref().unwrap();
+    let deck_x: Vec<f64> = deck.path.iter().map(|n| bridge.nodes[*n].x_m).collect();
+    let (west, east) = (deck_x[0], deck_x[deck_x.len() - 1]);
+    let crown_m = 0.5 * (west + east);
+    let vehicle_speed_kmh = 100.0;
+    let basic_wind_speed_mps = [22.0, 24.0, 26.0, 28.0, 30.0]
+        .into_iter()
+        .find(|&u| {
+            let c = steady_config(u, vehicle_speed_kmh);
+            let wind = deck_mean_wind(&bridge, u);
+            let platform = hand_ltr(&truck, &wind, &c, west - 50.0);
+            let crown = hand_ltr(&truck, &wind, &c, crown_m);
+            platform.iter().all(|l| *l < 1.0) && crown.iter().all(|l| *l > 1.0)
+        })
+        .expect("a wind that the truck stands on the platform and not at the crown");
+    let mut c = steady_config(basic_wind_speed_mps, vehicle_speed_kmh);
+    c.simulation.contact = ContactModel::Unilateral;
+    let path = dir.path().join("over.mcap");
+    let e = simulate_run(&c, &path).unwrap_err();
+    let tip_deg = (truck.geometry.half_track_m / truck.geometry.cg_height_above_road_m())
+        .atan()
+        .to_degrees();
+    match e {
+        SimulateError::Overturned {
+            x_m,
+            roll_deg,
+            tip_deg: reported,
+            ..
+        } => {
+            assert!(x_m > west && x_m < east, "on the deck: x = {x_m} m");
+            assert!(
+                (reported - tip_deg).abs() < 1e-12,
+                "{reported} vs {tip_deg}"
+            );
+            assert!(roll_deg > tip_deg);
+            eprintln!("U_b = {basic_wind_speed_mps} m/s: overturned at x = {x_m:.1} m");
+        }
+        other => panic!("expected Overturned, got {other}"),
+    }
+    assert!(!path.exists(), "no log");
 }

@@ -34,7 +34,8 @@ fn ok(out: &Output) {
 fn small(vehicle: &str) -> Vec<String> {
     [
         "--set",
-        "sweep.basic_wind_speed_mps=[20.0]",
+        // A wind in which the truck stands at both speeds (at 20 m/s it overturns at 120 km/h).
+        "sweep.basic_wind_speed_mps=[10.0]",
         "--set",
         &format!("sweep.vehicle_speed_kmh={vehicle}"),
         "--set",

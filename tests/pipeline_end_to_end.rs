@@ -83,8 +83,48 @@ fn reference() -> &'static Path {
 #[test]
 fn quick_pipeline_writes_logs_tables_and_report() {
     let dir = reference();
+    let runs: Vec<wvbi::table::RunRow> =
+        wvbi::table::read_rows(&dir.join("tables/runs.parquet")).unwrap();
+    assert_eq!(runs.len(), 8);
+    // At U_b = 30 m/s (and 20 m/s at 120 km/h) the truck overturns on the bridge: no log, the
+    // run `overturned` with where and when in its notes; every other run is ok with its log.
+    let overturned: Vec<&wvbi::table::RunRow> =
+        runs.iter().filter(|r| r.status == "overturned").collect();
+    assert!(!overturned.is_empty(), "{runs:?}");
+    for r in &overturned {
+        let notes = r.notes.as_deref().unwrap_or_default();
+        assert!(notes.contains("the vehicle overturns"), "{r:?}");
+        assert!(r.error.is_none() && r.log_sha256.is_none(), "{r:?}");
+    }
+    assert!(
+        runs.iter()
+            .all(|r| r.status == "ok" || r.status == "overturned"),
+        "{runs:?}"
+    );
+    // Each overturned run counts as reaching LTR = 1: the critical wind at its vehicle speed
+    // (every criterion) is at most its wind.
+    let critical: Vec<wvbi::table::CriticalWindRow> =
+        wvbi::table::read_rows(&dir.join("tables/critical_wind.parquet")).unwrap();
+    for r in &overturned {
+        let p: std::collections::BTreeMap<String, String> =
+            serde_json::from_str(&r.parameters_json).unwrap();
+        let num = |k: &str| p[k].trim_matches('"').parse::<f64>().unwrap();
+        let (u, v) = (num("basic_wind_speed_mps"), num("vehicle_speed_kmh"));
+        let rows: Vec<_> = critical
+            .iter()
+            .filter(|c| c.statistic == "seed" && c.vehicle_speed_kmh == v)
+            .collect();
+        assert!(!rows.is_empty(), "no critical wind row at {v} km/h");
+        for c in rows {
+            let crit = c.critical_basic_wind_speed_mps;
+            assert!(
+                crit.is_some_and(|c| c <= u),
+                "{v} km/h, {u} m/s overturned: {c:?}"
+            );
+        }
+    }
     let logs = files(dir, "logs");
-    assert_eq!(logs.len(), 8);
+    assert_eq!(logs.len(), 8 - overturned.len());
     assert!(logs.iter().all(|(p, _)| p.extension().unwrap() == "mcap"));
     for t in [
         "runs",
@@ -99,9 +139,6 @@ fn quick_pipeline_writes_logs_tables_and_report() {
     ] {
         assert!(dir.join(format!("tables/{t}.parquet")).is_file(), "{t}");
     }
-    let runs: Vec<wvbi::table::RunRow> =
-        wvbi::table::read_rows(&dir.join("tables/runs.parquet")).unwrap();
-    assert!(runs.iter().all(|r| r.status == "ok"), "{runs:?}");
     let index = std::fs::read_to_string(dir.join("report/index.html")).unwrap();
     assert!(index.contains("fig15b_critical_wind_curve.png"));
     assert!(index.contains("The paper, claim by claim"));

@@ -29,9 +29,12 @@ fn paper_pipeline_end_to_end_and_read_with_duckdb() {
         String::from_utf8_lossy(&out.stderr)
     );
     let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(s["ok"], 364, "{s}");
+    // Every run is analysed, or its truck overturned (no log: it counts with LTR = 1).
+    assert_eq!(s["failed"], 0, "{s}");
+    let (ok, overturned) = (s["ok"].as_u64().unwrap(), s["overturned"].as_u64().unwrap());
+    assert_eq!(ok + overturned, 364, "{s}");
     println!(
-        "paper pipeline ({solver}): 364 runs in {wall:.1} s wall; stages {}",
+        "paper pipeline ({solver}): 364 runs ({ok} ok, {overturned} overturned) in {wall:.1} s wall; stages {}",
         s["seconds"]
     );
     let script = format!("{}/tests/python/check_sweep.py", env!("CARGO_MANIFEST_DIR"));

@@ -194,21 +194,29 @@ fn modal_converges_to_direct_within_two_percent() {
     assert!(*max < 0.02, "modal vs direct: {worst:?}");
 }
 
-/// The same run with the default unilateral contact: at the windy arch crown the rear axle
-/// lifts off (its steady LTR is above 1 there), and each landing of a tyre is a kinked force on
-/// the deck right under it. The driver's seat and the LTR converge at the default cut-off;
-/// the deck's acceleration at C1, under the truck, needs the modes well above 25 Hz that the
-/// landings excite, and converges as they are added.
+/// A run with the default unilateral contact in which the wheels lift off again and again but
+/// the truck stays up (U_b = 17 m/s at 100 km/h: at 20 m/s, the guided run's wind above, it
+/// overturns, and at 18 m/s too). Each landing of a tyre is a kinked force on the deck right
+/// under it, which excites modes above the default 25 Hz cut-off. The driver's seat and the LTR
+/// meet the guided run's acceptance (2 %) at the default cut-off; the deck's acceleration at
+/// C1, under the truck, converges as modes are added. (Measured: C1 0.5 % at 25 Hz, 0.09 %
+/// at 50 Hz, 0.04 % at 100 Hz; the seat 0.15 %; at 20 m/s, before the run stopped at the
+/// tip-over angle, C1 was 88 % at 25 Hz: the landings of a truck falling over.)
 #[test]
 fn with_lift_off_the_seat_converges_at_the_default_modes_and_the_deck_with_more() {
     let dir = tempfile::tempdir().unwrap();
-    let base = config(20.0, 100.0, Solver::Modal);
+    let base = config(17.0, 100.0, Solver::Modal);
     assert_eq!(base.simulation.contact, ContactModel::Unilateral);
     let errors = modal_errors(&base, &[DEFAULT_MODES_BELOW_HZ, 50.0, 100.0], dir.path());
+    // The premise: the rear wheels lift off in the reference run.
+    let reference = dir.path().join("direct-Unilateral.mcap");
+    let safety = wvbi::analysis::analyze_log(&reference, None, &Default::default()).safety;
+    let rear = safety.iter().find(|s| s.axle == "rear").unwrap();
+    assert!(rear.lift_off_events > 0, "no lift-off: {rear:?}");
     let vehicle = |name: &str| name.starts_with("seat") || name.contains("LTR");
     let (_, at_default) = &errors[0];
     assert!(
-        largest(at_default, vehicle) < 1e-3,
+        largest(at_default, vehicle) < 0.02,
         "seat and LTR: {at_default:?}"
     );
     let deck: Vec<f64> = errors

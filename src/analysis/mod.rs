@@ -39,6 +39,11 @@ pub enum Status {
     Partial,
     /// Not analysed; `error` says why.
     Failed,
+    /// The simulator stopped the run because the vehicle overturned (it could not stand in the
+    /// wind at the start, or its body rolled past the tip-over angle): an outcome, not a
+    /// failure. There is no log; `notes` says where and when. The sweep aggregates count such a
+    /// run with LTR = 1 on every axle.
+    Overturned,
 }
 
 impl Status {
@@ -48,6 +53,7 @@ impl Status {
             Status::Ok => "ok",
             Status::Partial => "partial",
             Status::Failed => "failed",
+            Status::Overturned => "overturned",
         }
     }
 }

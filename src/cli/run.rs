@@ -107,8 +107,9 @@ pub fn finish(summary: &SweepSummary, json: bool) -> ExitCode {
             summary.jobs
         );
         eprintln!(
-            "  runs ok {}, failed {}, not analysed {}; simulated {}, analysed {}, already complete {}",
+            "  runs ok {}, overturned {}, failed {}, not analysed {}; simulated {}, analysed {}, already complete {}",
             summary.ok,
+            summary.overturned,
             summary.failed,
             summary.pending,
             summary.simulated,

@@ -15,7 +15,7 @@ use super::layout::{Layout, RUN_TABLES};
 use super::plan_file::{Marker, PlanFile, analysis_sha256};
 use super::probability::probability_tables;
 use super::{PipelineError, Progress, Stage};
-use crate::analysis::SafetyCriterion;
+use crate::analysis::{SafetyCriterion, Status};
 use crate::table::{
     self, ComfortRow, CriticalWindRow, FileContext, PeakEnvelopeRow, RunParameterRow, RunRow,
     SafetyRow, SpectrumRow, Table, ThirdOctaveRow,
@@ -135,24 +135,20 @@ pub fn aggregate_into(
     let runs: Vec<RunRow> = table::read_rows(&tables_dir.join("runs.parquet"))?;
     let ok: std::collections::HashSet<&str> = runs
         .iter()
-        .filter(|r| r.status == "ok")
+        .filter(|r| r.status == Status::Ok.as_str())
         .map(|r| r.run_id.as_str())
         .collect();
-    // Runs whose vehicle cannot stand in the steady wind at the start have no log, but their
-    // outcome is known: the windward wheels are off, LTR = 1 on every axle (any zone: the wind
-    // on the approach is the abutment's, below the bridge's).
+    // Runs whose vehicle overturns (it cannot stand in the steady wind at the start, or its
+    // body rolls past the tip-over angle) have no log, but their outcome is known: the
+    // windward wheels are off, LTR = 1 on every axle (counted in any zone).
     let overturned: std::collections::HashSet<&str> = runs
         .iter()
-        .filter(|r| {
-            r.error
-                .as_deref()
-                .is_some_and(|e| e.contains(crate::simulate::OVERTURNED_AT_START))
-        })
+        .filter(|r| r.status == Status::Overturned.as_str())
         .map(|r| r.run_id.as_str())
         .collect();
     if !overturned.is_empty() {
         notes.push(format!(
-            "critical wind: {} run(s) overturn at the start (no static equilibrium in the steady wind on the approach) and count with LTR = 1",
+            "critical wind: {} run(s) overturn (no static equilibrium at the start, or the body past the tip-over angle) and count with LTR = 1",
             overturned.len()
         ));
     }

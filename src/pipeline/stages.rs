@@ -19,7 +19,7 @@ use super::layout::Layout;
 use super::lock::DirLock;
 use super::plan::{PlannedRun, Shard, plan};
 use super::{PipelineError, Progress, Stage};
-use crate::analysis::{self, AnalysisOptions, Tables};
+use crate::analysis::{self, AnalysisOptions, Status, Tables};
 use crate::log::LogReader;
 use crate::log::run::sha256_hex;
 use crate::table::{self, FileContext, RunParameterRow, RunRow};
@@ -143,7 +143,10 @@ pub struct SweepSummary {
     pub runs_selected: usize,
     /// Selected runs that are ok.
     pub ok: usize,
-    /// Selected runs that failed.
+    /// Selected runs whose vehicle overturned (an outcome, not a failure: no log, counted with
+    /// LTR = 1 by the sweep tables).
+    pub overturned: usize,
+    /// Selected runs that failed (or are partial).
     pub failed: usize,
     /// Selected runs not analysed (the analyze stage was not selected, or no log).
     pub pending: usize,
@@ -197,18 +200,30 @@ struct Context<'a> {
     progress: &'a dyn Progress,
 }
 
-/// The tables of a run the simulator failed: its `runs` row and its parameters.
-fn failed_tables(run: &PlannedRun, config_sha256: &str, error: String) -> Tables {
+/// Why the simulator wrote no log: it failed, or the vehicle overturned (an outcome).
+#[derive(Clone, Debug)]
+struct NoLog {
+    status: Status,
+    message: String,
+}
+
+/// The tables of a run without a log: its `runs` row (failed: the message as `error`;
+/// overturned: as `notes`) and its parameters.
+fn no_log_tables(run: &PlannedRun, config_sha256: &str, why: &NoLog) -> Tables {
     let params = run.parameter_texts();
+    let (error, notes) = match why.status {
+        Status::Overturned => (None, Some(why.message.clone())),
+        _ => (Some(why.message.clone()), None),
+    };
     Tables {
         runs: vec![RunRow {
             run_id: run.run_id.clone(),
             log_path: Layout::log_record(&run.run_id),
             log_sha256: None,
             log_bytes: None,
-            status: "failed".into(),
-            error: Some(error),
-            notes: None,
+            status: why.status.as_str().into(),
+            error,
+            notes,
             truncated: false,
             run_seed: Some(run.config.seed),
             solver: None,
@@ -250,7 +265,7 @@ fn write_parts(
 fn process(run: &PlannedRun, ctx: &Context<'_>) -> Result<RunResult, PipelineError> {
     let config_sha256 = sha256_hex(run.config.to_toml().as_bytes());
     if let Some(m) = Marker::complete(ctx.layout, &run.run_id, &config_sha256, ctx.analysis_sha256)
-        && !(ctx.retry_failed && m.status != "ok")
+        && !(ctx.retry_failed && m.status == Status::Failed.as_str())
     {
         ctx.progress.advance(Stage::Simulate, 1);
         ctx.progress.advance(Stage::Analyze, 1);
@@ -264,7 +279,7 @@ fn process(run: &PlannedRun, ctx: &Context<'_>) -> Result<RunResult, PipelineErr
     }
     let log = ctx.layout.log(&run.run_id);
     let mut simulated = false;
-    let mut sim_error = None;
+    let mut no_log: Option<NoLog> = None;
     if !log_matches(&log, &run.run_id, &config_sha256) {
         if !ctx.stages.simulate {
             ctx.progress.advance(Stage::Simulate, 1);
@@ -281,38 +296,55 @@ fn process(run: &PlannedRun, ctx: &Context<'_>) -> Result<RunResult, PipelineErr
             path: ctx.layout.logs(),
             source,
         })?;
-        match crate::simulate::simulate_run(&run.config, &log) {
-            Ok(_) => simulated = true,
+        let wrote_log = match crate::simulate::simulate_run(&run.config, &log) {
+            Ok(_) => true,
             // A full disk or a read-only folder is not the run's failure: stop with the error
             // (no marker), so that the run is simulated again once the disk allows.
             Err(e) if matches!(&e, crate::simulate::SimulateError::Log(l) if l.is_io()) => {
                 return Err(PipelineError::Simulate(e));
             }
-            Err(e) => sim_error = Some(format!("simulate: {}", crate::error_text(&e))),
-        }
-        if simulated && !log_matches(&log, &run.run_id, &config_sha256) {
-            sim_error = Some(format!(
-                "simulate: the log written does not embed run id {} with configuration sha256 {config_sha256}",
-                run.run_id
-            ));
+            Err(e) => {
+                // An overturned vehicle is a simulated run (its outcome is known).
+                simulated = e.vehicle_overturned();
+                no_log = Some(NoLog {
+                    status: if e.vehicle_overturned() {
+                        Status::Overturned
+                    } else {
+                        Status::Failed
+                    },
+                    message: format!("simulate: {}", crate::error_text(&e)),
+                });
+                false
+            }
+        };
+        simulated |= wrote_log;
+        if wrote_log && !log_matches(&log, &run.run_id, &config_sha256) {
+            no_log = Some(NoLog {
+                status: Status::Failed,
+                message: format!(
+                    "simulate: the log written does not embed run id {} with configuration sha256 {config_sha256}",
+                    run.run_id
+                ),
+            });
         }
     }
     ctx.progress.advance(Stage::Simulate, 1);
     if !ctx.stages.analyze {
-        if let Some(e) = &sim_error {
+        let status = no_log.as_ref().map_or(Status::Ok, |n| n.status);
+        if let Some(n) = no_log.as_ref().filter(|n| n.status == Status::Failed) {
             ctx.progress
-                .message(&format!("failed: run {}: {e}", run.run_id));
+                .message(&format!("failed: run {}: {}", run.run_id, n.message));
         }
         return Ok(RunResult {
-            status: Some(if sim_error.is_some() { "failed" } else { "ok" }.to_string()),
-            error: sim_error,
+            status: Some(status.as_str().to_string()),
+            error: no_log.map(|n| n.message),
             simulated,
             analysed: false,
             skipped: false,
         });
     }
-    let (tables, log_bytes) = match &sim_error {
-        Some(e) => (failed_tables(run, &config_sha256, e.clone()), None),
+    let (tables, log_bytes) = match &no_log {
+        Some(why) => (no_log_tables(run, &config_sha256, why), None),
         None => {
             let mut t = analysis::analyze_log(&log, None, ctx.options);
             let shown = log.display().to_string();
@@ -327,8 +359,8 @@ fn process(run: &PlannedRun, ctx: &Context<'_>) -> Result<RunResult, PipelineErr
         }
     };
     let row = tables.runs.first();
-    let status = row.map_or("failed".to_string(), |r| r.status.clone());
-    let error = row.and_then(|r| r.error.clone());
+    let status = row.map_or(Status::Failed.as_str().to_string(), |r| r.status.clone());
+    let error = row.and_then(|r| r.error.clone().or_else(|| r.notes.clone()));
     write_parts(ctx.layout, &run.run_id, &tables, ctx.files)?;
     let log_kept = ctx.keep_logs.keeps(&status);
     let marker = Marker {
@@ -357,8 +389,13 @@ fn process(run: &PlannedRun, ctx: &Context<'_>) -> Result<RunResult, PipelineErr
     }
     ctx.progress.advance(Stage::Analyze, 1);
     if let Some(e) = &error {
+        let what = if status == Status::Overturned.as_str() {
+            "overturned"
+        } else {
+            "failed"
+        };
         ctx.progress
-            .message(&format!("failed: run {}: {e}", run.run_id));
+            .message(&format!("{what}: run {}: {e}", run.run_id));
     }
     Ok(RunResult {
         status: Some(status),
@@ -544,6 +581,7 @@ pub fn run_sweep(
         runs_planned: plan.runs.len(),
         runs_selected: runs.len(),
         ok: 0,
+        overturned: 0,
         failed: 0,
         pending: 0,
         simulated: 0,
@@ -566,6 +604,7 @@ pub fn run_sweep(
             summary.skipped += usize::from(r.skipped);
             match r.status.as_deref() {
                 Some("ok") => summary.ok += 1,
+                Some("overturned") => summary.overturned += 1,
                 Some(_) => {
                     summary.failed += 1;
                     summary.failed_runs.push(FailedRun {

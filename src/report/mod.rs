@@ -597,7 +597,16 @@ pub fn report(
             nearest(&slice.winds, r.basic_wind_speed_mps).unwrap_or(r.basic_wind_speed_mps),
             nearest(&slice.vehicles, r.vehicle_speed_kmh).unwrap_or(r.vehicle_speed_kmh),
         ),
-        None => (slice.winds.last().copied().unwrap_or(0.0), slice.vehicle),
+        // The windiest crossing with a log (a truck that overturned left none).
+        None => {
+            let logged = slice
+                .winds
+                .iter()
+                .rev()
+                .find(|w| slice.run(**w, slice.vehicle).is_some());
+            let windiest = slice.winds.last();
+            (logged.or(windiest).copied().unwrap_or(0.0), slice.vehicle)
+        }
     };
     let ltr_series = match slice.run(ltr_u, ltr_v) {
         Some(run) => match ltr_along_deck(&dir.join("logs").join(format!("{}.mcap", run.run_id))) {

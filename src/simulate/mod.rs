@@ -37,13 +37,33 @@ pub enum SimulateError {
     Log(#[from] crate::log::LogError),
     /// With unilateral contact, the vehicle has no static equilibrium in the steady wind where
     /// it starts (on the approach platform): it overturns before the crossing begins.
-    #[error("{OVERTURNED_AT_START}, in the steady wind on the approach platform")]
+    #[error("the vehicle overturns at the start, in the steady wind on the approach platform")]
     OverturnedAtStart(#[source] crate::vehicle::NoStaticEquilibrium),
+    /// With unilateral contact, the body rolled past the tip-over angle atan(b1 / h) (its
+    /// centre of gravity over the leeward wheels): the vehicle falls, and the linear model's
+    /// motion from there on (unbounded roll) is not a result, so the run stops.
+    #[error(
+        "the vehicle overturns at t = {time_s:.3} s, x = {x_m:.1} m: the body rolled \
+         {roll_deg:.1} deg, past the tip-over angle atan(b1 / h) = {tip_deg:.1} deg"
+    )]
+    Overturned {
+        time_s: f64,
+        x_m: f64,
+        roll_deg: f64,
+        tip_deg: f64,
+    },
 }
 
-/// The start of [`SimulateError::OverturnedAtStart`]'s message: a sweep's aggregate finds those
-/// runs by it in the `runs` table's `error` (they count as overturning: LTR 1).
-pub const OVERTURNED_AT_START: &str = "the vehicle overturns at the start";
+impl SimulateError {
+    /// Whether the run stopped because the vehicle overturned: an outcome of the run, which a
+    /// sweep records as `overturned` (not `failed`).
+    pub fn vehicle_overturned(&self) -> bool {
+        matches!(
+            self,
+            SimulateError::OverturnedAtStart(_) | SimulateError::Overturned { .. }
+        )
+    }
+}
 
 /// What a finished run reports besides its log.
 #[derive(Clone, Debug, Default, PartialEq)]

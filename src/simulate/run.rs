@@ -635,6 +635,10 @@ fn integrate<B: BridgeBlock>(
         rec.wind[1].push(rel[1]);
     };
     record(&mut rec, &coupled, x_start, rel0);
+    // The static tip-over angle: the centre of gravity over the leeward wheels.
+    let truck_geometry = &run.truck.geometry;
+    let tip_rad = (truck_geometry.half_track_m / truck_geometry.cg_height_above_road_m()).atan();
+    let unilateral = config.simulation.contact == ContactModel::Unilateral;
     for step in 1..=steps {
         let t = step as f64 * dt;
         let x_cg = x_start + run.travel_sign * v * t;
@@ -651,6 +655,15 @@ fn integrate<B: BridgeBlock>(
         coupled
             .step(&geometry, (&f_b_now, &f_b_next), (&f_v_now, &f_v_next))
             .map_err(|e| SimulateError::Integration(e.to_string()))?;
+        let roll_rad = coupled.vehicle_state.displacement[dof::ROLL];
+        if unilateral && roll_rad.abs() > tip_rad {
+            return Err(SimulateError::Overturned {
+                time_s: t,
+                x_m: x_cg,
+                roll_deg: roll_rad.abs().to_degrees(),
+                tip_deg: tip_rad.to_degrees(),
+            });
+        }
         record(&mut rec, &coupled, x_cg, rel);
         std::mem::swap(&mut f_b_now, &mut f_b_next);
         f_v_now = f_v_next;

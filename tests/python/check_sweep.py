@@ -13,6 +13,9 @@ def one(sql):
 
 
 assert one(f"select count(*) from '{d}/tables/runs.parquet'") == runs
+# Runs whose truck overturned have no log and no comfort rows.
+logged = one(f"select count(*) from '{d}/tables/runs.parquet' where status = 'ok'")
+assert logged + one(f"select count(*) from '{d}/tables/runs.parquet' where status = 'overturned'") == runs
 assert one(f"select count(*) from read_parquet('{d}/parts/runs/*/*.parquet', hive_partitioning = true)") == runs
 # The partition key is the run id.
 assert one(f"select count(*) from read_parquet('{d}/parts/runs/*/*.parquet', hive_partitioning = true) where run = run_id") == runs
@@ -31,10 +34,10 @@ for r in rows:
 n = one(f"""select count(*) from '{d}/tables/comfort.parquet' c
             join '{d}/tables/run_parameters.parquet' p on c.run_id = p.run_id
             where c.location = 'seat' and p.parameter = 'vehicle_speed_kmh'""")
-assert n == 2 * runs, n
+assert n == 2 * logged, n
 peak = one(f"select max(peak_mps2) from '{d}/tables/peak_envelope.parquet' where location = 'sidewalk'")
 assert peak > 0
-print(f"runs {runs}, seat comfort rows {n}, largest sidewalk peak {peak:.3f} m/s2")
+print(f"runs {runs} ({logged} with a log), seat comfort rows {n}, largest sidewalk peak {peak:.3f} m/s2")
 # The typed parameter columns: the dashboard query without a join gives what the join gives.
 direct = c.sql(f"""select vehicle_speed_kmh, avg(weighted_rms_mps2) from '{d}/tables/comfort.parquet'
                    group by 1 order by 1""").fetchall()
