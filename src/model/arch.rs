@@ -4,7 +4,8 @@
 //! `pier_height_m` below the deck axis): a deck spine at z = `pier_height_m` from x = 0 to
 //! `deck_length_m`; approach piers (one straight stem each from its base at z = `pier_height_m` -
 //! its own height up to the deck, its nodes evenly spaced on that axis, fixed at the base, sharing
-//! its top node with the deck: the deck is fixed to the piers); two arch ribs at y = -/+ `rib_spacing_m / 2`, each a polygon of `arch_segments` straight
+//! its top node with the deck: the deck is fixed to the piers; or, with `pier_column_spacing_m`,
+//! two such columns at y = -/+ spacing / 2 whose tops are tied to the deck node by a rigid link); two arch ribs at y = -/+ `rib_spacing_m / 2`, each a polygon of `arch_segments` straight
 //! bars whose vertices lie on a parabola of the given span and rise, centred on the deck, fixed at
 //! the springings; a column on every knee node (interior vertex) up to deck level, its top tied to
 //! the deck spine node at the same x by a rigid link (the deck slab is rigid across its width);
@@ -118,44 +119,53 @@ pub fn expand(raw: &mut RawBridge) -> Result<(), ExpandError> {
             });
         }
     }
-    // Piers: fixed base, top shared with the deck.
+    // Piers: fixed base; one stem sharing its top node with the deck, or twin columns at
+    // y = -/+ spacing / 2 whose tops are tied to the deck node by a rigid link.
     let pier_elements = arch.pier_elements.max(1) as usize;
     for (p, x) in arch.pier_positions_m.iter().enumerate() {
-        let top = deck_node(*x);
+        let deck = deck_node(*x);
         let height = arch
             .pier_heights_m
             .as_ref()
             .map_or(arch.pier_height_m, |h| h[p]);
         let base_z = deck_z - height;
-        let mut previous = format!("pier{p}_0");
-        node(&mut nodes, previous.clone(), *x, 0.0, base_z);
-        supports.push(RawSupport {
-            node: previous.clone(),
-            fixed: vec!["all".to_string()],
-        });
-        for j in 1..=pier_elements {
-            let id = if j == pier_elements {
-                top.clone()
-            } else {
-                let id = format!("pier{p}_{j}");
-                node(
-                    &mut nodes,
+        let stems = match arch.pier_column_spacing_m {
+            None => vec![(format!("pier{p}"), 0.0)],
+            Some(s) => vec![
+                (format!("pier{p}s1"), -s / 2.0),
+                (format!("pier{p}s2"), s / 2.0),
+            ],
+        };
+        let twin = stems.len() == 2;
+        for (stem, y) in stems {
+            let mut previous = format!("{stem}_0");
+            node(&mut nodes, previous.clone(), *x, y, base_z);
+            supports.push(RawSupport {
+                node: previous.clone(),
+                fixed: vec!["all".to_string()],
+            });
+            for j in 1..=pier_elements {
+                let id = if j == pier_elements && !twin {
+                    deck.clone()
+                } else {
+                    let id = format!("{stem}_{j}");
+                    let z = base_z + height * j as f64 / pier_elements as f64;
+                    node(&mut nodes, id.clone(), *x, y, z);
+                    id
+                };
+                members.push(member(
+                    format!("{stem}_{}", j - 1),
+                    previous.clone(),
                     id.clone(),
-                    *x,
-                    0.0,
-                    base_z + height * j as f64 / pier_elements as f64,
-                );
-                id
-            };
-            members.push(member(
-                format!("pier{p}_{}", j - 1),
-                previous.clone(),
-                id.clone(),
-                &arch.pier_section,
-                &arch.pier_material,
-                "pier",
-            ));
-            previous = id;
+                    &arch.pier_section,
+                    &arch.pier_material,
+                    "pier",
+                ));
+                previous = id;
+            }
+            if twin {
+                links.push((deck.clone(), previous));
+            }
         }
     }
     // Arch ribs and columns.
@@ -322,6 +332,16 @@ fn check(arch: &RawArchBridge) -> Result<(), ExpandError> {
                     format!("value {v} must be a positive number"),
                 ));
             }
+        }
+    }
+    if let Some(s) = arch.pier_column_spacing_m {
+        if !(s > 0.0 && s.is_finite()) {
+            return Err((
+                "arch_bridge.pier_column_spacing_m".into(),
+                format!(
+                    "value {s} must be a positive number (the distance between a pier's two columns)"
+                ),
+            ));
         }
     }
     for (i, x) in arch.pier_positions_m.iter().enumerate() {

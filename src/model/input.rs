@@ -323,6 +323,11 @@ pub struct RawArchBridge {
     /// Height of each pier from its foundation to the deck axis, m (default `pier_height_m` for all).
     #[serde(default)]
     pub pier_heights_m: Option<Vec<f64>>,
+    /// Twin-column piers: the transverse distance between the two columns of every approach
+    /// pier, m. Each pier is then two columns at y = -/+ spacing / 2 (each of `pier_section`),
+    /// their tops tied to the deck node by a rigid link. Default: one stem on the deck axis.
+    #[serde(default)]
+    pub pier_column_spacing_m: Option<f64>,
     /// Maximum deck element length, m.
     pub deck_element_length_m: f64,
     /// Elements per arch bar, per column and per pier.
