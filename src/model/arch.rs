@@ -334,15 +334,15 @@ fn check(arch: &RawArchBridge) -> Result<(), ExpandError> {
             }
         }
     }
-    if let Some(s) = arch.pier_column_spacing_m {
-        if !(s > 0.0 && s.is_finite()) {
-            return Err((
-                "arch_bridge.pier_column_spacing_m".into(),
-                format!(
-                    "value {s} must be a positive number (the distance between a pier's two columns)"
-                ),
-            ));
-        }
+    if let Some(s) = arch.pier_column_spacing_m
+        && !(s > 0.0 && s.is_finite())
+    {
+        return Err((
+            "arch_bridge.pier_column_spacing_m".into(),
+            format!(
+                "value {s} must be a positive number (the distance between a pier's two columns)"
+            ),
+        ));
     }
     for (i, x) in arch.pier_positions_m.iter().enumerate() {
         if !(*x > 0.0 && *x < arch.deck_length_m) {
