@@ -247,3 +247,38 @@ fn probability_tables_of_a_small_sweep() {
     assert_eq!(c[0].criterion, "stated");
     near(p[1].fitted_probability, fit.probability(10.0));
 }
+
+/// The interval of the U_b at a probability (delta method), on a saturated two-level fit with
+/// unequal counts (1 of 4 at 10 m/s, 6 of 8 at 20 m/s: the fractions 1/4 and 3/4 again, so
+/// theta and beta are as above), by hand through the two group probits z_1 = -z0, z_2 = z0
+/// (Var z_i = p(1-p) / (n_i phi(z_i)^2)): ln U_p = ln theta + beta z_p is a function of (z_1, z_2)
+/// with d/dz_1 = beta (z_p - z_2) / (z_2 - z_1), d/dz_2 = beta (z_1 - z_p) / (z_2 - z_1), so
+/// Var ln U_p = beta^2 ((z_p - z_2)^2 V_1 + (z_1 - z_p)^2 V_2) / (z_2 - z_1)^2; and
+/// cov(ln theta, beta) = -beta^2 (z_2 V_1 + z_1 V_2) / (z_2 - z_1)^2.
+#[test]
+fn interval_of_the_wind_at_a_probability_by_hand() {
+    let f = fit_fragility(&outcomes(&[(10.0, 4, 1), (20.0, 8, 6)]));
+    assert_eq!(f.status, FitStatus::Ok);
+    let z0 = 0.674_489_750_196_081_7;
+    let (z1, z2) = (-z0, z0);
+    let beta = 2f64.ln() / (2.0 * z0);
+    let phi2 = normal_pdf(z0).powi(2);
+    let (v1, v2) = (0.1875 / (4.0 * phi2), 0.1875 / (8.0 * phi2));
+    let d = (z2 - z1).powi(2);
+    let cov = -beta * beta * (z2 * v1 + z1 * v2) / d;
+    let got = f.cov_log_median_log_std.expect("a covariance");
+    assert!((got - cov).abs() <= 1e-6 * cov.abs(), "{got} vs {cov}");
+    for p in [0.01, 0.05, 0.5] {
+        let zp = normal_quantile(p);
+        let var = beta * beta * ((zp - z2).powi(2) * v1 + (z1 - zp).powi(2) * v2) / d;
+        let centre = f.wind_at(p).unwrap();
+        let half = normal_quantile(0.975) * var.sqrt();
+        let (lo, hi) = f.wind_interval_at(p, 0.95).expect("an interval");
+        assert!((lo.ln() - (centre.ln() - half)).abs() < 1e-6, "p {p}: {lo}");
+        assert!((hi.ln() - (centre.ln() + half)).abs() < 1e-6, "p {p}: {hi}");
+        assert!(lo < centre && centre < hi);
+    }
+    // No fit, no interval.
+    let all_pass = fit_fragility(&outcomes(&[(10.0, 3, 0), (20.0, 3, 0)]));
+    assert_eq!(all_pass.wind_interval_at(0.01, 0.95), None);
+}

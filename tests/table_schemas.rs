@@ -64,7 +64,7 @@ fn code_and_documents_agree() {
 /// The frozen column list of version 2 (the table's own columns; the parameter block follows
 /// them, `schemas/README.md`): a change here is a schema change. Version 1 had `runs.seed` as
 /// text, no `comfort_class_rank`, `critical_wind.seed` as text, no parameter block, and none of
-/// the safety criterion's columns, the lift-off columns, the probability tables or `paper_comparison`.
+/// the safety criterion's columns, the lift-off columns, the probability tables, `paper_comparison` or the wind management plan's three tables.
 #[test]
 fn golden_columns_of_schema_version_2() {
     assert_eq!(table::TABLE_SCHEMA_VERSION, "2");
@@ -112,6 +112,18 @@ fn golden_columns_of_schema_version_2() {
         (
             "paper_comparison",
             "claim_id:string source:string statement:string paper_value:double? wvbi_value:double? tolerance:string status:string reproduced:bool? measure_value:double? reference_value:double? n_values:int64 why:string",
+        ),
+        (
+            "wind_management",
+            "group_json:string vehicle_class:string lane:string direction:string vehicle_speed_kmh:double threshold:double probability:double status:string fit_status:string n_runs:int64 n_overturning:int64 basic_wind_speed_mps:double? basic_wind_speed_lower_mps:double? basic_wind_speed_upper_mps:double? anemometer_wind_mps:double? anemometer_wind_lower_mps:double? anemometer_wind_upper_mps:double? anemometer_statistic:string anemometer_height_m:double lowest_simulated_wind_mps:double highest_simulated_wind_mps:double driver_comfort_limit_class:string driver_comfort_wind_mps:double? driver_comfort_status:string pedestrian_comfort_wind_mps:double? pedestrian_comfort_status:string note:string?",
+        ),
+        (
+            "wind_management_points",
+            "group_json:string vehicle_class:string lane:string direction:string vehicle_speed_kmh:double threshold:double basic_wind_speed_mps:double anemometer_wind_mps:double n_runs:int64 n_overturning:int64 fraction:double? wilson_lower:double? wilson_upper:double? fitted_probability:double? n_comfort_runs:int64 driver_total_rms_mps2:double? driver_comfort_class:string? driver_comfort_class_rank:int64? n_deck_runs:int64 pedestrian_ratio_to_irwin:double? irwin_multiplier:double",
+        ),
+        (
+            "wind_restrictions",
+            "group:string classes:string line:int64 bound:string from_wind_mps:double? max_speed_kmh:double? governed_by:string governing:string text:string",
         ),
     ];
     let tables = table::all_tables();

@@ -40,6 +40,20 @@ pub const EMBEDDED: [(&str, &str); 7] = [
     ),
 ];
 
+/// The deck curves' base names (the ISO 2631-2 base curve, vertical then lateral), which the
+/// Irwin multipliers scale.
+pub const DECK_CURVES: [&str; 2] = ["iso2631_2_base_vertical", "iso2631_2_base_lateral"];
+
+/// The name of a deck curve at Irwin multiplier `m` (the `third_octave.limit_curve` value): the
+/// base curve's own at 1, else the scaled curve's.
+pub fn scaled_curve_name(base: &str, m: f64) -> String {
+    if m == 1.0 {
+        base.to_string()
+    } else {
+        LimitCurve::scaled_name(base, m)
+    }
+}
+
 /// The curves and peak limits of one analysis.
 #[derive(Clone, Debug)]
 pub struct Limits {
@@ -101,8 +115,8 @@ impl Limits {
                 curve("iso2631_1978_fdp_1min_lateral", dir)?,
                 curve("iso2631_1978_reduced_comfort_1min_lateral", dir)?,
             ],
-            deck_vertical: scaled(curve("iso2631_2_base_vertical", dir)?),
-            deck_lateral: scaled(curve("iso2631_2_base_lateral", dir)?),
+            deck_vertical: scaled(curve(DECK_CURVES[0], dir)?),
+            deck_lateral: scaled(curve(DECK_CURVES[1], dir)?),
             peaks,
         })
     }

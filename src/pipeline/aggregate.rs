@@ -165,6 +165,8 @@ pub fn aggregate_into(
     let included: std::collections::HashSet<&str> = ids.iter().copied().collect();
     let mut raw_points = Vec::new();
     let mut stated_points = Vec::new();
+    // The run of each stated point (the wind management plan joins the comfort rows).
+    let mut point_ids: Vec<&str> = Vec::new();
     for r in plan
         .runs
         .iter()
@@ -189,6 +191,7 @@ pub fn aggregate_into(
             basic_wind_speed_mps: u,
             max_abs_ltr: value,
         };
+        point_ids.push(r.run_id.as_str());
         if overturned.contains(r.run_id.as_str()) {
             raw_points.push(point(Some(1.0)));
             stated_points.push(point(Some(1.0)));
@@ -244,6 +247,23 @@ pub fn aggregate_into(
     }
     let path = write_sweep_table(tables_dir, &rows, &critical_files)?;
     tables.push(path);
+    if let (Some(wm), Some(settings)) = (&plan.wind_management, &plan.analysis.wind_management) {
+        let runs = super::wind_management::PlanInput {
+            points: &stated_points,
+            run_ids: &point_ids,
+            threshold: plan.thresholds[0],
+        };
+        let (written, note) = super::wind_management::write_tables(
+            tables_dir,
+            &plan,
+            &plan_sha256,
+            wm,
+            settings,
+            &runs,
+        )?;
+        tables.extend(written);
+        notes.extend(note);
+    }
     progress.advance(Stage::Aggregate, 1);
     progress.finish(Stage::Aggregate);
     if !missing.is_empty() {

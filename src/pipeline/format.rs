@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 use super::PipelineError;
 use super::fleet::{FLEET_KEY, FleetVehicle, LANE_KEY};
 use super::folder::{INPUT_LIMITS_DIR, input_path, limit_curve_texts};
+use super::wind_management::{WindManagementPlan, WindManagementSettings};
 use crate::analysis::SafetySettings;
 use crate::config::{ConfigError, SourceFile};
 pub use crate::report::{LtrRun, ReportSettings};
@@ -102,6 +103,9 @@ pub struct AnalysisSettings {
     /// `data/safety/criterion.toml`); after validation its zone is a range of x.
     #[serde(default)]
     pub safety: SafetySettings,
+    /// `[analysis.wind_management]`: the wind management plan (`super::wind_management`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wind_management: Option<WindManagementSettings>,
 }
 
 fn one() -> f64 {
@@ -137,6 +141,7 @@ impl Default for AnalysisSettings {
             ltr_threshold: one(),
             critical_quantile: default_quantile(),
             safety: SafetySettings::default(),
+            wind_management: None,
         }
     }
 }
@@ -252,6 +257,8 @@ pub struct Pipeline {
     pub analysis: AnalysisSettings,
     /// The limit-curve folder, resolved against the pipeline file's folder.
     pub limits_dir: Option<PathBuf>,
+    /// The wind management plan's resolved anemometer and wind profile.
+    pub wind_management: Option<WindManagementPlan>,
     /// `[report]`.
     pub report: ReportSettings,
     /// `[output]`.
@@ -744,6 +751,21 @@ impl Pipeline {
             ));
         }
         a.safety.check().map_err(|(field, m)| at(field, m))?;
+        let wind_management = a
+            .wind_management
+            .as_ref()
+            .map(|w| {
+                super::wind_management::resolve(
+                    w,
+                    &bridge,
+                    &axes,
+                    &vehicles,
+                    &wind,
+                    &a.irwin_multipliers,
+                )
+            })
+            .transpose()
+            .map_err(|(field, m)| at(&field, m))?;
         let limits_dir = a.limits_dir.as_ref().map(|d| match &base {
             Base::Dir(dir) => dir.join(d),
             Base::Embedded => PathBuf::from(d),
@@ -799,6 +821,7 @@ impl Pipeline {
             simulation,
             analysis,
             limits_dir,
+            wind_management,
             report: raw.report,
             output: raw.output,
             effective_toml,

@@ -26,10 +26,12 @@ pub mod lock;
 pub mod plan;
 pub mod plan_file;
 pub mod probability;
+pub mod restriction;
 pub mod safety;
 pub mod stages;
 pub mod verify;
 pub mod verify_folder;
+pub mod wind_management;
 
 use std::path::PathBuf;
 

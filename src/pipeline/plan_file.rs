@@ -37,6 +37,9 @@ pub struct PlanFile {
     pub axes: Vec<(String, Vec<String>)>,
     /// The runs in plan order.
     pub runs: Vec<PlanFileRun>,
+    /// The wind management plan's anemometer and wind profile (`[analysis.wind_management]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wind_management: Option<super::wind_management::WindManagementPlan>,
 }
 
 /// One run of `plan.json`.

@@ -425,6 +425,7 @@ fn plan_file(p: &Pipeline, runs: &[PlannedRun]) -> PlanFile {
                 typed_parameters: r.typed_parameters(),
             })
             .collect(),
+        wind_management: p.wind_management.clone(),
     }
 }
 
@@ -513,15 +514,22 @@ pub fn run_sweep(
     write_if_changed(&layout.plan(), plan_json.as_bytes())?;
     let files = plan_file.file_context(&plan_sha256, plan_file.run_parameter_block()?);
     let mut runs = selected(&plan.runs, o);
-    // Execution order (not the table order): the vehicle speed fastest, so that runs sharing
-    // everything but the vehicle speed (the same wind field) run one after another on a worker.
-    let n_wind = p.axes.last().map_or(1, |a| a.values.len());
-    let n_vehicle = p.axes.iter().rev().nth(1).map_or(1, |a| a.values.len());
-    runs.sort_by_key(|r| {
-        let block = n_wind * n_vehicle;
-        let within = r.index % block;
-        (r.index / block, within % n_wind, within / n_wind)
-    });
+    // Execution order (not the table order): the runs sharing a wind field (the same run seed,
+    // basic wind speed and `[wind]` settings: any vehicle, lane, direction of travel or speed)
+    // one after another, in the plan order of the first of each, so that a worker generates
+    // each field once while the simulator keeps it in its cache.
+    let mut first: BTreeMap<(u64, u64, String), usize> = BTreeMap::new();
+    let mut keyed: Vec<(usize, &PlannedRun)> = runs
+        .iter()
+        .map(|r| {
+            let c = &r.config;
+            let wind = toml::to_string(&c.wind).unwrap_or_default();
+            let key = (c.seed, c.basic_wind_speed_mps.to_bits(), wind);
+            (*first.entry(key).or_insert(r.index), *r)
+        })
+        .collect();
+    keyed.sort_by_key(|(field, r)| (*field, r.index));
+    runs = keyed.into_iter().map(|(_, r)| r).collect();
     // The analysis reads the folder's copies of the limit curves (the plan's inputs).
     let options = plan_file.analysis_options(&layout.dir);
     let analysis_sha = analysis_sha256(&options);

@@ -25,6 +25,7 @@ pub mod chart;
 pub mod claims;
 pub mod comparison;
 mod safety;
+mod wind_management;
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -673,7 +674,23 @@ pub fn report(
     notes.push(format!(
         "paper_comparison: {yes} claims reproduced, {no} not reproduced, {na} not evaluable"
     ));
-    let html = index_html(&figures, &s.formats, &comparison::html_section(&claims));
+    // The wind management plan's page, when the folder has its tables.
+    let plan_link = match wind_management::page(&tables, &out, &s.formats)? {
+        Some(written) => {
+            files.extend(written);
+            format!(
+                "<p><a href=\"{}\">The wind management plan</a>: the restriction table, one figure per class, comfort at the plan's winds.</p>\n",
+                wind_management::PAGE
+            )
+        }
+        None => String::new(),
+    };
+    let html = index_html(
+        &figures,
+        &s.formats,
+        &plan_link,
+        &comparison::html_section(&claims),
+    );
     let index = out.join("index.html");
     crate::config::write_atomic(&index, html.as_bytes()).map_err(|source| ReportError::Io {
         path: index.clone(),
@@ -696,10 +713,12 @@ fn escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-fn index_html(figures: &[Figure], formats: &[String], claims: &str) -> String {
+fn index_html(figures: &[Figure], formats: &[String], intro: &str, claims: &str) -> String {
     let mut h = String::from(
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>wvbi report</title>\n<style>body{font-family:sans-serif;max-width:1000px;margin:auto}figure{margin:2em 0}img{max-width:100%;border:1px solid #ddd}table{border-collapse:collapse}td,th{border:1px solid #ddd;padding:4px;vertical-align:top}</style>\n</head>\n<body>\n<h1>wvbi report</h1>\n<p>Figures from the sweep tables in <code>../tables/</code> (the paper's figs. 9-15).</p>\n<ul>\n",
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>wvbi report</title>\n<style>body{font-family:sans-serif;max-width:1000px;margin:auto}figure{margin:2em 0}img{max-width:100%;border:1px solid #ddd}table{border-collapse:collapse}td,th{border:1px solid #ddd;padding:4px;vertical-align:top}</style>\n</head>\n<body>\n<h1>wvbi report</h1>\n<p>Figures from the sweep tables in <code>../tables/</code> (the paper's figs. 9-15).</p>\n",
     );
+    h.push_str(intro);
+    h.push_str("<ul>\n");
     for f in figures {
         h.push_str(&format!(
             "<li><a href=\"#{0}\">{0}</a></li>\n",

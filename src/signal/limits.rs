@@ -263,11 +263,16 @@ impl LimitCurve {
         })
     }
 
+    /// The name of the curve `name` scaled by `multiplier` (`iso2631_2_base_verticalx60`).
+    pub fn scaled_name(name: &str, multiplier: f64) -> String {
+        format!("{name}x{multiplier}")
+    }
+
     /// The same curve times `multiplier` (e.g. Irwin's storm curves as a multiple of the
     /// ISO 2631-2 base curve); the name gets a `x{multiplier}` suffix.
     pub fn scaled(&self, multiplier: f64) -> LimitCurve {
         LimitCurve {
-            name: format!("{}x{multiplier}", self.name),
+            name: LimitCurve::scaled_name(&self.name, multiplier),
             multiplier: self.multiplier * multiplier,
             ..self.clone()
         }

@@ -144,6 +144,8 @@ pub struct Fragility {
     pub se_log_median: Option<f64>,
     /// Standard error of beta.
     pub se_log_std: Option<f64>,
+    /// Covariance of ln theta and beta (observed information, delta method).
+    pub cov_log_median_log_std: Option<f64>,
     /// The maximised log-likelihood.
     pub log_likelihood: Option<f64>,
     /// Runs and overturning runs that entered (U_b > 0).
@@ -166,6 +168,23 @@ impl Fragility {
     /// The U_b at probability p in (0, 1): theta exp(beta Phi^-1(p)).
     pub fn wind_at(&self, p: f64) -> Option<f64> {
         Some(self.median_mps? * (self.log_std? * normal_quantile(p)).exp())
+    }
+
+    /// The two-sided `level` interval of the U_b at probability p: ln U_p = ln theta + beta z_p
+    /// with z_p = Phi^-1(p) has, by the delta method, the variance
+    /// se(ln theta)^2 + z_p^2 se(beta)^2 + 2 z_p cov(ln theta, beta); the interval is
+    /// exp(ln U_p -+ z se), z = Phi^-1((1 + level) / 2), so it stays positive.
+    pub fn wind_interval_at(&self, p: f64, level: f64) -> Option<(f64, f64)> {
+        let z_p = normal_quantile(p);
+        let (s_m, s_b, c) = (
+            self.se_log_median?,
+            self.se_log_std?,
+            self.cov_log_median_log_std?,
+        );
+        let var = s_m * s_m + z_p * z_p * s_b * s_b + 2.0 * z_p * c;
+        let half = normal_quantile((1.0 + level) / 2.0) * var.max(0.0).sqrt();
+        let centre = self.wind_at(p)?.ln();
+        Some(((centre - half).exp(), (centre + half).exp()))
     }
 }
 
@@ -204,6 +223,7 @@ pub fn fit_fragility(outcomes: &[(f64, bool)]) -> Fragility {
         log_std: None,
         se_log_median: None,
         se_log_std: None,
+        cov_log_median_log_std: None,
         log_likelihood: None,
         n_runs: 0,
         n_overturning: 0,
@@ -286,15 +306,19 @@ pub fn fit_fragility(outcomes: &[(f64, bool)]) -> Fragility {
     let cov = [[i11 / det, -i01 / det], [-i01 / det, i00 / det]];
     // (mu, beta) = (-a / b, 1 / b): J = [[-1/b, a/b^2], [0, -1/b^2]].
     let j = [[-1.0 / b, a / (b * b)], [0.0, -1.0 / (b * b)]];
-    let var = |r: usize| {
-        let (p, q) = (j[r][0], j[r][1]);
-        p * p * cov[0][0] + 2.0 * p * q * cov[0][1] + q * q * cov[1][1]
+    // (J Cov J^T)[r][c].
+    let covariance = |r: usize, c: usize| {
+        j[r][0] * j[c][0] * cov[0][0]
+            + (j[r][0] * j[c][1] + j[r][1] * j[c][0]) * cov[0][1]
+            + j[r][1] * j[c][1] * cov[1][1]
     };
+    let var = |r: usize| covariance(r, r);
     f.status = FitStatus::Ok;
     f.median_mps = Some((-a / b).exp());
     f.log_std = Some(1.0 / b);
     f.se_log_median = (det > 0.0).then(|| var(0).sqrt());
     f.se_log_std = (det > 0.0).then(|| var(1).sqrt());
+    f.cov_log_median_log_std = (det > 0.0).then(|| covariance(0, 1));
     f.log_likelihood = Some(l);
     f
 }

@@ -28,6 +28,7 @@ pub use parameters::{
 pub use rows::{
     ComfortRow, CriticalWindRow, FragilityRow, OverturningProbabilityRow, PaperComparisonRow,
     PeakEnvelopeRow, RunParameterRow, RunRow, SafetyRow, SpectrumRow, ThirdOctaveRow,
+    WindManagementPointRow, WindManagementRow, WindRestrictionRow,
 };
 
 /// The table schema version: bumped when a column is added, removed, renamed or retyped.
@@ -746,6 +747,12 @@ pub fn all_tables() -> Vec<(&'static str, Vec<ColumnDef>)> {
         ),
         (FragilityRow::NAME, FragilityRow::columns()),
         (PaperComparisonRow::NAME, PaperComparisonRow::columns()),
+        (WindManagementRow::NAME, WindManagementRow::columns()),
+        (
+            WindManagementPointRow::NAME,
+            WindManagementPointRow::columns(),
+        ),
+        (WindRestrictionRow::NAME, WindRestrictionRow::columns()),
     ]
 }
 

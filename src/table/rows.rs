@@ -324,6 +324,144 @@ table! {
 }
 
 table! {
+    /// `wind_management`: per (group, threshold, vehicle speed) of a wind management plan, the
+    /// anemometer wind at which the probability of overturning reaches the plan's level (from
+    /// the fragility fit, delta-method interval), and the winds at which the driver's comfort
+    /// and the deck's pedestrian comfort reach the plan's limits.
+    WindManagementRow, "wind_management", parameters: true, {
+        /// The other sweep parameters, a JSON object of strings (as in `fragility`).
+        group_json: String,
+        /// The vehicle's class label.
+        vehicle_class: String,
+        /// The lane (`simulation.lane`).
+        lane: String,
+        /// The direction of travel (`simulation.direction`).
+        direction: String,
+        /// The speed limit: the swept vehicle speed, km/h.
+        vehicle_speed_kmh: f64,
+        /// The LTR threshold (`analysis.ltr_threshold`; the first one when swept).
+        threshold: f64,
+        /// The probability level (`analysis.wind_management.probability`).
+        probability: f64,
+        /// `within_range` (the fit reaches the level between the lowest and the highest simulated wind), `above_range` (not reached up to the highest), `below_range` (reached at or below the lowest), `bracketed` (no finite fit: from the observed outcomes).
+        status: String,
+        /// The fragility fit's status (table `fragility`).
+        fit_status: String,
+        /// Runs with wind that entered the fit.
+        n_runs: i64,
+        /// Of those, runs that reach the threshold.
+        n_overturning: i64,
+        /// U_b at the level, m/s (`within_range`: the fit; `bracketed`: the highest swept U_b below the first with an overturning run).
+        basic_wind_speed_mps: Option<f64>,
+        /// Lower end of the 95 % interval of that U_b (delta method on ln U_b; `bracketed`: null).
+        basic_wind_speed_lower_mps: Option<f64>,
+        /// Upper end of the 95 % interval (`bracketed`: the first swept U_b with an overturning run).
+        basic_wind_speed_upper_mps: Option<f64>,
+        /// The anemometer's reading at that U_b, m/s: the wind the plan is stated in.
+        anemometer_wind_mps: Option<f64>,
+        /// The anemometer's reading at the interval's lower end, m/s.
+        anemometer_wind_lower_mps: Option<f64>,
+        /// The anemometer's reading at the interval's upper end, m/s.
+        anemometer_wind_upper_mps: Option<f64>,
+        /// What the anemometer reports (`mean_10min`, `peak_en1991`, `gust_<tau>s`).
+        anemometer_statistic: String,
+        /// The anemometer's height above the ground, m.
+        anemometer_height_m: f64,
+        /// The anemometer's reading at the lowest simulated U_b > 0, m/s.
+        lowest_simulated_wind_mps: f64,
+        /// The anemometer's reading at the highest simulated U_b, m/s.
+        highest_simulated_wind_mps: f64,
+        /// The ISO 2631-1 class whose lower bound is the driver's comfort limit (`driver_comfort_rank`).
+        driver_comfort_limit_class: String,
+        /// The anemometer wind at which the driver's mean total seat value reaches that class, m/s (linear between simulated winds; null unless `within_range`).
+        driver_comfort_wind_mps: Option<f64>,
+        /// `within_range`, `above_range`, `without_wind` (reached without wind: the road, not the wind), `below_range` (at or below the lowest simulated wind, no baseline) or `no_values`.
+        driver_comfort_status: String,
+        /// The anemometer wind at which the deck's mean worst ratio to Irwin's curve reaches 1, m/s (linear between simulated winds; null unless `within_range`).
+        pedestrian_comfort_wind_mps: Option<f64>,
+        /// As `driver_comfort_status`, for the deck's pedestrian comfort.
+        pedestrian_comfort_status: String,
+        /// What a reader should know.
+        note: Option<String>,
+    }
+}
+
+table! {
+    /// `wind_management_points`: per (group, threshold, vehicle speed, basic wind speed) of a
+    /// wind management plan, the anemometer wind, the observed and fitted probability of
+    /// overturning, the driver's comfort and the deck's pedestrian comfort.
+    WindManagementPointRow, "wind_management_points", parameters: true, {
+        /// The other sweep parameters, a JSON object of strings.
+        group_json: String,
+        /// The vehicle's class label.
+        vehicle_class: String,
+        /// The lane.
+        lane: String,
+        /// The direction of travel.
+        direction: String,
+        /// Vehicle speed (the speed limit), km/h.
+        vehicle_speed_kmh: f64,
+        /// The LTR threshold.
+        threshold: f64,
+        /// Basic wind speed, m/s.
+        basic_wind_speed_mps: f64,
+        /// The anemometer's reading at this U_b, m/s (0 without wind).
+        anemometer_wind_mps: f64,
+        /// Runs with a criterion value (one per seed; overturned at the start counts as overturning).
+        n_runs: i64,
+        /// Of those, runs that reach the threshold.
+        n_overturning: i64,
+        /// n_overturning / n_runs (null without runs).
+        fraction: Option<f64>,
+        /// Lower end of the 95 % Wilson interval of the fraction.
+        wilson_lower: Option<f64>,
+        /// Upper end of the 95 % Wilson interval.
+        wilson_upper: Option<f64>,
+        /// The fitted fragility curve at this U_b (null without a fit).
+        fitted_probability: Option<f64>,
+        /// Runs with a driver's comfort value (ok, seat rows, not reaching the threshold).
+        n_comfort_runs: i64,
+        /// Mean over those runs of the seat's total value sqrt(a_wy^2 + a_wz^2) (ISO 2631-1 8.2.3, k = 1), m/s2.
+        driver_total_rms_mps2: Option<f64>,
+        /// Its ISO 2631-1 Annex C class.
+        driver_comfort_class: Option<String>,
+        /// The class's rank, 0 to 5.
+        driver_comfort_class_rank: Option<i64>,
+        /// Runs with a deck comfort value (ok, Irwin rows).
+        n_deck_runs: i64,
+        /// Mean over those runs of the largest ratio of a control point's band rms to Irwin's curve (any band, both axes).
+        pedestrian_ratio_to_irwin: Option<f64>,
+        /// The Irwin multiplier of that curve.
+        irwin_multiplier: f64,
+    }
+}
+
+table! {
+    /// `wind_restrictions`: the restriction table of a wind management plan, line by line, in
+    /// the anemometer's wind, from the rule of `[analysis.wind_management]`.
+    WindRestrictionRow, "wind_restrictions", parameters: false, {
+        /// The group of classes (a `groups` name, or a class label).
+        group: String,
+        /// The classes of the group, comma-separated.
+        classes: String,
+        /// The line's position within the group (0 first).
+        line: i64,
+        /// `above` (from the wind given), `at_or_below_lowest` (at every simulated wind), `none` (no restriction up to the highest simulated wind).
+        bound: String,
+        /// The wind from which the line applies, rounded down, m/s (null for `none`).
+        from_wind_mps: Option<f64>,
+        /// The speed limit from that wind, km/h (null: closed, or no restriction).
+        max_speed_kmh: Option<f64>,
+        /// `safety`, `driver_comfort`, `pedestrian_comfort` or `none`.
+        governed_by: String,
+        /// The row that sets the wind (class, lane, direction, other parameters, speed), or empty.
+        governing: String,
+        /// The line as an operator reads it.
+        text: String,
+    }
+}
+
+table! {
     /// `paper_comparison`: the paper's quantitative claims (`data/paper/claims.toml`), each
     /// measured on the sweep's tables and judged with its pre-registered tolerance.
     PaperComparisonRow, "paper_comparison", parameters: false, {
