@@ -220,6 +220,9 @@ fn plan_table(rows: &[WindManagementRow]) -> String {
     h
 }
 
+/// A comfort table cell: the driver's worst (rank, class) and the deck's worst Irwin ratio.
+type ComfortCell = (Option<(i64, String)>, Option<f64>);
+
 /// Per class and speed limit, at each simulated wind: the driver's worst class over the
 /// class's lanes, directions and other parameters, and the deck's worst ratio to Irwin's curve.
 fn comfort_table(points: &[WindManagementPointRow], classes: &[String]) -> String {
@@ -237,7 +240,7 @@ fn comfort_table(points: &[WindManagementPointRow], classes: &[String]) -> Strin
     }
     h.push_str("</tr>\n");
     for class in classes {
-        let mut cells: BTreeMap<(u64, u64), (Option<(i64, String)>, Option<f64>)> = BTreeMap::new();
+        let mut cells: BTreeMap<(u64, u64), ComfortCell> = BTreeMap::new();
         for p in points.iter().filter(|p| &p.vehicle_class == class) {
             let key = (
                 (-p.vehicle_speed_kmh).to_bits(),
