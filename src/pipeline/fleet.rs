@@ -19,7 +19,7 @@ use std::collections::BTreeMap;
 
 use crate::config::SourceFile;
 use crate::model::Bridge;
-use crate::simulate::{EmbeddedFile, RunConfig};
+use crate::simulate::{EmbeddedFile, SimulationSettings};
 use crate::table::ParameterValue;
 use crate::vehicle::Truck;
 
@@ -190,11 +190,14 @@ pub(crate) fn check_lanes(
 /// The run facts every table's parameter block carries, swept or not: `vehicle_class`, `lane`,
 /// `direction` (the sweep keys `vehicle`, `simulation.lane` and `simulation.direction` are
 /// shown under these names, not repeated).
-pub fn run_facts(config: &RunConfig, vehicle_class: &str) -> BTreeMap<String, ParameterValue> {
+pub fn run_facts(
+    simulation: &SimulationSettings,
+    vehicle_class: &str,
+) -> BTreeMap<String, ParameterValue> {
     [
         ("vehicle_class", vehicle_class.to_string()),
-        ("lane", config.simulation.lane.clone()),
-        ("direction", config.simulation.direction.name().to_string()),
+        ("lane", simulation.lane.clone()),
+        ("direction", simulation.direction.name().to_string()),
     ]
     .into_iter()
     .map(|(k, v)| (k.to_string(), ParameterValue::Text(v)))

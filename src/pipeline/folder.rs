@@ -9,7 +9,8 @@ use serde::{Deserialize, Serialize};
 
 use super::PipelineError;
 use super::layout::{Layout, RUN_TABLES};
-use super::plan_file::PlanFile;
+use super::plan::SweepPlan;
+use super::plan_file::{PlanFile, describe};
 use crate::log::run::sha256_hex;
 
 /// Where a run folder keeps its copy of the limit curves (every curve the analysis uses).
@@ -84,38 +85,46 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> PipelineError + '_ {
     }
 }
 
-/// Refuses a run into a folder that holds another plan (other runs), naming both plans and the
+/// Refuses a run into a folder that holds another plan (other runs: the old `plan.json`'s ids
+/// and configuration hashes against the new plan's, in order), naming both plans and the
 /// way out; with `replace`, removes the old plan's files first (the logs, parts and markers of
 /// its runs the new plan does not have, the sweep tables, the report and the manifest) and
 /// says so in the returned note. Resume (the same runs) passes.
 pub fn check_plan(
     layout: &Layout,
-    new: &PlanFile,
+    new: &SweepPlan,
     new_sha256: &str,
     replace: bool,
 ) -> Result<Option<String>, PipelineError> {
     if !layout.plan().exists() {
         return Ok(None);
     }
+    let same_runs = |old: &PlanFile| {
+        old.runs.len() == new.len()
+            && old.runs.iter().enumerate().all(|(i, r)| {
+                r.run_id == new.run_id(i) && r.config_sha256 == new.config_sha256(i)
+            })
+    };
     let (old, removed) = match PlanFile::read_with_sha256(layout) {
-        Ok((plan, _)) if plan.same_runs(new) => return Ok(None),
+        Ok((plan, _)) if same_runs(&plan) => return Ok(None),
         Ok((plan, sha)) => (plan.describe(&sha), Some(plan)),
         Err(e) => (format!("an unreadable plan ({e})"), None),
     };
+    let new_name = describe(&new.pipeline().name, new.len(), new_sha256);
     if !replace {
         return Err(PipelineError::OtherPlan {
             dir: layout.dir.clone(),
             old,
-            new: new.describe(new_sha256),
+            new: new_name,
         });
     }
-    let keep: BTreeSet<&str> = new.runs.iter().map(|r| r.run_id.as_str()).collect();
+    let keep: BTreeSet<String> = (0..new.len()).map(|i| new.run_id(i)).collect();
     let mut n = 0;
     if let Some(old_plan) = &removed {
         for r in old_plan
             .runs
             .iter()
-            .filter(|r| !keep.contains(r.run_id.as_str()))
+            .filter(|r| !keep.contains(&r.run_id))
         {
             remove(&layout.log(&r.run_id))?;
             remove(&layout.marker(&r.run_id))?;

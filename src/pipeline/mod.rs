@@ -2,14 +2,17 @@
 //! same on one machine or a Slurm array.
 //!
 //! - [`format`]: the pipeline file, `--set` overrides, validation (errors located in the file).
-//! - [`plan`]: the sweep's runs (content-hashed ids, derived seeds) and the shards.
+//! - [`plan`]: the sweep's runs (content-hashed ids, derived seeds) in constant memory per run;
+//!   [`shard`]: the shards.
 //! - [`layout`]: the output folder (logs, per-run table parts in a `run=<id>` partitioned layout,
 //!   completion markers, sweep tables, report).
 //! - [`lock`]: one `wvbi run` per folder (and shard) at a time.
+//! - [`select`]: the runs of a shard and `--only`.
 //! - [`stages`]: simulate and analyze per run in a rayon pool of `--jobs` threads, skipping the
 //!   runs already complete; the sweep summary.
 //! - [`aggregate`]: per-run parts to the sweep tables; [`critical`]: the critical wind curve.
-//! - [`plan_file`]: `plan.json`, the run markers, the analysis hash.
+//! - [`plan_file`]: `plan.json` read back, the run markers, the analysis hash; [`plan_json`]:
+//!   `plan.json` written from the plan, streamed.
 //! - [`folder`]: one folder, one plan; the copies of the inputs; the manifest.
 //! - [`verify`]: a log against a re-simulation of its embedded configuration;
 //!   [`verify_folder`]: a whole run folder (manifest, logs, sweep tables, re-simulation).
@@ -25,8 +28,11 @@ pub mod layout;
 pub mod lock;
 pub mod plan;
 pub mod plan_file;
+pub mod plan_json;
 pub mod probability;
 pub mod safety;
+pub mod select;
+pub mod shard;
 pub mod stages;
 pub mod verify;
 pub mod verify_folder;
@@ -36,7 +42,7 @@ use std::path::PathBuf;
 pub use format::{AnalysisSettings, Override, Pipeline};
 pub use layout::Layout;
 pub use lock::DirLock;
-pub use plan::{Plan, PlannedRun, Shard, derive_seed, parameter_text, plan};
+pub use plan::{Plan, PlannedRun, Shard, SweepPlan, derive_seed, parameter_text, plan};
 pub use stages::{RunOptions, Stages, SweepSummary, run_sweep, simulate_only};
 
 use crate::config::ConfigError;

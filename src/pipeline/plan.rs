@@ -1,6 +1,5 @@
-//! Run planning: the sweep's cartesian product, one [`RunConfig`] per run, content-hashed run
-//! ids, seeds derived from the sweep seed and the run's parameters (never from a thread or a
-//! shard), and the balanced, deterministic shards.
+//! Run planning: the sweep's cartesian product, content-hashed run ids, seeds derived from the
+//! sweep seed and the run's parameters (never from a thread or a shard).
 //!
 //! Order: the axes outermost first (other keys by name, then `seed`, `vehicle_speed_kmh`,
 //! `basic_wind_speed_mps`); the plan index is the row order of every sweep table.
@@ -10,18 +9,30 @@
 //! The default `seed_from = ["seed"]` gives every run of one replicate the same wind phases and
 //! road (common random numbers): runs then differ only by their parameters, which is what a
 //! critical wind curve or a baseline comparison needs. `seed_from = "all"` gives every run its own.
+//!
+//! Constant memory per run ([`SweepPlan`]): the shared inputs are held once, by the pipeline; a
+//! run is its plan index (its axis values by mixed radix) plus 40 bytes (its configuration's
+//! sha256 and its seed). The settings of each combination of the settings axes (`wind.*`,
+//! `road.*`, `simulation.*` keys) are validated and serialised once. The run id is still the
+//! sha256 of the run's canonical `run.toml` ([`RunConfig::to_toml`]), streamed from its pieces
+//! (the run's own head `seed`, speeds, `[parameters]`, then the bridge, vehicle and settings
+//! tables serialised once; TOML separates tables by one blank line), so the ids are those of
+//! `RunConfig::run_id`; a run's [`RunConfig`] is built when the run starts
+//! ([`SweepPlan::config`]), and the stages check its hash against the plan's.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashSet};
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
+use sha2::{Digest, Sha256};
 
 use super::PipelineError;
-use super::fleet::{self, FLEET_KEY};
+use super::fleet;
 use super::format::{Pipeline, SEED_KEY, VEHICLE_KEY, WIND_KEY, set_dotted};
-use crate::simulate::{RoadSettings, RunConfig, SimulationSettings, WindSettings};
+pub use super::shard::Shard;
+use crate::simulate::{EmbeddedFile, RoadSettings, RunConfig, SimulationSettings, WindSettings};
 use crate::table::ParameterValue;
 
-/// One planned run.
+/// One planned run, resolved.
 #[derive(Clone, Debug)]
 pub struct PlannedRun {
     /// Its position in the plan (the row order of the sweep tables).
@@ -40,47 +51,70 @@ impl PlannedRun {
     /// is `solver`), typed from its TOML value.
     pub fn typed_parameters(&self) -> BTreeMap<String, ParameterValue> {
         let c = &self.config;
-        let solver = match toml::Value::try_from(c.simulation.solver) {
-            Ok(toml::Value::String(s)) => s,
-            other => format!("{other:?}"),
-        };
-        let seed = c
-            .parameters
-            .get(SEED_KEY)
-            .and_then(toml::Value::as_integer)
-            .and_then(|i| u64::try_from(i).ok())
-            .unwrap_or(0);
-        let mut out: BTreeMap<String, ParameterValue> = [
-            (WIND_KEY, ParameterValue::Float(c.basic_wind_speed_mps)),
-            (VEHICLE_KEY, ParameterValue::Float(c.vehicle_speed_kmh)),
-            (SEED_KEY, ParameterValue::UInt(seed)),
-            ("solver", ParameterValue::Text(solver)),
-        ]
-        .into_iter()
-        .map(|(k, v)| (k.to_string(), v))
-        .collect();
-        for (k, v) in &c.parameters {
-            if ![WIND_KEY, VEHICLE_KEY, SEED_KEY, "simulation.solver"].contains(&k.as_str())
-                && !fleet::FACT_KEYS.contains(&k.as_str())
-            {
-                out.insert(k.clone(), ParameterValue::from_toml(v));
-            }
-        }
-        out.extend(fleet::run_facts(c, &self.vehicle_class));
-        out
+        typed_parameters(&c.parameters, &c.simulation, &self.vehicle_class)
     }
 
     /// The run's parameters as text (`parameter_text`).
     pub fn parameter_texts(&self) -> BTreeMap<String, String> {
-        self.config
-            .parameters
-            .iter()
-            .map(|(k, v)| (k.clone(), parameter_text(v)))
-            .collect()
+        texts(&self.config.parameters)
     }
 }
 
-/// A sweep expanded into runs.
+/// The parameter block's values of a run with these parameters, settings and vehicle.
+fn typed_parameters(
+    parameters: &BTreeMap<String, toml::Value>,
+    simulation: &SimulationSettings,
+    vehicle_class: &str,
+) -> BTreeMap<String, ParameterValue> {
+    let solver = match toml::Value::try_from(simulation.solver) {
+        Ok(toml::Value::String(s)) => s,
+        other => format!("{other:?}"),
+    };
+    let seed = parameters
+        .get(SEED_KEY)
+        .and_then(toml::Value::as_integer)
+        .and_then(|i| u64::try_from(i).ok())
+        .unwrap_or(0);
+    let mut out: BTreeMap<String, ParameterValue> = [
+        (WIND_KEY, ParameterValue::Float(number(parameters, WIND_KEY))),
+        (
+            VEHICLE_KEY,
+            ParameterValue::Float(number(parameters, VEHICLE_KEY)),
+        ),
+        (SEED_KEY, ParameterValue::UInt(seed)),
+        ("solver", ParameterValue::Text(solver)),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect();
+    for (k, v) in parameters {
+        if ![WIND_KEY, VEHICLE_KEY, SEED_KEY, "simulation.solver"].contains(&k.as_str())
+            && !fleet::FACT_KEYS.contains(&k.as_str())
+        {
+            out.insert(k.clone(), ParameterValue::from_toml(v));
+        }
+    }
+    out.extend(fleet::run_facts(simulation, vehicle_class));
+    out
+}
+
+fn texts(parameters: &BTreeMap<String, toml::Value>) -> BTreeMap<String, String> {
+    parameters
+        .iter()
+        .map(|(k, v)| (k.clone(), parameter_text(v)))
+        .collect()
+}
+
+/// A speed axis' value of a run (the two speed axes hold floats).
+fn number(parameters: &BTreeMap<String, toml::Value>, key: &str) -> f64 {
+    parameters
+        .get(key)
+        .and_then(|v| v.as_float())
+        .expect("speed axes hold floats")
+}
+
+/// A sweep expanded into resolved runs (every configuration in memory: tests and small tools;
+/// the stages use [`SweepPlan`]).
 #[derive(Clone, Debug)]
 pub struct Plan {
     /// Every run, in plan order.
@@ -97,186 +131,408 @@ pub fn derive_seed(sweep_seed: u64, seed_parameters: &BTreeMap<String, String>) 
     u64::from_str_radix(&hex[..16], 16).expect("hex digits")
 }
 
-/// Expands a pipeline into its runs.
+/// Expands a pipeline into its resolved runs.
 pub fn plan(p: &Pipeline) -> Result<Plan, PipelineError> {
-    let n = p.run_count();
-    let mut runs = Vec::with_capacity(n);
-    let mut ids = std::collections::HashSet::with_capacity(n);
-    for index in 0..n {
-        // Mixed radix, the last axis fastest.
+    let sweep = SweepPlan::new(p)?;
+    Ok(Plan {
+        runs: (0..sweep.len()).map(|i| sweep.run(i)).collect(),
+    })
+}
+
+/// The settings of one combination of the settings axes, validated and serialised once.
+#[derive(Clone, Debug)]
+struct Settings {
+    wind: WindSettings,
+    road: RoadSettings,
+    simulation: SimulationSettings,
+    /// Their tables of the canonical `run.toml` (`[wind]`, `[road]`, `[simulation]`).
+    toml: String,
+}
+
+/// The pieces of [`RunConfig`]'s serialisation, in its field order.
+#[derive(Serialize)]
+struct HeadToml<'a> {
+    seed: u64,
+    basic_wind_speed_mps: f64,
+    vehicle_speed_kmh: f64,
+    parameters: &'a BTreeMap<String, toml::Value>,
+}
+
+#[derive(Serialize)]
+struct BridgeToml<'a> {
+    bridge: &'a EmbeddedFile,
+}
+
+#[derive(Serialize)]
+struct VehicleToml<'a> {
+    vehicle: &'a EmbeddedFile,
+}
+
+#[derive(Serialize)]
+struct SettingsToml<'a> {
+    wind: &'a WindSettings,
+    road: &'a RoadSettings,
+    simulation: &'a SimulationSettings,
+}
+
+fn to_toml<T: Serialize>(value: &T) -> String {
+    toml::to_string(value).expect("plain data serialises")
+}
+
+/// What a run adds to the shared inputs: its configuration's sha256 and its seed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct RunKey {
+    config_sha256: [u8; 32],
+    seed: u64,
+}
+
+/// Lower-case hex of bytes.
+pub(crate) fn hex(bytes: &[u8]) -> String {
+    use std::fmt::Write;
+    let mut s = String::with_capacity(bytes.len() * 2);
+    for b in bytes {
+        write!(s, "{b:02x}").expect("a String takes text");
+    }
+    s
+}
+
+/// A settings error of a combination, named at a run when it is reported.
+enum SettingsError {
+    Key(PipelineError),
+    Field {
+        section: &'static str,
+        error: serde_path_to_error::Error<toml::de::Error>,
+    },
+}
+
+/// A sweep in constant memory per run (module documentation): ids and seeds of every run,
+/// everything else derived from the pipeline when asked.
+#[derive(Clone, Debug)]
+pub struct SweepPlan<'p> {
+    pipeline: &'p Pipeline,
+    /// The positions in `pipeline.axes` of the settings axes (dotted keys), in order.
+    settings_axes: Vec<usize>,
+    /// Per combination of the settings axes (mixed radix, the last fastest).
+    settings: Vec<Settings>,
+    /// The position of the fleet axis (its value index is the vehicle's index).
+    fleet_axis: Option<usize>,
+    bridge_toml: String,
+    vehicle_tomls: Vec<String>,
+    keys: Vec<RunKey>,
+}
+
+impl<'p> SweepPlan<'p> {
+    /// Plans a pipeline's sweep: validates every settings combination, hashes every run's
+    /// configuration (in parallel on the current rayon pool; the result does not depend on
+    /// it), refuses two runs with one configuration.
+    pub fn new(p: &'p Pipeline) -> Result<SweepPlan<'p>, PipelineError> {
+        let settings_axes: Vec<usize> = (0..p.axes.len())
+            .filter(|&i| p.axes[i].key.contains('.'))
+            .collect();
+        let combinations: usize = settings_axes
+            .iter()
+            .map(|&i| p.axes[i].values.len())
+            .product();
+        let mut plan = SweepPlan {
+            pipeline: p,
+            settings_axes,
+            settings: Vec::with_capacity(combinations),
+            fleet_axis: p.axes.iter().position(|a| a.key == fleet::FLEET_KEY),
+            bridge_toml: to_toml(&BridgeToml { bridge: &p.bridge }),
+            vehicle_tomls: p
+                .vehicles
+                .iter()
+                .map(|v| to_toml(&VehicleToml { vehicle: &v.file }))
+                .collect(),
+            keys: Vec::new(),
+        };
+        for combination in 0..combinations {
+            // Combinations in this order meet their first runs in plan order, so the error
+            // names the first run (in plan order) whose settings are wrong.
+            let settings = plan.resolve_settings(combination).map_err(|e| {
+                let index = plan.first_run_of_settings(combination);
+                match e {
+                    SettingsError::Key(e) => e,
+                    SettingsError::Field { section, error } => PipelineError::Plan(format!(
+                        "run {index} ({}): {section}.{}: {}",
+                        plan.combination(index),
+                        error.path(),
+                        error.inner().message().trim()
+                    )),
+                }
+            })?;
+            plan.settings.push(settings);
+        }
+        let keys: Vec<RunKey> = {
+            use rayon::prelude::*;
+            (0..p.run_count())
+                .into_par_iter()
+                .map(|i| plan.key(i))
+                .collect()
+        };
+        let mut ids: HashSet<[u8; 8]> = HashSet::with_capacity(keys.len());
+        for (index, k) in keys.iter().enumerate() {
+            let id: [u8; 8] = k.config_sha256[..8].try_into().expect("8 bytes");
+            if !ids.insert(id) {
+                return Err(PipelineError::Plan(format!(
+                    "run {index} ({}) has the configuration of an earlier run (id {})",
+                    plan.combination(index),
+                    hex(&id)
+                )));
+            }
+        }
+        plan.keys = keys;
+        Ok(plan)
+    }
+
+    /// The pipeline planned.
+    pub fn pipeline(&self) -> &'p Pipeline {
+        self.pipeline
+    }
+
+    /// The number of runs.
+    pub fn len(&self) -> usize {
+        self.keys.len()
+    }
+
+    /// Whether the plan has no run (a validated pipeline always has one).
+    pub fn is_empty(&self) -> bool {
+        self.keys.is_empty()
+    }
+
+    /// The run id of run `index` (`RunConfig::run_id` of its configuration).
+    pub fn run_id(&self, index: usize) -> String {
+        hex(&self.keys[index].config_sha256[..8])
+    }
+
+    /// The sha256 of run `index`'s `run.toml`.
+    pub fn config_sha256(&self, index: usize) -> String {
+        hex(&self.keys[index].config_sha256)
+    }
+
+    /// The run seed of run `index`.
+    pub fn seed(&self, index: usize) -> u64 {
+        self.keys[index].seed
+    }
+
+    /// The value index of every axis of run `index` (mixed radix, the last axis fastest).
+    pub fn choice(&self, index: usize) -> Vec<usize> {
         let mut rest = index;
-        let mut chosen = vec![0usize; p.axes.len()];
-        for (slot, axis) in chosen.iter_mut().zip(&p.axes).rev() {
+        let mut chosen = vec![0usize; self.pipeline.axes.len()];
+        for (slot, axis) in chosen.iter_mut().zip(&self.pipeline.axes).rev() {
             *slot = rest % axis.values.len();
             rest /= axis.values.len();
         }
-        let mut parameters = BTreeMap::new();
+        chosen
+    }
+
+    /// The plan index of the run with these value indices.
+    pub fn index_of(&self, choice: &[usize]) -> usize {
+        choice
+            .iter()
+            .zip(&self.pipeline.axes)
+            .fold(0, |acc, (&c, a)| acc * a.values.len() + c)
+    }
+
+    fn parameters_of(&self, choice: &[usize]) -> BTreeMap<String, toml::Value> {
+        self.pipeline
+            .axes
+            .iter()
+            .zip(choice)
+            .map(|(a, &c)| (a.key.clone(), a.values[c].clone()))
+            .collect()
+    }
+
+    /// The sweep values of run `index`, by key.
+    pub fn parameters(&self, index: usize) -> BTreeMap<String, toml::Value> {
+        self.parameters_of(&self.choice(index))
+    }
+
+    /// The sweep values of run `index` as text (`parameter_text`).
+    pub fn parameter_texts(&self, index: usize) -> BTreeMap<String, String> {
+        texts(&self.parameters(index))
+    }
+
+    /// The parameter block's values of run `index` (as [`PlannedRun::typed_parameters`]).
+    pub fn typed_parameters(&self, index: usize) -> BTreeMap<String, ParameterValue> {
+        let choice = self.choice(index);
+        let s = &self.settings[self.settings_of(&choice)];
+        typed_parameters(
+            &self.parameters_of(&choice),
+            &s.simulation,
+            &self.pipeline.vehicles[self.vehicle_of(&choice)].class,
+        )
+    }
+
+    /// The vehicle class of run `index`.
+    pub fn vehicle_class(&self, index: usize) -> &'p str {
+        &self.pipeline.vehicles[self.vehicle_of(&self.choice(index))].class
+    }
+
+    /// The resolved configuration of run `index` (built now: bridge and vehicle texts copied).
+    pub fn config(&self, index: usize) -> RunConfig {
+        let choice = self.choice(index);
+        let parameters = self.parameters_of(&choice);
+        let s = &self.settings[self.settings_of(&choice)];
+        RunConfig {
+            seed: self.keys[index].seed,
+            basic_wind_speed_mps: number(&parameters, WIND_KEY),
+            vehicle_speed_kmh: number(&parameters, VEHICLE_KEY),
+            parameters,
+            bridge: self.pipeline.bridge.clone(),
+            vehicle: self.pipeline.vehicles[self.vehicle_of(&choice)]
+                .file
+                .clone(),
+            wind: s.wind.clone(),
+            road: s.road.clone(),
+            simulation: s.simulation.clone(),
+        }
+    }
+
+    /// Run `index`, resolved.
+    pub fn run(&self, index: usize) -> PlannedRun {
+        PlannedRun {
+            index,
+            run_id: self.run_id(index),
+            config: self.config(index),
+            vehicle_class: self.vehicle_class(index).to_string(),
+        }
+    }
+
+    /// The runs whose typed parameters, together, hold every value of every axis: run `j` of
+    /// these has value `j mod n` of every axis of `n` values. So the column types a parameter
+    /// block unifies over them are those of the whole sweep (a column's type depends only on
+    /// the set of its values).
+    pub fn witnesses(&self) -> Vec<usize> {
+        let longest = self
+            .pipeline
+            .axes
+            .iter()
+            .map(|a| a.values.len())
+            .max()
+            .unwrap_or(1);
+        (0..longest)
+            .map(|j| {
+                let choice: Vec<usize> = self
+                    .pipeline
+                    .axes
+                    .iter()
+                    .map(|a| j % a.values.len())
+                    .collect();
+                self.index_of(&choice)
+            })
+            .collect()
+    }
+
+    /// `key = text, ...` of run `index` (error messages).
+    pub fn combination(&self, index: usize) -> String {
+        self.parameter_texts(index)
+            .iter()
+            .map(|(k, v)| format!("{k} = {v}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    fn vehicle_of(&self, choice: &[usize]) -> usize {
+        self.fleet_axis.map_or(0, |a| choice[a])
+    }
+
+    fn settings_of(&self, choice: &[usize]) -> usize {
+        self.settings_axes.iter().fold(0, |acc, &a| {
+            acc * self.pipeline.axes[a].values.len() + choice[a]
+        })
+    }
+
+    fn first_run_of_settings(&self, combination: usize) -> usize {
+        let mut choice = vec![0usize; self.pipeline.axes.len()];
+        let mut rest = combination;
+        for &a in self.settings_axes.iter().rev() {
+            let n = self.pipeline.axes[a].values.len();
+            choice[a] = rest % n;
+            rest /= n;
+        }
+        self.index_of(&choice)
+    }
+
+    fn resolve_settings(&self, combination: usize) -> Result<Settings, SettingsError> {
+        let p = self.pipeline;
+        let choice = {
+            let first = self.first_run_of_settings(combination);
+            self.choice(first)
+        };
         let (mut wind, mut road, mut simulation) =
             (p.wind.clone(), p.road.clone(), p.simulation.clone());
-        for (axis, &i) in p.axes.iter().zip(&chosen) {
-            let value = axis.values[i].clone();
-            if let Some((section, path)) = axis.key.split_once('.') {
-                let table = match section {
-                    "wind" => &mut wind,
-                    "road" => &mut road,
-                    _ => &mut simulation,
-                };
-                set_dotted(table, path, value.clone())
-                    .map_err(|m| PipelineError::Plan(format!("sweep key `{}`: {m}", axis.key)))?;
-            }
-            parameters.insert(axis.key.clone(), value);
+        for &a in &self.settings_axes {
+            let axis = &p.axes[a];
+            let (section, path) = axis.key.split_once('.').expect("a dotted key");
+            let table = match section {
+                "wind" => &mut wind,
+                "road" => &mut road,
+                _ => &mut simulation,
+            };
+            set_dotted(table, path, axis.values[choice[a]].clone()).map_err(|m| {
+                SettingsError::Key(PipelineError::Plan(format!(
+                    "sweep key `{}`: {m}",
+                    axis.key
+                )))
+            })?;
         }
-        let texts: BTreeMap<String, String> = parameters
-            .iter()
-            .map(|(k, v)| (k.clone(), parameter_text(v)))
-            .collect();
-        let seed_parameters: BTreeMap<String, String> = texts
-            .iter()
-            .filter(|(k, _)| p.seed_from.contains(k))
-            .map(|(k, v)| (k.clone(), v.clone()))
-            .collect();
-        let number = |key: &str| {
-            parameters
-                .get(key)
-                .and_then(|v| v.as_float())
-                .expect("speed axes hold floats")
+        let field = |section: &'static str| {
+            move |error| SettingsError::Field { section, error }
         };
-        let combination = || {
-            texts
-                .iter()
-                .map(|(k, v)| format!("{k} = {v}"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        let settings = |section: &str, e: serde_path_to_error::Error<toml::de::Error>| {
-            PipelineError::Plan(format!(
-                "run {} ({}): {section}.{}: {}",
-                index,
-                combination(),
-                e.path(),
-                e.inner().message().trim()
-            ))
-        };
-        let wind: WindSettings = serde_path_to_error::deserialize(toml::Value::Table(wind))
-            .map_err(|e| settings("wind", e))?;
-        let road: RoadSettings = serde_path_to_error::deserialize(toml::Value::Table(road))
-            .map_err(|e| settings("road", e))?;
+        let wind: WindSettings =
+            serde_path_to_error::deserialize(toml::Value::Table(wind)).map_err(field("wind"))?;
+        let road: RoadSettings =
+            serde_path_to_error::deserialize(toml::Value::Table(road)).map_err(field("road"))?;
         let simulation: SimulationSettings =
             serde_path_to_error::deserialize(toml::Value::Table(simulation))
-                .map_err(|e| settings("simulation", e))?;
-        let vehicle = match parameters.get(FLEET_KEY).and_then(toml::Value::as_str) {
-            Some(class) => p
-                .vehicles
-                .iter()
-                .find(|v| v.class == class)
-                .expect("the fleet axis' values are its classes"),
-            None => &p.vehicles[0],
-        };
-        let config = RunConfig {
-            seed: derive_seed(p.seed, &seed_parameters),
-            basic_wind_speed_mps: number(WIND_KEY),
-            vehicle_speed_kmh: number(VEHICLE_KEY),
-            parameters,
-            bridge: p.bridge.clone(),
-            vehicle: vehicle.file.clone(),
+                .map_err(field("simulation"))?;
+        let toml = to_toml(&SettingsToml {
+            wind: &wind,
+            road: &road,
+            simulation: &simulation,
+        });
+        Ok(Settings {
             wind,
             road,
             simulation,
-        };
-        let run_id = config.run_id();
-        if !ids.insert(run_id.clone()) {
-            return Err(PipelineError::Plan(format!(
-                "run {index} ({}) has the configuration of an earlier run (id {run_id})",
-                combination()
-            )));
-        }
-        runs.push(PlannedRun {
-            index,
-            run_id,
-            config,
-            vehicle_class: vehicle.class.clone(),
+            toml,
+        })
+    }
+
+    /// Run `index`'s seed and configuration hash, from the pieces of its `run.toml`.
+    fn key(&self, index: usize) -> RunKey {
+        let p = self.pipeline;
+        let choice = self.choice(index);
+        let parameters = self.parameters_of(&choice);
+        let seed_parameters: BTreeMap<String, String> = parameters
+            .iter()
+            .filter(|(k, _)| p.seed_from.contains(k))
+            .map(|(k, v)| (k.clone(), parameter_text(v)))
+            .collect();
+        let seed = derive_seed(p.seed, &seed_parameters);
+        let head = to_toml(&HeadToml {
+            seed,
+            basic_wind_speed_mps: number(&parameters, WIND_KEY),
+            vehicle_speed_kmh: number(&parameters, VEHICLE_KEY),
+            parameters: &parameters,
         });
-    }
-    Ok(Plan { runs })
-}
-
-/// A shard: `index` of `count`, 0-based.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Shard {
-    /// 0-based index.
-    pub index: usize,
-    /// Number of shards.
-    pub count: usize,
-}
-
-impl Shard {
-    /// The whole sweep.
-    pub const ALL: Shard = Shard { index: 0, count: 1 };
-
-    /// Parses `K/N` (0 <= K < N).
-    pub fn parse(text: &str) -> Result<Shard, PipelineError> {
-        let bad = || PipelineError::Shard(format!("`{text}`: expected K/N with 0 <= K < N"));
-        let (k, n) = text.split_once('/').ok_or_else(bad)?;
-        let index: usize = k.trim().parse().map_err(|_| bad())?;
-        let count: usize = n.trim().parse().map_err(|_| bad())?;
-        if count == 0 || index >= count {
-            return Err(bad());
+        let mut sha = Sha256::new();
+        for piece in [
+            head.as_str(),
+            &self.bridge_toml,
+            &self.vehicle_tomls[self.vehicle_of(&choice)],
+            &self.settings[self.settings_of(&choice)].toml,
+        ]
+        .iter()
+        .enumerate()
+        .flat_map(|(i, t)| [if i == 0 { "" } else { "\n" }, t])
+        {
+            sha.update(piece.as_bytes());
         }
-        Ok(Shard { index, count })
-    }
-
-    /// The shard of a Slurm array task, when the environment has one: K = SLURM_ARRAY_TASK_ID -
-    /// SLURM_ARRAY_TASK_MIN (0 when absent), N = SLURM_ARRAY_TASK_COUNT.
-    pub fn from_slurm_env(
-        get: impl Fn(&str) -> Option<String>,
-    ) -> Result<Option<Shard>, PipelineError> {
-        let (Some(id), Some(count)) = (get("SLURM_ARRAY_TASK_ID"), get("SLURM_ARRAY_TASK_COUNT"))
-        else {
-            return Ok(None);
-        };
-        let parse = |name: &str, v: &str| {
-            v.trim().parse::<usize>().map_err(|_| {
-                PipelineError::Shard(format!("{name}=`{v}` is not a non-negative integer"))
-            })
-        };
-        let id = parse("SLURM_ARRAY_TASK_ID", &id)?;
-        let min = match get("SLURM_ARRAY_TASK_MIN") {
-            Some(m) => parse("SLURM_ARRAY_TASK_MIN", &m)?,
-            None => 0,
-        };
-        let count = parse("SLURM_ARRAY_TASK_COUNT", &count)?;
-        if id < min || id - min >= count || count == 0 {
-            return Err(PipelineError::Shard(format!(
-                "SLURM_ARRAY_TASK_ID={id} with SLURM_ARRAY_TASK_MIN={min} and SLURM_ARRAY_TASK_COUNT={count}: expected a contiguous array (--array=0-{})",
-                count.max(1) - 1
-            )));
+        RunKey {
+            config_sha256: sha.finalize().into(),
+            seed,
         }
-        Ok(Some(Shard {
-            index: id - min,
-            count,
-        }))
-    }
-
-    /// Whether the run at plan position `index` belongs to this shard: round-robin over the plan
-    /// order, whose fastest axis is the wind speed, so every shard gets the same mix of vehicle
-    /// speeds (the run cost grows with the crossing time) and at most one run more than another.
-    pub fn owns(&self, index: usize) -> bool {
-        index % self.count == self.index
-    }
-
-    /// A name for files and messages: `K-of-N`.
-    pub fn label(&self) -> String {
-        format!("{}-of-{}", self.index, self.count)
-    }
-
-    /// Whether this is the whole sweep.
-    pub fn is_all(&self) -> bool {
-        self.count == 1
-    }
-}
-
-impl std::fmt::Display for Shard {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}/{}", self.index, self.count)
     }
 }

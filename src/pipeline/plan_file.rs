@@ -18,8 +18,10 @@ use crate::log::run::sha256_hex;
 use crate::report::ReportSettings;
 use crate::table::{self, FileContext, ParameterBlock, ParameterValue};
 
-/// `plan.json`: what aggregate and report need, without the pipeline file.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+/// `plan.json` as read back: what aggregate and report need, without the pipeline file. The
+/// runs keep their text parameters; of the typed ones only what the parameter blocks need (the
+/// column types: one run per parameter and value kind; the group values: one per group).
+#[derive(Clone, Debug, Deserialize)]
 pub struct PlanFile {
     /// `wvbi-plan/2`.
     pub format: String,
@@ -36,11 +38,11 @@ pub struct PlanFile {
     /// The sweep axes, outermost first, values as text.
     pub axes: Vec<(String, Vec<String>)>,
     /// The runs in plan order.
-    pub runs: Vec<PlanFileRun>,
+    pub runs: PlanRuns,
 }
 
-/// One run of `plan.json`.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+/// One run of `plan.json` (its `typed_parameters` are summarised in [`PlanRuns`]).
+#[derive(Clone, Debug, PartialEq)]
 pub struct PlanFileRun {
     /// Plan index.
     pub index: usize,
@@ -52,9 +54,86 @@ pub struct PlanFileRun {
     pub config_sha256: String,
     /// Parameters as text.
     pub parameters: BTreeMap<String, String>,
-    /// The parameter block's values: the four run facts (`basic_wind_speed_mps`,
-    /// `vehicle_speed_kmh`, `seed`, `solver`) and every other sweep key, typed.
-    pub typed_parameters: BTreeMap<String, ParameterValue>,
+}
+
+/// The runs of `plan.json`, in plan order (a slice of [`PlanFileRun`]), with what the parameter
+/// blocks need of their typed parameters.
+#[derive(Clone, Debug, Default)]
+pub struct PlanRuns {
+    runs: Vec<PlanFileRun>,
+    /// (run id, typed parameters) of the first run with each (parameter, value kind).
+    type_witnesses: Vec<(String, BTreeMap<String, ParameterValue>)>,
+    /// Per group (`group_json`), its typed parameters but the two speeds and the seed.
+    groups: BTreeMap<String, BTreeMap<String, ParameterValue>>,
+}
+
+impl std::ops::Deref for PlanRuns {
+    type Target = [PlanFileRun];
+    fn deref(&self) -> &[PlanFileRun] {
+        &self.runs
+    }
+}
+
+impl<'a> IntoIterator for &'a PlanRuns {
+    type Item = &'a PlanFileRun;
+    type IntoIter = std::slice::Iter<'a, PlanFileRun>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.runs.iter()
+    }
+}
+
+/// A run as `plan.json` has it.
+#[derive(Deserialize)]
+struct RawRun {
+    index: usize,
+    run_id: String,
+    seed: String,
+    config_sha256: String,
+    parameters: BTreeMap<String, String>,
+    typed_parameters: BTreeMap<String, ParameterValue>,
+}
+
+impl<'de> Deserialize<'de> for PlanRuns {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<PlanRuns, D::Error> {
+        struct Runs;
+        impl<'de> serde::de::Visitor<'de> for Runs {
+            type Value = PlanRuns;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a list of runs")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<PlanRuns, A::Error> {
+                let mut out = PlanRuns::default();
+                let mut kinds = std::collections::HashSet::new();
+                while let Some(raw) = seq.next_element::<RawRun>()? {
+                    let run = PlanFileRun {
+                        index: raw.index,
+                        run_id: raw.run_id,
+                        seed: raw.seed,
+                        config_sha256: raw.config_sha256,
+                        parameters: raw.parameters,
+                    };
+                    let mut new_kind = false;
+                    for (k, v) in &raw.typed_parameters {
+                        new_kind |= kinds.insert((k.clone(), std::mem::discriminant(v)));
+                    }
+                    let group: BTreeMap<String, ParameterValue> = raw
+                        .typed_parameters
+                        .iter()
+                        .filter(|(k, _)| ![WIND_KEY, VEHICLE_KEY, SEED_KEY].contains(&k.as_str()))
+                        .map(|(k, v)| (k.clone(), v.clone()))
+                        .collect();
+                    out.groups.insert(run.group_json(), group);
+                    if new_kind {
+                        out.type_witnesses
+                            .push((run.run_id.clone(), raw.typed_parameters));
+                    }
+                    out.runs.push(run);
+                }
+                Ok(out)
+            }
+        }
+        d.deserialize_seq(Runs)
+    }
 }
 
 /// The format tag of `plan.json`.
@@ -99,32 +178,16 @@ impl PlanFile {
 
     /// A short name for messages: `` `quick` (8 runs, plan sha256 0123456789ab) ``.
     pub fn describe(&self, sha256: &str) -> String {
-        format!(
-            "`{}` ({} runs, plan sha256 {})",
-            self.pipeline,
-            self.runs.len(),
-            &sha256[..sha256.len().min(12)]
-        )
+        describe(&self.pipeline, self.runs.len(), sha256)
     }
 
-    /// Whether another plan has the same runs (ids and configurations, in order): then it is
-    /// the same sweep, whatever its analysis or report settings.
-    pub fn same_runs(&self, other: &PlanFile) -> bool {
-        self.runs.len() == other.runs.len()
-            && self
-                .runs
-                .iter()
-                .zip(&other.runs)
-                .all(|(a, b)| a.run_id == b.run_id && a.config_sha256 == b.config_sha256)
-    }
-
-    /// The parameter block of the per-run tables (by `run_id`).
+    /// The columns of the per-run tables' parameter block (by `run_id`), with the rows of a few
+    /// runs only (the type witnesses): what the sweep tables' schema needs; the per-run parts
+    /// carry the values.
     pub fn run_parameter_block(&self) -> Result<ParameterBlock, PipelineError> {
         Ok(ParameterBlock::new(
             "run_id",
-            self.runs
-                .iter()
-                .map(|r| (r.run_id.clone(), r.typed_parameters.clone())),
+            self.runs.type_witnesses.iter().cloned(),
         )?)
     }
 
@@ -133,15 +196,7 @@ impl PlanFile {
     pub fn group_parameter_block(&self) -> Result<ParameterBlock, PipelineError> {
         Ok(ParameterBlock::new(
             "group_json",
-            self.runs.iter().map(|r| {
-                let typed = r
-                    .typed_parameters
-                    .iter()
-                    .filter(|(k, _)| ![WIND_KEY, VEHICLE_KEY, SEED_KEY].contains(&k.as_str()))
-                    .map(|(k, v)| (k.clone(), v.clone()))
-                    .collect();
-                (r.group_json(), typed)
-            }),
+            self.runs.groups.iter().map(|(g, t)| (g.clone(), t.clone())),
         )?)
     }
 
@@ -149,12 +204,7 @@ impl PlanFile {
     pub fn file_context(&self, sha256: &str, parameters: ParameterBlock) -> FileContext {
         FileContext {
             parameters,
-            provenance: [
-                ("wvbi.pipeline".to_string(), self.pipeline.clone()),
-                ("wvbi.plan_sha256".to_string(), sha256.to_string()),
-            ]
-            .into_iter()
-            .collect(),
+            provenance: provenance(&self.pipeline, sha256),
         }
     }
 }
@@ -170,6 +220,24 @@ impl PlanFileRun {
             .collect();
         serde_json::to_string(&group).expect("strings serialise")
     }
+}
+
+/// The provenance every table file of a folder carries: the pipeline and the plan's sha256.
+pub fn provenance(pipeline: &str, plan_sha256: &str) -> BTreeMap<String, String> {
+    [
+        ("wvbi.pipeline".to_string(), pipeline.to_string()),
+        ("wvbi.plan_sha256".to_string(), plan_sha256.to_string()),
+    ]
+    .into_iter()
+    .collect()
+}
+
+/// A plan's short name for messages: `` `quick` (8 runs, plan sha256 0123456789ab) ``.
+pub fn describe(pipeline: &str, runs: usize, sha256: &str) -> String {
+    format!(
+        "`{pipeline}` ({runs} runs, plan sha256 {})",
+        &sha256[..sha256.len().min(12)]
+    )
 }
 
 /// The analysis options of `[analysis]`.

@@ -17,7 +17,8 @@ use serde::Serialize;
 use super::format::{KeepLogs, Pipeline};
 use super::layout::Layout;
 use super::lock::DirLock;
-use super::plan::{PlannedRun, Shard, plan};
+use super::plan::{PlannedRun, Shard, SweepPlan};
+use super::plan_json::PlanJson;
 use super::{PipelineError, Progress, Stage};
 use crate::analysis::{self, AnalysisOptions, Tables};
 use crate::log::LogReader;
@@ -187,6 +188,7 @@ struct RunResult {
 }
 
 struct Context<'a> {
+    plan: &'a SweepPlan<'a>,
     layout: &'a Layout,
     files: &'a FileContext,
     options: &'a AnalysisOptions,
@@ -217,20 +219,28 @@ fn failed_tables(run: &PlannedRun, config_sha256: &str, error: String) -> Tables
             parameters_json: serde_json::to_string(&params).expect("strings serialise"),
             analysis_program_version: crate::PROGRAM_VERSION.into(),
         }],
-        run_parameters: params
-            .iter()
-            .map(|(k, v)| RunParameterRow {
-                run_id: run.run_id.clone(),
-                parameter: k.clone(),
-                value: v.clone(),
-                value_number: v.trim().parse::<f64>().ok(),
-            })
-            .collect(),
+        run_parameters: parameter_rows(&run.run_id, &params),
         ..Tables::default()
     }
 }
 
-fn write_parts(
+/// A run's `run_parameters` rows from its parameters as text.
+pub(crate) fn parameter_rows(
+    run_id: &str,
+    params: &BTreeMap<String, String>,
+) -> Vec<RunParameterRow> {
+    params
+        .iter()
+        .map(|(k, v)| RunParameterRow {
+            run_id: run_id.to_string(),
+            parameter: k.clone(),
+            value: v.clone(),
+            value_number: v.trim().parse::<f64>().ok(),
+        })
+        .collect()
+}
+
+pub(crate) fn write_parts(
     layout: &Layout,
     run_id: &str,
     t: &Tables,
@@ -247,9 +257,9 @@ fn write_parts(
     Ok(())
 }
 
-fn process(run: &PlannedRun, ctx: &Context<'_>) -> Result<RunResult, PipelineError> {
-    let config_sha256 = sha256_hex(run.config.to_toml().as_bytes());
-    if let Some(m) = Marker::complete(ctx.layout, &run.run_id, &config_sha256, ctx.analysis_sha256)
+fn process(index: usize, ctx: &Context<'_>) -> Result<RunResult, PipelineError> {
+    let (run_id, config_sha256) = (ctx.plan.run_id(index), ctx.plan.config_sha256(index));
+    if let Some(m) = Marker::complete(ctx.layout, &run_id, &config_sha256, ctx.analysis_sha256)
         && !(ctx.retry_failed && m.status != "ok")
     {
         ctx.progress.advance(Stage::Simulate, 1);
@@ -261,6 +271,14 @@ fn process(run: &PlannedRun, ctx: &Context<'_>) -> Result<RunResult, PipelineErr
             analysed: false,
             skipped: true,
         });
+    }
+    // The run's configuration, resolved now; its hash must be the plan's.
+    let run = ctx.plan.run(index);
+    let resolved = sha256_hex(run.config.to_toml().as_bytes());
+    if resolved != config_sha256 {
+        return Err(PipelineError::Plan(format!(
+            "run {index} ({run_id}): the planned configuration sha256 {config_sha256} is not that of its resolved run.toml ({resolved}): a planning bug, please report it"
+        )));
     }
     let log = ctx.layout.log(&run.run_id);
     let mut simulated = false;
@@ -312,7 +330,7 @@ fn process(run: &PlannedRun, ctx: &Context<'_>) -> Result<RunResult, PipelineErr
         });
     }
     let (tables, log_bytes) = match &sim_error {
-        Some(e) => (failed_tables(run, &config_sha256, e.clone()), None),
+        Some(e) => (failed_tables(&run, &config_sha256, e.clone()), None),
         None => {
             let mut t = analysis::analyze_log(&log, None, ctx.options);
             let shown = log.display().to_string();
@@ -329,7 +347,12 @@ fn process(run: &PlannedRun, ctx: &Context<'_>) -> Result<RunResult, PipelineErr
     let row = tables.runs.first();
     let status = row.map_or("failed".to_string(), |r| r.status.clone());
     let error = row.and_then(|r| r.error.clone());
-    write_parts(ctx.layout, &run.run_id, &tables, ctx.files)?;
+    // The parts carry only their own run's row of the block (the same columns).
+    let files = FileContext {
+        parameters: ctx.files.parameters.only(&run.run_id),
+        provenance: ctx.files.provenance.clone(),
+    };
+    write_parts(ctx.layout, &run.run_id, &tables, &files)?;
     let log_kept = ctx.keep_logs.keeps(&status);
     let marker = Marker {
         run_id: run.run_id.clone(),
@@ -371,7 +394,7 @@ fn process(run: &PlannedRun, ctx: &Context<'_>) -> Result<RunResult, PipelineErr
 
 /// Writes a small file atomically for the process (temporary, then rename) without syncing it:
 /// a torn marker after a machine crash does not parse and its run is redone.
-fn write_unsynced(path: &Path, bytes: &[u8]) -> Result<(), PipelineError> {
+pub(crate) fn write_unsynced(path: &Path, bytes: &[u8]) -> Result<(), PipelineError> {
     let io = |source| PipelineError::Io {
         path: path.to_path_buf(),
         source,
@@ -396,102 +419,6 @@ pub(crate) fn write_if_changed(path: &Path, bytes: &[u8]) -> Result<(), Pipeline
     })
 }
 
-fn plan_file(p: &Pipeline, runs: &[PlannedRun]) -> PlanFile {
-    PlanFile {
-        format: PLAN_FORMAT.into(),
-        pipeline: p.name.clone(),
-        thresholds: p.thresholds.clone(),
-        analysis: p.analysis.clone(),
-        limits_dir: Some(super::folder::INPUT_LIMITS_DIR.to_string()),
-        report: p.report.clone(),
-        axes: p
-            .axes
-            .iter()
-            .map(|a| {
-                (
-                    a.key.clone(),
-                    a.values.iter().map(super::parameter_text).collect(),
-                )
-            })
-            .collect(),
-        runs: runs
-            .iter()
-            .map(|r| PlanFileRun {
-                index: r.index,
-                run_id: r.run_id.clone(),
-                seed: r.config.seed.to_string(),
-                config_sha256: sha256_hex(r.config.to_toml().as_bytes()),
-                parameters: r.parameter_texts(),
-                typed_parameters: r.typed_parameters(),
-            })
-            .collect(),
-    }
-}
-
-/// Whether a run has every `--only KEY=VALUE` (the same text, or the same number).
-fn matches_only(run: &PlannedRun, only: &[(String, String)]) -> bool {
-    let texts = run.parameter_texts();
-    only.iter().all(|(k, v)| {
-        texts.get(k).is_some_and(|t| {
-            t == v || matches!((t.parse::<f64>(), v.parse::<f64>()), (Ok(a), Ok(b)) if a == b)
-        })
-    })
-}
-
-fn selected<'a>(runs: &'a [PlannedRun], o: &RunOptions) -> Vec<&'a PlannedRun> {
-    runs.iter()
-        .filter(|r| o.shard.owns(r.index))
-        .filter(|r| matches_only(r, &o.only))
-        .collect()
-}
-
-/// `--only` must name sweep keys and match at least one planned run (in any shard); else the
-/// error lists the keys, or each named key's values in the plan.
-fn check_only(
-    p: &Pipeline,
-    runs: &[PlannedRun],
-    only: &[(String, String)],
-) -> Result<(), PipelineError> {
-    let keys = || {
-        p.axes
-            .iter()
-            .map(|a| a.key.as_str())
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    for key in only.iter().map(|(k, _)| k) {
-        if !p.axes.iter().any(|a| &a.key == key) {
-            return Err(PipelineError::Plan(format!(
-                "--only {key}: not a sweep key (the sweep has {})",
-                keys()
-            )));
-        }
-    }
-    if only.is_empty() || runs.iter().any(|r| matches_only(r, only)) {
-        return Ok(());
-    }
-    let asked: Vec<String> = only.iter().map(|(k, v)| format!("{k}={v}")).collect();
-    let values: Vec<String> = only
-        .iter()
-        .map(|(k, _)| {
-            let mut seen: Vec<String> = Vec::new();
-            for r in runs {
-                if let Some(t) = r.parameter_texts().remove(k)
-                    && !seen.contains(&t)
-                {
-                    seen.push(t);
-                }
-            }
-            format!("{k} = {}", seen.join(", "))
-        })
-        .collect();
-    Err(PipelineError::Plan(format!(
-        "--only {}: no planned run matches; the sweep has {}",
-        asked.join(" "),
-        values.join("; ")
-    )))
-}
-
 /// Runs a pipeline's sweep (or shard) into `dir`.
 pub fn run_sweep(
     p: &Pipeline,
@@ -502,30 +429,51 @@ pub fn run_sweep(
     let t0 = Instant::now();
     let layout = Layout::new(dir);
     let lock = DirLock::acquire(&layout.lock(Some(&o.shard)))?;
-    let plan = plan(p)?;
-    check_only(p, &plan.runs, &o.only)?;
-    let plan_file = plan_file(p, &plan.runs);
-    let plan_json = serde_json::to_string_pretty(&plan_file).expect("a plan serialises");
-    let plan_sha256 = sha256_hex(plan_json.as_bytes());
-    let replaced = super::folder::check_plan(&layout, &plan_file, &plan_sha256, o.replace)?;
+    let mut seconds = BTreeMap::new();
+    let t = Instant::now();
+    let plan = SweepPlan::new(p)?;
+    super::select::check_only(&plan, &o.only)?;
+    seconds.insert("plan".to_string(), t.elapsed().as_secs_f64());
+    let t = Instant::now();
+    let plan_json = PlanJson::new(&plan, super::folder::INPUT_LIMITS_DIR);
+    let scan = plan_json.scan(&layout.plan())?;
+    let plan_sha256 = scan.sha256.clone();
+    // The same bytes are the same plan: nothing to check, nothing to write.
+    let replaced = if scan.unchanged {
+        None
+    } else {
+        super::folder::check_plan(&layout, &plan, &plan_sha256, o.replace)?
+    };
     super::folder::write_inputs(&layout, &p.inputs)?;
     write_if_changed(&layout.pipeline(), p.effective_toml.as_bytes())?;
-    write_if_changed(&layout.plan(), plan_json.as_bytes())?;
-    let files = plan_file.file_context(&plan_sha256, plan_file.run_parameter_block()?);
-    let mut runs = selected(&plan.runs, o);
+    if !scan.unchanged {
+        plan_json.write(&layout.plan())?;
+    }
+    seconds.insert("plan.json".to_string(), t.elapsed().as_secs_f64());
+    let t = Instant::now();
+    let mut runs = super::select::selected(&plan, o.shard, &o.only);
+    let files = FileContext {
+        parameters: run_parameter_block(&plan, &runs)?,
+        provenance: super::plan_file::provenance(&p.name, &plan_sha256),
+    };
     // Execution order (not the table order): the vehicle speed fastest, so that runs sharing
     // everything but the vehicle speed (the same wind field) run one after another on a worker.
     let n_wind = p.axes.last().map_or(1, |a| a.values.len());
     let n_vehicle = p.axes.iter().rev().nth(1).map_or(1, |a| a.values.len());
-    runs.sort_by_key(|r| {
+    runs.sort_by_key(|&index| {
         let block = n_wind * n_vehicle;
-        let within = r.index % block;
-        (r.index / block, within % n_wind, within / n_wind)
+        let within = index % block;
+        (index / block, within % n_wind, within / n_wind)
     });
     // The analysis reads the folder's copies of the limit curves (the plan's inputs).
-    let options = plan_file.analysis_options(&layout.dir);
+    let options = analysis_options(
+        &p.analysis,
+        Some(&layout.dir.join(super::folder::INPUT_LIMITS_DIR)),
+    );
     let analysis_sha = analysis_sha256(&options);
+    seconds.insert("select".to_string(), t.elapsed().as_secs_f64());
     let ctx = Context {
+        plan: &plan,
         layout: &layout,
         files: &files,
         options: &options,
@@ -541,7 +489,7 @@ pub fn run_sweep(
         shard: o.shard.to_string(),
         stages: o.stages,
         jobs: o.jobs,
-        runs_planned: plan.runs.len(),
+        runs_planned: plan.len(),
         runs_selected: runs.len(),
         ok: 0,
         failed: 0,
@@ -550,7 +498,7 @@ pub fn run_sweep(
         analysed: 0,
         skipped: 0,
         failed_runs: Vec::new(),
-        seconds: BTreeMap::new(),
+        seconds,
         elapsed_s: 0.0,
         outputs: BTreeMap::new(),
         notes: replaced.into_iter().collect(),
@@ -558,9 +506,9 @@ pub fn run_sweep(
     if o.stages.simulate || o.stages.analyze {
         let t = Instant::now();
         let results = run_parallel(&runs, &ctx, o.jobs)?;
-        let mut done: Vec<(&&PlannedRun, &RunResult)> = runs.iter().zip(&results).collect();
-        done.sort_by_key(|(r, _)| r.index);
-        for (run, r) in done {
+        let mut done: Vec<(usize, &RunResult)> = runs.iter().copied().zip(&results).collect();
+        done.sort_by_key(|(index, _)| *index);
+        for (index, r) in done {
             summary.simulated += usize::from(r.simulated);
             summary.analysed += usize::from(r.analysed);
             summary.skipped += usize::from(r.skipped);
@@ -569,8 +517,8 @@ pub fn run_sweep(
                 Some(_) => {
                     summary.failed += 1;
                     summary.failed_runs.push(FailedRun {
-                        run_id: run.run_id.clone(),
-                        parameters: run.parameter_texts(),
+                        run_id: plan.run_id(index),
+                        parameters: plan.parameter_texts(index),
                         error: r.error.clone().unwrap_or_default(),
                     });
                 }
@@ -642,7 +590,7 @@ pub fn run_sweep(
 }
 
 fn run_parallel(
-    runs: &[&PlannedRun],
+    runs: &[usize],
     ctx: &Context<'_>,
     jobs: usize,
 ) -> Result<Vec<RunResult>, PipelineError> {
@@ -654,10 +602,29 @@ fn run_parallel(
         .build()
         .map_err(|e| PipelineError::Plan(format!("cannot start {jobs} worker threads: {e}")))?;
     let results: Vec<Result<RunResult, PipelineError>> =
-        pool.install(|| runs.par_iter().map(|r| process(r, ctx)).collect());
+        pool.install(|| runs.par_iter().map(|&r| process(r, ctx)).collect());
     ctx.progress.finish(Stage::Simulate);
     ctx.progress.finish(Stage::Analyze);
     results.into_iter().collect()
+}
+
+/// The parameter block of the selected runs' parts: the columns and types of the whole sweep
+/// (unified over the plan's witnesses, which hold every axis value), the rows of the selected
+/// runs and the witnesses.
+pub(crate) fn run_parameter_block(
+    plan: &SweepPlan,
+    selected: &[usize],
+) -> Result<crate::table::ParameterBlock, PipelineError> {
+    let mut indices = plan.witnesses();
+    indices.extend_from_slice(selected);
+    indices.sort_unstable();
+    indices.dedup();
+    Ok(crate::table::ParameterBlock::new(
+        "run_id",
+        indices
+            .into_iter()
+            .map(|i| (plan.run_id(i), plan.typed_parameters(i))),
+    )?)
 }
 
 /// `wvbi simulate`: plan and simulate the selected runs (logs only).

@@ -263,6 +263,21 @@ impl ParameterBlock {
         }
     }
 
+    /// The block with the same columns and the row of `key` alone (a run's part needs no other
+    /// row, and copying the block per table stays cheap however many runs it has).
+    pub fn only(&self, key: &str) -> ParameterBlock {
+        ParameterBlock {
+            key_column: self.key_column,
+            columns: self.columns.clone(),
+            rows: self
+                .rows
+                .get_key_value(key)
+                .map(|(k, v)| (k.clone(), v.clone()))
+                .into_iter()
+                .collect(),
+        }
+    }
+
     /// The columns, in order.
     pub fn columns(&self) -> &[ParameterColumn] {
         &self.columns
