@@ -137,7 +137,10 @@ fn streamed_plan_json_has_the_whole_files_bytes() {
         json.write(&path).unwrap();
         assert!(json.scan(&path).unwrap().unchanged);
         std::fs::write(&path, format!("{expected} ")).unwrap();
-        assert!(!json.scan(&path).unwrap().unchanged, "a longer file differs");
+        assert!(
+            !json.scan(&path).unwrap().unchanged,
+            "a longer file differs"
+        );
     }
 }
 
@@ -163,7 +166,10 @@ fn synthetic_logs(plan: &SweepPlan, dir: &Path, indices: &[usize]) {
 #[test]
 fn a_hundred_thousand_runs_plan_shard_resume_and_aggregate_at_full_size() {
     // The paper sweep with 275 seeds: 364 x 275 = 100,100 runs over 100 shards.
-    let p = read("paper.toml", &["sweep.seed={ from = 0, to = 274, step = 1 }"]);
+    let p = read(
+        "paper.toml",
+        &["sweep.seed={ from = 0, to = 274, step = 1 }"],
+    );
     let plan = SweepPlan::new(&p).unwrap();
     assert_eq!(plan.len(), 100_100);
     let pick = |seed: &str, v: &str, u: &str| -> (usize, Vec<(String, String)>) {
@@ -216,18 +222,27 @@ fn a_hundred_thousand_runs_plan_shard_resume_and_aggregate_at_full_size() {
             "{s:?}"
         );
         println!("shard {}: {:?}", s.shard, s.seconds);
-        let stamp = std::fs::metadata(layout.plan()).unwrap().modified().unwrap();
+        let stamp = std::fs::metadata(layout.plan())
+            .unwrap()
+            .modified()
+            .unwrap();
         // Resume: the run is complete, nothing is redone, plan.json is not rewritten.
         let again = run(*index, only);
         assert_eq!((again.skipped, again.analysed), (1, 0), "{again:?}");
-        let after = std::fs::metadata(layout.plan()).unwrap().modified().unwrap();
+        let after = std::fs::metadata(layout.plan())
+            .unwrap()
+            .modified()
+            .unwrap();
         assert_eq!(stamp, after, "pick {n}: plan.json rewritten");
     }
     let (read_back, _) = PlanFile::read_with_sha256(&layout).unwrap();
     assert_eq!(read_back.runs.len(), 100_100);
     for (index, _) in &picks {
         assert_eq!(read_back.runs[*index].run_id, plan.run_id(*index));
-        assert_eq!(read_back.runs[*index].config_sha256, plan.config_sha256(*index));
+        assert_eq!(
+            read_back.runs[*index].config_sha256,
+            plan.config_sha256(*index)
+        );
     }
     let a = pipeline::aggregate::aggregate(dir.path(), true, &NoProgress).unwrap();
     assert_eq!((a.runs, a.missing.len()), (3, 100_097));
@@ -236,10 +251,7 @@ fn a_hundred_thousand_runs_plan_shard_resume_and_aggregate_at_full_size() {
     expected.sort();
     assert_eq!(
         rows.iter().map(|r| r.run_id.clone()).collect::<Vec<_>>(),
-        expected
-            .iter()
-            .map(|&i| plan.run_id(i))
-            .collect::<Vec<_>>(),
+        expected.iter().map(|&i| plan.run_id(i)).collect::<Vec<_>>(),
         "the runs in plan order"
     );
 }

@@ -32,6 +32,9 @@ pub struct AggregateSummary {
     pub missing: Vec<String>,
     /// Things to know.
     pub notes: Vec<String>,
+    /// Seconds per phase: `markers` (which runs are complete), `concat` (the per-run tables),
+    /// `critical` (the critical wind curve and the probability tables).
+    pub seconds: BTreeMap<String, f64>,
 }
 
 fn concat<T: Table>(
@@ -93,6 +96,8 @@ pub fn aggregate_into(
     let (plan, plan_sha256) = PlanFile::read_with_sha256(&layout)?;
     let analysis = analysis_sha256(&plan.analysis_options(dir));
     let files = plan.file_context(&plan_sha256, plan.run_parameter_block()?);
+    let mut seconds = BTreeMap::new();
+    let t = std::time::Instant::now();
     let mut ids = Vec::new();
     let mut missing = Vec::new();
     for r in &plan.runs {
@@ -114,6 +119,8 @@ pub fn aggregate_into(
             ),
         });
     }
+    seconds.insert("markers".to_string(), t.elapsed().as_secs_f64());
+    let t = std::time::Instant::now();
     progress.start(Stage::Aggregate, RUN_TABLES.len() as u64 + 1, 0);
     let mut tables = Vec::new();
     macro_rules! one {
@@ -130,6 +137,8 @@ pub fn aggregate_into(
     one!(SpectrumRow);
     one!(SafetyRow);
 
+    seconds.insert("concat".to_string(), t.elapsed().as_secs_f64());
+    let t = std::time::Instant::now();
     // The critical wind curve from the plan's parameters and the safety rows of the ok runs.
     let mut notes = Vec::new();
     let runs: Vec<RunRow> = table::read_rows(&tables_dir.join("runs.parquet"))?;
@@ -246,6 +255,7 @@ pub fn aggregate_into(
     tables.push(path);
     progress.advance(Stage::Aggregate, 1);
     progress.finish(Stage::Aggregate);
+    seconds.insert("critical".to_string(), t.elapsed().as_secs_f64());
     if !missing.is_empty() {
         notes.push(format!(
             "partial: {} of {} planned runs are missing from the tables",
@@ -258,5 +268,6 @@ pub fn aggregate_into(
         runs: ids.len(),
         missing,
         notes,
+        seconds,
     })
 }

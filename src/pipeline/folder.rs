@@ -99,12 +99,13 @@ pub fn check_plan(
     if !layout.plan().exists() {
         return Ok(None);
     }
-    let same_runs = |old: &PlanFile| {
-        old.runs.len() == new.len()
-            && old.runs.iter().enumerate().all(|(i, r)| {
-                r.run_id == new.run_id(i) && r.config_sha256 == new.config_sha256(i)
-            })
-    };
+    let same_runs =
+        |old: &PlanFile| {
+            old.runs.len() == new.len()
+                && old.runs.iter().enumerate().all(|(i, r)| {
+                    r.run_id == new.run_id(i) && r.config_sha256 == new.config_sha256(i)
+                })
+        };
     let (old, removed) = match PlanFile::read_with_sha256(layout) {
         Ok((plan, _)) if same_runs(&plan) => return Ok(None),
         Ok((plan, sha)) => (plan.describe(&sha), Some(plan)),
@@ -121,11 +122,7 @@ pub fn check_plan(
     let keep: BTreeSet<String> = (0..new.len()).map(|i| new.run_id(i)).collect();
     let mut n = 0;
     if let Some(old_plan) = &removed {
-        for r in old_plan
-            .runs
-            .iter()
-            .filter(|r| !keep.contains(&r.run_id))
-        {
+        for r in old_plan.runs.iter().filter(|r| !keep.contains(&r.run_id)) {
             remove(&layout.log(&r.run_id))?;
             remove(&layout.marker(&r.run_id))?;
             for t in RUN_TABLES {

@@ -10,6 +10,7 @@
 //! - [`select`]: the runs of a shard and `--only`.
 //! - [`stages`]: simulate and analyze per run in a rayon pool of `--jobs` threads, skipping the
 //!   runs already complete; the sweep summary.
+//! - [`synthetic`]: complete runs without simulating, for the scale tests and benchmarks.
 //! - [`aggregate`]: per-run parts to the sweep tables; [`critical`]: the critical wind curve.
 //! - [`plan_file`]: `plan.json` read back, the run markers, the analysis hash; [`plan_json`]:
 //!   `plan.json` written from the plan, streamed.
@@ -34,6 +35,7 @@ pub mod safety;
 pub mod select;
 pub mod shard;
 pub mod stages;
+pub mod synthetic;
 pub mod verify;
 pub mod verify_folder;
 

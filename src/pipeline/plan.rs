@@ -76,7 +76,10 @@ fn typed_parameters(
         .and_then(|i| u64::try_from(i).ok())
         .unwrap_or(0);
     let mut out: BTreeMap<String, ParameterValue> = [
-        (WIND_KEY, ParameterValue::Float(number(parameters, WIND_KEY))),
+        (
+            WIND_KEY,
+            ParameterValue::Float(number(parameters, WIND_KEY)),
+        ),
         (
             VEHICLE_KEY,
             ParameterValue::Float(number(parameters, VEHICLE_KEY)),
@@ -201,7 +204,7 @@ enum SettingsError {
     Key(PipelineError),
     Field {
         section: &'static str,
-        error: serde_path_to_error::Error<toml::de::Error>,
+        error: Box<serde_path_to_error::Error<toml::de::Error>>,
     },
 }
 
@@ -478,7 +481,10 @@ impl<'p> SweepPlan<'p> {
             })?;
         }
         let field = |section: &'static str| {
-            move |error| SettingsError::Field { section, error }
+            move |error| SettingsError::Field {
+                section,
+                error: Box::new(error),
+            }
         };
         let wind: WindSettings =
             serde_path_to_error::deserialize(toml::Value::Table(wind)).map_err(field("wind"))?;

@@ -101,7 +101,10 @@ impl<'de> Deserialize<'de> for PlanRuns {
             fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
                 f.write_str("a list of runs")
             }
-            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<PlanRuns, A::Error> {
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<PlanRuns, A::Error> {
                 let mut out = PlanRuns::default();
                 let mut kinds = std::collections::HashSet::new();
                 while let Some(raw) = seq.next_element::<RawRun>()? {

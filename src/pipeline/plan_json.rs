@@ -100,10 +100,7 @@ impl<'a, 'p> PlanJson<'a, 'p> {
     }
 
     /// Feeds the file's bytes, in order, to `sink`.
-    fn stream(
-        &self,
-        mut sink: impl FnMut(&[u8]) -> std::io::Result<()>,
-    ) -> std::io::Result<()> {
+    fn stream(&self, mut sink: impl FnMut(&[u8]) -> std::io::Result<()>) -> std::io::Result<()> {
         use rayon::prelude::*;
         let n = self.plan.len();
         sink(self.head.as_bytes())?;
