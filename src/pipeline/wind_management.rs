@@ -450,19 +450,21 @@ pub type GroupFacts = (String, String, String);
 
 /// The facts of every group of the plan.
 pub fn group_facts(plan: &PlanFile) -> BTreeMap<String, GroupFacts> {
-    let text = |r: &super::plan_file::PlanFileRun, k: &str| match r.typed_parameters.get(k) {
+    let text = |typed: &BTreeMap<String, crate::table::ParameterValue>, k: &str| match typed
+        .get(k)
+    {
         Some(crate::table::ParameterValue::Text(t)) => t.clone(),
-        _ => r.parameters.get(k).cloned().unwrap_or_default(),
+        _ => String::new(),
     };
     plan.runs
-        .iter()
-        .map(|r| {
+        .groups()
+        .map(|(group, typed)| {
             (
-                r.group_json(),
+                group.to_string(),
                 (
-                    text(r, "vehicle_class"),
-                    text(r, "lane"),
-                    text(r, "direction"),
+                    text(typed, "vehicle_class"),
+                    text(typed, "lane"),
+                    text(typed, "direction"),
                 ),
             )
         })
