@@ -36,7 +36,8 @@ pub struct ModalParams {
     pub tolerance: f64,
     /// Restart limit of the Krylov-Schur iteration.
     pub max_iterations: usize,
-    /// Krylov basis size for p wanted modes: max(p + extra, 2 p), in whole blocks.
+    /// Krylov basis size for p wanted modes: max(p + extra, 2 p), in whole blocks, and at least
+    /// p + 1 in whole blocks plus one block (a restart keeps Ritz vectors past the wanted ones).
     pub extra_vectors: usize,
     /// Vectors per block (>= the largest multiplicity of an eigenvalue to find it directly).
     pub block_size: usize,

@@ -8,7 +8,8 @@
 //! Gram-Schmidt). When the basis is full, the Rayleigh-Ritz pairs of H give the residuals
 //! ||A x - theta x||_M = ||C s|| for free; the basis is then cut to the best Ritz vectors
 //! (thick restart: the relation keeps holding, H becomes diagonal plus the coupling row) and grown
-//! again. Blocks (b >= 2) find repeated eigenvalues up to multiplicity b directly.
+//! again. A restart keeps the wanted Ritz vectors and always some past them, so a close pair that
+//! the requested count splits stays in the basis together (see `Settings::kept_at_least`). Blocks (b >= 2) find repeated eigenvalues up to multiplicity b directly.
 //!
 //! Everything is sequential or uses the given parallelism, and the start block comes from a seeded
 //! stream: the same bytes every run.
@@ -198,7 +199,8 @@ pub(super) struct Settings {
     pub tolerance: f64,
     /// Restart limit.
     pub max_restarts: usize,
-    /// Basis size for p wanted: max(2 p, p + extra), rounded up to whole blocks.
+    /// Basis size for p wanted: max(2 p, p + extra), rounded up to whole blocks (and at least
+    /// what a restart keeps plus a block: [`Settings::basis`]).
     pub extra: usize,
     /// Largest basis (with the residual block) the model allows (its mass rank bounds it).
     pub limit: usize,
@@ -206,9 +208,33 @@ pub(super) struct Settings {
 }
 
 impl Settings {
+    /// Basis size for p wanted: max(2 p, p + extra) in whole blocks, and never less than what a
+    /// restart keeps ([`Settings::kept_at_least`]) plus one block to grow into.
     fn basis(&self, wanted: usize) -> usize {
         let b = self.block;
-        (2 * wanted).max(wanted + self.extra).div_ceil(b) * b
+        let usual = (2 * wanted).max(wanted + self.extra).div_ceil(b) * b;
+        usual.max(self.kept_at_least(wanted) + b)
+    }
+
+    /// The fewest Ritz vectors a restart keeps: the wanted ones and at least one more, in whole
+    /// blocks. The first unwanted Ritz vector is the one closest to the wanted set's boundary;
+    /// discarding it at every restart leaves the boundary's mode converging at the rate of the
+    /// gap to it, which stagnates when that gap is small (a close or near-repeated pair split by
+    /// the requested count). ARPACK (dsaup2: "to prevent possible stagnation", nev + min(nconv,
+    /// np / 2)) and SLEPc's Krylov-Schur (keeps the converged pairs and half of the rest) keep
+    /// Ritz vectors past the boundary for this reason.
+    fn kept_at_least(&self, wanted: usize) -> usize {
+        (wanted + 1).div_ceil(self.block) * self.block
+    }
+
+    /// Ritz vectors a restart of a basis of m keeps: the wanted ones and half of the rest (the
+    /// SLEPc default restart parameter, 0.5), whole blocks, at least `kept_at_least`, and at
+    /// least one block of room to grow.
+    fn kept(&self, wanted: usize, m: usize) -> usize {
+        let b = self.block;
+        ((wanted + (m - wanted) / 2) / b * b)
+            .max(self.kept_at_least(wanted))
+            .clamp(b, m - b)
     }
 }
 
@@ -292,11 +318,7 @@ pub(super) fn largest(
             });
         }
         restarts += 1;
-        // Keep the wanted pairs and half of the rest (whole blocks).
-        let keep = ((wanted + (m - wanted) / 2) / b * b)
-            .max(wanted.div_ceil(b) * b)
-            .clamp(b, m - b);
-        ks.restart(&ritz, keep);
+        ks.restart(&ritz, settings.kept(wanted, m));
     }
 }
 
