@@ -252,6 +252,8 @@ fn every_reader_reads_every_table_with_the_documented_types() {
         docs.into(),
         "--expect-parameters".into(),
         "basic_wind_speed_mps,vehicle_speed_kmh,solver".into(),
+        "--optional".into(),
+        wvbi::table::WIND_MANAGEMENT_TABLES.join(",").into(),
     ];
     if std::env::var_os("CI").is_some() {
         args.push("--require-all".into());

@@ -601,6 +601,7 @@ fn cli_analyze_writes_every_table() {
             "paper_comparison",
         ]
         .contains(&name)
+            || table::WIND_MANAGEMENT_TABLES.contains(&name)
         {
             continue;
         }

@@ -272,7 +272,9 @@ fn every_reader_opens_the_sweep_tables_with_their_parameter_columns() {
         .args([
             "--expect-parameters",
             "basic_wind_speed_mps,vehicle_speed_kmh,seed,solver,direction,lane,road.spectrum.class,vehicle_class",
-        ]);
+        ])
+        // Written only for a wind management plan.
+        .args(["--optional", &wvbi::table::WIND_MANAGEMENT_TABLES.join(",")]);
     if std::env::var_os("CI").is_some() {
         c.arg("--require-all");
     }

@@ -506,7 +506,10 @@ pub fn run_sweep(
         .iter()
         .map(|&index| {
             let choice = plan.choice(index);
-            let key = (plan.seed(index), field_axes.iter().map(|&a| choice[a]).collect());
+            let key = (
+                plan.seed(index),
+                field_axes.iter().map(|&a| choice[a]).collect(),
+            );
             (*first.entry(key).or_insert(index), index)
         })
         .collect();

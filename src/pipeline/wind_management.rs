@@ -450,8 +450,7 @@ pub type GroupFacts = (String, String, String);
 
 /// The facts of every group of the plan.
 pub fn group_facts(plan: &PlanFile) -> BTreeMap<String, GroupFacts> {
-    let text = |typed: &BTreeMap<String, crate::table::ParameterValue>, k: &str| match typed
-        .get(k)
+    let text = |typed: &BTreeMap<String, crate::table::ParameterValue>, k: &str| match typed.get(k)
     {
         Some(crate::table::ParameterValue::Text(t)) => t.clone(),
         _ => String::new(),

@@ -730,6 +730,13 @@ pub fn read_table(path: &Path) -> Result<ReadTable, TableError> {
     Ok(ReadTable { batches, metadata })
 }
 
+/// The tables `wvbi aggregate` writes only for a pipeline with `[analysis.wind_management]`.
+pub const WIND_MANAGEMENT_TABLES: [&str; 3] = [
+    WindManagementRow::NAME,
+    WindManagementPointRow::NAME,
+    WindRestrictionRow::NAME,
+];
+
 /// Every table's name and columns, in a fixed order (docs, golden tests).
 pub fn all_tables() -> Vec<(&'static str, Vec<ColumnDef>)> {
     vec![

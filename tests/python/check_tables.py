@@ -5,6 +5,7 @@ that `wvbi.parameter_columns` lists (schemas/README.md, "Parameter columns"), an
 key-value metadata; a dashboard groups by a parameter without a join.
 
 usage: check_tables.py TABLES_DIR SCHEMAS_TABLES_DIR [--require-all] [--expect-parameters a,b,...]
+       [--optional t1,t2,...]   (documented tables the folder may lack: checked when present)
 """
 import json
 import os
@@ -59,6 +60,9 @@ def main():
     expect = None
     if "--expect-parameters" in sys.argv:
         expect = sys.argv[sys.argv.index("--expect-parameters") + 1].split(",")
+    optional = []
+    if "--optional" in sys.argv:
+        optional = sys.argv[sys.argv.index("--optional") + 1].split(",")
     mods = readers(require_all)
     failures = []
     checked = 0
@@ -69,7 +73,8 @@ def main():
         want = documented(os.path.join(docs_dir, md))
         path = os.path.join(tables_dir, name + ".parquet")
         if not os.path.exists(path):
-            failures.append(f"{name}: {path} is missing")
+            if name not in optional:
+                failures.append(f"{name}: {path} is missing")
             continue
         table = pq.read_table(path)
         file_meta = pq.ParquetFile(path).metadata.metadata or {}
