@@ -92,15 +92,15 @@ impl<'a> IntoIterator for &'a PlanRuns {
     }
 }
 
-/// A run as `plan.json` has it.
-#[derive(Deserialize)]
-struct RawRun {
-    index: usize,
-    run_id: String,
-    seed: String,
-    config_sha256: String,
-    parameters: BTreeMap<String, String>,
-    typed_parameters: BTreeMap<String, ParameterValue>,
+/// A run as `plan.json` has it (written by `plan_json`, read here: one schema).
+#[derive(Serialize, Deserialize)]
+pub(super) struct RawRun {
+    pub(super) index: usize,
+    pub(super) run_id: String,
+    pub(super) seed: String,
+    pub(super) config_sha256: String,
+    pub(super) parameters: BTreeMap<String, String>,
+    pub(super) typed_parameters: BTreeMap<String, ParameterValue>,
 }
 
 impl<'de> Deserialize<'de> for PlanRuns {

@@ -9,7 +9,6 @@
 //! already there (the same bytes) writes nothing and reads no plan; else [`PlanJson::write`]
 //! writes the file atomically.
 
-use std::collections::BTreeMap;
 use std::io::{Read, Write};
 use std::path::Path;
 
@@ -19,9 +18,8 @@ use sha2::{Digest, Sha256};
 use super::PipelineError;
 use super::format::AnalysisSettings;
 use super::plan::SweepPlan;
-use super::plan_file::PLAN_FORMAT;
+use super::plan_file::{PLAN_FORMAT, RawRun};
 use crate::report::ReportSettings;
-use crate::table::ParameterValue;
 
 /// Runs per chunk serialised by one task.
 const CHUNK_RUNS: usize = 512;
@@ -48,17 +46,6 @@ struct Tail<'a> {
     runs: &'a [u8],
     #[serde(skip_serializing_if = "Option::is_none")]
     wind_management: Option<&'a super::wind_management::WindManagementPlan>,
-}
-
-/// One run of `plan.json`, in `PlanFileRun`'s field order.
-#[derive(Serialize)]
-struct Run {
-    index: usize,
-    run_id: String,
-    seed: String,
-    config_sha256: String,
-    parameters: BTreeMap<String, String>,
-    typed_parameters: BTreeMap<String, ParameterValue>,
 }
 
 /// The `plan.json` of a plan.
@@ -149,7 +136,7 @@ impl<'a, 'p> PlanJson<'a, 'p> {
         let mut one = Vec::with_capacity(1024);
         for index in from..to {
             let p = self.plan;
-            let run = Run {
+            let run = RawRun {
                 index,
                 run_id: p.run_id(index),
                 seed: p.seed(index).to_string(),
