@@ -141,6 +141,17 @@ pub fn finish(summary: &SweepSummary, json: bool) -> ExitCode {
             times.join(", "),
             summary.elapsed_s
         );
+        let phases = summary.phases_s.named();
+        if phases.iter().any(|(_, s)| *s > 0.0) {
+            let phases: Vec<String> = phases
+                .iter()
+                .map(|(k, v)| format!("{k} {v:.1} s"))
+                .collect();
+            eprintln!(
+                "  run phases (thread seconds, summed over the runs): {}",
+                phases.join(", ")
+            );
+        }
         for (k, v) in &summary.outputs {
             eprintln!("  {k:<7} {v}");
         }

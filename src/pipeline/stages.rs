@@ -24,6 +24,7 @@ use crate::analysis::{self, AnalysisOptions, Status, Tables};
 use crate::log::LogReader;
 use crate::log::run::sha256_hex;
 use crate::table::{self, FileContext, RunParameterRow, RunRow};
+use crate::progress::{PhaseSeconds, lap_s};
 
 pub use super::plan_file::{
     Marker, PLAN_FORMAT, PlanFile, PlanFileRun, analysis_options, analysis_sha256,
@@ -161,6 +162,9 @@ pub struct SweepSummary {
     pub failed_runs: Vec<FailedRun>,
     /// Seconds per stage (simulate and analyze share their time: they run per run).
     pub seconds: BTreeMap<String, f64>,
+    /// The runs' phases (wind field, integration, log, analysis, ...), thread seconds summed
+    /// over the runs of this invocation: where `simulate+analyze` went.
+    pub phases_s: PhaseSeconds,
     /// Seconds in all.
     pub elapsed_s: f64,
     /// Where the outputs are.
@@ -188,6 +192,8 @@ struct RunResult {
     simulated: bool,
     analysed: bool,
     skipped: bool,
+    /// The thread seconds of its phases.
+    phases: PhaseSeconds,
 }
 
 struct Context<'a> {
@@ -285,6 +291,7 @@ fn process(index: usize, ctx: &Context<'_>) -> Result<RunResult, PipelineError> 
             simulated: false,
             analysed: false,
             skipped: true,
+            phases: PhaseSeconds::default(),
         });
     }
     // The run's configuration, resolved now; its hash must be the plan's.
@@ -297,6 +304,7 @@ fn process(index: usize, ctx: &Context<'_>) -> Result<RunResult, PipelineError> 
     }
     let log = ctx.layout.log(&run.run_id);
     let mut simulated = false;
+    let mut phases = PhaseSeconds::default();
     let mut no_log: Option<NoLog> = None;
     if !log_matches(&log, &run.run_id, &config_sha256) {
         if !ctx.stages.simulate {
@@ -308,13 +316,14 @@ fn process(index: usize, ctx: &Context<'_>) -> Result<RunResult, PipelineError> 
                 simulated: false,
                 analysed: false,
                 skipped: false,
+                phases: PhaseSeconds::default(),
             });
         }
         std::fs::create_dir_all(ctx.layout.logs()).map_err(|source| PipelineError::Io {
             path: ctx.layout.logs(),
             source,
         })?;
-        let wrote_log = match crate::simulate::simulate_run(&run.config, &log) {
+        let wrote_log = match crate::simulate::simulate_run_timed(&run.config, &log, &mut phases) {
             Ok(_) => true,
             // A full disk or a read-only folder is not the run's failure: stop with the error
             // (no marker), so that the run is simulated again once the disk allows.
@@ -359,8 +368,10 @@ fn process(index: usize, ctx: &Context<'_>) -> Result<RunResult, PipelineError> 
             simulated,
             analysed: false,
             skipped: false,
+            phases,
         });
     }
+    let mut clock = Instant::now();
     let (tables, log_bytes) = match &no_log {
         Some(why) => (no_log_tables(&run, &config_sha256, why), None),
         None => {
@@ -376,6 +387,7 @@ fn process(index: usize, ctx: &Context<'_>) -> Result<RunResult, PipelineError> 
             (t, len)
         }
     };
+    phases.analysis += lap_s(&mut clock);
     let row = tables.runs.first();
     let status = row.map_or(Status::Failed.as_str().to_string(), |r| r.status.clone());
     let error = row.and_then(|r| r.error.clone().or_else(|| r.notes.clone()));
@@ -410,6 +422,7 @@ fn process(index: usize, ctx: &Context<'_>) -> Result<RunResult, PipelineError> 
             Err(source) => return Err(PipelineError::Io { path: log, source }),
         }
     }
+    phases.parts += lap_s(&mut clock);
     ctx.progress.advance(Stage::Analyze, 1);
     if let Some(e) = &error {
         let what = if status == Status::Overturned.as_str() {
@@ -426,6 +439,7 @@ fn process(index: usize, ctx: &Context<'_>) -> Result<RunResult, PipelineError> 
         simulated,
         analysed: true,
         skipped: false,
+        phases,
     })
 }
 
@@ -514,6 +528,16 @@ pub fn run_sweep(
         })
         .collect();
     keyed.sort_unstable();
+    // A group (the runs of one wind field) is one work item: a worker runs it whole, and an
+    // idle worker takes the next group (a sweep's groups differ in cost: overturned runs stop
+    // early), so neither worker waits while the other has groups left.
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for (i, &(first, index)) in keyed.iter().enumerate() {
+        if i == 0 || keyed[i - 1].0 != first {
+            groups.push(Vec::new());
+        }
+        groups.last_mut().expect("pushed").push(index);
+    }
     runs = keyed.into_iter().map(|(_, index)| index).collect();
     // The analysis reads the folder's copies of the limit curves (the plan's inputs).
     let options = analysis_options(
@@ -550,19 +574,21 @@ pub fn run_sweep(
         skipped: 0,
         failed_runs: Vec::new(),
         seconds,
+        phases_s: PhaseSeconds::default(),
         elapsed_s: 0.0,
         outputs: BTreeMap::new(),
         notes: replaced.into_iter().collect(),
     };
     if o.stages.simulate || o.stages.analyze {
         let t = Instant::now();
-        let results = run_parallel(&runs, &ctx, o.jobs)?;
+        let results = run_parallel(&groups, &ctx, o.jobs)?;
         let mut done: Vec<(usize, &RunResult)> = runs.iter().copied().zip(&results).collect();
         done.sort_by_key(|(index, _)| *index);
         for (index, r) in done {
             summary.simulated += usize::from(r.simulated);
             summary.analysed += usize::from(r.analysed);
             summary.skipped += usize::from(r.skipped);
+            summary.phases_s.add(&r.phases);
             match r.status.as_deref() {
                 Some("ok") => summary.ok += 1,
                 Some("overturned") => summary.overturned += 1,
@@ -641,23 +667,33 @@ pub fn run_sweep(
     Ok(summary)
 }
 
+/// Processes the groups of runs on `jobs` worker threads, a group at a time per worker; the
+/// results in the order of the groups' runs.
 fn run_parallel(
-    runs: &[usize],
+    groups: &[Vec<usize>],
     ctx: &Context<'_>,
     jobs: usize,
 ) -> Result<Vec<RunResult>, PipelineError> {
     use rayon::prelude::*;
-    ctx.progress.start(Stage::Simulate, runs.len() as u64, 0);
-    ctx.progress.start(Stage::Analyze, runs.len() as u64, 0);
+    let count = groups.iter().map(Vec::len).sum::<usize>() as u64;
+    ctx.progress.start(Stage::Simulate, count, 0);
+    ctx.progress.start(Stage::Analyze, count, 0);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.max(1))
         .build()
         .map_err(|e| PipelineError::Plan(format!("cannot start {jobs} worker threads: {e}")))?;
-    let results: Vec<Result<RunResult, PipelineError>> =
-        pool.install(|| runs.par_iter().map(|&r| process(r, ctx)).collect());
+    // `with_max_len(1)`: every group its own task (rayon would otherwise hand each worker a
+    // contiguous block of groups up front, and the faster one would sit idle at the end).
+    let results: Vec<Vec<Result<RunResult, PipelineError>>> = pool.install(|| {
+        groups
+            .par_iter()
+            .with_max_len(1)
+            .map(|g| g.iter().map(|&r| process(r, ctx)).collect())
+            .collect()
+    });
     ctx.progress.finish(Stage::Simulate);
     ctx.progress.finish(Stage::Analyze);
-    results.into_iter().collect()
+    results.into_iter().flatten().collect()
 }
 
 /// The parameter block of the selected runs' parts: the columns and types of the whole sweep

@@ -22,6 +22,7 @@ pub use run_config::{
 };
 
 use crate::config::ConfigError;
+use crate::progress::PhaseSeconds;
 
 /// Why a run failed.
 #[derive(Debug, thiserror::Error)]
@@ -74,13 +75,20 @@ pub struct RunSummary {
     pub duration_s: f64,
     /// Warnings (e.g. a time step coarse for the modes kept), one line each.
     pub warnings: Vec<String>,
-    /// Wall-clock time since the start at the end of each phase (prepared, modes, integrated,
-    /// written), s: for progress reports, never written into a log.
-    pub timings_s: Vec<(String, f64)>,
 }
 
 /// Simulates one run and writes its log to `log_path` (atomically: `NAME.mcap.tmp`, then a
 /// rename; a failed run leaves no log).
 pub fn simulate_run(config: &RunConfig, log_path: &Path) -> Result<RunSummary, SimulateError> {
-    run::simulate(config, log_path)
+    run::simulate(config, log_path, &mut PhaseSeconds::default())
+}
+
+/// [`simulate_run`], adding the time of each phase (bridge setup, road, wind field, modal
+/// setup, integration, log writing) to `phases`, also when the run fails or overturns.
+pub fn simulate_run_timed(
+    config: &RunConfig,
+    log_path: &Path,
+    phases: &mut PhaseSeconds,
+) -> Result<RunSummary, SimulateError> {
+    run::simulate(config, log_path, phases)
 }

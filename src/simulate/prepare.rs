@@ -4,6 +4,7 @@
 
 use std::collections::VecDeque;
 use std::sync::{Arc, Mutex, OnceLock};
+use std::time::Instant;
 
 use crate::aero::BridgeAero;
 use crate::config::{ConfigError, SourceFile};
@@ -14,6 +15,7 @@ use crate::excitation::{LineInterpolator, RoadProfile, WindField, road, veers};
 use crate::model::bridge::WindPoint;
 use crate::model::wind_points::WindResolution;
 use crate::model::{self, Bridge, FeModel};
+use crate::progress::{PhaseSeconds, lap_s};
 use crate::units;
 use crate::vehicle::{Truck, TruckModel};
 
@@ -84,6 +86,13 @@ fn within(prefix: &str, error: ConfigError) -> SimulateError {
 impl RunModel {
     /// Builds and validates everything; nothing is integrated yet.
     pub fn new(config: &RunConfig) -> Result<RunModel, SimulateError> {
+        Self::timed(config, &mut PhaseSeconds::default())
+    }
+
+    /// [`RunModel::new`], adding the time of each phase to `phases` (bridge setup, road, wind
+    /// field).
+    pub fn timed(config: &RunConfig, phases: &mut PhaseSeconds) -> Result<RunModel, SimulateError> {
+        let mut clock = Instant::now();
         let sim = &config.simulation;
         if !(config.vehicle_speed_kmh.is_finite() && config.vehicle_speed_kmh > 0.0) {
             return Err(config_error(
@@ -139,11 +148,14 @@ impl RunModel {
         let truck_model = TruckModel::new(&truck, sim.gravity_mps2)
             .map_err(|e| config_error("vehicle.text", e.to_string()))?;
         let vehicle_speed_mps = units::kmh_to_mps(config.vehicle_speed_kmh);
-        let road = road_profile(config, &bridge, &truck_model)?;
+        phases.bridge_setup += lap_s(&mut clock);
+        let road = road_profile(config, &bridge, &truck_model);
+        phases.road += lap_s(&mut clock);
+        let road = road?;
         let wind = if config.is_no_wind() {
             None
         } else {
-            Some(run_wind(config, &bridge, &model)?)
+            Some(run_wind(config, &bridge, &model, phases)?)
         };
         Ok(RunModel {
             bridge,
@@ -265,7 +277,9 @@ fn run_wind(
     config: &RunConfig,
     bridge: &Bridge,
     model: &FeModel,
+    phases: &mut PhaseSeconds,
 ) -> Result<RunWind, SimulateError> {
+    let mut clock = Instant::now();
     let w = &config.wind;
     for (field, spacing) in [
         ("wind.deck_spacing_m", w.deck_spacing_m),
@@ -313,14 +327,17 @@ fn run_wind(
         None => text.clone(),
         Some(_) => format!("{text}\ndirection_deg = {}\n", w.direction_deg),
     };
+    phases.bridge_setup += lap_s(&mut clock);
     let field = if w.turbulent {
         cached_field(&key, || {
             veers::generate(&wind_config.spec, config.seed)
                 .map_err(|e| config_error(format!("wind.{}", e.field()), e.to_string_message()))
-        })?
+        })
     } else {
-        Arc::new(mean_wind_only(&wind_config.spec))
+        Ok(Arc::new(mean_wind_only(&wind_config.spec)))
     };
+    phases.wind_field += lap_s(&mut clock);
+    let field = field?;
     let deck_stations: Vec<(f64, usize)> = points
         .iter()
         .enumerate()
@@ -353,6 +370,7 @@ fn run_wind(
     .map_err(|e| config_error("bridge.text", e.to_string()))?;
     let static_deflection = model::modal::static_solve(model, aero.static_force())
         .map_err(|e| config_error("bridge.text", e.to_string()))?;
+    phases.bridge_setup += lap_s(&mut clock);
     Ok(RunWind {
         field,
         points,

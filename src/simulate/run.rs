@@ -17,6 +17,7 @@ use crate::excitation::{Component, LineInterpolator};
 use crate::log::{ChannelSpec, Reserved, RunLogWriter, RunMetadata, step_time_ns};
 use crate::model::field::{SparseRow, dot};
 use crate::model::modal::{self, ModalParams, ModeRequest, Modes};
+use crate::progress::{PhaseSeconds, lap_s};
 use crate::signal::{Decimator, DecimatorOptions};
 use crate::vehicle::{CONTACT_COUNT, DOF_COUNT, RelativeWind, WHEELS, WindLoads, dof};
 
@@ -51,15 +52,15 @@ fn series(n: usize, len: usize) -> Vec<Vec<f64>> {
     (0..n).map(|_| Vec::with_capacity(len)).collect()
 }
 
-/// Simulates one run and writes its log; see [`super::simulate_run`].
-pub fn simulate(config: &RunConfig, log_path: &Path) -> Result<RunSummary, SimulateError> {
-    let clock = std::time::Instant::now();
-    let mut timings = Vec::new();
-    let lap = |name: &str, timings: &mut Vec<(String, f64)>| {
-        timings.push((name.to_string(), clock.elapsed().as_secs_f64()));
-    };
-    let run = RunModel::new(config)?;
-    lap("prepared", &mut timings);
+/// Simulates one run and writes its log, adding the time of each phase to `phases` (also when
+/// it fails); see [`super::simulate_run`].
+pub fn simulate(
+    config: &RunConfig,
+    log_path: &Path,
+    phases: &mut PhaseSeconds,
+) -> Result<RunSummary, SimulateError> {
+    let run = RunModel::timed(config, phases)?;
+    let mut clock = std::time::Instant::now();
     let sim = &config.simulation;
     let params = HhtParams {
         alpha: sim.hht_alpha,
@@ -113,7 +114,8 @@ pub fn simulate(config: &RunConfig, log_path: &Path) -> Result<RunSummary, Simul
                 params,
             )
             .map_err(|e| config_error("simulation", e.to_string()))?;
-            integrate(config, &run, block, params)?
+            phases.modal_setup += lap_s(&mut clock);
+            integrate(config, &run, block, params)
         }
         Solver::Modal => {
             let request = match (sim.modes, sim.modes_below_hz) {
@@ -129,7 +131,6 @@ pub fn simulate(config: &RunConfig, log_path: &Path) -> Result<RunSummary, Simul
                 }
             };
             let modes = cached_modes(config, &run, request)?;
-            lap("modes", &mut timings);
             let freqs = modes.frequencies_hz();
             let top = freqs.last().copied().unwrap_or(0.0);
             let omega_dt = std::f64::consts::TAU * top * dt;
@@ -155,12 +156,14 @@ pub fn simulate(config: &RunConfig, log_path: &Path) -> Result<RunSummary, Simul
                 params,
             )
             .map_err(|e| config_error("simulation", e.to_string()))?;
-            integrate(config, &run, block, params)?
+            phases.modal_setup += lap_s(&mut clock);
+            integrate(config, &run, block, params)
         }
     };
-    lap("integrated", &mut timings);
+    phases.integration += lap_s(&mut clock);
+    let records = records?;
     let steps = records.position.len() as u64 - 1;
-    write_log(
+    let written = write_log(
         config,
         &run,
         &records,
@@ -168,10 +171,10 @@ pub fn simulate(config: &RunConfig, log_path: &Path) -> Result<RunSummary, Simul
         rate_hz,
         &solver_name,
         log_path,
-    )?;
-    lap("written", &mut timings);
+    );
+    phases.log_writing += lap_s(&mut clock);
+    written?;
     Ok(RunSummary {
-        timings_s: timings,
         steps,
         duration_s: steps as f64 * dt,
         warnings,
