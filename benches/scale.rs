@@ -5,8 +5,9 @@
 //!
 //! `cargo bench --bench scale`. Environment: `WVBI_SCALE_MAX=10000` leaves out the 10^5-run
 //! folder (its 700,000 parts take minutes to write and ~3 GB); `WVBI_SCALE_PAPER=1` also runs
-//! the paper sweep and prints its stage times ([`paper_sweep_breakdown`], the hook for the
-//! per-phase breakdown of issue 14 part 3).
+//! the paper sweep and prints its per-phase breakdown ([`paper_sweep_breakdown`], issue 14
+//! part 3). `WVBI_SCALE_DIR=D WVBI_SCALE_SETUP=1` only writes the synthetic folders under `D`
+//! (kept; for timing `wvbi aggregate D/runs-N` of two builds back to back).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -140,9 +141,10 @@ fn shard_fixed_cost(p: &Pipeline, dir: &Path) -> pipeline::SweepSummary {
     s
 }
 
-/// The hook for the paper sweep's per-phase breakdown (issue 14 part 3): today the stage times
-/// of `wvbi run pipelines/paper.toml --jobs 2` (`SweepSummary::seconds`); the per-run phases
-/// (wind field, bridge setup, integration, log, analysis) summed over the sweep go here.
+/// The paper sweep's per-phase breakdown (issue 14 part 3): `wvbi run pipelines/paper.toml
+/// --jobs 2`, its stage times (`SweepSummary::seconds`, wall) and its runs' phases
+/// (`SweepSummary::phases_s`: thread seconds summed over the runs, up to 2x the wall time of
+/// simulate+analyze).
 fn paper_sweep_breakdown() {
     let dir = tempfile::tempdir().unwrap();
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("pipelines/paper.toml");
@@ -154,7 +156,16 @@ fn paper_sweep_breakdown() {
     let s = measured("paper sweep (364 runs, all stages, 2 jobs)", || {
         pipeline::run_sweep(&p, dir.path(), &o, &NoProgress).unwrap()
     });
-    println!("  stages (s): {:?}", s.seconds);
+    println!("  stages (wall s): {:?}", s.seconds);
+    let phases = s.phases_s.named();
+    let total: f64 = phases.iter().map(|(_, v)| v).sum();
+    println!(
+        "  run phases (thread s, summed over the {} runs):",
+        s.runs_selected
+    );
+    for (name, v) in phases {
+        println!("    {name:<14} {v:>7.1} s  {:>5.1} %", 100.0 * v / total);
+    }
 }
 
 fn main() {
@@ -162,6 +173,12 @@ fn main() {
         .into_iter()
         .filter(|&n| n <= largest())
         .collect();
+    if std::env::var("WVBI_SCALE_SETUP").is_ok_and(|v| v == "1") {
+        for &n in sizes.iter().filter(|&&n| n >= 10_000) {
+            println!("{}", folder(n).display());
+        }
+        return;
+    }
     println!("once each, with the peak resident memory:");
     for &n in &sizes {
         let p = pipeline(n);

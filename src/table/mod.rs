@@ -434,7 +434,7 @@ pub fn write_table_with<T: Table>(
     ctx: &FileContext,
 ) -> Result<PathBuf, TableError> {
     let path = table_path(out_dir, T::NAME);
-    write_rows::<T>(&path, rows, ctx, true)?;
+    write_rows::<T>(&path, rows, ctx, FileKind::Table)?;
     Ok(path)
 }
 
@@ -449,20 +449,32 @@ pub fn write_table_to_with<T: Table>(
     rows: &[T],
     ctx: &FileContext,
 ) -> Result<(), TableError> {
-    write_rows::<T>(path, rows, ctx, true)
+    write_rows::<T>(path, rows, ctx, FileKind::Table)
 }
 
-/// As [`write_table_to`] with a context, without syncing the file to the disk before the
-/// rename: atomic for the process (a kill at any moment leaves the old file or the new one,
-/// never a partial one), not against a machine crash, where the file may come back empty or
-/// torn; the pipeline writes its thousands of per-run parts this way and checks a part's footer
-/// ([`is_readable`]) before it trusts it.
+/// As [`write_table_to`] with a context, for a run's part ([`FileKind::Part`]): without
+/// syncing the file to the disk before the rename, atomic for the process (a kill at any
+/// moment leaves the old file or the new one, never a partial one), not against a machine
+/// crash, where the file may come back empty or torn; the pipeline writes its thousands of
+/// per-run parts this way and checks a part's footer ([`is_readable`]) before it trusts it.
 pub fn write_part_to<T: Table>(
     path: &Path,
     rows: &[T],
     ctx: &FileContext,
 ) -> Result<(), TableError> {
-    write_rows::<T>(path, rows, ctx, false)
+    write_rows::<T>(path, rows, ctx, FileKind::Part)
+}
+
+/// How a Parquet file is written.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum FileKind {
+    /// A table someone reads: zstd, synced to the disk before the rename.
+    Table,
+    /// A run's part, an intermediate file of a few rows that aggregate reads once:
+    /// uncompressed (a zstd context per column chunk, on writing and on reading, costs more
+    /// than the bytes saved: 100,000 runs' parts are 7 million column chunks) and not synced.
+    /// Its rows are the table's; the sweep tables made from parts have the same bytes.
+    Part,
 }
 
 /// Whether a file is a Parquet file with a complete footer (a torn file is not).
@@ -477,7 +489,7 @@ fn write_rows<T: Table>(
     path: &Path,
     rows: &[T],
     ctx: &FileContext,
-    sync: bool,
+    kind: FileKind,
 ) -> Result<(), TableError> {
     let schema = Arc::new(file_schema::<T>(ctx)?);
     let batch = T::to_batch(rows)?;
@@ -491,7 +503,7 @@ fn write_rows<T: Table>(
             }
         })?
     };
-    write_atomically(path, schema, sync, |writer, tmp| {
+    write_atomically(path, schema, kind, |writer, tmp| {
         writer.write(&batch).map_err(|source| TableError::Parquet {
             path: tmp.to_path_buf(),
             source,
@@ -548,7 +560,7 @@ fn concat_with<T: Table>(
     convert: impl Fn(RecordBatch, Arc<Schema>) -> Result<RecordBatch, TableError>,
 ) -> Result<usize, TableError> {
     let schema = Arc::new(file_schema::<T>(ctx)?);
-    write_atomically(path, schema.clone(), true, |writer, tmp| {
+    write_atomically(path, schema.clone(), FileKind::Table, |writer, tmp| {
         let mut rows = 0;
         for part in parts {
             for batch in batches(part)? {
@@ -570,16 +582,17 @@ fn concat_with<T: Table>(
     })
 }
 
-/// The writer properties of a table: zstd level 3, the schema's key-value metadata (sorted),
+/// The writer properties of a table: zstd level 3 (a part: uncompressed), the schema's key-value metadata (sorted),
 /// and encodings every reader knows (`schemas/README.md`, "Readers"): PLAIN doubles without a
 /// dictionary (full-mantissa values: a dictionary only adds a page), dictionary encoding for
 /// the other columns (falling back to PLAIN); data page v1, Parquet format 1.0 logical types.
 /// No BYTE_STREAM_SPLIT: fastparquet cannot decode it ("Encoding 9").
-fn writer_properties(schema: &Schema) -> WriterProperties {
+fn writer_properties(schema: &Schema, kind: FileKind) -> WriterProperties {
     let mut props = WriterProperties::builder()
-        .set_compression(Compression::ZSTD(
-            ZstdLevel::try_new(3).expect("zstd level 3"),
-        ))
+        .set_compression(match kind {
+            FileKind::Table => Compression::ZSTD(ZstdLevel::try_new(3).expect("zstd level 3")),
+            FileKind::Part => Compression::UNCOMPRESSED,
+        })
         // The same keys as the Arrow schema's, as the file's own key-value metadata too (the
         // Arrow schema's metadata only lives inside the ARROW:schema entry).
         // Sorted by key: the schema's map has no order, the file's bytes must have one.
@@ -601,12 +614,12 @@ fn writer_properties(schema: &Schema) -> WriterProperties {
     props.build()
 }
 
-/// Opens `path.tmp`, lets `fill` write batches, closes, syncs (when `sync`) and renames;
-/// removes the temporary file on error.
+/// Opens `path.tmp`, lets `fill` write batches, closes, syncs (a table) and renames; removes
+/// the temporary file on error.
 fn write_atomically(
     path: &Path,
     schema: Arc<Schema>,
-    sync: bool,
+    kind: FileKind,
     fill: impl FnOnce(&mut ArrowWriter<&File>, &Path) -> Result<usize, TableError>,
 ) -> Result<usize, TableError> {
     let io = |source| TableError::Io {
@@ -616,7 +629,7 @@ fn write_atomically(
     if let Some(parent) = path.parent() {
         std::fs::create_dir_all(parent).map_err(io)?;
     }
-    let props = writer_properties(&schema);
+    let props = writer_properties(&schema, kind);
     let mut name = path.file_name().unwrap_or_default().to_os_string();
     name.push(".tmp");
     let tmp = path.with_file_name(name);
@@ -630,7 +643,7 @@ fn write_atomically(
         let rows = fill(&mut writer, &tmp)?;
         // Always close (it writes the footer) and propagate its error.
         writer.close().map_err(pq)?;
-        if sync {
+        if kind == FileKind::Table {
             file.sync_all().map_err(io)?;
         }
         Ok(rows)
@@ -647,22 +660,35 @@ fn write_atomically(
     }
 }
 
+/// Files up to this size are read into memory whole by [`batches`].
+const READ_WHOLE_BYTES: u64 = 8 << 20;
+
 /// The record batches of a Parquet file, read lazily.
 pub fn batches(
     path: &Path,
 ) -> Result<impl Iterator<Item = Result<RecordBatch, TableError>> + use<>, TableError> {
     use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
-    let file = File::open(path).map_err(|source| TableError::Io {
+    let io = |source| TableError::Io {
         path: path.to_path_buf(),
         source,
-    })?;
+    };
+    let file = File::open(path).map_err(io)?;
     let owned = path.to_path_buf();
-    let reader = ParquetRecordBatchReaderBuilder::try_new(file)
-        .and_then(|b| b.build())
-        .map_err(|source| TableError::Parquet {
-            path: owned.clone(),
-            source,
-        })?;
+    let parquet = |source| TableError::Parquet {
+        path: owned.clone(),
+        source,
+    };
+    // A small file (a run's part) is read whole, in one call, instead of a read per column
+    // chunk (aggregate reads 7 parts per run); a large one (a sweep table) is streamed.
+    let len = file.metadata().map_err(io)?.len();
+    let reader = if len <= READ_WHOLE_BYTES {
+        let mut bytes = Vec::with_capacity(len as usize);
+        std::io::Read::read_to_end(&mut &file, &mut bytes).map_err(io)?;
+        ParquetRecordBatchReaderBuilder::try_new(bytes::Bytes::from(bytes)).and_then(|b| b.build())
+    } else {
+        ParquetRecordBatchReaderBuilder::try_new(file).and_then(|b| b.build())
+    }
+    .map_err(parquet)?;
     Ok(reader.map(move |b| {
         b.map_err(|source| TableError::Arrow {
             table: owned.display().to_string(),
