@@ -3,6 +3,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc;
+use std::time::Instant;
 
 use anyhow::Context;
 use clap::Args as ClapArgs;
@@ -21,13 +22,19 @@ pub struct Args {
     /// The MCAP log to write: `/wind/field/{u,v,w}`, one message per time step.
     #[arg(long)]
     pub out: PathBuf,
+    /// Print on stderr the seconds spent generating the field (the three components, summed),
+    /// writing the log (not counting the waits for a component) and in the whole command.
+    #[arg(long)]
+    pub timings: bool,
 }
 
-type Generated = Result<(Component, Vec<f64>, Vec<Fallback>), ExcitationError>;
+/// A generated component with its series, fallbacks and generation time (s).
+type Generated = Result<(Component, Vec<f64>, Vec<Fallback>, f64), ExcitationError>;
 
 /// Runs `wvbi wind`: the components are generated (in parallel over frequencies) on one thread
 /// while the previous one is written on this one.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    let start = Instant::now();
     let src = SourceFile::read(&args.input)?;
     // A bridge file named by `points.bridge.file` is relative to the wind configuration.
     let folder = args
@@ -39,11 +46,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Bridge::from_source(&SourceFile::read(folder.join(file))?)
     })?;
     let spec = &cfg.spec;
-    let fallbacks = std::thread::scope(|scope| -> anyhow::Result<Vec<Fallback>> {
+    let written = std::thread::scope(|scope| -> anyhow::Result<Written> {
         let (tx, rx) = mpsc::sync_channel::<Generated>(1);
         scope.spawn(move || {
             for c in Component::ALL {
-                let item = veers::generate_component(spec, cfg.seed, c).map(|(s, f)| (c, s, f));
+                let t = Instant::now();
+                let item = veers::generate_component(spec, cfg.seed, c)
+                    .map(|(s, f)| (c, s, f, t.elapsed().as_secs_f64()));
                 let failed = item.is_err();
                 if tx.send(item).is_err() || failed {
                     return;
@@ -59,7 +68,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             args.out.display()
         )
     })?;
-    for f in &fallbacks {
+    if args.timings {
+        eprintln!(
+            "timings: generation {:.4} s, writing {:.4} s, total {:.4} s",
+            written.generation_s,
+            written.writing_s,
+            start.elapsed().as_secs_f64()
+        );
+    }
+    for f in &written.fallbacks {
         eprintln!(
             "warning: the {} coherence matrix at {:.4} Hz was not positive definite; factored with \
              a diagonal jitter of {:e}",
@@ -80,13 +97,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// What [`write_log`] reports: the fallbacks used, the generation time of the components (summed)
+/// and the time spent writing, s.
+struct Written {
+    fallbacks: Vec<Fallback>,
+    generation_s: f64,
+    writing_s: f64,
+}
+
 /// Writes the components as they arrive: u as mean plus turbulence, v and w as turbulence; point
-/// positions and mean speeds in the channel metadata. Returns the fallbacks used.
+/// positions and mean speeds in the channel metadata.
 fn write_log(
     path: &Path,
     cfg: &WindConfig,
     components: mpsc::Receiver<Generated>,
-) -> anyhow::Result<Vec<Fallback>> {
+) -> anyhow::Result<Written> {
+    let mut writing = Instant::now();
+    let mut writing_s = 0.0;
     let spec = &cfg.spec;
     let grid = spec.grid;
     let n = spec.point_count();
@@ -131,9 +158,13 @@ fn write_log(
     let mut fallbacks = Vec::new();
     let mut values = vec![0.0; n];
     let dt_ns = grid.dt_s * 1e9;
-    for item in components {
-        let (c, series, used) = item?;
+    let mut generation_s = 0.0;
+    writing_s += writing.elapsed().as_secs_f64();
+    for item in &components {
+        writing = Instant::now();
+        let (c, series, used, seconds) = item?;
         fallbacks.extend(used);
+        generation_s += seconds;
         let mean = c == Component::U;
         for step in 0..grid.steps {
             for (j, v) in values.iter_mut().enumerate() {
@@ -146,7 +177,13 @@ fn write_log(
                 &values,
             )?;
         }
+        writing_s += writing.elapsed().as_secs_f64();
     }
+    writing = Instant::now();
     log.finish()?;
-    Ok(fallbacks)
+    Ok(Written {
+        fallbacks,
+        generation_s,
+        writing_s: writing_s + writing.elapsed().as_secs_f64(),
+    })
 }
