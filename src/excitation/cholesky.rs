@@ -62,42 +62,103 @@ pub fn envelope(a: &[f64], n: usize, cutoff: f64, first: &mut Vec<usize>) {
 /// row's first entry), so each dot product runs over the overlap of two envelopes only. With
 /// `cutoff = 0` this is the dense factorisation of `a` itself.
 pub fn factor_skyline(a: &mut [f64], n: usize, cutoff: f64) -> Result<(), usize> {
+    factor_skyline_with(a, n, cutoff, &mut Vec::with_capacity(n))
+}
+
+/// [`factor_skyline`] with the caller's scratch: on return `first` holds the envelope used (row
+/// i of L is zero before column `first[i]`).
+///
+/// Rows are factored two at a time, their entries in lockstep: entry (i, k) is
+/// (a_ik - dot(L_i[from..k], L_k[from..k])) / L_kk, a chain of dependent divisions along the row,
+/// and rows i and i + 1 depend on each other only from column i on, so interleaving them gives the
+/// processor two independent chains. Every entry is computed by exactly the operations, in the
+/// order, of the row-by-row Cholesky-Banachiewicz.
+pub fn factor_skyline_with(
+    a: &mut [f64],
+    n: usize,
+    cutoff: f64,
+    first: &mut Vec<usize>,
+) -> Result<(), usize> {
     debug_assert_eq!(a.len(), packed_len(n));
-    let mut first = Vec::with_capacity(n);
-    envelope(a, n, cutoff, &mut first);
-    for i in 0..n {
+    envelope(a, n, cutoff, first);
+    let mut i = 0;
+    while i + 1 < n {
+        factor_row_pair(a, i, first)?;
+        i += 2;
+    }
+    if i < n {
         let ri = row_start(i);
-        let fi = first[i];
-        a[ri..ri + fi].fill(0.0);
-        for k in fi..i {
-            let rk = row_start(k);
-            let from = fi.max(first[k]);
-            let (done, row_i) = a.split_at_mut(ri);
-            let row_k = &done[rk..rk + k + 1];
-            let s = row_i[k] - dot(&row_i[from..k], &row_k[from..k]);
-            row_i[k] = s / row_k[k];
+        let (done, row_i) = a.split_at_mut(ri);
+        let row_i = &mut row_i[..i + 1];
+        row_i[..first[i]].fill(0.0);
+        for k in first[i]..i {
+            update_entry(row_i, done, k, first[i].max(first[k]));
         }
-        let row_i = &mut a[ri..ri + i + 1];
-        let pivot = row_i[i] - dot(&row_i[fi..i], &row_i[fi..i]);
-        if pivot.is_nan() || pivot <= 0.0 {
-            return Err(i);
-        }
-        row_i[i] = pivot.sqrt();
+        finish_row(row_i, i, first[i])?;
     }
     Ok(())
 }
 
+/// L_ik = (a_ik - dot(L_i[from..k], L_k[from..k])) / L_kk, with `done` holding rows 0..i.
+#[inline]
+fn update_entry(row_i: &mut [f64], done: &[f64], k: usize, from: usize) {
+    let rk = row_start(k);
+    let row_k = &done[rk..rk + k + 1];
+    let s = row_i[k] - dot(&row_i[from..k], &row_k[from..k]);
+    row_i[k] = s / row_k[k];
+}
+
+/// The pivot of row i: L_ii = sqrt(a_ii - dot(L_i[fi..i], L_i[fi..i])), or `Err(i)`.
+#[inline]
+fn finish_row(row_i: &mut [f64], i: usize, fi: usize) -> Result<(), usize> {
+    let pivot = row_i[i] - dot(&row_i[fi..i], &row_i[fi..i]);
+    if pivot.is_nan() || pivot <= 0.0 {
+        return Err(i);
+    }
+    row_i[i] = pivot.sqrt();
+    Ok(())
+}
+
+/// Rows i and i + 1 of the factorisation, rows 0..i being done.
+fn factor_row_pair(a: &mut [f64], i: usize, first: &[usize]) -> Result<(), usize> {
+    let (fi, fj) = (first[i], first[i + 1]);
+    let ri = row_start(i);
+    let (done, rest) = a.split_at_mut(ri);
+    let (row_i, rest) = rest.split_at_mut(i + 1);
+    let row_j = &mut rest[..i + 2];
+    row_i[..fi].fill(0.0);
+    row_j[..fj].fill(0.0);
+    for k in fi.min(fj)..i {
+        if k >= fi {
+            update_entry(row_i, done, k, fi.max(first[k]));
+        }
+        if k >= fj {
+            update_entry(row_j, done, k, fj.max(first[k]));
+        }
+    }
+    finish_row(row_i, i, fi)?;
+    if i >= fj {
+        // Entry (i + 1, i): row i is now done.
+        let from = fj.max(fi);
+        let s = row_j[i] - dot(&row_j[from..i], &row_i[from..i]);
+        row_j[i] = s / row_i[i];
+    }
+    finish_row(row_j, i + 1, fj)
+}
+
 /// Factors `original` into `work` (same length); if it is not positive definite, retries with
 /// each of [`JITTERS`]. Returns the jitter used (0 when none was needed), or the largest jitter
-/// tried when every attempt failed.
+/// tried when every attempt failed. On success `first` holds the envelope of `work` (see
+/// [`factor_skyline_with`]).
 pub fn factor_with_jitter(
     original: &[f64],
     work: &mut [f64],
     n: usize,
     cutoff: f64,
+    first: &mut Vec<usize>,
 ) -> Result<f64, f64> {
     work.copy_from_slice(original);
-    if factor_skyline(work, n, cutoff).is_ok() {
+    if factor_skyline_with(work, n, cutoff, first).is_ok() {
         return Ok(0.0);
     }
     for jitter in JITTERS {
@@ -107,7 +168,7 @@ pub fn factor_with_jitter(
             work[row_start(i) + i] += jitter;
         }
         work.iter_mut().for_each(|x| *x *= scale);
-        if factor_skyline(work, n, cutoff).is_ok() {
+        if factor_skyline_with(work, n, cutoff, first).is_ok() {
             return Ok(jitter);
         }
     }
@@ -123,7 +184,7 @@ pub fn factor_with_jitter(
             work[row_start(i) + i] += jitter;
         }
         work.iter_mut().for_each(|x| *x *= scale);
-        if factor_skyline(work, n, cutoff).is_ok() {
+        if factor_skyline_with(work, n, cutoff, first).is_ok() {
             return Ok(jitter.max(magnitude));
         }
     }
@@ -258,7 +319,7 @@ mod tests {
         let a = vec![1.0; packed_len(n)];
         assert!(factor_in_place(&mut a.clone(), n).is_err());
         let mut work = a.clone();
-        let jitter = factor_with_jitter(&a, &mut work, n, 0.0).unwrap();
+        let jitter = factor_with_jitter(&a, &mut work, n, 0.0, &mut Vec::new()).unwrap();
         assert!(jitter > 0.0);
         // An indefinite matrix (eigenvalues 3 and -1) fails with every jitter; the last resort
         // clips the -1 eigenvalue and reports its magnitude.
@@ -267,7 +328,7 @@ mod tests {
         a[1] = 2.0;
         a[2] = 1.0;
         let mut work = a.clone();
-        let reported = factor_with_jitter(&a, &mut work, 2, 0.0).unwrap();
+        let reported = factor_with_jitter(&a, &mut work, 2, 0.0, &mut Vec::new()).unwrap();
         assert!((reported - 1.0).abs() < 1e-9, "{reported}");
     }
 }

@@ -413,13 +413,12 @@ impl WindSpec {
             .collect();
         let mut a = vec![0.0; coh.len()];
         let jitter =
-            cholesky::factor_with_jitter(&coh, &mut a, n, COHERENCE_CUTOFF).map_err(|jitter| {
-                ExcitationError::NotPositiveDefinite {
+            cholesky::factor_with_jitter(&coh, &mut a, n, COHERENCE_CUTOFF, &mut Vec::new())
+                .map_err(|jitter| ExcitationError::NotPositiveDefinite {
                     component,
                     freq_hz: f,
                     jitter,
-                }
-            })?;
+                })?;
         let df = self.grid.freq_step_hz();
         for j in 0..n {
             let s = (self.psd(component, j, f) * df / 2.0).sqrt();
@@ -542,6 +541,7 @@ fn component_spectrum(
             let f0 = grid.freq_hz(m0);
             let mut coh: Vec<f64> = rates.iter().map(|r| (-f0 * r).exp()).collect();
             let mut l = vec![0.0; coh.len()];
+            let mut first = Vec::with_capacity(n);
             let mut cos = vec![0.0; n];
             let mut sin = vec![0.0; n];
             let mut used = Vec::new();
@@ -551,12 +551,13 @@ fn component_spectrum(
                 if i > 0 {
                     coh.iter_mut().zip(&steps_q).for_each(|(c, q)| *c *= q);
                 }
-                let jitter = cholesky::factor_with_jitter(&coh, &mut l, n, COHERENCE_CUTOFF)
-                    .map_err(|jitter| ExcitationError::NotPositiveDefinite {
-                        component,
-                        freq_hz: f,
-                        jitter,
-                    })?;
+                let jitter =
+                    cholesky::factor_with_jitter(&coh, &mut l, n, COHERENCE_CUTOFF, &mut first)
+                        .map_err(|jitter| ExcitationError::NotPositiveDefinite {
+                            component,
+                            freq_hz: f,
+                            jitter,
+                        })?;
                 if jitter > 0.0 {
                     used.push(Fallback {
                         component,
@@ -571,15 +572,19 @@ fn component_spectrum(
                 }
                 let mut amp = 0.0;
                 for (j, xj) in x.iter_mut().enumerate() {
-                    let row = &l[row_start(j)..row_start(j) + j + 1];
+                    // Row j of L is zero before column first[j]: the dots skip the whole
+                    // four-element chunks of zeros (counted from the row's start, so that every
+                    // product lands in the same accumulator and the sums are the same bits).
+                    let skip = first[j] / 4 * 4;
+                    let row = &l[row_start(j) + skip..row_start(j) + j + 1];
                     // Points with the same spectrum as the previous one (a line at one height)
                     // share its amplitude: the same bytes, one cube root fewer.
                     if j == 0 || !same_spectrum[j] {
                         amp = (spec.psd(component, j, f) * df / 2.0).sqrt();
                     }
                     *xj = Complex64::new(
-                        amp * cholesky::dot(row, &cos[..=j]),
-                        amp * cholesky::dot(row, &sin[..=j]),
+                        amp * cholesky::dot(row, &cos[skip..=j]),
+                        amp * cholesky::dot(row, &sin[skip..=j]),
                     );
                 }
             }
