@@ -53,9 +53,21 @@ pub fn envelope(a: &[f64], n: usize, cutoff: f64, first: &mut Vec<usize>) {
     first.clear();
     first.extend((0..n).map(|i| {
         let row = &a[row_start(i)..row_start(i) + i];
-        row.iter().position(|v| v.abs() > cutoff).unwrap_or(i)
+        // Whole chunks are tested without a branch per entry (vectorised); the first chunk that
+        // holds a larger entry is then searched.
+        let mut start = 0;
+        for chunk in row.chunks(ENVELOPE_CHUNK) {
+            if chunk.iter().fold(false, |any, v| any | (v.abs() > cutoff)) {
+                return start + chunk.iter().position(|v| v.abs() > cutoff).unwrap_or(0);
+            }
+            start += chunk.len();
+        }
+        i
     }));
 }
+
+/// The entries [`envelope`] tests at once.
+const ENVELOPE_CHUNK: usize = 8;
 
 /// Envelope (skyline) Cholesky: the leading entries of each row of magnitude `<= cutoff` are set
 /// to zero, then the matrix is factored exactly. L keeps the envelope of A (no fill-in before a
@@ -68,11 +80,11 @@ pub fn factor_skyline(a: &mut [f64], n: usize, cutoff: f64) -> Result<(), usize>
 /// [`factor_skyline`] with the caller's scratch: on return `first` holds the envelope used (row
 /// i of L is zero before column `first[i]`).
 ///
-/// Rows are factored two at a time, their entries in lockstep: entry (i, k) is
+/// Rows are factored [`ROW_BLOCK`] at a time, their entries in lockstep: entry (i, k) is
 /// (a_ik - dot(L_i[from..k], L_k[from..k])) / L_kk, a chain of dependent divisions along the row,
-/// and rows i and i + 1 depend on each other only from column i on, so interleaving them gives the
-/// processor two independent chains. Every entry is computed by exactly the operations, in the
-/// order, of the row-by-row Cholesky-Banachiewicz.
+/// and the rows of a block depend on each other only from the block's first column on, so
+/// interleaving them gives the processor independent chains. Every entry is computed by exactly
+/// the operations, in the order, of the row-by-row Cholesky-Banachiewicz.
 pub fn factor_skyline_with(
     a: &mut [f64],
     n: usize,
@@ -81,29 +93,18 @@ pub fn factor_skyline_with(
 ) -> Result<(), usize> {
     debug_assert_eq!(a.len(), packed_len(n));
     envelope(a, n, cutoff, first);
-    let mut i = 0;
-    while i + 1 < n {
-        factor_row_pair(a, i, first)?;
-        i += 2;
-    }
-    if i < n {
-        let ri = row_start(i);
-        let (done, row_i) = a.split_at_mut(ri);
-        let row_i = &mut row_i[..i + 1];
-        row_i[..first[i]].fill(0.0);
-        for k in first[i]..i {
-            update_entry(row_i, done, k, first[i].max(first[k]));
-        }
-        finish_row(row_i, i, first[i])?;
+    for i in (0..n).step_by(ROW_BLOCK) {
+        factor_row_block(a, i, ROW_BLOCK.min(n - i), first)?;
     }
     Ok(())
 }
 
-/// L_ik = (a_ik - dot(L_i[from..k], L_k[from..k])) / L_kk, with `done` holding rows 0..i.
+/// The rows factored together by [`factor_skyline_with`].
+const ROW_BLOCK: usize = 4;
+
+/// L_ik = (a_ik - dot(L_i[from..k], L_k[from..k])) / L_kk.
 #[inline]
-fn update_entry(row_i: &mut [f64], done: &[f64], k: usize, from: usize) {
-    let rk = row_start(k);
-    let row_k = &done[rk..rk + k + 1];
+fn update_entry(row_i: &mut [f64], row_k: &[f64], k: usize, from: usize) {
     let s = row_i[k] - dot(&row_i[from..k], &row_k[from..k]);
     row_i[k] = s / row_k[k];
 }
@@ -119,31 +120,44 @@ fn finish_row(row_i: &mut [f64], i: usize, fi: usize) -> Result<(), usize> {
     Ok(())
 }
 
-/// Rows i and i + 1 of the factorisation, rows 0..i being done.
-fn factor_row_pair(a: &mut [f64], i: usize, first: &[usize]) -> Result<(), usize> {
-    let (fi, fj) = (first[i], first[i + 1]);
+/// Rows i..i + count (count <= [`ROW_BLOCK`]) of the factorisation, rows 0..i being done: first
+/// their columns before i, in lockstep, then the block's own triangle row by row.
+fn factor_row_block(a: &mut [f64], i: usize, count: usize, first: &[usize]) -> Result<(), usize> {
     let ri = row_start(i);
-    let (done, rest) = a.split_at_mut(ri);
-    let (row_i, rest) = rest.split_at_mut(i + 1);
-    let row_j = &mut rest[..i + 2];
-    row_i[..fi].fill(0.0);
-    row_j[..fj].fill(0.0);
-    for k in fi.min(fj)..i {
-        if k >= fi {
-            update_entry(row_i, done, k, fi.max(first[k]));
-        }
-        if k >= fj {
-            update_entry(row_j, done, k, fj.max(first[k]));
+    let (done, block) = a.split_at_mut(ri);
+    // Row i + t (t < count) of the block: its first i + t + 1 elements after row i + t - 1.
+    let mut rows: [&mut [f64]; ROW_BLOCK] = Default::default();
+    let mut rest = block;
+    for (t, row) in rows.iter_mut().enumerate().take(count) {
+        let (head, tail) = std::mem::take(&mut rest).split_at_mut(i + t + 1);
+        head[..first[i + t]].fill(0.0);
+        *row = head;
+        rest = tail;
+    }
+    let from_k = first[i..i + count].iter().copied().min().unwrap_or(i);
+    for k in from_k..i {
+        let rk = row_start(k);
+        let row_k = &done[rk..rk + k + 1];
+        for (t, row) in rows.iter_mut().enumerate().take(count) {
+            let f = first[i + t];
+            if k >= f {
+                update_entry(row, row_k, k, f.max(first[k]));
+            }
         }
     }
-    finish_row(row_i, i, fi)?;
-    if i >= fj {
-        // Entry (i + 1, i): row i is now done.
-        let from = fj.max(fi);
-        let s = row_j[i] - dot(&row_j[from..i], &row_i[from..i]);
-        row_j[i] = s / row_i[i];
+    for t in 0..count {
+        let (before, after) = rows.split_at_mut(t);
+        let row = &mut *after[0];
+        let f = first[i + t];
+        for (s, row_k) in before.iter().enumerate() {
+            let k = i + s;
+            if k >= f {
+                update_entry(row, row_k, k, f.max(first[k]));
+            }
+        }
+        finish_row(row, i + t, f)?;
     }
-    finish_row(row_j, i + 1, fj)
+    Ok(())
 }
 
 /// Factors `original` into `work` (same length); if it is not positive definite, retries with
