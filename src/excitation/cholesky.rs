@@ -53,51 +53,126 @@ pub fn envelope(a: &[f64], n: usize, cutoff: f64, first: &mut Vec<usize>) {
     first.clear();
     first.extend((0..n).map(|i| {
         let row = &a[row_start(i)..row_start(i) + i];
-        row.iter().position(|v| v.abs() > cutoff).unwrap_or(i)
+        // Whole chunks are tested without a branch per entry (vectorised); the first chunk that
+        // holds a larger entry is then searched.
+        let mut start = 0;
+        for chunk in row.chunks(ENVELOPE_CHUNK) {
+            if chunk.iter().fold(false, |any, v| any | (v.abs() > cutoff)) {
+                return start + chunk.iter().position(|v| v.abs() > cutoff).unwrap_or(0);
+            }
+            start += chunk.len();
+        }
+        i
     }));
 }
+
+/// The entries [`envelope`] tests at once.
+const ENVELOPE_CHUNK: usize = 8;
 
 /// Envelope (skyline) Cholesky: the leading entries of each row of magnitude `<= cutoff` are set
 /// to zero, then the matrix is factored exactly. L keeps the envelope of A (no fill-in before a
 /// row's first entry), so each dot product runs over the overlap of two envelopes only. With
 /// `cutoff = 0` this is the dense factorisation of `a` itself.
 pub fn factor_skyline(a: &mut [f64], n: usize, cutoff: f64) -> Result<(), usize> {
+    factor_skyline_with(a, n, cutoff, &mut Vec::with_capacity(n))
+}
+
+/// [`factor_skyline`] with the caller's scratch: on return `first` holds the envelope used (row
+/// i of L is zero before column `first[i]`).
+///
+/// Rows are factored [`ROW_BLOCK`] at a time, their entries in lockstep: entry (i, k) is
+/// (a_ik - dot(L_i[from..k], L_k[from..k])) / L_kk, a chain of dependent divisions along the row,
+/// and the rows of a block depend on each other only from the block's first column on, so
+/// interleaving them gives the processor independent chains. Every entry is computed by exactly
+/// the operations, in the order, of the row-by-row Cholesky-Banachiewicz.
+pub fn factor_skyline_with(
+    a: &mut [f64],
+    n: usize,
+    cutoff: f64,
+    first: &mut Vec<usize>,
+) -> Result<(), usize> {
     debug_assert_eq!(a.len(), packed_len(n));
-    let mut first = Vec::with_capacity(n);
-    envelope(a, n, cutoff, &mut first);
-    for i in 0..n {
-        let ri = row_start(i);
-        let fi = first[i];
-        a[ri..ri + fi].fill(0.0);
-        for k in fi..i {
-            let rk = row_start(k);
-            let from = fi.max(first[k]);
-            let (done, row_i) = a.split_at_mut(ri);
-            let row_k = &done[rk..rk + k + 1];
-            let s = row_i[k] - dot(&row_i[from..k], &row_k[from..k]);
-            row_i[k] = s / row_k[k];
+    envelope(a, n, cutoff, first);
+    for i in (0..n).step_by(ROW_BLOCK) {
+        factor_row_block(a, i, ROW_BLOCK.min(n - i), first)?;
+    }
+    Ok(())
+}
+
+/// The rows factored together by [`factor_skyline_with`].
+const ROW_BLOCK: usize = 4;
+
+/// L_ik = (a_ik - dot(L_i[from..k], L_k[from..k])) / L_kk.
+#[inline]
+fn update_entry(row_i: &mut [f64], row_k: &[f64], k: usize, from: usize) {
+    let s = row_i[k] - dot(&row_i[from..k], &row_k[from..k]);
+    row_i[k] = s / row_k[k];
+}
+
+/// The pivot of row i: L_ii = sqrt(a_ii - dot(L_i[fi..i], L_i[fi..i])), or `Err(i)`.
+#[inline]
+fn finish_row(row_i: &mut [f64], i: usize, fi: usize) -> Result<(), usize> {
+    let pivot = row_i[i] - dot(&row_i[fi..i], &row_i[fi..i]);
+    if pivot.is_nan() || pivot <= 0.0 {
+        return Err(i);
+    }
+    row_i[i] = pivot.sqrt();
+    Ok(())
+}
+
+/// Rows i..i + count (count <= [`ROW_BLOCK`]) of the factorisation, rows 0..i being done: first
+/// their columns before i, in lockstep, then the block's own triangle row by row.
+fn factor_row_block(a: &mut [f64], i: usize, count: usize, first: &[usize]) -> Result<(), usize> {
+    let ri = row_start(i);
+    let (done, block) = a.split_at_mut(ri);
+    // Row i + t (t < count) of the block: its first i + t + 1 elements after row i + t - 1.
+    let mut rows: [&mut [f64]; ROW_BLOCK] = Default::default();
+    let mut rest = block;
+    for (t, row) in rows.iter_mut().enumerate().take(count) {
+        let (head, tail) = std::mem::take(&mut rest).split_at_mut(i + t + 1);
+        head[..first[i + t]].fill(0.0);
+        *row = head;
+        rest = tail;
+    }
+    let from_k = first[i..i + count].iter().copied().min().unwrap_or(i);
+    for k in from_k..i {
+        let rk = row_start(k);
+        let row_k = &done[rk..rk + k + 1];
+        for (t, row) in rows.iter_mut().enumerate().take(count) {
+            let f = first[i + t];
+            if k >= f {
+                update_entry(row, row_k, k, f.max(first[k]));
+            }
         }
-        let row_i = &mut a[ri..ri + i + 1];
-        let pivot = row_i[i] - dot(&row_i[fi..i], &row_i[fi..i]);
-        if pivot.is_nan() || pivot <= 0.0 {
-            return Err(i);
+    }
+    for t in 0..count {
+        let (before, after) = rows.split_at_mut(t);
+        let row = &mut *after[0];
+        let f = first[i + t];
+        for (s, row_k) in before.iter().enumerate() {
+            let k = i + s;
+            if k >= f {
+                update_entry(row, row_k, k, f.max(first[k]));
+            }
         }
-        row_i[i] = pivot.sqrt();
+        finish_row(row, i + t, f)?;
     }
     Ok(())
 }
 
 /// Factors `original` into `work` (same length); if it is not positive definite, retries with
 /// each of [`JITTERS`]. Returns the jitter used (0 when none was needed), or the largest jitter
-/// tried when every attempt failed.
+/// tried when every attempt failed. On success `first` holds the envelope of `work` (see
+/// [`factor_skyline_with`]).
 pub fn factor_with_jitter(
     original: &[f64],
     work: &mut [f64],
     n: usize,
     cutoff: f64,
+    first: &mut Vec<usize>,
 ) -> Result<f64, f64> {
     work.copy_from_slice(original);
-    if factor_skyline(work, n, cutoff).is_ok() {
+    if factor_skyline_with(work, n, cutoff, first).is_ok() {
         return Ok(0.0);
     }
     for jitter in JITTERS {
@@ -107,7 +182,7 @@ pub fn factor_with_jitter(
             work[row_start(i) + i] += jitter;
         }
         work.iter_mut().for_each(|x| *x *= scale);
-        if factor_skyline(work, n, cutoff).is_ok() {
+        if factor_skyline_with(work, n, cutoff, first).is_ok() {
             return Ok(jitter);
         }
     }
@@ -123,7 +198,7 @@ pub fn factor_with_jitter(
             work[row_start(i) + i] += jitter;
         }
         work.iter_mut().for_each(|x| *x *= scale);
-        if factor_skyline(work, n, cutoff).is_ok() {
+        if factor_skyline_with(work, n, cutoff, first).is_ok() {
             return Ok(jitter.max(magnitude));
         }
     }
@@ -258,7 +333,7 @@ mod tests {
         let a = vec![1.0; packed_len(n)];
         assert!(factor_in_place(&mut a.clone(), n).is_err());
         let mut work = a.clone();
-        let jitter = factor_with_jitter(&a, &mut work, n, 0.0).unwrap();
+        let jitter = factor_with_jitter(&a, &mut work, n, 0.0, &mut Vec::new()).unwrap();
         assert!(jitter > 0.0);
         // An indefinite matrix (eigenvalues 3 and -1) fails with every jitter; the last resort
         // clips the -1 eigenvalue and reports its magnitude.
@@ -267,7 +342,7 @@ mod tests {
         a[1] = 2.0;
         a[2] = 1.0;
         let mut work = a.clone();
-        let reported = factor_with_jitter(&a, &mut work, 2, 0.0).unwrap();
+        let reported = factor_with_jitter(&a, &mut work, 2, 0.0, &mut Vec::new()).unwrap();
         assert!((reported - 1.0).abs() < 1e-9, "{reported}");
     }
 }
