@@ -7,6 +7,7 @@
 //! Writes are atomic (a temporary file in the same folder, then rename).
 
 mod parameters;
+mod read;
 mod rows;
 
 use std::collections::BTreeMap;
@@ -24,6 +25,9 @@ use parquet::file::properties::WriterProperties;
 
 pub use parameters::{
     LEADING_PARAMETERS, PARAMETER_COLUMNS_KEY, ParameterBlock, ParameterColumn, ParameterValue,
+};
+pub use read::{
+    Cell, ReadTable, batches, is_readable, read_columns, read_rows, read_rows_where, read_table,
 };
 pub use rows::{
     ComfortRow, CriticalWindRow, FragilityRow, OverturningProbabilityRow, PaperComparisonRow,
@@ -477,14 +481,6 @@ enum FileKind {
     Part,
 }
 
-/// Whether a file is a Parquet file with a complete footer (a torn file is not).
-pub fn is_readable(path: &Path) -> bool {
-    File::open(path)
-        .ok()
-        .and_then(|f| parquet::file::reader::SerializedFileReader::new(f).ok())
-        .is_some()
-}
-
 fn write_rows<T: Table>(
     path: &Path,
     rows: &[T],
@@ -660,102 +656,6 @@ fn write_atomically(
     }
 }
 
-/// Files up to this size are read into memory whole by [`batches`].
-const READ_WHOLE_BYTES: u64 = 8 << 20;
-
-/// The record batches of a Parquet file, read lazily.
-pub fn batches(
-    path: &Path,
-) -> Result<impl Iterator<Item = Result<RecordBatch, TableError>> + use<>, TableError> {
-    use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
-    let io = |source| TableError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let file = File::open(path).map_err(io)?;
-    let owned = path.to_path_buf();
-    let parquet = |source| TableError::Parquet {
-        path: owned.clone(),
-        source,
-    };
-    // A small file (a run's part) is read whole, in one call, instead of a read per column
-    // chunk (aggregate reads 7 parts per run); a large one (a sweep table) is streamed.
-    let len = file.metadata().map_err(io)?.len();
-    let reader = if len <= READ_WHOLE_BYTES {
-        let mut bytes = Vec::with_capacity(len as usize);
-        std::io::Read::read_to_end(&mut &file, &mut bytes).map_err(io)?;
-        ParquetRecordBatchReaderBuilder::try_new(bytes::Bytes::from(bytes)).and_then(|b| b.build())
-    } else {
-        ParquetRecordBatchReaderBuilder::try_new(file).and_then(|b| b.build())
-    }
-    .map_err(parquet)?;
-    Ok(reader.map(move |b| {
-        b.map_err(|source| TableError::Arrow {
-            table: owned.display().to_string(),
-            source,
-        })
-    }))
-}
-
-/// The rows of a table file that `keep` accepts (decoded one record batch at a time).
-pub fn read_rows_where<T: Table>(
-    path: &Path,
-    mut keep: impl FnMut(&T) -> bool,
-) -> Result<Vec<T>, TableError> {
-    let mut out = Vec::new();
-    for batch in batches(path)? {
-        out.extend(T::from_batch(&batch?)?.into_iter().filter(|r| keep(r)));
-    }
-    Ok(out)
-}
-
-/// Every row of a table file.
-pub fn read_rows<T: Table>(path: &Path) -> Result<Vec<T>, TableError> {
-    read_rows_where(path, |_| true)
-}
-
-/// A table read back: its Arrow schema, key-value metadata and rows (for tests and tools).
-#[derive(Debug)]
-pub struct ReadTable {
-    /// The record batches.
-    pub batches: Vec<RecordBatch>,
-    /// The key-value metadata.
-    pub metadata: std::collections::BTreeMap<String, String>,
-}
-
-/// Reads a Parquet file.
-pub fn read_table(path: &Path) -> Result<ReadTable, TableError> {
-    use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
-    let pq = |source| TableError::Parquet {
-        path: path.to_path_buf(),
-        source,
-    };
-    let file = File::open(path).map_err(|source| TableError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(pq)?;
-    let metadata = builder
-        .metadata()
-        .file_metadata()
-        .key_value_metadata()
-        .map(|kv| {
-            kv.iter()
-                .map(|k| (k.key.clone(), k.value.clone().unwrap_or_default()))
-                .collect()
-        })
-        .unwrap_or_default();
-    let reader = builder.build().map_err(pq)?;
-    let mut batches = Vec::new();
-    for b in reader {
-        batches.push(b.map_err(|source| TableError::Arrow {
-            table: path.display().to_string(),
-            source,
-        })?);
-    }
-    Ok(ReadTable { batches, metadata })
-}
-
 /// The tables `wvbi aggregate` writes only for a pipeline with `[analysis.wind_management]`.
 pub const WIND_MANAGEMENT_TABLES: [&str; 3] = [
     WindManagementRow::NAME,
@@ -787,50 +687,4 @@ pub fn all_tables() -> Vec<(&'static str, Vec<ColumnDef>)> {
         ),
         (WindRestrictionRow::NAME, WindRestrictionRow::columns()),
     ]
-}
-
-/// One cell of a table read by column name ([`read_columns`]): integers and doubles as numbers.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Cell {
-    /// A null.
-    Null,
-    /// Text.
-    Text(String),
-    /// A double or an integer.
-    Number(f64),
-    /// A boolean.
-    Bool(bool),
-}
-
-/// The named columns of a table file, column by column (`out[k][row]` is column `names[k]`), for
-/// readers that pick columns by name at run time (the paper's claims). A name the file lacks is
-/// a [`TableError::Column`]; a column of another type than the five is one too.
-pub fn read_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<Cell>>, TableError> {
-    let mut out: Vec<Vec<Cell>> = vec![Vec::new(); names.len()];
-    for batch in batches(path)? {
-        let batch = batch?;
-        for (k, name) in names.iter().enumerate() {
-            let column_error = || TableError::Column {
-                table: path.display().to_string(),
-                column: name.to_string(),
-                expected: "a string, double, integer or boolean column",
-            };
-            let a = batch.column_by_name(name).ok_or_else(column_error)?;
-            let cells = None
-                .or_else(|| {
-                    nullable_values::<StringArray, _>(a, |a, i| Cell::Text(a.value(i).into()))
-                })
-                .or_else(|| nullable_values::<Float64Array, _>(a, |a, i| Cell::Number(a.value(i))))
-                .or_else(|| {
-                    nullable_values::<Int64Array, _>(a, |a, i| Cell::Number(a.value(i) as f64))
-                })
-                .or_else(|| {
-                    nullable_values::<UInt64Array, _>(a, |a, i| Cell::Number(a.value(i) as f64))
-                })
-                .or_else(|| nullable_values::<BooleanArray, _>(a, |a, i| Cell::Bool(a.value(i))))
-                .ok_or_else(column_error)?;
-            out[k].extend(cells.into_iter().map(|c| c.unwrap_or(Cell::Null)));
-        }
-    }
-    Ok(out)
 }
