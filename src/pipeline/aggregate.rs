@@ -141,20 +141,28 @@ pub fn aggregate_into(
     let t = std::time::Instant::now();
     // The critical wind curve from the plan's parameters and the safety rows of the ok runs.
     let mut notes = Vec::new();
-    let runs: Vec<RunRow> = table::read_rows(&tables_dir.join("runs.parquet"))?;
-    let ok: std::collections::HashSet<&str> = runs
-        .iter()
-        .filter(|r| r.status == Status::Ok.as_str())
-        .map(|r| r.run_id.as_str())
+    // Only the ids and statuses of the runs (not their rows: 10^5 runs' notes and parameters
+    // would be held for nothing).
+    let columns = table::read_columns(&tables_dir.join("runs.parquet"), &["run_id", "status"])?;
+    let runs: Vec<(&str, &str)> = (columns[0].iter().zip(&columns[1]))
+        .filter_map(|pair| match pair {
+            (table::Cell::Text(id), table::Cell::Text(status)) => {
+                Some((id.as_str(), status.as_str()))
+            }
+            _ => None,
+        })
         .collect();
+    let with_status = |status: Status| -> std::collections::HashSet<&str> {
+        (runs.iter())
+            .filter(|(_, s)| *s == status.as_str())
+            .map(|(id, _)| *id)
+            .collect()
+    };
+    let ok = with_status(Status::Ok);
     // Runs whose vehicle overturns (it cannot stand in the steady wind at the start, or its
     // body rolls past the tip-over angle) have no log, but their outcome is known: the
     // windward wheels are off, LTR = 1 on every axle (counted in any zone).
-    let overturned: std::collections::HashSet<&str> = runs
-        .iter()
-        .filter(|r| r.status == Status::Overturned.as_str())
-        .map(|r| r.run_id.as_str())
-        .collect();
+    let overturned = with_status(Status::Overturned);
     if !overturned.is_empty() {
         notes.push(format!(
             "critical wind: {} run(s) overturn (no static equilibrium at the start, or the body past the tip-over angle) and count with LTR = 1",
