@@ -169,10 +169,21 @@ pub fn aggregate_into(
             overturned.len()
         ));
     }
-    let safety: Vec<SafetyRow> = table::read_rows(&tables_dir.join("safety.parquet"))?;
-    let mut by_run: BTreeMap<&str, Vec<&SafetyRow>> = BTreeMap::new();
-    for s in &safety {
-        by_run.entry(s.run_id.as_str()).or_default().push(s);
+    // Per run, the raw and the stated criterion's values, folded row by row in the file's
+    // order (the same maxima as over the run's rows at once), so that the safety rows of every
+    // run are not held at the same time.
+    let mut values: std::collections::HashMap<String, [Option<f64>; 2]> = Default::default();
+    let combine = |acc: &mut Option<f64>, v: Option<f64>| {
+        if let Some(v) = v {
+            *acc = Some(acc.map_or(v, |a| a.max(v)));
+        }
+    };
+    for batch in table::batches(&tables_dir.join("safety.parquet"))? {
+        for s in SafetyRow::from_batch(&batch?)? {
+            let [raw, stated] = values.entry(s.run_id.clone()).or_default();
+            combine(raw, max_abs_ltr(std::iter::once(&s), "any"));
+            combine(stated, stated_value(std::iter::once(&s)));
+        }
     }
     let criterion = plan.analysis_options(dir).safety;
     let included: std::collections::HashSet<&str> = ids.iter().copied().collect();
@@ -189,13 +200,10 @@ pub fn aggregate_into(
         let (Some(u), Some(v)) = (num(WIND_KEY), num(VEHICLE_KEY)) else {
             continue;
         };
-        let rows: &[&SafetyRow] = if ok.contains(r.run_id.as_str()) {
-            by_run
-                .get(r.run_id.as_str())
-                .map(|v| v.as_slice())
-                .unwrap_or_default()
+        let [raw, stated] = if ok.contains(r.run_id.as_str()) {
+            values.get(&r.run_id).copied().unwrap_or_default()
         } else {
-            &[]
+            [None, None]
         };
         let point = |value: Option<f64>| CurvePoint {
             group_json: r.group_json(),
@@ -210,8 +218,8 @@ pub fn aggregate_into(
             stated_points.push(point(Some(1.0)));
             continue;
         }
-        raw_points.push(point(max_abs_ltr(rows.iter().copied(), "any")));
-        stated_points.push(point(stated_value(rows.iter().copied())));
+        raw_points.push(point(raw));
+        stated_points.push(point(stated));
     }
     let no_ltr = stated_points
         .iter()
