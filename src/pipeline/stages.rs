@@ -23,8 +23,8 @@ use super::{PipelineError, Progress, Stage};
 use crate::analysis::{self, AnalysisOptions, Status, Tables};
 use crate::log::LogReader;
 use crate::log::run::sha256_hex;
-use crate::table::{self, FileContext, RunParameterRow, RunRow};
 use crate::progress::{PhaseSeconds, lap_s};
+use crate::table::{self, FileContext, RunParameterRow, RunRow};
 
 pub use super::plan_file::{
     Marker, PLAN_FORMAT, PlanFile, PlanFileRun, analysis_options, analysis_sha256,
