@@ -120,8 +120,12 @@ fn folder(runs: usize) -> PathBuf {
         .clone()
 }
 
+/// What `wvbi aggregate DIR` does: the sweep tables, then the folder's manifest (which hashes
+/// every file of the folder).
 fn aggregate(dir: &Path) -> pipeline::aggregate::AggregateSummary {
-    pipeline::aggregate::aggregate(dir, false, &NoProgress).unwrap()
+    let summary = pipeline::aggregate::aggregate(dir, false, &NoProgress).unwrap();
+    pipeline::folder::write_manifest(&pipeline::Layout::new(dir)).unwrap();
+    summary
 }
 
 /// Shard 3 of 100 of a complete folder: plan, lock, plan.json scan, the resume scan of its runs
@@ -188,7 +192,7 @@ fn main() {
     }
     for &n in sizes.iter().filter(|&&n| n >= 10_000) {
         let dir = folder(n);
-        let a = measured(&format!("aggregate, {n} synthetic runs"), || {
+        let a = measured(&format!("aggregate + manifest, {n} synthetic runs"), || {
             aggregate(&dir)
         });
         assert_eq!(a.runs, n);

@@ -235,7 +235,18 @@ fn parse_path(field: &str) -> Vec<Segment> {
 /// Writes a file atomically: a temporary file in the same folder, synced, then renamed over the
 /// target, so a crash never leaves a file that looks complete.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    use std::io::Write;
+    write_atomic_streamed(path, false, |w| w.write_all(bytes)).map(|_| ())
+}
+
+/// [`write_atomic`] for content too large to hold: `fill` streams it into the buffered
+/// temporary. With `keep_same`, a target that already holds the same bytes is left untouched
+/// (its modification time too) and the temporary removed. Returns whether the target was
+/// written.
+pub fn write_atomic_streamed(
+    path: &Path,
+    keep_same: bool,
+    fill: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
+) -> std::io::Result<bool> {
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
@@ -246,15 +257,46 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         .unwrap_or_default();
     let tmp = dir.join(format!(".{name}.tmp.{}", std::process::id()));
     let result = (|| {
-        let mut file = std::fs::File::create(&tmp)?;
-        file.write_all(bytes)?;
+        let mut writer = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+        fill(&mut writer)?;
+        let file = writer
+            .into_inner()
+            .map_err(std::io::IntoInnerError::into_error)?;
+        if keep_same && same_content(&tmp, path)? {
+            std::fs::remove_file(&tmp)?;
+            return Ok(false);
+        }
         file.sync_all()?;
-        std::fs::rename(&tmp, path)
+        std::fs::rename(&tmp, path)?;
+        Ok(true)
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
     result
+}
+
+/// Whether two files hold the same bytes (false when `b` does not exist), read in blocks.
+fn same_content(a: &Path, b: &Path) -> std::io::Result<bool> {
+    use std::io::Read;
+    let (Ok(fa), Ok(fb)) = (std::fs::File::open(a), std::fs::File::open(b)) else {
+        return Ok(false);
+    };
+    if fa.metadata()?.len() != fb.metadata()?.len() {
+        return Ok(false);
+    }
+    let (mut ra, mut rb) = (std::io::BufReader::new(fa), std::io::BufReader::new(fb));
+    let (mut ba, mut bb) = (vec![0u8; 1 << 16], vec![0u8; 1 << 16]);
+    loop {
+        let n = ra.read(&mut ba)?;
+        if n == 0 {
+            return Ok(true);
+        }
+        rb.read_exact(&mut bb[..n])?;
+        if ba[..n] != bb[..n] {
+            return Ok(false);
+        }
+    }
 }
 
 #[cfg(test)]

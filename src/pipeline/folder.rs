@@ -222,25 +222,73 @@ pub fn file_entry(dir: &Path, rel: &str) -> Result<ManifestEntry, PipelineError>
     })
 }
 
-/// Writes `DIR/manifest.json` (deterministic: the same files give the same bytes); returns its
-/// path.
+/// Writes `DIR/manifest.json` (deterministic: the same files give the same bytes, and a
+/// manifest that already holds them is left untouched); returns its path.
+///
+/// The manifest is streamed: one file is read and hashed at a time and its entry written, so a
+/// folder of 10^5 runs (about 10^6 files, a manifest of 150 MB) is listed in the memory of
+/// its file names. The bytes are those of `serde_json::to_string_pretty(&Manifest)`.
 pub fn write_manifest(layout: &Layout) -> Result<PathBuf, PipelineError> {
-    let (plan, plan_sha256) = PlanFile::read_with_sha256(layout)?;
-    let files = folder_files(&layout.dir)?
-        .iter()
-        .map(|rel| file_entry(&layout.dir, rel))
-        .collect::<Result<Vec<_>, _>>()?;
-    let manifest = Manifest {
-        format: MANIFEST_FORMAT.into(),
-        pipeline: plan.pipeline,
-        plan_sha256,
-        program_version: crate::PROGRAM_VERSION.into(),
-        files,
+    let (pipeline, plan_sha256) = PlanFile::read_head(layout)?;
+    let rels = folder_files(&layout.dir)?;
+    let failed = std::cell::RefCell::new(None);
+    let manifest = StreamedManifest {
+        format: MANIFEST_FORMAT,
+        pipeline: &pipeline,
+        plan_sha256: &plan_sha256,
+        program_version: crate::PROGRAM_VERSION,
+        files: StreamedEntries {
+            dir: &layout.dir,
+            rels: &rels,
+            failed: &failed,
+        },
     };
     let path = layout.manifest();
-    let text = serde_json::to_string_pretty(&manifest).expect("a manifest serialises");
-    super::stages::write_if_changed(&path, text.as_bytes())?;
+    let written = crate::config::write_atomic_streamed(&path, true, |w| {
+        serde_json::to_writer_pretty(w, &manifest).map_err(std::io::Error::from)
+    });
+    if let Some(e) = failed.into_inner() {
+        return Err(e);
+    }
+    written.map_err(io(&path))?;
     Ok(path)
+}
+
+/// [`Manifest`] with its entries made while it is written (the same field names, so the same
+/// JSON).
+#[derive(Serialize)]
+struct StreamedManifest<'a> {
+    format: &'a str,
+    pipeline: &'a str,
+    plan_sha256: &'a str,
+    program_version: &'a str,
+    files: StreamedEntries<'a>,
+}
+
+/// The files of a [`StreamedManifest`]: each read and hashed as it is serialised; the first
+/// failure is kept in `failed` (serde's error carries only text).
+struct StreamedEntries<'a> {
+    dir: &'a Path,
+    rels: &'a [String],
+    failed: &'a std::cell::RefCell<Option<PipelineError>>,
+}
+
+impl Serialize for StreamedEntries<'_> {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::{Error, SerializeSeq};
+        let mut seq = serializer.serialize_seq(Some(self.rels.len()))?;
+        for rel in self.rels {
+            match file_entry(self.dir, rel) {
+                Ok(entry) => seq.serialize_element(&entry)?,
+                Err(e) => {
+                    let message = e.to_string();
+                    *self.failed.borrow_mut() = Some(e);
+                    return Err(S::Error::custom(message));
+                }
+            }
+        }
+        seq.end()
+    }
 }
 
 /// Reads `DIR/manifest.json`.
@@ -257,4 +305,87 @@ pub fn read_manifest(layout: &Layout) -> Result<Manifest, String> {
         ));
     }
     Ok(m)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::os::unix::fs::MetadataExt;
+
+    /// sha256 of `abc` (FIPS 180-2, appendix B.1) and of the empty string.
+    const SHA256_ABC: &str = "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad";
+    const SHA256_EMPTY: &str = "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855";
+
+    /// A folder with a plan, two files of known hashes, a lock file and a temporary.
+    fn folder() -> (tempfile::TempDir, Layout, String) {
+        let dir = tempfile::tempdir().unwrap();
+        let plan = format!(
+            r#"{{"format": "{}", "pipeline": "demo", "runs": []}}"#,
+            super::super::plan_file::PLAN_FORMAT
+        );
+        std::fs::write(dir.path().join("plan.json"), &plan).unwrap();
+        std::fs::create_dir_all(dir.path().join("parts/r1")).unwrap();
+        std::fs::write(dir.path().join("parts/r1/a.txt"), "abc").unwrap();
+        std::fs::write(dir.path().join("empty"), "").unwrap();
+        std::fs::write(dir.path().join(".wvbi.lock"), "x").unwrap();
+        std::fs::write(dir.path().join("parts/half.tmp"), "x").unwrap();
+        let layout = Layout::new(dir.path());
+        (dir, layout, plan)
+    }
+
+    #[test]
+    fn the_streamed_manifest_is_the_pretty_json_of_every_listed_file() {
+        let (_dir, layout, plan) = folder();
+        let path = write_manifest(&layout).unwrap();
+        let entry = |path: &str, bytes: usize, sha256: &str| ManifestEntry {
+            path: path.into(),
+            bytes: bytes as u64,
+            sha256: sha256.into(),
+        };
+        let expected = Manifest {
+            format: MANIFEST_FORMAT.into(),
+            pipeline: "demo".into(),
+            plan_sha256: sha256_hex(plan.as_bytes()),
+            program_version: crate::PROGRAM_VERSION.into(),
+            files: vec![
+                entry("empty", 0, SHA256_EMPTY),
+                entry("parts/r1/a.txt", 3, SHA256_ABC),
+                file_entry(&layout.dir, "plan.json").unwrap(),
+            ],
+        };
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(text, serde_json::to_string_pretty(&expected).unwrap());
+        assert_eq!(read_manifest(&layout).unwrap(), expected);
+    }
+
+    #[test]
+    fn an_unchanged_manifest_is_left_in_place_and_a_changed_one_replaced() {
+        let (dir, layout, _) = folder();
+        let first = write_manifest(&layout).unwrap();
+        let inode = std::fs::metadata(&first).unwrap().ino();
+        write_manifest(&layout).unwrap();
+        assert_eq!(std::fs::metadata(&first).unwrap().ino(), inode);
+        std::fs::write(dir.path().join("empty"), "abc").unwrap();
+        write_manifest(&layout).unwrap();
+        assert_ne!(std::fs::metadata(&first).unwrap().ino(), inode);
+        let m = read_manifest(&layout).unwrap();
+        assert_eq!(m.files[0].sha256, SHA256_ABC);
+    }
+
+    #[test]
+    fn a_file_that_cannot_be_read_fails_the_manifest_and_keeps_the_old_one() {
+        let (dir, layout, _) = folder();
+        let path = write_manifest(&layout).unwrap();
+        let before = std::fs::read(&path).unwrap();
+        std::os::unix::fs::symlink(dir.path().join("gone"), dir.path().join("parts/link")).unwrap();
+        let err = write_manifest(&layout).unwrap_err().to_string();
+        assert!(err.contains("parts/link"), "{err}");
+        assert_eq!(std::fs::read(&path).unwrap(), before);
+        let left: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.contains(".tmp"))
+            .collect();
+        assert!(left.is_empty(), "{left:?}");
+    }
 }

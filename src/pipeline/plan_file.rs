@@ -149,6 +149,33 @@ impl<'de> Deserialize<'de> for PlanRuns {
     }
 }
 
+/// Reads `DIR/plan.json` as `T` (whose format tag `format` gives), checks the tag, and returns
+/// it with the sha256 of the file's bytes.
+fn read_checked<T: serde::de::DeserializeOwned>(
+    layout: &Layout,
+    format: impl Fn(&T) -> &String,
+) -> Result<(T, String), PipelineError> {
+    let path = layout.plan();
+    let text = std::fs::read_to_string(&path).map_err(|e| PipelineError::Output {
+        dir: layout.dir.clone(),
+        message: format!(
+            "no readable plan.json ({e}): not a wvbi run folder (run `wvbi run` first)"
+        ),
+    })?;
+    let value: T = serde_json::from_str(&text).map_err(|e| PipelineError::Output {
+        dir: layout.dir.clone(),
+        message: format!("plan.json: {e}"),
+    })?;
+    let tag = format(&value);
+    if tag != PLAN_FORMAT {
+        return Err(PipelineError::Output {
+            dir: layout.dir.clone(),
+            message: format!("plan.json has format `{tag}`, this program reads `{PLAN_FORMAT}`"),
+        });
+    }
+    Ok((value, sha256_hex(text.as_bytes())))
+}
+
 /// The format tag of `plan.json`.
 pub const PLAN_FORMAT: &str = "wvbi-plan/2";
 
@@ -160,27 +187,19 @@ impl PlanFile {
 
     /// Reads `DIR/plan.json` and the sha256 of its bytes.
     pub fn read_with_sha256(layout: &Layout) -> Result<(PlanFile, String), PipelineError> {
-        let path = layout.plan();
-        let text = std::fs::read_to_string(&path).map_err(|e| PipelineError::Output {
-            dir: layout.dir.clone(),
-            message: format!(
-                "no readable plan.json ({e}): not a wvbi run folder (run `wvbi run` first)"
-            ),
-        })?;
-        let plan: PlanFile = serde_json::from_str(&text).map_err(|e| PipelineError::Output {
-            dir: layout.dir.clone(),
-            message: format!("plan.json: {e}"),
-        })?;
-        if plan.format != PLAN_FORMAT {
-            return Err(PipelineError::Output {
-                dir: layout.dir.clone(),
-                message: format!(
-                    "plan.json has format `{}`, this program reads `{PLAN_FORMAT}`",
-                    plan.format
-                ),
-            });
+        read_checked(layout, |p: &PlanFile| &p.format)
+    }
+
+    /// The pipeline's name in `DIR/plan.json` and the sha256 of its bytes, without the runs
+    /// (the manifest's header: a plan of 10^5 runs is 80 MB of text, its runs 50 MB more).
+    pub fn read_head(layout: &Layout) -> Result<(String, String), PipelineError> {
+        #[derive(Deserialize)]
+        struct Head {
+            format: String,
+            pipeline: String,
         }
-        Ok((plan, sha256_hex(text.as_bytes())))
+        let (head, sha) = read_checked(layout, |h: &Head| &h.format)?;
+        Ok((head.pipeline, sha))
     }
 
     /// The analysis options of the plan in the folder `dir` (the limit curves are its copies).
