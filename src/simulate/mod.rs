@@ -6,11 +6,13 @@
 //! - [`contact`]: the deck surface under a moving point (element shape functions);
 //! - [`coupled`]: HHT-alpha of the coupled system, direct or modal bridge, Schur complement over
 //!   the tyre forces;
-//! - [`run`]: the crossing, the recorded channels, the log.
+//! - [`run`]: the crossing and the log;
+//! - `record`: the recorded channels and the buffeting force between wind steps.
 
 pub mod contact;
 pub mod coupled;
 pub mod prepare;
+mod record;
 pub mod run;
 pub mod run_config;
 

@@ -23,34 +23,12 @@ use crate::vehicle::{CONTACT_COUNT, DOF_COUNT, RelativeWind, WHEELS, WindLoads, 
 
 use super::coupled::{BridgeBlock, ContactGeometry, Coupled, DirectBlock, ModalBlock, Tyres};
 use super::prepare::{RunModel, config_error};
+use super::record::{Buffeting, Outputs, Records, sidewalk_nodes};
 use super::run_config::{ContactModel, DEFAULT_MODES_BELOW_HZ, RunConfig, Solver};
 use super::{RunSummary, SimulateError};
 
 /// The HHT period error above which a kept mode is reported as under-resolved.
 const PERIOD_ERROR_WARNING: f64 = 0.01;
-
-/// A bridge output point: rows over reduced DOFs of its vertical and lateral displacement.
-struct OutputPoint {
-    vertical: SparseRow,
-    lateral: SparseRow,
-}
-
-/// Recorded full-rate series, entry-major.
-struct Records {
-    sidewalk: Vec<Vec<f64>>,
-    control_acceleration: Vec<Vec<f64>>,
-    control_displacement: Vec<Vec<f64>>,
-    seat: Vec<Vec<f64>>,
-    body: Vec<Vec<f64>>,
-    tyres: Vec<Vec<f64>>,
-    position: Vec<f64>,
-    wind: Vec<Vec<f64>>,
-}
-
-/// `n` empty series with room for `len` samples each.
-fn series(n: usize, len: usize) -> Vec<Vec<f64>> {
-    (0..n).map(|_| Vec::with_capacity(len)).collect()
-}
 
 /// Simulates one run and writes its log, adding the time of each phase to `phases` (also when
 /// it fails); see [`super::simulate_run`].
@@ -333,94 +311,6 @@ fn vehicle_force(
     (f, [rel.speed_mps, rel.yaw_rad])
 }
 
-/// The buffeting force per unit u and w at each wind point, in block coordinates (point-major,
-/// `2 * dim` values per point), when summing them is cheaper than projecting the reduced force
-/// at every wind step (a modal block: its dimension is far below the loaded DOFs, whose count
-/// follows the mesh); `None` for the direct block.
-fn buffeting_columns<B: BridgeBlock>(run: &RunModel, block: &B) -> Option<Vec<f64>> {
-    let w = run.wind.as_ref()?;
-    let (dim, n) = (block.dim(), w.points.len());
-    if dim >= run.model.dof_count() / 2 {
-        return None;
-    }
-    let mut columns = vec![0.0; 2 * dim * n];
-    let mut unit = vec![0.0; n];
-    let zero = vec![0.0; n];
-    let mut reduced = vec![0.0; run.model.dof_count()];
-    for p in 0..n {
-        unit[p] = 1.0;
-        for (k, (u, ww)) in [(&unit, &zero), (&zero, &unit)].into_iter().enumerate() {
-            reduced.fill(0.0);
-            w.aero.add_buffeting_force(u, ww, &mut reduced);
-            let start = (2 * p + k) * dim;
-            block.project_force(&reduced, &mut columns[start..start + dim]);
-        }
-        unit[p] = 0.0;
-    }
-    Some(columns)
-}
-
-/// The buffeting force (block coordinates) at wind step `i`.
-fn buffeting<B: BridgeBlock>(
-    run: &RunModel,
-    block: &B,
-    columns: Option<&[f64]>,
-    i: usize,
-    reduced: &mut [f64],
-) -> Vec<f64> {
-    let dim = block.dim();
-    let mut out = vec![0.0; dim];
-    if let Some(w) = &run.wind {
-        let steps = w.field.grid.steps;
-        let i = i % steps;
-        let n = w.points.len();
-        // The turbulence normal to the deck (the cosine rule): u, or u sin + v cos when skewed.
-        let u: Vec<f64> = match w.mean_wind_axis {
-            None => (0..n).map(|p| w.field.series(Component::U, p)[i]).collect(),
-            Some([ex, ey]) => (0..n)
-                .map(|p| {
-                    ey * w.field.series(Component::U, p)[i]
-                        + ex * w.field.series(Component::V, p)[i]
-                })
-                .collect(),
-        };
-        let ww: Vec<f64> = (0..n).map(|p| w.field.series(Component::W, p)[i]).collect();
-        match columns {
-            Some(columns) => {
-                for (p, pair) in columns.chunks_exact(2 * dim).enumerate() {
-                    let (cu, cw) = pair.split_at(dim);
-                    for ((o, a), b) in out.iter_mut().zip(cu).zip(cw) {
-                        *o += u[p] * a + ww[p] * b;
-                    }
-                }
-            }
-            None => {
-                reduced.fill(0.0);
-                w.aero.add_buffeting_force(&u, &ww, reduced);
-                block.project_force(reduced, &mut out);
-            }
-        }
-    }
-    out
-}
-
-/// The deck path nodes the sidewalk channel records: at most `simulation.sidewalk_spacing_m`
-/// apart along the path (every node of a mesh that fine), so that the output does not follow
-/// the mesh.
-fn sidewalk_nodes(config: &RunConfig, run: &RunModel) -> Vec<usize> {
-    let deck = run.bridge.deck.as_ref().expect("validated deck");
-    let x: Vec<f64> = deck.path.iter().map(|n| run.bridge.nodes[*n].x_m).collect();
-    let stations: Vec<f64> = x.iter().map(|v| v - x[0]).collect();
-    deck.path
-        .iter()
-        .zip(crate::model::wind_points::thin(
-            &stations,
-            config.simulation.sidewalk_spacing_m,
-        ))
-        .filter_map(|(n, keep)| keep.then_some(*n))
-        .collect()
-}
-
 /// The coupled system of a run: the bridge block with the truck's suspension-only matrices and
 /// its tyres as the interaction.
 pub fn coupled_system<B: BridgeBlock>(
@@ -466,178 +356,30 @@ fn integrate<B: BridgeBlock>(
     block: B,
     params: HhtParams,
 ) -> Result<Records, SimulateError> {
-    let tm = &run.truck_model;
     let dt = params.time_step_s;
     let v = run.vehicle_speed_mps;
     let (x_start, x_end) = path_m(run);
     let steps = ((x_end - x_start).abs() / (v * dt)).ceil() as usize;
     let mut coupled = coupled_system(run, block, config.simulation.contact, params)
         .map_err(|e| config_error("simulation", e.to_string()))?;
-    // Outputs.
-    let deck = run.bridge.deck.as_ref().expect("validated deck");
-    let sidewalk_offset = deck.sidewalk_offset_m.unwrap_or(deck.half_width_m);
-    let output_point = |x: f64, e: f64| {
-        let p = run
-            .deck
-            .points(&run.bridge, &run.model, x, &[e])
-            .expect("output points lie on the deck")
-            .remove(0);
-        OutputPoint {
-            vertical: p.vertical,
-            lateral: p.lateral,
-        }
-    };
-    let sidewalk: Vec<OutputPoint> = sidewalk_nodes(config, run)
-        .iter()
-        .map(|n| output_point(run.bridge.nodes[*n].x_m, sidewalk_offset))
-        .collect();
-    let controls: Vec<OutputPoint> = deck
-        .control_points
-        .iter()
-        .map(|c| output_point(c.x_m, c.offset_m))
-        .collect();
-    let block_rows = |points: &[OutputPoint]| -> Vec<[B::Row; 2]> {
-        points
-            .iter()
-            .map(|p| {
-                let mut a = B::Row::default();
-                let mut b = B::Row::default();
-                coupled.bridge.make_row(&p.vertical, &mut a);
-                coupled.bridge.make_row(&p.lateral, &mut b);
-                [a, b]
-            })
-            .collect()
-    };
-    let sidewalk_rows = block_rows(&sidewalk);
-    let control_rows = block_rows(&controls);
-    let static_q = run.wind.as_ref().map(|w| w.static_deflection.clone());
-    let control_static: Vec<[f64; 2]> = controls
-        .iter()
-        .map(|p| match &static_q {
-            Some(q) => [dot(&p.vertical, q), dot(&p.lateral, q)],
-            None => [0.0, 0.0],
-        })
-        .collect();
-    let mut rec = Records {
-        sidewalk: series(2 * sidewalk.len(), steps + 1),
-        control_acceleration: series(2 * controls.len(), steps + 1),
-        control_displacement: series(2 * controls.len(), steps + 1),
-        seat: series(2, steps + 1),
-        body: series(3 * DOF_COUNT, steps + 1),
-        tyres: series(CONTACT_COUNT, steps + 1),
-        position: Vec::with_capacity(steps + 1),
-        wind: series(2, steps + 1),
-    };
+    let outputs = Outputs::new(config, run, &coupled.bridge);
+    let mut rec = Records::new(&outputs, steps + 1);
     // Initial state: the vehicle in static equilibrium on the platform under gravity and the
     // wind at t = 0, the bridge in its static wind equilibrium.
     let mut geometry = ContactGeometry::default();
     contact_geometry(run, x_start, &mut geometry);
     let mut wind_weights = Vec::new();
     let (f_v0, rel0) = vehicle_force(run, x_start, 0.0, &mut wind_weights);
-    // With unilateral contact a wheel whose tyre would pull in that equilibrium starts lifted;
-    // a truck that cannot stand at all is an error (it overturns before the crossing starts).
-    let w0: [f64; CONTACT_COUNT] = geometry.offset_m;
-    let (x0, closed0) = if config.simulation.contact == ContactModel::Unilateral {
-        let (equilibrium, closed) = tm
-            .unilateral_static_response(&f_v0, &w0)
-            .map_err(SimulateError::OverturnedAtStart)?;
-        (equilibrium.displacement, closed)
-    } else {
-        let contact_load = tm.contact.generalized_forces(&w0, &[0.0; CONTACT_COUNT]);
-        let load: [f64; DOF_COUNT] = std::array::from_fn(|j| f_v0[j] + contact_load[j]);
-        (
-            tm.static_response(&load).displacement,
-            [true; CONTACT_COUNT],
-        )
-    };
-    let n_reduced = run.model.dof_count();
-    let mut reduced = vec![0.0; n_reduced];
-    let wind_dt = run.wind.as_ref().map(|w| w.field.grid.dt_s);
-    let mut wind_index = 0usize;
-    let columns = buffeting_columns(run, &coupled.bridge);
-    let columns = columns.as_deref();
-    let mut wind_pair = (
-        buffeting(run, &coupled.bridge, columns, 0, &mut reduced),
-        buffeting(run, &coupled.bridge, columns, 1, &mut reduced),
-    );
-    // The bridge's external force at t (block coordinates) into `out`: the buffeting force,
-    // linear in time between the two cached wind steps around t.
-    let bridge_force_at = |t: f64,
-                           index: &mut usize,
-                           pair: &mut (Vec<f64>, Vec<f64>),
-                           reduced: &mut [f64],
-                           block: &B,
-                           out: &mut [f64]| {
-        let Some(wdt) = wind_dt else {
-            out.fill(0.0);
-            return;
-        };
-        let s = t / wdt;
-        let i = s.floor() as usize;
-        if i != *index {
-            if i == *index + 1 {
-                let next = buffeting(run, block, columns, i + 1, reduced);
-                pair.0 = std::mem::replace(&mut pair.1, next);
-            } else {
-                *pair = (
-                    buffeting(run, block, columns, i, reduced),
-                    buffeting(run, block, columns, i + 1, reduced),
-                );
-            }
-            *index = i;
-        }
-        let th = s - i as f64;
-        for ((o, a), b) in out.iter_mut().zip(&pair.0).zip(&pair.1) {
-            *o = (1.0 - th) * a + th * b;
-        }
-    };
+    let (x0, closed0) = initial_vehicle_state(config, run, &geometry, &f_v0)?;
+    let mut buffeting = Buffeting::new(run, &coupled.bridge);
     let mut f_b_now = vec![0.0; coupled.bridge.dim()];
     let mut f_b_next = f_b_now.clone();
-    bridge_force_at(
-        0.0,
-        &mut wind_index,
-        &mut wind_pair,
-        &mut reduced,
-        &coupled.bridge,
-        &mut f_b_now,
-    );
+    buffeting.force_at(0.0, &coupled.bridge, &mut f_b_now);
     let mut f_v_now = f_v0;
     coupled
         .initialise_with_contacts(x0, &geometry, &f_b_now, &f_v_now, closed0)
         .map_err(|e| config_error("simulation", e.to_string()))?;
-    let record = |rec: &mut Records, c: &Coupled<B>, x_cg: f64, rel: [f64; 2]| {
-        let b = &c.bridge_state;
-        let n = sidewalk_rows.len();
-        for (k, rows) in sidewalk_rows.iter().enumerate() {
-            rec.sidewalk[k].push(c.bridge.row_dot(&rows[0], &b.acceleration));
-            rec.sidewalk[n + k].push(c.bridge.row_dot(&rows[1], &b.acceleration));
-        }
-        let n = control_rows.len();
-        for (k, rows) in control_rows.iter().enumerate() {
-            rec.control_acceleration[k].push(c.bridge.row_dot(&rows[0], &b.acceleration));
-            rec.control_acceleration[n + k].push(c.bridge.row_dot(&rows[1], &b.acceleration));
-            rec.control_displacement[k]
-                .push(control_static[k][0] + c.bridge.row_dot(&rows[0], &b.displacement));
-            rec.control_displacement[n + k]
-                .push(control_static[k][1] + c.bridge.row_dot(&rows[1], &b.displacement));
-        }
-        let vs = &c.vehicle_state;
-        let seat = tm.seat_motion(&vs.acceleration);
-        rec.seat[0].push(seat[0]);
-        rec.seat[1].push(seat[1]);
-        for j in 0..DOF_COUNT {
-            rec.body[j].push(vs.displacement[j]);
-            rec.body[DOF_COUNT + j].push(vs.velocity[j]);
-            rec.body[2 * DOF_COUNT + j].push(vs.acceleration[j]);
-        }
-        for (i, f) in c.tyre_forces_n.iter().enumerate() {
-            rec.tyres[i].push(*f);
-        }
-        rec.position.push(x_cg);
-        rec.wind[0].push(rel[0]);
-        rec.wind[1].push(rel[1]);
-    };
-    record(&mut rec, &coupled, x_start, rel0);
+    outputs.record(&mut rec, &coupled, &run.truck_model, x_start, rel0);
     // The static tip-over angle: the centre of gravity over the leeward wheels.
     let truck_geometry = &run.truck.geometry;
     let tip_rad = (truck_geometry.half_track_m / truck_geometry.cg_height_above_road_m()).atan();
@@ -646,14 +388,7 @@ fn integrate<B: BridgeBlock>(
         let t = step as f64 * dt;
         let x_cg = x_start + run.travel_sign * v * t;
         contact_geometry(run, x_cg, &mut geometry);
-        bridge_force_at(
-            t,
-            &mut wind_index,
-            &mut wind_pair,
-            &mut reduced,
-            &coupled.bridge,
-            &mut f_b_next,
-        );
+        buffeting.force_at(t, &coupled.bridge, &mut f_b_next);
         let (f_v_next, rel) = vehicle_force(run, x_cg, t, &mut wind_weights);
         coupled
             .step(&geometry, (&f_b_now, &f_b_next), (&f_v_now, &f_v_next))
@@ -667,11 +402,38 @@ fn integrate<B: BridgeBlock>(
                 tip_deg: tip_rad.to_degrees(),
             });
         }
-        record(&mut rec, &coupled, x_cg, rel);
+        outputs.record(&mut rec, &coupled, &run.truck_model, x_cg, rel);
         std::mem::swap(&mut f_b_now, &mut f_b_next);
         f_v_now = f_v_next;
     }
     Ok(rec)
+}
+
+/// The vehicle's initial displacement and closed contacts: its static equilibrium on the
+/// platform under `load` (gravity and the wind at t = 0). With unilateral contact a wheel whose
+/// tyre would pull in that equilibrium starts lifted; a truck that cannot stand at all is an
+/// error (it overturns before the crossing starts).
+fn initial_vehicle_state(
+    config: &RunConfig,
+    run: &RunModel,
+    geometry: &ContactGeometry,
+    load: &[f64; DOF_COUNT],
+) -> Result<([f64; DOF_COUNT], [bool; CONTACT_COUNT]), SimulateError> {
+    let tm = &run.truck_model;
+    let w0: [f64; CONTACT_COUNT] = geometry.offset_m;
+    if config.simulation.contact == ContactModel::Unilateral {
+        let (equilibrium, closed) = tm
+            .unilateral_static_response(load, &w0)
+            .map_err(SimulateError::OverturnedAtStart)?;
+        Ok((equilibrium.displacement, closed))
+    } else {
+        let contact_load = tm.contact.generalized_forces(&w0, &[0.0; CONTACT_COUNT]);
+        let total: [f64; DOF_COUNT] = std::array::from_fn(|j| load[j] + contact_load[j]);
+        Ok((
+            tm.static_response(&total).displacement,
+            [true; CONTACT_COUNT],
+        ))
+    }
 }
 
 fn write_log(

@@ -1,0 +1,299 @@
+//! What a run records while it integrates, and the wind force it applies between wind steps:
+//! the bridge's output rows (sidewalk and control points) in block coordinates, the full-rate
+//! series ([`Records`], decimated into the log by `run::write_log`), and the buffeting force,
+//! linear in time between the two cached wind steps around t ([`Buffeting`]).
+
+use crate::excitation::Component;
+use crate::model::field::{SparseRow, dot};
+use crate::vehicle::{DOF_COUNT, TruckModel};
+
+use super::coupled::{BridgeBlock, Coupled};
+use super::prepare::RunModel;
+use super::run_config::RunConfig;
+
+/// A bridge output point: rows over reduced DOFs of its vertical and lateral displacement.
+struct OutputPoint {
+    vertical: SparseRow,
+    lateral: SparseRow,
+}
+
+/// Recorded full-rate series, entry-major.
+pub(super) struct Records {
+    pub sidewalk: Vec<Vec<f64>>,
+    pub control_acceleration: Vec<Vec<f64>>,
+    pub control_displacement: Vec<Vec<f64>>,
+    pub seat: Vec<Vec<f64>>,
+    pub body: Vec<Vec<f64>>,
+    pub tyres: Vec<Vec<f64>>,
+    pub position: Vec<f64>,
+    pub wind: Vec<Vec<f64>>,
+}
+
+/// `n` empty series with room for `len` samples each.
+fn series(n: usize, len: usize) -> Vec<Vec<f64>> {
+    (0..n).map(|_| Vec::with_capacity(len)).collect()
+}
+
+impl Records {
+    /// Empty series for `outputs`, with room for `len` samples each.
+    pub fn new<B: BridgeBlock>(outputs: &Outputs<B>, len: usize) -> Records {
+        Records {
+            sidewalk: series(2 * outputs.sidewalk_rows.len(), len),
+            control_acceleration: series(2 * outputs.control_rows.len(), len),
+            control_displacement: series(2 * outputs.control_rows.len(), len),
+            seat: series(2, len),
+            body: series(3 * DOF_COUNT, len),
+            tyres: series(crate::vehicle::CONTACT_COUNT, len),
+            position: Vec::with_capacity(len),
+            wind: series(2, len),
+        }
+    }
+}
+
+/// The bridge's recorded points as rows of the block: the sidewalk nodes
+/// ([`sidewalk_nodes`], at the sidewalk offset) and the deck's control points, vertical and
+/// lateral each, with the control points' static wind deflection.
+pub(super) struct Outputs<B: BridgeBlock> {
+    sidewalk_rows: Vec<[B::Row; 2]>,
+    control_rows: Vec<[B::Row; 2]>,
+    control_static: Vec<[f64; 2]>,
+}
+
+impl<B: BridgeBlock> Outputs<B> {
+    pub fn new(config: &RunConfig, run: &RunModel, block: &B) -> Outputs<B> {
+        let deck = run.bridge.deck.as_ref().expect("validated deck");
+        let sidewalk_offset = deck.sidewalk_offset_m.unwrap_or(deck.half_width_m);
+        let output_point = |x: f64, e: f64| {
+            let p = run
+                .deck
+                .points(&run.bridge, &run.model, x, &[e])
+                .expect("output points lie on the deck")
+                .remove(0);
+            OutputPoint {
+                vertical: p.vertical,
+                lateral: p.lateral,
+            }
+        };
+        let sidewalk: Vec<OutputPoint> = sidewalk_nodes(config, run)
+            .iter()
+            .map(|n| output_point(run.bridge.nodes[*n].x_m, sidewalk_offset))
+            .collect();
+        let controls: Vec<OutputPoint> = deck
+            .control_points
+            .iter()
+            .map(|c| output_point(c.x_m, c.offset_m))
+            .collect();
+        let block_rows = |points: &[OutputPoint]| -> Vec<[B::Row; 2]> {
+            points
+                .iter()
+                .map(|p| {
+                    let mut a = B::Row::default();
+                    let mut b = B::Row::default();
+                    block.make_row(&p.vertical, &mut a);
+                    block.make_row(&p.lateral, &mut b);
+                    [a, b]
+                })
+                .collect()
+        };
+        let static_q = run.wind.as_ref().map(|w| w.static_deflection.clone());
+        Outputs {
+            sidewalk_rows: block_rows(&sidewalk),
+            control_rows: block_rows(&controls),
+            control_static: controls
+                .iter()
+                .map(|p| match &static_q {
+                    Some(q) => [dot(&p.vertical, q), dot(&p.lateral, q)],
+                    None => [0.0, 0.0],
+                })
+                .collect(),
+        }
+    }
+
+    /// Appends one sample of every series: the bridge's outputs from the state of `c`, the
+    /// seat and body of the vehicle `tm`, the tyre forces, the position and the relative wind.
+    pub fn record(
+        &self,
+        rec: &mut Records,
+        c: &Coupled<B>,
+        tm: &TruckModel,
+        x_cg: f64,
+        rel: [f64; 2],
+    ) {
+        let b = &c.bridge_state;
+        let n = self.sidewalk_rows.len();
+        for (k, rows) in self.sidewalk_rows.iter().enumerate() {
+            rec.sidewalk[k].push(c.bridge.row_dot(&rows[0], &b.acceleration));
+            rec.sidewalk[n + k].push(c.bridge.row_dot(&rows[1], &b.acceleration));
+        }
+        let n = self.control_rows.len();
+        for (k, rows) in self.control_rows.iter().enumerate() {
+            rec.control_acceleration[k].push(c.bridge.row_dot(&rows[0], &b.acceleration));
+            rec.control_acceleration[n + k].push(c.bridge.row_dot(&rows[1], &b.acceleration));
+            rec.control_displacement[k]
+                .push(self.control_static[k][0] + c.bridge.row_dot(&rows[0], &b.displacement));
+            rec.control_displacement[n + k]
+                .push(self.control_static[k][1] + c.bridge.row_dot(&rows[1], &b.displacement));
+        }
+        let vs = &c.vehicle_state;
+        let seat = tm.seat_motion(&vs.acceleration);
+        rec.seat[0].push(seat[0]);
+        rec.seat[1].push(seat[1]);
+        for j in 0..DOF_COUNT {
+            rec.body[j].push(vs.displacement[j]);
+            rec.body[DOF_COUNT + j].push(vs.velocity[j]);
+            rec.body[2 * DOF_COUNT + j].push(vs.acceleration[j]);
+        }
+        for (i, f) in c.tyre_forces_n.iter().enumerate() {
+            rec.tyres[i].push(*f);
+        }
+        rec.position.push(x_cg);
+        rec.wind[0].push(rel[0]);
+        rec.wind[1].push(rel[1]);
+    }
+}
+
+/// The bridge's buffeting force in block coordinates between wind steps: the forces of the two
+/// wind steps around the last time asked for, cached, and linear in time between them.
+pub(super) struct Buffeting<'a> {
+    run: &'a RunModel,
+    /// [`buffeting_columns`].
+    columns: Option<Vec<f64>>,
+    /// The wind step of `pair.0`.
+    index: usize,
+    pair: (Vec<f64>, Vec<f64>),
+    /// Scratch over reduced DOFs.
+    reduced: Vec<f64>,
+}
+
+impl<'a> Buffeting<'a> {
+    pub fn new<B: BridgeBlock>(run: &'a RunModel, block: &B) -> Buffeting<'a> {
+        let mut reduced = vec![0.0; run.model.dof_count()];
+        let columns = buffeting_columns(run, block);
+        let pair = (
+            buffeting(run, block, columns.as_deref(), 0, &mut reduced),
+            buffeting(run, block, columns.as_deref(), 1, &mut reduced),
+        );
+        Buffeting {
+            run,
+            columns,
+            index: 0,
+            pair,
+            reduced,
+        }
+    }
+
+    /// The force at `t` into `out` (zero without wind).
+    pub fn force_at<B: BridgeBlock>(&mut self, t: f64, block: &B, out: &mut [f64]) {
+        let Some(wdt) = self.run.wind.as_ref().map(|w| w.field.grid.dt_s) else {
+            out.fill(0.0);
+            return;
+        };
+        let s = t / wdt;
+        let i = s.floor() as usize;
+        let (run, columns) = (self.run, self.columns.as_deref());
+        if i != self.index {
+            if i == self.index + 1 {
+                let next = buffeting(run, block, columns, i + 1, &mut self.reduced);
+                self.pair.0 = std::mem::replace(&mut self.pair.1, next);
+            } else {
+                self.pair = (
+                    buffeting(run, block, columns, i, &mut self.reduced),
+                    buffeting(run, block, columns, i + 1, &mut self.reduced),
+                );
+            }
+            self.index = i;
+        }
+        let th = s - i as f64;
+        for ((o, a), b) in out.iter_mut().zip(&self.pair.0).zip(&self.pair.1) {
+            *o = (1.0 - th) * a + th * b;
+        }
+    }
+}
+
+/// The buffeting force per unit u and w at each wind point, in block coordinates (point-major,
+/// `2 * dim` values per point), when summing them is cheaper than projecting the reduced force
+/// at every wind step (a modal block: its dimension is far below the loaded DOFs, whose count
+/// follows the mesh); `None` for the direct block.
+fn buffeting_columns<B: BridgeBlock>(run: &RunModel, block: &B) -> Option<Vec<f64>> {
+    let w = run.wind.as_ref()?;
+    let (dim, n) = (block.dim(), w.points.len());
+    if dim >= run.model.dof_count() / 2 {
+        return None;
+    }
+    let mut columns = vec![0.0; 2 * dim * n];
+    let mut unit = vec![0.0; n];
+    let zero = vec![0.0; n];
+    let mut reduced = vec![0.0; run.model.dof_count()];
+    for p in 0..n {
+        unit[p] = 1.0;
+        for (k, (u, ww)) in [(&unit, &zero), (&zero, &unit)].into_iter().enumerate() {
+            reduced.fill(0.0);
+            w.aero.add_buffeting_force(u, ww, &mut reduced);
+            let start = (2 * p + k) * dim;
+            block.project_force(&reduced, &mut columns[start..start + dim]);
+        }
+        unit[p] = 0.0;
+    }
+    Some(columns)
+}
+
+/// The buffeting force (block coordinates) at wind step `i`.
+fn buffeting<B: BridgeBlock>(
+    run: &RunModel,
+    block: &B,
+    columns: Option<&[f64]>,
+    i: usize,
+    reduced: &mut [f64],
+) -> Vec<f64> {
+    let dim = block.dim();
+    let mut out = vec![0.0; dim];
+    if let Some(w) = &run.wind {
+        let steps = w.field.grid.steps;
+        let i = i % steps;
+        let n = w.points.len();
+        // The turbulence normal to the deck (the cosine rule): u, or u sin + v cos when skewed.
+        let u: Vec<f64> = match w.mean_wind_axis {
+            None => (0..n).map(|p| w.field.series(Component::U, p)[i]).collect(),
+            Some([ex, ey]) => (0..n)
+                .map(|p| {
+                    ey * w.field.series(Component::U, p)[i]
+                        + ex * w.field.series(Component::V, p)[i]
+                })
+                .collect(),
+        };
+        let ww: Vec<f64> = (0..n).map(|p| w.field.series(Component::W, p)[i]).collect();
+        match columns {
+            Some(columns) => {
+                for (p, pair) in columns.chunks_exact(2 * dim).enumerate() {
+                    let (cu, cw) = pair.split_at(dim);
+                    for ((o, a), b) in out.iter_mut().zip(cu).zip(cw) {
+                        *o += u[p] * a + ww[p] * b;
+                    }
+                }
+            }
+            None => {
+                reduced.fill(0.0);
+                w.aero.add_buffeting_force(&u, &ww, reduced);
+                block.project_force(reduced, &mut out);
+            }
+        }
+    }
+    out
+}
+
+/// The deck path nodes the sidewalk channel records: at most `simulation.sidewalk_spacing_m`
+/// apart along the path (every node of a mesh that fine), so that the output does not follow
+/// the mesh.
+pub(super) fn sidewalk_nodes(config: &RunConfig, run: &RunModel) -> Vec<usize> {
+    let deck = run.bridge.deck.as_ref().expect("validated deck");
+    let x: Vec<f64> = deck.path.iter().map(|n| run.bridge.nodes[*n].x_m).collect();
+    let stations: Vec<f64> = x.iter().map(|v| v - x[0]).collect();
+    deck.path
+        .iter()
+        .zip(crate::model::wind_points::thin(
+            &stations,
+            config.simulation.sidewalk_spacing_m,
+        ))
+        .filter_map(|(n, keep)| keep.then_some(*n))
+        .collect()
+}
