@@ -6,7 +6,6 @@
 //! SimulationSettings}`, the same types a run's `run.toml` has, so a field path means the same
 //! thing in both (`road.spectrum.class`).
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -14,8 +13,9 @@ use serde::{Deserialize, Serialize};
 use super::PipelineError;
 use super::fleet::{FLEET_KEY, FleetVehicle, LANE_KEY};
 use super::folder::{INPUT_LIMITS_DIR, input_path, limit_curve_texts};
-use super::wind_management::{WindManagementPlan, WindManagementSettings};
-use crate::analysis::SafetySettings;
+pub use super::settings::{AnalysisSettings, BaselineSettings, KeepLogs, OutputSettings};
+use super::sweep_axes::SweepAxes;
+use super::wind_management::WindManagementPlan;
 use crate::config::{ConfigError, SourceFile};
 pub use crate::report::{LtrRun, ReportSettings};
 use crate::simulate::{EmbeddedFile, RoadSettings, SimulationSettings, WindSettings};
@@ -47,141 +47,6 @@ pub const VEHICLE_KEY: &str = "vehicle_speed_kmh";
 pub const SEED_KEY: &str = "seed";
 /// The LTR threshold axis (multiplies the critical wind curve, not the runs).
 pub const THRESHOLD_KEY: &str = "analysis.ltr_threshold";
-
-/// `[baseline]`.
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct BaselineSettings {
-    /// Add the no-wind runs (basic wind speed 0) for every other combination of the sweep.
-    #[serde(default = "yes")]
-    pub no_wind: bool,
-}
-
-impl Default for BaselineSettings {
-    fn default() -> Self {
-        BaselineSettings { no_wind: true }
-    }
-}
-
-fn yes() -> bool {
-    true
-}
-
-/// `[analysis]`: what the analyze and aggregate stages compute (the same for every run).
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct AnalysisSettings {
-    /// Fundamental vertical frequency of the deck, Hz: the vertical peak limit 0.5 sqrt(f0).
-    pub vertical_f0_hz: Option<f64>,
-    /// Multiples of the ISO 2631-2 base curve compared with the control-point bands (Irwin).
-    #[serde(default = "one_list")]
-    pub irwin_multipliers: Vec<f64>,
-    /// Write the `spectra` table.
-    #[serde(default = "yes")]
-    pub spectra: bool,
-    /// Highest frequency in `spectra`, Hz.
-    #[serde(default = "default_spectrum_max_hz")]
-    pub spectrum_max_hz: f64,
-    /// Welch segment length, s.
-    #[serde(default = "default_welch_segment_s")]
-    pub welch_segment_s: f64,
-    /// Third-octave bands analysed, [from, to] Hz.
-    #[serde(default = "default_band_range_hz")]
-    pub band_range_hz: [f64; 2],
-    /// A folder of limit curves (`<name>.csv`) replacing the embedded ones, relative to the
-    /// pipeline file.
-    pub limits_dir: Option<String>,
-    /// Decimate signals logged faster than this, Hz, before the metrics.
-    pub max_rate_hz: Option<f64>,
-    /// The LTR threshold of the critical wind curve (paper: 1.0, the verge of overturning).
-    #[serde(default = "one")]
-    pub ltr_threshold: f64,
-    /// The low quantile of the critical wind speed over seeds (0.05: the 5 % quantile).
-    #[serde(default = "default_quantile")]
-    pub critical_quantile: f64,
-    /// `[analysis.safety]`: the stated overturning criterion (defaults and sources in
-    /// `data/safety/criterion.toml`); after validation its zone is a range of x.
-    #[serde(default)]
-    pub safety: SafetySettings,
-    /// `[analysis.wind_management]`: the wind management plan (`super::wind_management`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub wind_management: Option<WindManagementSettings>,
-}
-
-fn one() -> f64 {
-    1.0
-}
-fn one_list() -> Vec<f64> {
-    vec![1.0]
-}
-fn default_spectrum_max_hz() -> f64 {
-    30.0
-}
-fn default_welch_segment_s() -> f64 {
-    4.0
-}
-fn default_band_range_hz() -> [f64; 2] {
-    [0.5, 80.0]
-}
-fn default_quantile() -> f64 {
-    0.05
-}
-
-impl Default for AnalysisSettings {
-    fn default() -> Self {
-        AnalysisSettings {
-            vertical_f0_hz: None,
-            irwin_multipliers: one_list(),
-            spectra: true,
-            spectrum_max_hz: default_spectrum_max_hz(),
-            welch_segment_s: default_welch_segment_s(),
-            band_range_hz: default_band_range_hz(),
-            limits_dir: None,
-            max_rate_hz: None,
-            ltr_threshold: one(),
-            critical_quantile: default_quantile(),
-            safety: SafetySettings::default(),
-            wind_management: None,
-        }
-    }
-}
-
-/// `[output]`.
-#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct OutputSettings {
-    /// The output folder when `--out` is not given, relative to the current directory
-    /// (default `out/<name>`).
-    pub dir: Option<String>,
-    /// Which run logs stay in `DIR/logs/` once their run is analysed (default all).
-    #[serde(default)]
-    pub keep_logs: KeepLogs,
-}
-
-/// `[output] keep_logs`: the log retention of a sweep. A run is reproducible from its
-/// configuration (`plan.json`, the log's `run.toml`), so a dropped log can be simulated again.
-#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
-#[serde(rename_all = "lowercase")]
-pub enum KeepLogs {
-    /// Keep every log.
-    #[default]
-    All,
-    /// Keep the logs of runs that are not `ok` (failed or partial), for a post-mortem.
-    Failed,
-    /// Keep none: the tables are the result; a log is simulated again when it is needed.
-    None,
-}
-
-impl KeepLogs {
-    /// Whether the log of a run with this `runs` status is kept.
-    pub fn keeps(self, status: &str) -> bool {
-        match self {
-            KeepLogs::All => true,
-            KeepLogs::Failed => status != "ok",
-            KeepLogs::None => false,
-        }
-    }
-}
 
 /// The raw pipeline file.
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -438,30 +303,14 @@ impl Pipeline {
                 field_error(src, overrides, &field, e.inner().message().trim())
             })?
         };
-        let at = |field: &str, message: String| field_error(src, overrides, field, &message);
-        let at_keys = |keys: &[&str], message: String| {
-            let field = keys.join(".");
-            if overrides.iter().any(|o| o.covers(&field)) {
-                return field_error(src, overrides, &field, &message);
-            }
-            PipelineError::Config(ConfigError::Field {
-                path: src.path.clone(),
-                location: src.locate_keys(keys),
-                field: if keys.len() > 1 {
-                    format!("{}.\"{}\"", keys[0], keys[1..].join("\".\""))
-                } else {
-                    field
-                },
-                message,
-            })
-        };
+        let f = Fields { src, overrides };
         if raw.name.trim().is_empty()
             || !raw
                 .name
                 .chars()
                 .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
         {
-            return Err(at(
+            return Err(f.at(
                 "name",
                 format!(
                     "`{}`: expected a non-empty name of letters, digits, `_` and `-` (it names the default output folder)",
@@ -472,152 +321,40 @@ impl Pipeline {
         // The run configurations name the inputs by their place in the run folder, whatever
         // their place here, so that the folder's own pipeline.toml plans the same runs.
         let mut raw = raw;
-        let mut bridge = embed(&base, &raw.bridge).map_err(|m| at("bridge", m))?;
+        let mut bridge = embed(&base, &raw.bridge).map_err(|m| f.at("bridge", m))?;
         let bridge_shown = shown_path(&base, &raw.bridge);
         bridge.file = input_path("bridge", &raw.bridge);
         raw.bridge = bridge.file.clone();
         let (entries, fleet_axis) = super::fleet::entries(raw.vehicle.as_ref(), &mut raw.sweep)
-            .map_err(|(keys, m)| at_keys(&keys, m))?;
+            .map_err(|(keys, m)| f.at_keys(&keys, m))?;
         let mut vehicles = Vec::new();
         for e in &entries {
-            let text = embed(&base, &e.path).map_err(|m| at_keys(&e.keys, m))?.text;
+            let text = embed(&base, &e.path)
+                .map_err(|m| f.at_keys(&e.keys, m))?
+                .text;
             vehicles.push(super::fleet::load(
                 &shown_path(&base, &e.path),
                 text,
                 input_path("vehicle", &e.path),
             )?);
         }
-        super::fleet::check_distinct(&vehicles).map_err(|m| at_keys(&entries[0].keys, m))?;
+        super::fleet::check_distinct(&vehicles).map_err(|m| f.at_keys(&entries[0].keys, m))?;
         let wind = section_table(&raw.wind);
         let road = section_table(&raw.road);
         let simulation = section_table(&raw.simulation);
 
-        // The axes.
-        let mut special: BTreeMap<&str, Vec<toml::Value>> = BTreeMap::new();
-        let mut others: Vec<Axis> = Vec::new();
-        let mut thresholds = vec![raw.analysis.ltr_threshold];
-        for (key, value) in &raw.sweep {
-            let keys = ["sweep", key.as_str()];
-            let values = axis_values(value).map_err(|m| at_keys(&keys, m))?;
-            if values.is_empty() {
-                return Err(at_keys(&keys, "the axis has no values".into()));
-            }
-            match key.as_str() {
-                WIND_KEY | VEHICLE_KEY => {
-                    let mut floats = Vec::new();
-                    for v in &values {
-                        let x = number(v).ok_or_else(|| {
-                            at_keys(&keys, format!("value {v}: expected a number"))
-                        })?;
-                        let ok = if key == WIND_KEY { x >= 0.0 } else { x > 0.0 };
-                        if !x.is_finite() || !ok {
-                            return Err(at_keys(
-                                &keys,
-                                format!(
-                                    "value {x}: expected a finite speed {}",
-                                    if key == WIND_KEY { ">= 0" } else { "> 0" }
-                                ),
-                            ));
-                        }
-                        floats.push(toml::Value::Float(x));
-                    }
-                    special.insert(
-                        if key == WIND_KEY {
-                            WIND_KEY
-                        } else {
-                            VEHICLE_KEY
-                        },
-                        floats,
-                    );
-                }
-                SEED_KEY => {
-                    for v in &values {
-                        if !matches!(v, toml::Value::Integer(i) if *i >= 0) {
-                            return Err(at_keys(
-                                &keys,
-                                format!("value {v}: expected a non-negative integer"),
-                            ));
-                        }
-                    }
-                    special.insert(SEED_KEY, values);
-                }
-                THRESHOLD_KEY => {
-                    thresholds.clear();
-                    for v in &values {
-                        match number(v) {
-                            Some(x) if x.is_finite() && x > 0.0 => thresholds.push(x),
-                            _ => {
-                                return Err(at_keys(
-                                    &keys,
-                                    format!("value {v}: expected a positive LTR threshold"),
-                                ));
-                            }
-                        }
-                    }
-                }
-                _ => {
-                    let (section, rest) = key.split_once('.').unwrap_or((key.as_str(), ""));
-                    let table = match section {
-                        "wind" => &wind,
-                        "road" => &road,
-                        "simulation" => &simulation,
-                        "analysis" => {
-                            return Err(at_keys(
-                                &keys,
-                                "analysis settings apply to every run; only `analysis.ltr_threshold` can be swept (it multiplies the critical wind curve, not the runs)".into(),
-                            ));
-                        }
-                        _ => {
-                            return Err(at_keys(
-                                &keys,
-                                format!(
-                                    "unknown sweep key `{key}`: expected `{WIND_KEY}`, `{VEHICLE_KEY}`, `{SEED_KEY}`, `{THRESHOLD_KEY}`, `{FLEET_KEY}` (the fleet) or a dotted path into [wind], [road] or [simulation] (e.g. `road.spectrum.class`)"
-                                ),
-                            ));
-                        }
-                    };
-                    if rest.is_empty() {
-                        return Err(at_keys(
-                            &keys,
-                            format!("`{key}` is a whole table: sweep one of its fields"),
-                        ));
-                    }
-                    // Every value must make a valid table.
-                    for v in &values {
-                        let mut t = table.clone();
-                        set_dotted(&mut t, rest, v.clone())
-                            .and_then(|()| check_section(section, t))
-                            .map_err(|m| at_keys(&keys, format!("value {v}: {m}")))?;
-                    }
-                    others.push(Axis {
-                        key: key.clone(),
-                        values,
-                    });
-                }
-            }
-        }
-        for required in [WIND_KEY, VEHICLE_KEY] {
-            if !special.contains_key(required) {
-                return Err(at(
-                    "sweep",
-                    format!("the sweep needs a `{required}` axis (a list or {{ from, to, step }})"),
-                ));
-            }
-        }
-        let mut wind_values = special.remove(WIND_KEY).expect("checked");
-        if raw.baseline.no_wind && !wind_values.iter().any(|v| number(v) == Some(0.0)) {
-            wind_values.insert(0, toml::Value::Float(0.0));
-        }
-        check_unique(&wind_values).map_err(|m| at_keys(&["sweep", WIND_KEY], m))?;
-        let vehicle_values = special.remove(VEHICLE_KEY).expect("checked");
-        check_unique(&vehicle_values).map_err(|m| at_keys(&["sweep", VEHICLE_KEY], m))?;
-        let seed_values = special
-            .remove(SEED_KEY)
-            .unwrap_or_else(|| vec![toml::Value::Integer(0)]);
-        check_unique(&seed_values).map_err(|m| at_keys(&["sweep", SEED_KEY], m))?;
-        for a in &others {
-            check_unique(&a.values).map_err(|m| at_keys(&["sweep", &a.key], m))?;
-        }
+        let SweepAxes {
+            wind: wind_values,
+            vehicle: vehicle_values,
+            seed: seed_values,
+            mut others,
+            thresholds,
+        } = super::sweep_axes::parse(
+            &raw.sweep,
+            (raw.analysis.ltr_threshold, raw.baseline.no_wind),
+            [&wind, &road, &simulation],
+            &f,
+        )?;
         super::fleet::check_lanes(
             &bridge,
             &bridge_shown,
@@ -627,7 +364,7 @@ impl Pipeline {
                 .find(|a| a.key == LANE_KEY)
                 .map(|a| a.values.as_slice()),
         )
-        .map_err(|(keys, m)| at_keys(&keys, m))?;
+        .map_err(|(keys, m)| f.at_keys(&keys, m))?;
         if fleet_axis {
             let at = others.partition_point(|a| a.key.as_str() < FLEET_KEY);
             others.insert(
@@ -667,90 +404,9 @@ impl Pipeline {
             values: wind_values,
         });
 
-        let seed_from = match &raw.seed_from {
-            None => vec![SEED_KEY.to_string()],
-            Some(toml::Value::String(s)) if s == "all" => {
-                axes.iter().map(|a| a.key.clone()).collect()
-            }
-            Some(toml::Value::Array(list)) => {
-                let mut keys = Vec::new();
-                for v in list {
-                    let Some(k) = v.as_str().filter(|k| axes.iter().any(|a| a.key == *k)) else {
-                        return Err(at(
-                            "seed_from",
-                            format!(
-                                "{v}: expected a sweep key ({})",
-                                axes.iter()
-                                    .map(|a| format!("`{}`", a.key))
-                                    .collect::<Vec<_>>()
-                                    .join(", ")
-                            ),
-                        ));
-                    };
-                    keys.push(k.to_string());
-                }
-                keys.sort();
-                keys.dedup();
-                keys
-            }
-            Some(v) => {
-                return Err(at(
-                    "seed_from",
-                    format!("{v}: expected \"all\" or a list of sweep keys"),
-                ));
-            }
-        };
-
+        let seed_from = seed_from(raw.seed_from.as_ref(), &axes, &f)?;
+        check_analysis(&raw.analysis, &f)?;
         let a = &raw.analysis;
-        let positive = |x: f64| x.is_finite() && x > 0.0;
-        if let Some(f0) = a.vertical_f0_hz
-            && !positive(f0)
-        {
-            return Err(at(
-                "analysis.vertical_f0_hz",
-                format!("{f0}: expected a positive frequency"),
-            ));
-        }
-        if let Some(r) = a.max_rate_hz
-            && !positive(r)
-        {
-            return Err(at(
-                "analysis.max_rate_hz",
-                format!("{r}: expected a positive rate"),
-            ));
-        }
-        if a.irwin_multipliers.is_empty() || !a.irwin_multipliers.iter().all(|m| positive(*m)) {
-            return Err(at(
-                "analysis.irwin_multipliers",
-                "expected a non-empty list of positive multipliers".into(),
-            ));
-        }
-        if !(positive(a.spectrum_max_hz) && positive(a.welch_segment_s)) {
-            return Err(at(
-                "analysis",
-                "spectrum_max_hz and welch_segment_s must be positive".into(),
-            ));
-        }
-        let [lo, hi] = a.band_range_hz;
-        if !(positive(lo) && hi.is_finite() && hi > lo) {
-            return Err(at(
-                "analysis.band_range_hz",
-                format!("[{lo}, {hi}]: expected 0 < from < to"),
-            ));
-        }
-        if !positive(a.ltr_threshold) {
-            return Err(at(
-                "analysis.ltr_threshold",
-                format!("{}: expected a positive threshold", a.ltr_threshold),
-            ));
-        }
-        if !(a.critical_quantile > 0.0 && a.critical_quantile < 1.0) {
-            return Err(at(
-                "analysis.critical_quantile",
-                format!("{}: expected a level in (0, 1)", a.critical_quantile),
-            ));
-        }
-        a.safety.check().map_err(|(field, m)| at(field, m))?;
         let wind_management = a
             .wind_management
             .as_ref()
@@ -765,25 +421,12 @@ impl Pipeline {
                 )
             })
             .transpose()
-            .map_err(|(field, m)| at(&field, m))?;
+            .map_err(|(field, m)| f.at(&field, m))?;
         let limits_dir = a.limits_dir.as_ref().map(|d| match &base {
             Base::Dir(dir) => dir.join(d),
             Base::Embedded => PathBuf::from(d),
         });
-        for f in &raw.report.formats {
-            if f != "png" && f != "svg" {
-                return Err(at(
-                    "report.formats",
-                    format!("`{f}`: expected `png` or `svg`"),
-                ));
-            }
-        }
-        if !positive(raw.report.vehicle_speed_kmh) {
-            return Err(at(
-                "report.vehicle_speed_kmh",
-                "expected a positive speed".into(),
-            ));
-        }
+        check_report(&raw.report, &f)?;
         let mut inputs = vec![(bridge.file.clone(), bridge.text.clone())];
         inputs.extend(
             vehicles
@@ -791,7 +434,7 @@ impl Pipeline {
                 .map(|v| (v.file.file.clone(), v.file.text.clone())),
         );
         for (name, text) in
-            limit_curve_texts(limits_dir.as_deref()).map_err(|m| at("analysis.limits_dir", m))?
+            limit_curve_texts(limits_dir.as_deref()).map_err(|m| f.at("analysis.limits_dir", m))?
         {
             inputs.push((format!("{INPUT_LIMITS_DIR}/{name}.csv"), text));
         }
@@ -804,7 +447,7 @@ impl Pipeline {
             &super::safety::log_rates_hz(&simulation, &axes),
             &super::safety::vehicle_speeds_kmh(&axes),
         )
-        .map_err(|(field, m)| at(field, m))?;
+        .map_err(|(field, m)| f.at(field, m))?;
         Ok(Pipeline {
             name: raw.name,
             description: raw.description,
@@ -841,6 +484,156 @@ impl Pipeline {
     pub fn run_count(&self) -> usize {
         self.axes.iter().map(|a| a.values.len()).product()
     }
+}
+
+/// Where the fields of a pipeline come from, for its errors: the file, and the `--set`
+/// overrides that may have written a field.
+pub(super) struct Fields<'a> {
+    src: &'a SourceFile,
+    overrides: &'a [Override],
+}
+
+impl Fields<'_> {
+    /// An error in `field` (a dotted path).
+    pub fn at(&self, field: &str, message: String) -> PipelineError {
+        field_error(self.src, self.overrides, field, &message)
+    }
+
+    /// An error in the field of `keys` (keys that may hold dots, quoted in the message).
+    pub fn at_keys(&self, keys: &[&str], message: String) -> PipelineError {
+        let field = keys.join(".");
+        if self.overrides.iter().any(|o| o.covers(&field)) {
+            return field_error(self.src, self.overrides, &field, &message);
+        }
+        PipelineError::Config(ConfigError::Field {
+            path: self.src.path.clone(),
+            location: self.src.locate_keys(keys),
+            field: if keys.len() > 1 {
+                format!("{}.\"{}\"", keys[0], keys[1..].join("\".\""))
+            } else {
+                field
+            },
+            message,
+        })
+    }
+}
+
+/// Finite and positive.
+fn positive(x: f64) -> bool {
+    x.is_finite() && x > 0.0
+}
+
+/// `seed_from`: which sweep keys a run's seed derives from (the seed axis by default, `"all"`, or
+/// a list of the sweep's keys, sorted and deduplicated).
+fn seed_from(
+    value: Option<&toml::Value>,
+    axes: &[Axis],
+    f: &Fields<'_>,
+) -> Result<Vec<String>, PipelineError> {
+    let keys = match value {
+        None => vec![SEED_KEY.to_string()],
+        Some(toml::Value::String(s)) if s == "all" => axes.iter().map(|a| a.key.clone()).collect(),
+        Some(toml::Value::Array(list)) => {
+            let mut keys = Vec::new();
+            for v in list {
+                let Some(k) = v.as_str().filter(|k| axes.iter().any(|a| a.key == *k)) else {
+                    return Err(f.at(
+                        "seed_from",
+                        format!(
+                            "{v}: expected a sweep key ({})",
+                            axes.iter()
+                                .map(|a| format!("`{}`", a.key))
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                    ));
+                };
+                keys.push(k.to_string());
+            }
+            keys.sort();
+            keys.dedup();
+            keys
+        }
+        Some(v) => {
+            return Err(f.at(
+                "seed_from",
+                format!("{v}: expected \"all\" or a list of sweep keys"),
+            ));
+        }
+    };
+    Ok(keys)
+}
+
+/// The `[analysis]` settings that must be positive, in range or consistent.
+fn check_analysis(a: &AnalysisSettings, f: &Fields<'_>) -> Result<(), PipelineError> {
+    if let Some(f0) = a.vertical_f0_hz
+        && !positive(f0)
+    {
+        return Err(f.at(
+            "analysis.vertical_f0_hz",
+            format!("{f0}: expected a positive frequency"),
+        ));
+    }
+    if let Some(r) = a.max_rate_hz
+        && !positive(r)
+    {
+        return Err(f.at(
+            "analysis.max_rate_hz",
+            format!("{r}: expected a positive rate"),
+        ));
+    }
+    if a.irwin_multipliers.is_empty() || !a.irwin_multipliers.iter().all(|m| positive(*m)) {
+        return Err(f.at(
+            "analysis.irwin_multipliers",
+            "expected a non-empty list of positive multipliers".into(),
+        ));
+    }
+    if !(positive(a.spectrum_max_hz) && positive(a.welch_segment_s)) {
+        return Err(f.at(
+            "analysis",
+            "spectrum_max_hz and welch_segment_s must be positive".into(),
+        ));
+    }
+    let [lo, hi] = a.band_range_hz;
+    if !(positive(lo) && hi.is_finite() && hi > lo) {
+        return Err(f.at(
+            "analysis.band_range_hz",
+            format!("[{lo}, {hi}]: expected 0 < from < to"),
+        ));
+    }
+    if !positive(a.ltr_threshold) {
+        return Err(f.at(
+            "analysis.ltr_threshold",
+            format!("{}: expected a positive threshold", a.ltr_threshold),
+        ));
+    }
+    if !(a.critical_quantile > 0.0 && a.critical_quantile < 1.0) {
+        return Err(f.at(
+            "analysis.critical_quantile",
+            format!("{}: expected a level in (0, 1)", a.critical_quantile),
+        ));
+    }
+    a.safety.check().map_err(|(field, m)| f.at(field, m))?;
+    Ok(())
+}
+
+/// The `[report]` settings.
+fn check_report(report: &ReportSettings, f: &Fields<'_>) -> Result<(), PipelineError> {
+    for format in &report.formats {
+        if format != "png" && format != "svg" {
+            return Err(f.at(
+                "report.formats",
+                format!("`{format}`: expected `png` or `svg`"),
+            ));
+        }
+    }
+    if !positive(report.vehicle_speed_kmh) {
+        return Err(f.at(
+            "report.vehicle_speed_kmh",
+            "expected a positive speed".into(),
+        ));
+    }
+    Ok(())
 }
 
 /// A field error in the pipeline: attributed to the `--set` that wrote the field, else located
@@ -986,88 +779,6 @@ pub(crate) fn set_dotted(
     Ok(())
 }
 
-fn number(v: &toml::Value) -> Option<f64> {
-    match v {
-        toml::Value::Float(x) => Some(*x),
-        toml::Value::Integer(i) => Some(*i as f64),
-        _ => None,
-    }
-}
-
-/// Rounds a generated range value to 1e-9 so that `0.1 * 3` reads `0.3`.
-fn tidy(x: f64) -> f64 {
-    let r = (x * 1e9).round() / 1e9;
-    if r == 0.0 { 0.0 } else { r }
-}
-
-/// An axis: a list, or `{ from, to, step }` (inclusive; integers when all three are).
-fn axis_values(value: &toml::Value) -> Result<Vec<toml::Value>, String> {
-    match value {
-        toml::Value::Array(list) => Ok(list.clone()),
-        toml::Value::Table(t) => {
-            for k in t.keys() {
-                if !["from", "to", "step"].contains(&k.as_str()) {
-                    return Err(format!(
-                        "unknown range field `{k}`: expected `from`, `to`, `step`"
-                    ));
-                }
-            }
-            let get = |k: &str| {
-                t.get(k)
-                    .ok_or_else(|| format!("a range needs `{k}`"))
-                    .and_then(|v| {
-                        number(v).ok_or_else(|| format!("`{k}` = {v}: expected a number"))
-                    })
-            };
-            let (from, to, step) = (get("from")?, get("to")?, get("step")?);
-            if !(from.is_finite() && to.is_finite() && step.is_finite() && step > 0.0 && to >= from)
-            {
-                return Err(format!(
-                    "range from {from} to {to} step {step}: expected finite numbers, step > 0, to >= from"
-                ));
-            }
-            let n = ((to - from) / step + 1e-9).floor() as usize;
-            if n > 1_000_000 {
-                return Err(format!(
-                    "range from {from} to {to} step {step}: {n} values is too many"
-                ));
-            }
-            let integers = ["from", "to", "step"]
-                .iter()
-                .all(|k| matches!(t.get(*k), Some(toml::Value::Integer(_))));
-            Ok((0..=n)
-                .map(|i| {
-                    let x = from + i as f64 * step;
-                    if integers {
-                        toml::Value::Integer(x.round() as i64)
-                    } else {
-                        toml::Value::Float(tidy(x))
-                    }
-                })
-                .collect())
-        }
-        v => Err(format!(
-            "{v}: expected a list of values or a range {{ from, to, step }}"
-        )),
-    }
-}
-
-fn check_unique(values: &[toml::Value]) -> Result<(), String> {
-    for (i, v) in values.iter().enumerate() {
-        if values[..i].iter().any(|w| same_value(v, w)) {
-            return Err(format!("value {v} appears twice"));
-        }
-    }
-    Ok(())
-}
-
-fn same_value(a: &toml::Value, b: &toml::Value) -> bool {
-    match (number(a), number(b)) {
-        (Some(x), Some(y)) => x == y,
-        _ => a == b,
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1084,36 +795,5 @@ mod tests {
         assert_eq!(o.keys, ["sweep", "seed"]);
         assert!(o.value.is_table());
         assert!(Override::parse("novalue").is_err());
-    }
-
-    #[test]
-    fn ranges_are_inclusive_and_tidy() {
-        let v =
-            axis_values(
-                &toml::from_str::<toml::Table>("r = { from = 0.1, to = 0.3, step = 0.1 }").unwrap()
-                    ["r"],
-            )
-            .unwrap();
-        assert_eq!(
-            v,
-            vec![
-                toml::Value::Float(0.1),
-                toml::Value::Float(0.2),
-                toml::Value::Float(0.3)
-            ]
-        );
-        let v =
-            axis_values(
-                &toml::from_str::<toml::Table>("r = { from = 5.0, to = 30.0, step = 0.5 }")
-                    .unwrap()["r"],
-            )
-            .unwrap();
-        assert_eq!(v.len(), 51);
-        let v = axis_values(
-            &toml::from_str::<toml::Table>("r = { from = 60, to = 120, step = 10 }").unwrap()["r"],
-        )
-        .unwrap();
-        assert_eq!(v.len(), 7);
-        assert_eq!(v[6], toml::Value::Integer(120));
     }
 }
