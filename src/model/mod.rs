@@ -19,6 +19,7 @@
 pub mod arch;
 pub mod assembly;
 pub mod bridge;
+mod bridge_check;
 pub mod calibrate;
 pub mod classify;
 pub mod element;
