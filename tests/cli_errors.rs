@@ -133,3 +133,24 @@ fn only_matching_no_run_lists_the_values() {
     assert!(err.contains("not a sweep key"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A reader that stops early (`wvbi mesh BRIDGE | head`) ends the program quietly with
+/// success, not with a panic about a broken pipe: the read end is closed before the 132 kB of
+/// JSON (twice a pipe's buffer) are written.
+#[test]
+fn a_closed_stdout_is_not_a_panic() {
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_wvbi"))
+        .args(["mesh", "data/bridges/wild_bridge.toml"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(out.status.success(), "{:?}: {stderr}", out.status);
+    assert!(stderr.is_empty(), "{stderr}");
+}

@@ -39,7 +39,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             "notes": a.notes,
             "elapsed_s": t.elapsed().as_secs_f64(),
         });
-        println!("{}", serde_json::to_string_pretty(&v).expect("json"));
+        outln!("{}", serde_json::to_string_pretty(&v).expect("json"));
     } else {
         eprintln!(
             "wvbi aggregate: {} runs into {} tables in {} ({:.1} s)",

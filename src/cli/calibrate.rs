@@ -30,15 +30,20 @@ pub struct Args {
     pub json: bool,
 }
 
-fn print_pairs(title: &str, pairs: &[Pair]) {
-    println!("{title}");
-    println!(
+fn print_pairs(title: &str, pairs: &[Pair]) -> std::io::Result<()> {
+    outln!("{title}");
+    outln!(
         "  {:>4} {:<10} {:>10} {:>10} {:>8} {:<10}",
-        "mode", "kind", "paper_hz", "model_hz", "error_%", "model_kind"
+        "mode",
+        "kind",
+        "paper_hz",
+        "model_hz",
+        "error_%",
+        "model_kind"
     );
     for (i, p) in pairs.iter().enumerate() {
         match (&p.computed, p.relative_error()) {
-            (Some(c), Some(e)) => println!(
+            (Some(c), Some(e)) => outln!(
                 "  {:>4} {:<10} {:>10.4} {:>10.4} {:>8.2} {:<10} (model mode {})",
                 i + 1,
                 p.target.kind.as_str(),
@@ -48,7 +53,7 @@ fn print_pairs(title: &str, pairs: &[Pair]) {
                 c.kind.as_str(),
                 c.index
             ),
-            _ => println!(
+            _ => outln!(
                 "  {:>4} {:<10} {:>10.4} {:>10} {:>8}",
                 i + 1,
                 p.target.kind.as_str(),
@@ -58,16 +63,23 @@ fn print_pairs(title: &str, pairs: &[Pair]) {
             ),
         }
     }
+    Ok(())
 }
 
-fn print_parameters(parameters: &[ParameterOutcome]) {
-    println!("parameters:");
-    println!(
+fn print_parameters(parameters: &[ParameterOutcome]) -> std::io::Result<()> {
+    outln!("parameters:");
+    outln!(
         "  {:<50} {:>12} {:>12} {:>12} {:>7} {:>12} {:>12}",
-        "path", "nominal", "start", "calibrated", "ratio", "min", "max"
+        "path",
+        "nominal",
+        "start",
+        "calibrated",
+        "ratio",
+        "min",
+        "max"
     );
     for p in parameters {
-        println!(
+        outln!(
             "  {:<50} {:>12.6e} {:>12.6e} {:>12.6e} {:>7.3} {:>12.4e} {:>12.4e}{}",
             p.path,
             p.nominal,
@@ -82,6 +94,7 @@ fn print_parameters(parameters: &[ParameterOutcome]) {
             ))
         );
     }
+    Ok(())
 }
 
 fn pairs_json(pairs: &[Pair]) -> serde_json::Value {
@@ -141,14 +154,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let result = calibrate::calibrate(&source, &targets, params)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&result_json(&result))?);
+        outln!("{}", serde_json::to_string_pretty(&result_json(&result))?);
     } else {
-        print_pairs("before:", &result.before);
-        print_pairs("after:", &result.after);
-        print_parameters(&result.parameters);
-        println!(
+        print_pairs("before:", &result.before)?;
+        print_pairs("after:", &result.after)?;
+        print_parameters(&result.parameters)?;
+        outln!(
             "objective {:.4e} -> {:.4e} in {} evaluations",
-            result.objective_before, result.objective_after, result.evaluations
+            result.objective_before,
+            result.objective_after,
+            result.evaluations
         );
     }
     let at_bounds: Vec<String> = result
@@ -186,7 +201,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         if args.json {
             eprintln!("wrote {}", out.display());
         } else {
-            println!("wrote {}", out.display());
+            outln!("wrote {}", out.display());
         }
     }
     Ok(())

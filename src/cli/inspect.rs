@@ -125,15 +125,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 "name": a.name, "media_type": a.media_type, "size_bytes": a.size, "log_time_ns": a.log_time,
             })).collect::<Vec<_>>(),
         });
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        outln!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
-    println!("{}", args.input.display());
+    outln!("{}", args.input.display());
     if let Some(t) = log.truncation() {
-        println!("warning: {t}");
+        outln!("warning: {t}");
     }
-    println!("log epoch: {epoch_ns} ns since 1970-01-01T00:00:00Z (time_s below counts from it)");
-    println!("\nchannels ({}):", rows.len());
+    outln!("log epoch: {epoch_ns} ns since 1970-01-01T00:00:00Z (time_s below counts from it)");
+    outln!("\nchannels ({}):", rows.len());
     let w = rows.iter().map(|r| r.topic.len()).max().unwrap_or(5).max(5);
     let ws = rows
         .iter()
@@ -141,9 +141,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .max()
         .unwrap_or(6)
         .max(6);
-    println!(
+    outln!(
         "  {:<w$}  {:<ws$}  {:<14}  {:>9}  {:>10}  {:>19}  {:>7}  units",
-        "topic", "schema", "encoding", "messages", "rate_hz", "time_s", "entries"
+        "topic",
+        "schema",
+        "encoding",
+        "messages",
+        "rate_hz",
+        "time_s",
+        "entries"
     );
     for r in &rows {
         let rate = match (r.declared_rate_hz, r.measured_rate_hz) {
@@ -154,7 +160,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let range = r.range_ns.map_or("-".to_string(), |(a, b)| {
             format!("{:.3}..{:.3}", since_s(a), since_s(b))
         });
-        println!(
+        outln!(
             "  {:<w$}  {:<ws$}  {:<14}  {:>9}  {:>10}  {:>19}  {:>7}  {}",
             r.topic,
             r.schema,
@@ -168,22 +174,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         if let (Some(d), Some(m)) = (r.declared_rate_hz, r.measured_rate_hz)
             && ((m - d) / d).abs() > 0.01
         {
-            println!(
+            outln!(
                 "  {:<w$}  note: measured rate {m:.4} Hz differs from the declared {d} Hz",
                 ""
             );
         }
     }
-    println!("\nmetadata ({}):", log.metadata().len());
+    outln!("\nmetadata ({}):", log.metadata().len());
     for m in log.metadata() {
-        println!("  {}", m.name);
+        outln!("  {}", m.name);
         for (k, v) in &m.entries {
-            println!("    {k} = {v}");
+            outln!("    {k} = {v}");
         }
     }
-    println!("\nattachments ({}):", log.attachments().len());
+    outln!("\nattachments ({}):", log.attachments().len());
     for a in log.attachments() {
-        println!("  {}  {}  {} bytes", a.name, a.media_type, a.size);
+        outln!("  {}  {}  {} bytes", a.name, a.media_type, a.size);
     }
     Ok(())
 }

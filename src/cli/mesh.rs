@@ -100,6 +100,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "control_points": d.control_points, "approach_west_length_m": d.approach_west_length_m,
             "approach_east_length_m": d.approach_east_length_m })),
     });
-    println!("{}", serde_json::to_string_pretty(&out)?);
+    outln!("{}", serde_json::to_string_pretty(&out)?);
     Ok(())
 }

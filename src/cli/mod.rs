@@ -5,6 +5,15 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+/// `println!` that returns the write's error instead of panicking (a closed pipe, e.g.
+/// `wvbi mesh BRIDGE | head`, is an error [`main`] ends quietly on, not a panic).
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout().lock(), $($arg)*)?
+    }};
+}
+
 mod aggregate;
 mod analyze;
 mod calibrate;
@@ -60,16 +69,27 @@ enum Command {
     Road(road::Args),
 }
 
-/// Runs the CLI and maps errors to a one-paragraph message and a non-zero exit code.
+/// Runs the CLI and maps errors to a one-paragraph message and a non-zero exit code. A reader
+/// that closed our standard output early (`| head`) ends the program quietly with success, as
+/// it does `cat` and ripgrep: the output it wanted was written.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli.command) {
         Ok(code) => code,
+        Err(error) if is_broken_pipe(&error) => ExitCode::SUCCESS,
         Err(error) => {
             eprintln!("error: {error:#}");
             ExitCode::FAILURE
         }
     }
+}
+
+/// Whether an error comes from writing to a closed pipe.
+fn is_broken_pipe(error: &anyhow::Error) -> bool {
+    error.chain().any(|e| {
+        e.downcast_ref::<std::io::Error>()
+            .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+    })
 }
 
 /// Dispatches one subcommand.

@@ -56,10 +56,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             out["nodes"] = bridge.nodes.iter().map(|n| n.id.clone()).collect();
             out["shape_components"] = serde_json::json!(DOF_NAMES);
         }
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        outln!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
-    println!(
+    outln!(
         "{} ({} nodes, {} members)",
         if bridge.name.is_empty() {
             "bridge"
@@ -69,13 +69,21 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bridge.nodes.len(),
         bridge.members.len()
     );
-    println!(
+    outln!(
         "{:>4} {:>10}  {:<12} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6}",
-        "mode", "freq_hz", "kind", "m_x", "m_y", "m_z", "m_rx", "m_ry", "m_rz"
+        "mode",
+        "freq_hz",
+        "kind",
+        "m_x",
+        "m_y",
+        "m_z",
+        "m_rx",
+        "m_ry",
+        "m_rz"
     );
     for m in &summary {
         let f = &m.effective_mass_fraction;
-        println!(
+        outln!(
             "{:>4} {:>10.4}  {:<12} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.3}",
             m.index,
             m.frequency_hz,

@@ -37,7 +37,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let s = profile.covered(t);
         (s.iter().map(|v| v * v).sum::<f64>() / s.len() as f64).sqrt()
     };
-    println!(
+    outln!(
         "{}: {} samples every {} m from {} m, rms {:.2} / {:.2} mm (band target {:.2} mm), seed {}",
         args.out.display(),
         profile.covered,

@@ -86,9 +86,9 @@ pub fn default_jobs() -> usize {
 }
 
 /// Prints a summary (JSON on stdout, or lines on stderr) and returns the exit code.
-pub fn finish(summary: &SweepSummary, json: bool) -> ExitCode {
+pub fn finish(summary: &SweepSummary, json: bool) -> std::io::Result<ExitCode> {
     if json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(summary).expect("a summary serialises")
         );
@@ -159,11 +159,11 @@ pub fn finish(summary: &SweepSummary, json: bool) -> ExitCode {
             eprintln!("  note: {n}");
         }
     }
-    if summary.failed > 0 {
+    Ok(if summary.failed > 0 {
         ExitCode::from(EXIT_RUNS_FAILED)
     } else {
         ExitCode::SUCCESS
-    }
+    })
 }
 
 /// Runs `wvbi run`.
@@ -190,5 +190,5 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let bars = Bars::new(args.quiet || args.json);
     let summary = wvbi::pipeline::run_sweep(&pipeline, &out, &options, &bars)?;
-    Ok(finish(&summary, args.json))
+    Ok(finish(&summary, args.json)?)
 }

@@ -59,5 +59,5 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let bars = Bars::new(args.quiet || args.json);
     let summary = wvbi::pipeline::simulate_only(&pipeline, &args.out, &options, &bars)?;
-    Ok(finish(&summary, args.json))
+    Ok(finish(&summary, args.json)?)
 }

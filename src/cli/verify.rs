@@ -65,7 +65,7 @@ fn folder(args: &Args) -> anyhow::Result<ExitCode> {
     )?;
     let failed = checks.iter().filter(|c| !c.ok).count();
     if args.json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&checks).expect("checks serialise")
         );

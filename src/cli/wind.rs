@@ -84,7 +84,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     }
     let grid = spec.grid;
-    println!(
+    outln!(
         "{}: {} points x 3 components x {} steps of {} s ({} frequencies up to {:.4} Hz), seed {}",
         args.out.display(),
         spec.point_count(),
