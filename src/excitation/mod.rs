@@ -31,6 +31,7 @@ pub mod mean_wind;
 pub mod road;
 pub mod road_config;
 pub mod spectrum;
+mod time_grid;
 pub mod veers;
 pub mod wind_config;
 
@@ -39,7 +40,8 @@ pub use interpolate::LineInterpolator;
 pub use mean_wind::{MeanWind, TerrainCategory};
 pub use road::{RoadProfile, RoadSpec, RoadSpectrum, TrackCoherence};
 pub use spectrum::{Component, Turbulence};
-pub use veers::{TimeGrid, WindField, WindSpec};
+pub use time_grid::TimeGrid;
+pub use veers::{WindField, WindSpec};
 
 /// The name of the random stream of the wind field (see [`crate::rng::stream`]).
 pub const WIND_STREAM: &str = "wind";
