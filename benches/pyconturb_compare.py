@@ -40,8 +40,9 @@ What differs (none of it changes the work per frequency, except the first item):
   the band-limited variance sum_m S(f_m) df (reference/wind.md section 5).
 - PyConTurb fills the Nyquist bin (a random sign); wvbi leaves it zero.
 - Random phases: numpy's MT19937 (seed 1) against wvbi's ChaCha20 stream "wind".
-- Output: wvbi writes an MCAP log (zstd level 1, u with its mean; 21 MB), PyConTurb's array is
-  saved with `np.save` (uncompressed, 21 MB).
+- Output: wvbi writes an MCAP log (uncompressed chunks, its default: u with its mean, 24 MB with
+  the messages' headers and the indexes), PyConTurb's array is saved with `np.save`
+  (uncompressed, 21 MB).
 `--nf-chunk` is PyConTurb's frequencies per coherence chunk: its default 1 is several times slower
 (reference/wind.md section 5), 64 is the faster setting used for the comparison.
 """

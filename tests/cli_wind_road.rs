@@ -14,13 +14,30 @@ use wvbi::log::LogReader;
 
 /// `wvbi COMMAND CONFIG --out OUT`.
 fn wvbi(command: &str, config: &Path, out: &Path) -> std::process::Output {
+    wvbi_with(command, config, out, &[])
+}
+
+/// `wvbi COMMAND CONFIG --out OUT ARGS...`.
+fn wvbi_with(command: &str, config: &Path, out: &Path, args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_wvbi"))
         .arg(command)
         .arg(config)
         .arg("--out")
         .arg(out)
+        .args(args)
         .output()
         .expect("run wvbi")
+}
+
+/// The compression of every chunk of an MCAP file, from its summary.
+fn chunk_compressions(path: &Path) -> Vec<String> {
+    let bytes = std::fs::read(path).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().expect("a summary");
+    summary
+        .chunk_indexes
+        .iter()
+        .map(|c| c.compression.clone())
+        .collect()
 }
 
 const WIND: &str = "seed = 4\n[time]\ndt_s = 0.05\nsteps = 600\n[mean_wind]\nterrain = \"III\"\n\
@@ -79,6 +96,50 @@ fn wind_log_holds_the_field() {
         let speeds: Vec<f64> = serde_json::from_str(&data.spec.extra["mean_speed_mps"]).unwrap();
         assert_eq!(speeds, field.mean_speed_mps);
     }
+}
+
+/// The field log is uncompressed unless `--zstd-level` asks (the field's floats barely
+/// compress); either way it holds the same messages.
+#[test]
+fn wind_log_is_compressed_only_when_asked() {
+    let dir = tempfile::tempdir().unwrap();
+    let (cfg_path, plain_path) = wind_ok(dir.path(), WIND);
+    let zstd_path = dir.path().join("w-zstd.mcap");
+    let out = wvbi_with("wind", &cfg_path, &zstd_path, &["--zstd-level", "3"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let plain = chunk_compressions(&plain_path);
+    let zstd = chunk_compressions(&zstd_path);
+    assert!(
+        !plain.is_empty() && plain.iter().all(|c| c.is_empty()),
+        "{plain:?}"
+    );
+    assert!(
+        zstd.len() == plain.len() && zstd.iter().all(|c| c == "zstd"),
+        "{zstd:?}"
+    );
+    let (plain, zstd) = (
+        LogReader::open(&plain_path).unwrap(),
+        LogReader::open(&zstd_path).unwrap(),
+    );
+    for topic in ["/wind/field/u", "/wind/field/v", "/wind/field/w"] {
+        let (a, b) = (
+            plain.read_channel(topic).unwrap(),
+            zstd.read_channel(topic).unwrap(),
+        );
+        assert_eq!(a.time_ns, b.time_ns, "{topic}");
+        assert_eq!(a.values, b.values, "{topic}");
+    }
+    // A level zstd does not have is refused by name.
+    let out = wvbi_with("wind", &cfg_path, &zstd_path, &["--zstd-level", "0"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("--zstd-level"),
+        "{err}"
+    );
 }
 
 #[test]

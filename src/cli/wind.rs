@@ -26,6 +26,11 @@ pub struct Args {
     /// writing the log (not counting the waits for a component) and in the whole command.
     #[arg(long)]
     pub timings: bool,
+    /// Compress the log's chunks with zstd at this level. Default: uncompressed, because the
+    /// field's full-mantissa floats shrink by under a tenth while zstd would take about a quarter
+    /// of the command's time (measured on data/wind/line53.toml).
+    #[arg(long, value_name = "LEVEL", value_parser = clap::value_parser!(u32).range(1..=22))]
+    pub zstd_level: Option<u32>,
 }
 
 /// A generated component with its series, fallbacks and generation time (s).
@@ -59,7 +64,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 }
             }
         });
-        write_log(&args.out, &cfg, rx)
+        write_log(&args.out, &cfg, args.zstd_level, rx)
     })
     .with_context(|| {
         format!(
@@ -110,6 +115,7 @@ struct Written {
 fn write_log(
     path: &Path,
     cfg: &WindConfig,
+    zstd_level: Option<u32>,
     components: mpsc::Receiver<Generated>,
 ) -> anyhow::Result<Written> {
     let mut writing = Instant::now();
@@ -131,11 +137,10 @@ fn write_log(
         // The run logs' default epoch: viewers place the field in time the same way.
         log_epoch_ns: wvbi::log::LogEpoch::default().unix_ns(),
     };
-    // Full-mantissa floats barely compress: zstd level 1, and blocks of a minute of field
-    // (chunks of a few hundred kB) rather than the default second.
+    // Blocks of a minute of field (chunks of a few hundred kB) rather than the default second.
     let options = WriterOptions {
         block_duration_ns: 60_000_000_000,
-        zstd_level: 1,
+        zstd_level,
         ..WriterOptions::default()
     };
     let mut log = RunLogWriter::create_with_options(path, &run, &cfg.resolved_toml, options)?;

@@ -17,14 +17,15 @@
 //! ```
 //!
 //! Layout: the `wvbi.run` metadata and the `run.toml` attachment first (so that a truncated log
-//! still has them), then zstd chunks that each hold one channel's messages of one time window
-//! (1 s of simulation time by default). Windows follow each other in time across channels: when
-//! a message falls past the open window, every channel writes its buffered messages as its own
-//! chunk (in the order the channels were added) and the next window opens. A log cut anywhere
-//! therefore keeps every channel up to about one window before the cut, and reading one channel
-//! still decompresses only that channel's chunks. A channel whose buffer reaches 4 MiB within a
-//! window writes it early. The summary carries every index (chunk, message, metadata, attachment,
-//! statistics). zstd runs in the calling thread.
+//! still has them), then chunks (zstd by default, [`WriterOptions::zstd_level`]) that each hold
+//! one channel's messages of one time window (1 s of simulation time by default). Windows follow
+//! each other in time across channels: when a message falls past the open window, every channel
+//! writes its buffered messages as its own chunk (in the order the channels were added) and the
+//! next window opens. A log cut anywhere therefore keeps every channel up to about one window
+//! before the cut, and reading one channel still decompresses only that channel's chunks. A
+//! channel whose buffer reaches 4 MiB within a window writes it early. The summary carries every
+//! index (chunk, message, metadata, attachment, statistics). zstd, when on, runs in the calling
+//! thread.
 //!
 //! Log time = the run's epoch ([`RunMetadata::log_epoch_ns`], see [`super::epoch`]) + the time
 //! given to [`RunLogWriter::write`] (simulation time); the `run.toml` attachment is stamped at
@@ -58,8 +59,9 @@ pub struct WriterOptions {
     pub block_duration_ns: u64,
     /// Uncompressed bytes a channel buffers at most before it writes its block (default 4 MiB).
     pub block_bytes: usize,
-    /// zstd level (default 3).
-    pub zstd_level: u32,
+    /// The zstd level of the chunks (default 3); `None` writes them uncompressed (every MCAP
+    /// reader reads both).
+    pub zstd_level: Option<u32>,
 }
 
 impl Default for WriterOptions {
@@ -67,7 +69,7 @@ impl Default for WriterOptions {
         WriterOptions {
             block_duration_ns: 1_000_000_000,
             block_bytes: 4 << 20,
-            zstd_level: 3,
+            zstd_level: Some(3),
         }
     }
 }
@@ -147,8 +149,8 @@ impl RunLogWriter {
             source,
         };
         let mut mcap = mcap::WriteOptions::new()
-            .compression(Some(mcap::Compression::Zstd))
-            .compression_level(options.zstd_level)
+            .compression(options.zstd_level.map(|_| mcap::Compression::Zstd))
+            .compression_level(options.zstd_level.unwrap_or_default())
             // The sweep parallelises over runs: no zstd worker pool per writer.
             .compression_threads(0)
             // Blocks are flushed by hand; the threshold only splits a block over its cap.
