@@ -9,6 +9,7 @@ pub mod analysis;
 pub mod config;
 pub mod dynamics;
 pub mod excitation;
+pub mod kernels;
 pub mod log;
 pub mod model;
 pub mod pipeline;

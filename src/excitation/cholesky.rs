@@ -20,26 +20,8 @@ pub fn row_start(i: usize) -> usize {
 /// becomes (A + delta I) / (1 + delta), which keeps a unit diagonal unit.
 pub const JITTERS: [f64; 5] = [1e-12, 1e-10, 1e-8, 1e-6, 1e-4];
 
-/// A dot product with four independent accumulators (fixed order, vectorisable).
-#[inline]
-pub fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len());
-    let (a, b) = (&a[..n], &b[..n]);
-    let mut acc = [0.0f64; 4];
-    let mut ca = a.chunks_exact(4);
-    let mut cb = b.chunks_exact(4);
-    for (x, y) in (&mut ca).zip(&mut cb) {
-        acc[0] += x[0] * y[0];
-        acc[1] += x[1] * y[1];
-        acc[2] += x[2] * y[2];
-        acc[3] += x[3] * y[3];
-    }
-    let mut tail = 0.0;
-    for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
-        tail += x * y;
-    }
-    (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
-}
+/// The fixed-order dot product of the factorisation and its users (see [`crate::kernels`]).
+pub use crate::kernels::dot;
 
 /// Factors the packed lower matrix `a` (`n x n`) in place into L with L L^T = A. On failure
 /// returns the row whose pivot was not positive; `a` is then partly overwritten.

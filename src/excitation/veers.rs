@@ -38,6 +38,7 @@ use super::{
     Component, Davenport, ExcitationError, MeanWind, Turbulence, WIND_STREAM, phase_from_u64,
     require_positive,
 };
+use crate::kernels;
 
 /// The number of frequencies per parallel work block (fixed: determinism does not depend on it,
 /// only performance; the recurrence of the coherence restarts at each block).
@@ -408,10 +409,8 @@ fn component_spectrum(
                     if j == 0 || !same_spectrum[j] {
                         amp = (spec.psd(component, j, f) * df / 2.0).sqrt();
                     }
-                    *xj = Complex64::new(
-                        amp * cholesky::dot(row, &cos[skip..=j]),
-                        amp * cholesky::dot(row, &sin[skip..=j]),
-                    );
+                    let [re, im] = kernels::dots(row, [&cos[skip..=j], &sin[skip..=j]]);
+                    *xj = Complex64::new(amp * re, amp * im);
                 }
             }
             Ok(used)

@@ -162,38 +162,56 @@ impl Decimator {
         // record a forward dot product (four accumulators, fixed order: vectorised, the same
         // bytes everywhere); at the ends only the j that index inside the record.
         let reversed: Vec<f64> = self.taps.iter().rev().copied().collect();
-        (0..outputs)
-            .map(|m| {
-                let c = m * self.factor; // centre sample
-                if c >= half && c + half < n {
-                    return dot4(&reversed, &samples[c - half..c + half + 1]);
-                }
-                let j_lo = (c + half + 1).saturating_sub(n);
-                let j_hi = (c + half).min(len - 1);
-                let mut acc = 0.0;
-                for j in j_lo..=j_hi {
-                    acc += self.taps[j] * samples[c + half - j];
-                }
-                acc
-            })
-            .collect()
+        let edge = |m: usize| {
+            let c = m * self.factor; // centre sample
+            let j_lo = (c + half + 1).saturating_sub(n);
+            let j_hi = (c + half).min(len - 1);
+            let mut acc = 0.0;
+            for j in j_lo..=j_hi {
+                acc += self.taps[j] * samples[c + half - j];
+            }
+            acc
+        };
+        let inside = |m: usize| {
+            let c = m * self.factor;
+            c >= half && c + half < n
+        };
+        let window = |m: usize| &samples[m * self.factor - half..m * self.factor + half + 1];
+        let mut out = Vec::with_capacity(outputs);
+        let mut m = 0;
+        while m < outputs {
+            // Four outputs inside the record at once (the same dots, computed together).
+            if m + 3 < outputs && inside(m) && inside(m + 3) {
+                out.extend(dot4_many::<4>(
+                    &reversed,
+                    std::array::from_fn(|i| window(m + i)),
+                ));
+                m += 4;
+            } else {
+                out.push(if inside(m) {
+                    dot4_many(&reversed, [window(m)])[0]
+                } else {
+                    edge(m)
+                });
+                m += 1;
+            }
+        }
+        out
     }
 }
 
-/// A dot product with four accumulators in a fixed order.
-fn dot4(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0f64; 4];
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let tail: f64 = ca
-        .remainder()
-        .iter()
-        .zip(cb.remainder())
-        .map(|(x, y)| x * y)
-        .sum();
-    for (x, y) in ca.zip(cb) {
-        for k in 0..4 {
-            acc[k] += x[k] * y[k];
-        }
-    }
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+/// Dot products of `a` with each of `others` (each as long as `a`), four accumulators in a fixed
+/// order: `(sum0 + sum1) + (sum2 + sum3) + tail`, the tail's products summed in order.
+fn dot4_many<const L: usize>(a: &[f64], others: [&[f64]; L]) -> [f64; L] {
+    let sums = crate::kernels::accumulate4(a, others);
+    let whole = a.len() / 4 * 4;
+    std::array::from_fn(|l| {
+        let tail: f64 = a[whole..]
+            .iter()
+            .zip(&others[l][whole..])
+            .map(|(x, y)| x * y)
+            .sum();
+        let acc = sums[l];
+        (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+    })
 }

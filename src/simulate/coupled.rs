@@ -38,6 +38,7 @@ use nalgebra::{Const, DimMin, SMatrix, SVector};
 use crate::dynamics::{
     DynamicsError, Hht, HhtCoefficients, HhtParams, LinearSystem, State, SystemMatrix, Workspace,
 };
+use crate::kernels;
 use crate::model::assembly::SparseMatrix;
 use crate::model::field::SparseRow;
 use crate::vehicle::{CONTACT_COUNT, DOF_COUNT};
@@ -56,6 +57,14 @@ pub trait BridgeBlock {
     fn make_row(&self, reduced: &[(usize, f64)], out: &mut Self::Row);
     /// row . x for x in block coordinates.
     fn row_dot(&self, row: &Self::Row, x: &[f64]) -> f64;
+    /// [`BridgeBlock::row_dot`] of one row with several x: the same bits, possibly faster.
+    fn row_dots<const L: usize>(&self, row: &Self::Row, xs: [&[f64]; L]) -> [f64; L] {
+        std::array::from_fn(|l| self.row_dot(row, xs[l]))
+    }
+    /// [`BridgeBlock::row_dot`] of several rows with one x: the same bits, possibly faster.
+    fn rows_dot<const L: usize>(&self, rows: [&Self::Row; L], x: &[f64]) -> [f64; L] {
+        std::array::from_fn(|l| self.row_dot(rows[l], x))
+    }
     /// y += scale row^T.
     fn row_axpy(&self, row: &Self::Row, scale: f64, y: &mut [f64]);
     /// out = A^-1 row^T (A the effective matrix), from the row over reduced DOFs.
@@ -268,29 +277,31 @@ impl BridgeBlock for ModalBlock {
         out.clear();
         out.resize(self.dim(), 0.0);
         for &(j, c) in reduced {
-            for (o, p) in out.iter_mut().zip(self.phi_t.col_as_slice(j)) {
-                *o += c * p;
-            }
+            kernels::axpy(out, c, self.phi_t.col_as_slice(j));
         }
     }
 
     fn row_dot(&self, row: &Vec<f64>, x: &[f64]) -> f64 {
         // Four accumulators in a fixed order: vectorised, the same bytes everywhere.
-        crate::excitation::cholesky::dot(row, x)
+        kernels::dot(row, x)
+    }
+
+    fn row_dots<const L: usize>(&self, row: &Vec<f64>, xs: [&[f64]; L]) -> [f64; L] {
+        kernels::dots(row, xs)
+    }
+
+    fn rows_dot<const L: usize>(&self, rows: [&Vec<f64>; L], x: &[f64]) -> [f64; L] {
+        kernels::dots(x, rows.map(|r| &r[..]))
     }
 
     fn row_axpy(&self, row: &Vec<f64>, scale: f64, y: &mut [f64]) {
-        for (o, r) in y.iter_mut().zip(row) {
-            *o += scale * r;
-        }
+        kernels::axpy(y, scale, row);
     }
 
     fn solve_row(&self, reduced: &[(usize, f64)], out: &mut [f64]) {
         out.fill(0.0);
         for &(j, c) in reduced {
-            for (o, z) in out.iter_mut().zip(self.inverse_phi_t.col_as_slice(j)) {
-                *o += c * z;
-            }
+            kernels::axpy(out, c, self.inverse_phi_t.col_as_slice(j));
         }
     }
 
@@ -298,9 +309,7 @@ impl BridgeBlock for ModalBlock {
         out.fill(0.0);
         for (j, f) in reduced.iter().enumerate() {
             if *f != 0.0 {
-                for (o, p) in out.iter_mut().zip(self.phi_t.col_as_slice(j)) {
-                    *o += f * p;
-                }
+                kernels::axpy(out, *f, self.phi_t.col_as_slice(j));
             }
         }
     }
@@ -647,13 +656,18 @@ where
             kd[i] * self.bridge.row_dot(&s.rows[i], x)
                 + cd[i] * self.bridge.row_dot(&s.slope_rows[i], x)
         };
+        let z: [&[f64]; NC] = std::array::from_fn(|k| &s.z[k][..]);
         let mut operator = SMatrix::<f64, NC, NC>::zeros();
         let mut free = SVector::<f64, NC>::zeros();
         for i in 0..NC {
             let q = &self.tyres.selection[i];
             free[i] = f_pred[i] + p_dot(i, y_b) - kd[i] * dot(q, y_v);
+            // p_dot(i, z_k) for every k at once.
+            let along = self.bridge.row_dots(&s.rows[i], z);
+            let slope = self.bridge.row_dots(&s.slope_rows[i], z);
             for k in 0..NC {
-                operator[(i, k)] = p_dot(i, &s.z[k]) + kd[i] * dot(q, &self.vehicle_influence[k]);
+                let p = kd[i] * along[k] + cd[i] * slope[k];
+                operator[(i, k)] = p + kd[i] * dot(q, &self.vehicle_influence[k]);
             }
         }
         // Tyre forces, with the contact set iterated for the unilateral model.

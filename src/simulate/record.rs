@@ -120,19 +120,35 @@ impl<B: BridgeBlock> Outputs<B> {
         rel: [f64; 2],
     ) {
         let b = &c.bridge_state;
+        // Two sidewalk points (four rows) at a time: the same dots, computed together.
         let n = self.sidewalk_rows.len();
-        for (k, rows) in self.sidewalk_rows.iter().enumerate() {
-            rec.sidewalk[k].push(c.bridge.row_dot(&rows[0], &b.acceleration));
-            rec.sidewalk[n + k].push(c.bridge.row_dot(&rows[1], &b.acceleration));
+        let pairs = self.sidewalk_rows.chunks_exact(2);
+        let single = pairs.remainder();
+        for (p, rows) in pairs.enumerate() {
+            let [vertical0, lateral0, vertical1, lateral1] = c.bridge.rows_dot(
+                [&rows[0][0], &rows[0][1], &rows[1][0], &rows[1][1]],
+                &b.acceleration,
+            );
+            let k = 2 * p;
+            rec.sidewalk[k].push(vertical0);
+            rec.sidewalk[n + k].push(lateral0);
+            rec.sidewalk[k + 1].push(vertical1);
+            rec.sidewalk[n + k + 1].push(lateral1);
+        }
+        if let [rows] = single {
+            let [vertical, lateral] = c.bridge.rows_dot([&rows[0], &rows[1]], &b.acceleration);
+            rec.sidewalk[n - 1].push(vertical);
+            rec.sidewalk[2 * n - 1].push(lateral);
         }
         let n = self.control_rows.len();
         for (k, rows) in self.control_rows.iter().enumerate() {
-            rec.control_acceleration[k].push(c.bridge.row_dot(&rows[0], &b.acceleration));
-            rec.control_acceleration[n + k].push(c.bridge.row_dot(&rows[1], &b.acceleration));
-            rec.control_displacement[k]
-                .push(self.control_static[k][0] + c.bridge.row_dot(&rows[0], &b.displacement));
-            rec.control_displacement[n + k]
-                .push(self.control_static[k][1] + c.bridge.row_dot(&rows[1], &b.displacement));
+            let motion = [&b.acceleration[..], &b.displacement[..]];
+            let [a0, u0] = c.bridge.row_dots(&rows[0], motion);
+            let [a1, u1] = c.bridge.row_dots(&rows[1], motion);
+            rec.control_acceleration[k].push(a0);
+            rec.control_acceleration[n + k].push(a1);
+            rec.control_displacement[k].push(self.control_static[k][0] + u0);
+            rec.control_displacement[n + k].push(self.control_static[k][1] + u1);
         }
         let vs = &c.vehicle_state;
         let seat = tm.seat_motion(&vs.acceleration);

@@ -1,0 +1,294 @@
+//! Small dense kernels of the hot loops, several independent results at once, each with exactly
+//! the operations, in the order, of computing it alone: the same bits, whatever the instruction
+//! set the processor offers.
+//!
+//! A single four-accumulator dot product of ~70 terms is bound by the latency of its additions
+//! (each accumulator waits for its previous sum); `L` dot products that share one operand give
+//! the processor `L` times as many independent chains and load the shared operand once.
+//! [`accumulate4`] returns the four partial sums of each, for the caller's own tail and
+//! combination order. On x86_64 it runs with AVX2 when the processor has it (detected once, at
+//! run time) and with SSE2 (the baseline) otherwise; other targets use the plain loop. The lanes
+//! hold separate products and sums, rounded one operation at a time as the scalar loop rounds
+//! them (Rust never fuses a multiply and an add), so every path gives the same bits: the tests
+//! compare them with the scalar loop bit for bit.
+
+/// A dot product with four independent accumulators in a fixed order, over the shorter length:
+/// sum `k` takes the terms `4c + k`, the terms past the last whole chunk of four go into a tail
+/// summed in order, and the result is `(sum0 + sum2) + (sum1 + sum3) + tail`.
+#[inline]
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0f64; 4];
+    let mut ca = a.chunks_exact(4);
+    let mut cb = b.chunks_exact(4);
+    for (x, y) in (&mut ca).zip(&mut cb) {
+        acc[0] += x[0] * y[0];
+        acc[1] += x[1] * y[1];
+        acc[2] += x[2] * y[2];
+        acc[3] += x[3] * y[3];
+    }
+    let mut tail = 0.0;
+    for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
+        tail += x * y;
+    }
+    (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
+}
+
+/// [`dot`] of `shared` with each of `others`, computed together: the same bits as one at a time.
+#[inline]
+pub fn dots<const L: usize>(shared: &[f64], others: [&[f64]; L]) -> [f64; L] {
+    if others.iter().any(|o| o.len() != shared.len()) {
+        return std::array::from_fn(|l| dot(shared, others[l]));
+    }
+    let sums = accumulate4(shared, others);
+    let whole = shared.len() / 4 * 4;
+    std::array::from_fn(|l| {
+        let mut tail = 0.0;
+        for (x, y) in shared[whole..].iter().zip(&others[l][whole..]) {
+            tail += x * y;
+        }
+        let s = sums[l];
+        (s[0] + s[2]) + (s[1] + s[3]) + tail
+    })
+}
+
+/// The four partial sums of each of `L` dot products of `shared` with `others[l]`, over the
+/// first `4 * (n / 4)` terms, `n` the shortest length: sum `k` of lane `l` is
+/// `sum over c of shared[4c + k] * others[l][4c + k]`, added in increasing `c` from `0.0`.
+#[inline]
+pub fn accumulate4<const L: usize>(shared: &[f64], others: [&[f64]; L]) -> [[f64; 4]; L] {
+    let n = others.iter().fold(shared.len(), |n, o| n.min(o.len()));
+    let chunks = n / 4;
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2 (checked above); every pointer read is within the
+            // first 4 * chunks elements of its slice.
+            return unsafe { x86::accumulate4_avx2(shared, others, chunks) };
+        }
+        // SAFETY: SSE2 is part of the x86_64 baseline; reads as above.
+        unsafe { x86::accumulate4_sse2(shared, others, chunks) }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    accumulate4_scalar(shared, others, chunks)
+}
+
+/// The plain loop [`accumulate4`] is defined by (and the other targets' path).
+pub fn accumulate4_scalar<const L: usize>(
+    shared: &[f64],
+    others: [&[f64]; L],
+    chunks: usize,
+) -> [[f64; 4]; L] {
+    let mut acc = [[0.0f64; 4]; L];
+    for c in 0..chunks {
+        let x = &shared[4 * c..4 * c + 4];
+        for (a, o) in acc.iter_mut().zip(&others) {
+            let y = &o[4 * c..4 * c + 4];
+            for k in 0..4 {
+                a[k] += x[k] * y[k];
+            }
+        }
+    }
+    acc
+}
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use std::arch::x86_64::*;
+
+    /// [`super::accumulate4`] in one 256-bit register per lane (sums 0..4).
+    ///
+    /// # Safety
+    /// The processor must have AVX2; every slice must hold at least `4 * chunks` elements.
+    #[target_feature(enable = "avx2")]
+    pub unsafe fn accumulate4_avx2<const L: usize>(
+        shared: &[f64],
+        others: [&[f64]; L],
+        chunks: usize,
+    ) -> [[f64; 4]; L] {
+        let mut acc = [_mm256_setzero_pd(); L];
+        let pointers: [*const f64; L] = std::array::from_fn(|l| others[l].as_ptr());
+        for c in 0..chunks {
+            // SAFETY: 4c + 3 < 4 chunks <= every length (the caller's promise).
+            unsafe {
+                let x = _mm256_loadu_pd(shared.as_ptr().add(4 * c));
+                for l in 0..L {
+                    let y = _mm256_loadu_pd(pointers[l].add(4 * c));
+                    acc[l] = _mm256_add_pd(acc[l], _mm256_mul_pd(x, y));
+                }
+            }
+        }
+        let mut out = [[0.0; 4]; L];
+        for l in 0..L {
+            // SAFETY: `out[l]` holds four f64.
+            unsafe { _mm256_storeu_pd(out[l].as_mut_ptr(), acc[l]) };
+        }
+        out
+    }
+
+    /// [`super::accumulate4`] in two 128-bit registers per lane (sums 0, 1 and 2, 3).
+    ///
+    /// # Safety
+    /// Every slice must hold at least `4 * chunks` elements (SSE2 is x86_64's baseline).
+    pub unsafe fn accumulate4_sse2<const L: usize>(
+        shared: &[f64],
+        others: [&[f64]; L],
+        chunks: usize,
+    ) -> [[f64; 4]; L] {
+        // SAFETY: SSE2 is x86_64's baseline.
+        let (mut low, mut high) = unsafe { ([_mm_setzero_pd(); L], [_mm_setzero_pd(); L]) };
+        let pointers: [*const f64; L] = std::array::from_fn(|l| others[l].as_ptr());
+        for c in 0..chunks {
+            // SAFETY: as above.
+            unsafe {
+                let p = shared.as_ptr().add(4 * c);
+                let (x0, x1) = (_mm_loadu_pd(p), _mm_loadu_pd(p.add(2)));
+                for l in 0..L {
+                    let q = pointers[l].add(4 * c);
+                    low[l] = _mm_add_pd(low[l], _mm_mul_pd(x0, _mm_loadu_pd(q)));
+                    high[l] = _mm_add_pd(high[l], _mm_mul_pd(x1, _mm_loadu_pd(q.add(2))));
+                }
+            }
+        }
+        let mut out = [[0.0; 4]; L];
+        for l in 0..L {
+            // SAFETY: `out[l]` holds four f64.
+            unsafe {
+                _mm_storeu_pd(out[l].as_mut_ptr(), low[l]);
+                _mm_storeu_pd(out[l].as_mut_ptr().add(2), high[l]);
+            }
+        }
+        out
+    }
+}
+
+/// `y[i] += scale * x[i]` over the shorter length (one multiply and one add per element, as the
+/// plain loop), with AVX2 when the processor has it.
+#[inline]
+pub fn axpy(y: &mut [f64], scale: f64, x: &[f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2 (checked above).
+        return unsafe { axpy_avx2(y, scale, x) };
+    }
+    axpy_plain(y, scale, x);
+}
+
+#[inline(always)]
+fn axpy_plain(y: &mut [f64], scale: f64, x: &[f64]) {
+    for (o, v) in y.iter_mut().zip(x) {
+        *o += scale * v;
+    }
+}
+
+/// [`axpy_plain`] compiled for AVX2 (the compiler vectorises it four wide).
+///
+/// # Safety
+/// The processor must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn axpy_avx2(y: &mut [f64], scale: f64, x: &[f64]) {
+    axpy_plain(y, scale, x);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Values spread over many binades with both signs, so that any change in the order or the
+    /// rounding of the sums would show in the bits.
+    fn values(len: usize, seed: u64) -> Vec<f64> {
+        let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+        (0..len)
+            .map(|_| {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                let mantissa = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                mantissa * 2f64.powi((state % 41) as i32 - 20)
+            })
+            .collect()
+    }
+
+    fn bits<const L: usize>(sums: [[f64; 4]; L]) -> Vec<u64> {
+        sums.iter().flatten().map(|v| v.to_bits()).collect()
+    }
+
+    #[test]
+    fn every_path_gives_the_scalar_loops_bits() {
+        for n in [0, 3, 4, 5, 71, 72, 130] {
+            let shared = values(n, 1);
+            let others: Vec<Vec<f64>> = (0..8).map(|l| values(n + l % 3, 10 + l as u64)).collect();
+            let eight: [&[f64]; 8] = std::array::from_fn(|l| &others[l][..]);
+            let chunks = n / 4;
+            let scalar = accumulate4_scalar(&shared, eight, chunks);
+            assert_eq!(bits(accumulate4(&shared, eight)), bits(scalar), "n = {n}");
+            // One lane is the single dot product's own loop.
+            let one = accumulate4(&shared, [eight[3]]);
+            assert_eq!(bits(one), bits([scalar[3]]), "n = {n}");
+            #[cfg(target_arch = "x86_64")]
+            {
+                // SAFETY: SSE2 is x86_64's baseline; lengths >= 4 chunks.
+                let sse2 = unsafe { x86::accumulate4_sse2(&shared, eight, chunks) };
+                assert_eq!(bits(sse2), bits(scalar), "n = {n}");
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: as above, and the processor has AVX2.
+                    let avx2 = unsafe { x86::accumulate4_avx2(&shared, eight, chunks) };
+                    assert_eq!(bits(avx2), bits(scalar), "n = {n}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn dots_are_the_single_dots() {
+        for n in [0, 2, 4, 7, 71] {
+            let shared = values(n, 5);
+            let others: Vec<Vec<f64>> = (0..4).map(|l| values(n, 20 + l as u64)).collect();
+            let four: [&[f64]; 4] = std::array::from_fn(|l| &others[l][..]);
+            let together = dots(&shared, four);
+            for l in 0..4 {
+                assert_eq!(
+                    together[l].to_bits(),
+                    dot(&shared, four[l]).to_bits(),
+                    "n = {n}"
+                );
+                // The product commutes: the shared operand may be either one.
+                assert_eq!(
+                    together[l].to_bits(),
+                    dot(four[l], &shared).to_bits(),
+                    "n = {n}"
+                );
+            }
+        }
+        // Unequal lengths: each its own shorter length, as `dot`.
+        let (a, b, c) = (values(9, 1), values(6, 2), values(9, 3));
+        let two = dots(&a, [&b[..], &c[..]]);
+        assert_eq!(
+            [two[0].to_bits(), two[1].to_bits()],
+            [dot(&a, &b).to_bits(), dot(&a, &c).to_bits()]
+        );
+    }
+
+    #[test]
+    fn the_four_sums_are_the_strided_partial_sums() {
+        // 1..=9 against ones: sums of 1+5, 2+6, 3+7, 4+8; the ninth term is the caller's tail.
+        let shared: Vec<f64> = (1..=9).map(f64::from).collect();
+        let ones = vec![1.0; 9];
+        assert_eq!(accumulate4(&shared, [&ones[..]]), [[6.0, 8.0, 10.0, 12.0]]);
+    }
+
+    #[test]
+    fn axpy_is_the_plain_loop() {
+        let x = values(71, 3);
+        let mut y = values(71, 4);
+        let mut expected = y.clone();
+        for (o, v) in expected.iter_mut().zip(&x) {
+            *o += -1.7 * v;
+        }
+        axpy(&mut y, -1.7, &x);
+        let b = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(b(&y), b(&expected));
+    }
+}
