@@ -68,9 +68,7 @@ impl Factor {
                 x.fill(0.0);
                 for (j, b) in scratch.iter().enumerate() {
                     if *b != 0.0 {
-                        for (xi, aij) in x.iter_mut().zip(inverse.col_as_slice(j)) {
-                            *xi += aij * b;
-                        }
+                        crate::kernels::axpy(x, *b, inverse.col_as_slice(j));
                     }
                 }
             }

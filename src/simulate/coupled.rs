@@ -73,6 +73,41 @@ pub trait BridgeBlock {
     fn project_force(&self, reduced: &[f64], out: &mut [f64]);
 }
 
+/// A shared block (a sweep's runs at one wind speed share their modal block): the block's own
+/// operations.
+impl<T: BridgeBlock> BridgeBlock for std::sync::Arc<T> {
+    type Row = T::Row;
+    type Matrix = T::Matrix;
+
+    fn dim(&self) -> usize {
+        (**self).dim()
+    }
+    fn hht(&self) -> &Hht<T::Matrix> {
+        (**self).hht()
+    }
+    fn make_row(&self, reduced: &[(usize, f64)], out: &mut T::Row) {
+        (**self).make_row(reduced, out)
+    }
+    fn row_dot(&self, row: &T::Row, x: &[f64]) -> f64 {
+        (**self).row_dot(row, x)
+    }
+    fn row_dots<const L: usize>(&self, row: &T::Row, xs: [&[f64]; L]) -> [f64; L] {
+        (**self).row_dots(row, xs)
+    }
+    fn rows_dot<const L: usize>(&self, rows: [&T::Row; L], x: &[f64]) -> [f64; L] {
+        (**self).rows_dot(rows, x)
+    }
+    fn row_axpy(&self, row: &T::Row, scale: f64, y: &mut [f64]) {
+        (**self).row_axpy(row, scale, y)
+    }
+    fn solve_row(&self, reduced: &[(usize, f64)], out: &mut [f64]) {
+        (**self).solve_row(reduced, out)
+    }
+    fn project_force(&self, reduced: &[f64], out: &mut [f64]) {
+        (**self).project_force(reduced, out)
+    }
+}
+
 /// The full finite-element bridge: block coordinates are the reduced DOFs.
 pub struct DirectBlock {
     hht: Hht<SparseMatrix>,

@@ -15,6 +15,7 @@ use std::sync::{Arc, Mutex, OnceLock};
 use crate::dynamics::HhtParams;
 use crate::excitation::{Component, LineInterpolator};
 use crate::log::{ChannelSpec, Reserved, RunLogWriter, RunMetadata, step_time_ns};
+use crate::model::assembly::SparseMatrix;
 use crate::model::field::{SparseRow, dot};
 use crate::model::modal::{self, ModalParams, ModeRequest, Modes};
 use crate::progress::{PhaseSeconds, lap_s};
@@ -126,14 +127,13 @@ pub fn simulate(
                 ));
             }
             solver_name = format!("hht-alpha/modal({} modes to {top:.2} Hz)", freqs.len());
-            let block = ModalBlock::new(
-                &modes.shapes,
-                &modes.eigenvalues,
+            let block = cached_block(
+                modes_key(config, request),
+                &modes,
                 rayleigh,
                 aeroelastic,
                 params,
-            )
-            .map_err(|e| config_error("simulation", e.to_string()))?;
+            )?;
             phases.modal_setup += lap_s(&mut clock);
             integrate(config, &run, block, params)
         }
@@ -166,12 +166,9 @@ fn cached_modes(
     run: &RunModel,
     request: ModeRequest,
 ) -> Result<Arc<Modes>, SimulateError> {
-    type Cache = Mutex<HashMap<(String, String), Arc<Modes>>>;
+    type Cache = Mutex<HashMap<String, Arc<Modes>>>;
     static CACHE: OnceLock<Cache> = OnceLock::new();
-    let key = (
-        crate::log::run::sha256_hex(config.bridge.text.as_bytes()),
-        format!("{request:?}"),
-    );
+    let key = modes_key(config, request);
     let cache = CACHE.get_or_init(Default::default);
     if let Some(m) = cache.lock().expect("not poisoned").get(&key) {
         return Ok(m.clone());
@@ -188,6 +185,82 @@ fn cached_modes(
     }
     guard.insert(key, modes.clone());
     Ok(modes)
+}
+
+/// What the modes of a run depend on: its bridge text and the modes asked for.
+fn modes_key(config: &RunConfig, request: ModeRequest) -> String {
+    format!(
+        "{} {request:?}",
+        crate::log::run::sha256_hex(config.bridge.text.as_bytes())
+    )
+}
+
+/// The modal block of a run, built once per process for each set of inputs (a sweep's runs at
+/// one wind speed share their aeroelastic matrices, whatever the vehicle's speed): the same
+/// numbers as building it again. The key holds every input bit for bit: the modes' key, the
+/// Rayleigh coefficients, the integrator's parameters and the aeroelastic matrices' entries.
+fn cached_block(
+    modes_key: String,
+    modes: &Modes,
+    rayleigh: (f64, f64),
+    aeroelastic: Option<(&SparseMatrix, &SparseMatrix)>,
+    params: HhtParams,
+) -> Result<Arc<ModalBlock>, SimulateError> {
+    type Cache = Mutex<HashMap<(String, [u8; 32]), Arc<ModalBlock>>>;
+    static CACHE: OnceLock<Cache> = OnceLock::new();
+    let key = (
+        modes_key,
+        block_inputs_sha256(rayleigh, aeroelastic, params),
+    );
+    let cache = CACHE.get_or_init(Default::default);
+    if let Some(block) = cache.lock().expect("not poisoned").get(&key) {
+        return Ok(block.clone());
+    }
+    let block = ModalBlock::new(
+        &modes.shapes,
+        &modes.eigenvalues,
+        rayleigh,
+        aeroelastic,
+        params,
+    )
+    .map_err(|e| config_error("simulation", e.to_string()))?;
+    let block = Arc::new(block);
+    let mut guard = cache.lock().expect("not poisoned");
+    // A sweep runs its wind speeds in order: a few blocks in use at once (one per worker).
+    if guard.len() >= 8 {
+        guard.clear();
+    }
+    guard.insert(key, block.clone());
+    Ok(block)
+}
+
+/// sha256 of the modal block's inputs besides its modes, bit for bit: the Rayleigh
+/// coefficients, the integrator's parameters and the aeroelastic matrices (their shapes, entry
+/// positions and values).
+fn block_inputs_sha256(
+    rayleigh: (f64, f64),
+    aeroelastic: Option<(&SparseMatrix, &SparseMatrix)>,
+    params: HhtParams,
+) -> [u8; 32] {
+    use sha2::{Digest, Sha256};
+    let mut hash = Sha256::new();
+    for v in [rayleigh.0, rayleigh.1, params.alpha, params.time_step_s] {
+        hash.update(v.to_bits().to_le_bytes());
+    }
+    hash.update([u8::from(aeroelastic.is_some())]);
+    for matrix in aeroelastic.iter().flat_map(|(c, k)| [*c, *k]) {
+        hash.update((matrix.nrows() as u64).to_le_bytes());
+        hash.update((matrix.ncols() as u64).to_le_bytes());
+        for col in 0..matrix.ncols() {
+            let rows = matrix.row_idx_of_col_raw(col);
+            hash.update((rows.len() as u64).to_le_bytes());
+            for (r, v) in rows.iter().zip(matrix.val_of_col(col)) {
+                hash.update((*r as u64).to_le_bytes());
+                hash.update(v.to_bits().to_le_bytes());
+            }
+        }
+    }
+    hash.finalize().into()
 }
 
 /// The vehicle's path: CG start and end, m (eastbound: the rear axle at the west end to the
@@ -584,4 +657,63 @@ fn write_log(
     }
     log.finish().map_err(log_error)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use faer::sparse::Triplet;
+
+    use super::*;
+
+    fn matrix(entries: &[(usize, usize, f64)]) -> SparseMatrix {
+        let triplets: Vec<_> = entries
+            .iter()
+            .map(|&(r, c, v)| Triplet::new(r, c, v))
+            .collect();
+        SparseMatrix::try_new_from_triplets(3, 3, &triplets).unwrap()
+    }
+
+    /// The modal block cache is keyed by every input bit: equal inputs share a block, and any
+    /// change (one bit of one value, an entry moved, the wind on or off) makes another.
+    #[test]
+    fn the_block_key_changes_with_every_input() {
+        let params = HhtParams::default();
+        let rayleigh = (0.1, 0.002);
+        let c = matrix(&[(0, 0, 1.5), (2, 1, -0.25)]);
+        let k = matrix(&[(1, 1, 3.0)]);
+        let key = |rayleigh, aero: Option<(&SparseMatrix, &SparseMatrix)>, params| {
+            block_inputs_sha256(rayleigh, aero, params)
+        };
+        let base = key(rayleigh, Some((&c, &k)), params);
+        let (c2, k2) = (c.clone(), matrix(&[(1, 1, 3.0)]));
+        assert_eq!(base, key(rayleigh, Some((&c2, &k2)), params));
+        let next = |x: f64| f64::from_bits(x.to_bits() + 1);
+        let changed = [
+            key((next(0.1), 0.002), Some((&c, &k)), params),
+            key((0.1, next(0.002)), Some((&c, &k)), params),
+            key(rayleigh, Some((&c, &matrix(&[(1, 1, next(3.0))]))), params),
+            key(rayleigh, Some((&c, &matrix(&[(1, 2, 3.0)]))), params),
+            key(rayleigh, Some((&k, &c)), params),
+            key(rayleigh, None, params),
+            key(
+                rayleigh,
+                Some((&c, &k)),
+                HhtParams {
+                    alpha: next(params.alpha),
+                    ..params
+                },
+            ),
+            key(
+                rayleigh,
+                Some((&c, &k)),
+                HhtParams {
+                    time_step_s: next(params.time_step_s),
+                    ..params
+                },
+            ),
+        ];
+        for (i, other) in changed.iter().enumerate() {
+            assert_ne!(&base, other, "change {i}");
+        }
+    }
 }
