@@ -9,6 +9,7 @@
 //! - [`run`]: the crossing and the log;
 //! - `record`: the recorded channels and the buffeting force between wind steps.
 
+mod cache;
 pub mod contact;
 pub mod coupled;
 pub mod prepare;

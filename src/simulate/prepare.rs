@@ -2,8 +2,7 @@
 //! static wind deflection), the truck, the wind field and the road. Every error names the field
 //! of the run configuration (or of the embedded bridge or vehicle file) it comes from.
 
-use std::collections::VecDeque;
-use std::sync::{Arc, Mutex, OnceLock};
+use std::sync::Arc;
 use std::time::Instant;
 
 use crate::aero::BridgeAero;
@@ -20,6 +19,7 @@ use crate::units;
 use crate::vehicle::{Truck, TruckModel};
 
 use super::SimulateError;
+use super::cache::ProcessCache;
 use super::contact::DeckLine;
 use super::run_config::RunConfig;
 
@@ -236,29 +236,9 @@ fn cached_field(
     wind_toml: &str,
     generate: impl FnOnce() -> Result<WindField, SimulateError>,
 ) -> Result<Arc<WindField>, SimulateError> {
-    type Cache = Mutex<VecDeque<(String, Arc<WindField>)>>;
-    static CACHE: OnceLock<Cache> = OnceLock::new();
     /// A field is ~20 MB (100 points x 3 x 8575 steps): keep a few.
-    const KEEP: usize = 4;
-    let key = crate::log::run::sha256_hex(wind_toml.as_bytes());
-    let cache = CACHE.get_or_init(Default::default);
-    if let Some((_, f)) = cache
-        .lock()
-        .expect("not poisoned")
-        .iter()
-        .find(|(k, _)| *k == key)
-    {
-        return Ok(f.clone());
-    }
-    let field = Arc::new(generate()?);
-    let mut guard = cache.lock().expect("not poisoned");
-    if !guard.iter().any(|(k, _)| *k == key) {
-        if guard.len() >= KEEP {
-            guard.pop_front();
-        }
-        guard.push_back((key, field.clone()));
-    }
-    Ok(field)
+    static CACHE: ProcessCache<String, WindField> = ProcessCache::new(4);
+    CACHE.get_or_build(crate::log::run::sha256_hex(wind_toml.as_bytes()), generate)
 }
 
 /// The field of `wind.turbulent = false`: the mean speeds of the spec, every fluctuation zero.

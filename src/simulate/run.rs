@@ -8,9 +8,8 @@
 //! and written on the reserved channels. Accelerations are absolute (the bridge's ground is
 //! fixed, the vehicle's DOFs are inertial); signs: vertical +z up, lateral +y (leeward).
 
-use std::collections::HashMap;
 use std::path::Path;
-use std::sync::{Arc, Mutex, OnceLock};
+use std::sync::Arc;
 
 use crate::dynamics::HhtParams;
 use crate::excitation::{Component, LineInterpolator};
@@ -22,6 +21,7 @@ use crate::progress::{PhaseSeconds, lap_s};
 use crate::signal::{Decimator, DecimatorOptions};
 use crate::vehicle::{CONTACT_COUNT, DOF_COUNT, RelativeWind, WHEELS, WindLoads, dof};
 
+use super::cache::ProcessCache;
 use super::coupled::{BridgeBlock, ContactGeometry, Coupled, DirectBlock, ModalBlock, Tyres};
 use super::prepare::{RunModel, config_error};
 use super::record::{Buffeting, Outputs, Records, sidewalk_nodes};
@@ -166,25 +166,13 @@ fn cached_modes(
     run: &RunModel,
     request: ModeRequest,
 ) -> Result<Arc<Modes>, SimulateError> {
-    type Cache = Mutex<HashMap<String, Arc<Modes>>>;
-    static CACHE: OnceLock<Cache> = OnceLock::new();
-    let key = modes_key(config, request);
-    let cache = CACHE.get_or_init(Default::default);
-    if let Some(m) = cache.lock().expect("not poisoned").get(&key) {
-        return Ok(m.clone());
-    }
-    let modes = modal::solve(&run.model, request, ModalParams::default(), |i| {
-        run.model.dof_name(&run.bridge, i)
+    static CACHE: ProcessCache<String, Modes> = ProcessCache::new(8);
+    CACHE.get_or_build(modes_key(config, request), || {
+        modal::solve(&run.model, request, ModalParams::default(), |i| {
+            run.model.dof_name(&run.bridge, i)
+        })
+        .map_err(|e| config_error("bridge.text", e.to_string()))
     })
-    .map_err(|e| config_error("bridge.text", e.to_string()))?;
-    let modes = Arc::new(modes);
-    let mut guard = cache.lock().expect("not poisoned");
-    // Keep the cache small: a sweep has one bridge (a few when a bridge parameter is swept).
-    if guard.len() >= 8 {
-        guard.clear();
-    }
-    guard.insert(key, modes.clone());
-    Ok(modes)
 }
 
 /// What the modes of a run depend on: its bridge text and the modes asked for.
@@ -206,32 +194,22 @@ fn cached_block(
     aeroelastic: Option<(&SparseMatrix, &SparseMatrix)>,
     params: HhtParams,
 ) -> Result<Arc<ModalBlock>, SimulateError> {
-    type Cache = Mutex<HashMap<(String, [u8; 32]), Arc<ModalBlock>>>;
-    static CACHE: OnceLock<Cache> = OnceLock::new();
+    // A sweep runs its wind speeds in order: a few blocks in use at once (one per worker).
+    static CACHE: ProcessCache<(String, [u8; 32]), ModalBlock> = ProcessCache::new(8);
     let key = (
         modes_key,
         block_inputs_sha256(rayleigh, aeroelastic, params),
     );
-    let cache = CACHE.get_or_init(Default::default);
-    if let Some(block) = cache.lock().expect("not poisoned").get(&key) {
-        return Ok(block.clone());
-    }
-    let block = ModalBlock::new(
-        &modes.shapes,
-        &modes.eigenvalues,
-        rayleigh,
-        aeroelastic,
-        params,
-    )
-    .map_err(|e| config_error("simulation", e.to_string()))?;
-    let block = Arc::new(block);
-    let mut guard = cache.lock().expect("not poisoned");
-    // A sweep runs its wind speeds in order: a few blocks in use at once (one per worker).
-    if guard.len() >= 8 {
-        guard.clear();
-    }
-    guard.insert(key, block.clone());
-    Ok(block)
+    CACHE.get_or_build(key, || {
+        ModalBlock::new(
+            &modes.shapes,
+            &modes.eigenvalues,
+            rayleigh,
+            aeroelastic,
+            params,
+        )
+        .map_err(|e| config_error("simulation", e.to_string()))
+    })
 }
 
 /// sha256 of the modal block's inputs besides its modes, bit for bit: the Rayleigh
