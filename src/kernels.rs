@@ -275,7 +275,7 @@ mod tests {
     fn the_four_sums_are_the_strided_partial_sums() {
         // 1..=9 against ones: sums of 1+5, 2+6, 3+7, 4+8; the ninth term is the caller's tail.
         let shared: Vec<f64> = (1..=9).map(f64::from).collect();
-        let ones = vec![1.0; 9];
+        let ones = [1.0; 9];
         assert_eq!(accumulate4(&shared, [&ones[..]]), [[6.0, 8.0, 10.0, 12.0]]);
     }
 
