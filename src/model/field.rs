@@ -55,15 +55,14 @@ fn hermite(s: f64, l: f64) -> [[f64; 4]; 3] {
     ]
 }
 
-/// The field at fraction `s` in [0, 1] of a member with local axes `axes`.
+/// The local rows of a member's field at fraction `s` (clamped to [0, 1]) over its 12 local
+/// DOFs: translation, rotation and their d/dx.
 ///
 /// Local DOFs per node: u v w theta_x theta_y theta_z; v(s) uses theta_z = dv/dx, w(s) uses
 /// theta_y = -dw/dx (the element's conventions).
-pub fn member_field(axes: &LocalAxes, s: f64) -> MemberField {
-    let l = axes.length_m;
+fn local_rows(l: f64, s: f64) -> [Rows3; 4] {
     let s = s.clamp(0.0, 1.0);
     let [h, dh, ddh] = hermite(s, l);
-    // Local rows over the local DOFs: translation, rotation and their d/dx.
     let mut t = Rows3::zeros();
     let mut r = Rows3::zeros();
     let mut dt = Rows3::zeros();
@@ -91,6 +90,12 @@ pub fn member_field(axes: &LocalAxes, s: f64) -> MemberField {
         r[(1, w_dofs[k])] = -w_sign[k] * dh[k] / l;
         dr[(1, w_dofs[k])] = -w_sign[k] * ddh[k] / (l * l);
     }
+    [t, r, dt, dr]
+}
+
+/// The field at fraction `s` in [0, 1] of a member with local axes `axes`.
+pub fn member_field(axes: &LocalAxes, s: f64) -> MemberField {
+    let [t, r, dt, dr] = local_rows(axes.length_m, s);
     // Global: R^T (local rows) T, R's rows the local axes.
     let rotation = SMatrix::<f64, 3, 3>::from_fn(|i, j| axes.axes[i][j]);
     let transform = axes.transformation();
@@ -100,6 +105,67 @@ pub fn member_field(axes: &LocalAxes, s: f64) -> MemberField {
         rotation: global(r),
         translation_slope: global(dt),
         rotation_slope: global(dr),
+    }
+}
+
+/// What a point of the deck surface takes from a member's field at one point of its axis:
+/// global rows over the member's 12 DOFs of u_y, u_z and theta_x, and of their derivatives along
+/// the axis (per m). The rows of [`member_field`] with only the products these three need.
+#[derive(Clone, Debug)]
+pub struct SurfaceField {
+    /// u_y, u_z, theta_x.
+    value: [[f64; 12]; 3],
+    /// d/d(arc) of u_y, u_z, theta_x.
+    slope: [[f64; 12]; 3],
+}
+
+/// The surface rows at fraction `s` of a member with local axes `axes`.
+pub fn surface_field(axes: &LocalAxes, s: f64) -> SurfaceField {
+    let [t, r, dt, dr] = local_rows(axes.length_m, s);
+    let a = &axes.axes;
+    SurfaceField {
+        value: [
+            global_row(a, &t, 1),
+            global_row(a, &t, 2),
+            global_row(a, &r, 0),
+        ],
+        slope: [
+            global_row(a, &dt, 1),
+            global_row(a, &dt, 2),
+            global_row(a, &dr, 0),
+        ],
+    }
+}
+
+/// Row `i` of R^T L T (R's rows the local axes `a`, T = diag(R, R, R, R)) with `member_field`'s
+/// sums: (R^T L)[i][c] over the local rows in order, then over the entries of T's column in the
+/// block of c. The other entries of that column are zeros; adding their zero products changes
+/// no nonzero sum, only, at most, the sign of a zero one.
+fn global_row(a: &[Vector3<f64>; 3], local: &Rows3, i: usize) -> [f64; 12] {
+    let p: [f64; 12] = std::array::from_fn(|c| {
+        a[0][i] * local[(0, c)] + a[1][i] * local[(1, c)] + a[2][i] * local[(2, c)]
+    });
+    std::array::from_fn(|j| {
+        let (b, q) = (j / 3 * 3, j % 3);
+        p[b] * a[0][q] + p[b + 1] * a[1][q] + p[b + 2] * a[2][q]
+    })
+}
+
+impl SurfaceField {
+    /// The rows of the point at `offset_m` across (global +y) from the axis, rigidly attached
+    /// to the cross-section: [vertical u_z + theta_x e, lateral u_y] of the displacement and
+    /// of its d/d(arc). Those of [`attached_point`] with the offset (0, e, 0), whose other
+    /// terms are products with zero.
+    pub fn point(&self, offset_m: f64) -> [[f64; 12]; 4] {
+        let vertical = |rows: &[[f64; 12]; 3]| -> [f64; 12] {
+            std::array::from_fn(|c| rows[1][c] + rows[2][c] * offset_m)
+        };
+        [
+            vertical(&self.value),
+            self.value[0],
+            vertical(&self.slope),
+            self.slope[0],
+        ]
     }
 }
 
@@ -126,8 +192,21 @@ pub fn reduce_row(
     member: usize,
     row: impl IntoIterator<Item = f64>,
 ) -> SparseRow {
+    let mut out = SparseRow::new();
+    reduce_row_into(bridge, model, member, row, &mut out);
+    out
+}
+
+/// [`reduce_row`] into `out` (its contents replaced, its memory kept).
+pub fn reduce_row_into(
+    bridge: &Bridge,
+    model: &FeModel,
+    member: usize,
+    row: impl IntoIterator<Item = f64>,
+    out: &mut SparseRow,
+) {
     let nodes = bridge.members[member].nodes;
-    let mut out: SparseRow = Vec::new();
+    out.clear();
     for (k, value) in row.into_iter().enumerate() {
         if value == 0.0 {
             continue;
@@ -140,8 +219,8 @@ pub fn reduce_row(
             }
         }
     }
-    out.sort_by_key(|(i, _)| *i);
-    out
+    // Each DOF once: the order of equal keys cannot matter.
+    out.sort_unstable_by_key(|(i, _)| *i);
 }
 
 /// The dot product of a sparse row with a dense vector.
@@ -202,6 +281,58 @@ mod tests {
             assert!((f.translation_slope * d - num_t).norm() < 1e-7);
             assert!((f.rotation_slope * d - num_r).norm() < 1e-7);
         }
+    }
+
+    /// The surface rows are `attached_point` on `member_field` at the offset (0, e, 0), entry
+    /// for entry to the bit (a zero of either sign is a zero: reduced rows drop it), for members
+    /// along the axes (the deck's, with many exact zeros) and skewed ones, rolled or not.
+    #[test]
+    fn surface_rows_are_the_attached_point_rows_to_the_bit() {
+        use rand::RngExt as _;
+        let mut rng = crate::rng::stream(7, "surface field test");
+        let mut uniform = move || rng.random::<f64>();
+        let mut members = vec![
+            (([0.0, 0.0, 0.0], [8.0, 0.0, 0.0]), 0.0),
+            (([3.0, -1.4, 12.0], [11.5, -1.4, 12.3]), 0.0),
+            (([0.0, 0.0, 0.0], [0.0, 0.0, 9.0]), 0.0),
+            (([0.0, 0.0, 0.0], [5.0, 5.0, 0.0]), 0.7),
+        ];
+        for _ in 0..40 {
+            let mut p = || std::array::from_fn(|_| 20.0 * uniform() - 10.0);
+            let (a, b): ([f64; 3], [f64; 3]) = (p(), p());
+            members.push((
+                (a, b),
+                if uniform() < 0.5 {
+                    0.0
+                } else {
+                    3.0 * uniform()
+                },
+            ));
+        }
+        let mut compared = 0;
+        for ((xi, xj), roll) in members {
+            let (a, b) = (Vector3::from(xi), Vector3::from(xj));
+            let ax = LocalAxes::new(a, b, LocalAxes::default_reference(a, b), roll).unwrap();
+            for k in 0..=20 {
+                let s = if k < 20 { uniform() } else { 1.0 };
+                let field = member_field(&ax, s);
+                let surface = surface_field(&ax, s);
+                for e in [0.0, 1.4, -2.35, 4.0 * uniform() - 2.0] {
+                    let d = Vector3::new(0.0, e, 0.0);
+                    let value = attached_point(&field.translation, &field.rotation, d);
+                    let slope = attached_point(&field.translation_slope, &field.rotation_slope, d);
+                    let expected = [value.row(2), value.row(1), slope.row(2), slope.row(1)];
+                    for (got, want) in surface.point(e).iter().zip(expected) {
+                        for (g, w) in got.iter().zip(want.iter()) {
+                            let same = g.to_bits() == w.to_bits() || (*g == 0.0 && *w == 0.0);
+                            assert!(same, "s {s}, e {e}: {g:e} vs {w:e} ({xi:?} to {xj:?})");
+                            compared += usize::from(*w != 0.0);
+                        }
+                    }
+                }
+            }
+        }
+        assert!(compared > 10_000, "{compared} nonzero entries compared");
     }
 
     #[test]

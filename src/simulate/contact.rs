@@ -7,11 +7,9 @@
 //! laterally by u_y (the surface is taken at the deck axis' height). Outside the path's x range
 //! the road is the rigid approach platform: no rows.
 
-use nalgebra::Vector3;
-
 use crate::model::assembly::FeModel;
 use crate::model::bridge::Bridge;
-use crate::model::field::{SparseRow, attached_point, member_field, reduce_row};
+use crate::model::field::{SparseRow, SurfaceField, reduce_row_into, surface_field};
 
 /// One deck member between consecutive path nodes.
 #[derive(Clone, Debug)]
@@ -27,6 +25,23 @@ struct Segment {
 #[derive(Clone, Debug)]
 pub struct DeckLine {
     segments: Vec<Segment>,
+}
+
+/// The deck at one station: its member and the field there, shared by the points across.
+#[derive(Clone, Debug)]
+pub struct DeckSection {
+    member: usize,
+    field: SurfaceField,
+    /// d(arc)/dx: the arc runs from the member's node i to its node j.
+    arc_per_x: f64,
+}
+
+/// Where [`DeckSection::point_into`] writes a point's rows (their memory reused).
+pub struct DeckPointRows<'a> {
+    pub vertical: &'a mut SparseRow,
+    pub lateral: &'a mut SparseRow,
+    pub vertical_slope: &'a mut SparseRow,
+    pub lateral_slope: &'a mut SparseRow,
 }
 
 /// Rows of a deck-surface point: vertical and lateral displacement and their d/dx.
@@ -86,15 +101,8 @@ impl DeckLine {
         )
     }
 
-    /// The rows of the deck-surface points at station `x_m` and transverse offsets `offsets_m`
-    /// (one [`DeckPoint`] each), or `None` on the platforms.
-    pub fn points(
-        &self,
-        bridge: &Bridge,
-        model: &FeModel,
-        x_m: f64,
-        offsets_m: &[f64],
-    ) -> Option<Vec<DeckPoint>> {
+    /// The deck at station `x_m`, or `None` on the platforms.
+    pub fn section(&self, bridge: &Bridge, x_m: f64) -> Option<DeckSection> {
         let (x0, x1) = self.x_range_m();
         if !(x0..=x1).contains(&x_m) {
             return None;
@@ -111,26 +119,41 @@ impl DeckLine {
         } else {
             (t, 1.0)
         };
-        let field = member_field(&member.axes, s);
-        // d/dx = (d/d arc) (d arc / dx), the arc running from node i to node j.
-        let arc_per_x = sign * member.axes.length_m / (seg.x_end_m - seg.x_start_m);
+        Some(DeckSection {
+            member: seg.member,
+            field: surface_field(&member.axes, s),
+            // d/dx = (d/d arc) (d arc / dx).
+            arc_per_x: sign * member.axes.length_m / (seg.x_end_m - seg.x_start_m),
+        })
+    }
+
+    /// The rows of the deck-surface points at station `x_m` and transverse offsets `offsets_m`
+    /// (one [`DeckPoint`] each), or `None` on the platforms.
+    pub fn points(
+        &self,
+        bridge: &Bridge,
+        model: &FeModel,
+        x_m: f64,
+        offsets_m: &[f64],
+    ) -> Option<Vec<DeckPoint>> {
+        let section = self.section(bridge, x_m)?;
         Some(
             offsets_m
                 .iter()
                 .map(|e| {
-                    let d = Vector3::new(0.0, *e, 0.0);
-                    let value = attached_point(&field.translation, &field.rotation, d);
-                    let slope = attached_point(&field.translation_slope, &field.rotation_slope, d)
-                        * arc_per_x;
-                    let row = |m: &crate::model::field::Rows3, i: usize| {
-                        reduce_row(bridge, model, seg.member, m.row(i).iter().copied())
-                    };
-                    DeckPoint {
-                        vertical: row(&value, 2),
-                        lateral: row(&value, 1),
-                        vertical_slope: row(&slope, 2),
-                        lateral_slope: row(&slope, 1),
-                    }
+                    let mut p = DeckPoint::default();
+                    section.point_into(
+                        bridge,
+                        model,
+                        *e,
+                        DeckPointRows {
+                            vertical: &mut p.vertical,
+                            lateral: &mut p.lateral,
+                            vertical_slope: &mut p.vertical_slope,
+                            lateral_slope: &mut p.lateral_slope,
+                        },
+                    );
+                    p
                 })
                 .collect(),
         )
@@ -149,5 +172,20 @@ impl DeckLine {
         out.sort_unstable();
         out.dedup();
         out
+    }
+}
+
+impl DeckSection {
+    /// The rows of the deck-surface point at `offset_m` across into `out`.
+    pub fn point_into(&self, bridge: &Bridge, model: &FeModel, offset_m: f64, out: DeckPointRows) {
+        let [vertical, lateral, vertical_slope, lateral_slope] = self.field.point(offset_m);
+        let reduce = |row: [f64; 12], out: &mut SparseRow| {
+            reduce_row_into(bridge, model, self.member, row, out);
+        };
+        let per_x = |row: [f64; 12]| row.map(|c| c * self.arc_per_x);
+        reduce(vertical, out.vertical);
+        reduce(lateral, out.lateral);
+        reduce(per_x(vertical_slope), out.vertical_slope);
+        reduce(per_x(lateral_slope), out.lateral_slope);
     }
 }

@@ -22,6 +22,7 @@ use crate::signal::{Decimator, DecimatorOptions};
 use crate::vehicle::{CONTACT_COUNT, DOF_COUNT, RelativeWind, WHEELS, WindLoads, dof};
 
 use super::cache::ProcessCache;
+use super::contact::DeckPointRows;
 use super::coupled::{BridgeBlock, ContactGeometry, Coupled, DirectBlock, ModalBlock, Tyres};
 use super::prepare::{RunModel, config_error};
 use super::record::{Buffeting, Outputs, Records, sidewalk_nodes};
@@ -272,7 +273,7 @@ pub fn contact_geometry(run: &RunModel, x_cg: f64, out: &mut ContactGeometry) {
         let wheels = [2 * axle, 2 * axle + 1];
         let x = x_cg + s * points[wheels[0]][0];
         let offsets = wheels.map(|j| run.lane_offset_m + s * points[j][1]);
-        let deck = run.deck.points(&run.bridge, &run.model, x, &offsets);
+        let section = run.deck.section(&run.bridge, x);
         for (k, j) in wheels.into_iter().enumerate() {
             let (vi, li) = (j, j + CONTACT_COUNT / 2);
             let (rough, rough_slope) = match &run.road {
@@ -285,19 +286,30 @@ pub fn contact_geometry(run: &RunModel, x_cg: f64, out: &mut ContactGeometry) {
                 }
                 None => (0.0, 0.0),
             };
-            match &deck {
-                Some(points) => {
-                    let p = &points[k];
+            match &section {
+                Some(section) => {
+                    // The lateral contacts follow the vertical ones: li > vi.
+                    let (rows_v, rows_l) = out.rows.split_at_mut(li);
+                    let (slopes_v, slopes_l) = out.slope_rows.split_at_mut(li);
+                    let (vertical, lateral) = (&mut rows_v[vi], &mut rows_l[0]);
+                    let (vertical_slope, lateral_slope) = (&mut slopes_v[vi], &mut slopes_l[0]);
+                    section.point_into(
+                        &run.bridge,
+                        &run.model,
+                        offsets[k],
+                        DeckPointRows {
+                            vertical,
+                            lateral,
+                            vertical_slope,
+                            lateral_slope,
+                        },
+                    );
                     let stat = |row: &SparseRow| static_q.map_or(0.0, |q| dot(row, q));
-                    out.offset_m[vi] = rough + stat(&p.vertical);
-                    out.offset_rate_mps[vi] = v * (rough_slope + stat(&p.vertical_slope));
+                    out.offset_m[vi] = rough + stat(&out.rows[vi]);
+                    out.offset_rate_mps[vi] = v * (rough_slope + stat(&out.slope_rows[vi]));
                     // The lateral tyre works along the vehicle's y: s times the bridge's.
-                    out.offset_m[li] = s * stat(&p.lateral);
-                    out.offset_rate_mps[li] = v * s * stat(&p.lateral_slope);
-                    out.rows[vi].clone_from(&p.vertical);
-                    out.slope_rows[vi].clone_from(&p.vertical_slope);
-                    out.rows[li].clone_from(&p.lateral);
-                    out.slope_rows[li].clone_from(&p.lateral_slope);
+                    out.offset_m[li] = s * stat(&out.rows[li]);
+                    out.offset_rate_mps[li] = v * s * stat(&out.slope_rows[li]);
                     if s < 0.0 {
                         for row in [&mut out.rows[li], &mut out.slope_rows[li]] {
                             row.iter_mut().for_each(|(_, c)| *c = -*c);
