@@ -308,8 +308,13 @@ impl BridgeBlock for ModalBlock {
         &self.hht
     }
 
+    /// The zero row (no reduced DOFs: a contact on an approach platform) is held empty. Every
+    /// dot product of the kernels reads it as the dense zeros would give, +0.0, at no cost.
     fn make_row(&self, reduced: &[(usize, f64)], out: &mut Vec<f64>) {
         out.clear();
+        if reduced.is_empty() {
+            return;
+        }
         out.resize(self.dim(), 0.0);
         for &(j, c) in reduced {
             kernels::axpy(out, c, self.phi_t.col_as_slice(j));
@@ -330,6 +335,12 @@ impl BridgeBlock for ModalBlock {
     }
 
     fn row_axpy(&self, row: &Vec<f64>, scale: f64, y: &mut [f64]) {
+        if row.is_empty() {
+            // The zero row: the additions of its products, as the dense zeros would make them
+            // (they turn a -0.0 into +0.0).
+            y.iter_mut().for_each(|v| *v += scale * 0.0);
+            return;
+        }
         kernels::axpy(y, scale, row);
     }
 
@@ -416,6 +427,8 @@ pub struct Coupled<B: BridgeBlock, const NV: usize = DOF_COUNT, const NC: usize 
     tyres: Tyres<NV, NC>,
     /// A_v^-1 S^T columns (NV per contact).
     vehicle_influence: [[f64; NV]; NC],
+    /// S A_v^-1 S^T: entry (i, k) is S_i . column k of `vehicle_influence`.
+    contact_vehicle: [[f64; NC]; NC],
     coefficients: HhtCoefficients,
     speed_mps: f64,
     unilateral: bool,
@@ -470,13 +483,18 @@ where
         )?;
         let mut w = Mat::from_fn(NV, NC, |j, i| tyres.selection[i][j]);
         vehicle.factor().solve_columns_in_place(&mut w);
-        let vehicle_influence = std::array::from_fn(|i| std::array::from_fn(|j| w[(j, i)]));
+        let vehicle_influence: [[f64; NV]; NC] =
+            std::array::from_fn(|i| std::array::from_fn(|j| w[(j, i)]));
+        let contact_vehicle = std::array::from_fn(|i| {
+            std::array::from_fn(|k| dot(&tyres.selection[i], &vehicle_influence[k]))
+        });
         let coefficients = *bridge.hht().coefficients();
         let n = bridge.dim();
         Ok(Coupled {
             vehicle,
             tyres,
             vehicle_influence,
+            contact_vehicle,
             coefficients,
             speed_mps,
             unilateral,
@@ -514,8 +532,9 @@ where
         (u_v, v_v): (&[f64], &[f64]),
     ) -> [f64; NC] {
         std::array::from_fn(|i| {
-            let w = self.bridge.row_dot(&rows[i], u_b) + geometry.offset_m[i];
-            let w_dot = self.bridge.row_dot(&rows[i], v_b)
+            let [row_u, row_v] = self.bridge.row_dots(&rows[i], [u_b, v_b]);
+            let w = row_u + geometry.offset_m[i];
+            let w_dot = row_v
                 + self.speed_mps * self.bridge.row_dot(&slope_rows[i], u_b)
                 + geometry.offset_rate_mps[i];
             let s = &self.tyres.selection[i];
@@ -688,8 +707,8 @@ where
         let cd: [f64; NC] =
             std::array::from_fn(|i| self.tyres.damping_nspm[i] * self.speed_mps * beta * dt * dt);
         let p_dot = |i: usize, x: &[f64]| {
-            kd[i] * self.bridge.row_dot(&s.rows[i], x)
-                + cd[i] * self.bridge.row_dot(&s.slope_rows[i], x)
+            let [along, slope] = self.bridge.rows_dot([&s.rows[i], &s.slope_rows[i]], x);
+            kd[i] * along + cd[i] * slope
         };
         let z: [&[f64]; NC] = std::array::from_fn(|k| &s.z[k][..]);
         let mut operator = SMatrix::<f64, NC, NC>::zeros();
@@ -702,7 +721,7 @@ where
             let slope = self.bridge.row_dots(&s.slope_rows[i], z);
             for k in 0..NC {
                 let p = kd[i] * along[k] + cd[i] * slope[k];
-                operator[(i, k)] = p + kd[i] * dot(q, &self.vehicle_influence[k]);
+                operator[(i, k)] = p + kd[i] * self.contact_vehicle[i][k];
             }
         }
         // Tyre forces, with the contact set iterated for the unilateral model.
