@@ -180,13 +180,14 @@ impl Decimator {
         let mut out = Vec::with_capacity(outputs);
         let mut m = 0;
         while m < outputs {
-            // Four outputs inside the record at once (the same dots, computed together).
-            if m + 3 < outputs && inside(m) && inside(m + 3) {
-                out.extend(dot4_many::<4>(
+            // Eight outputs inside the record at once (the same dots, computed together: eight
+            // chains of additions keep the processor's adders busy).
+            if m + 7 < outputs && inside(m) && inside(m + 7) {
+                out.extend(dot4_many::<8>(
                     &reversed,
                     std::array::from_fn(|i| window(m + i)),
                 ));
-                m += 4;
+                m += 8;
             } else {
                 out.push(if inside(m) {
                     dot4_many(&reversed, [window(m)])[0]

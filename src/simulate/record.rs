@@ -120,25 +120,26 @@ impl<B: BridgeBlock> Outputs<B> {
         rel: [f64; 2],
     ) {
         let b = &c.bridge_state;
-        // Two sidewalk points (four rows) at a time: the same dots, computed together.
+        // Four sidewalk points (eight rows) at a time, the rest one by one: the same dots,
+        // computed together (eight chains of additions keep the processor's adders busy).
         let n = self.sidewalk_rows.len();
-        let pairs = self.sidewalk_rows.chunks_exact(2);
-        let single = pairs.remainder();
-        for (p, rows) in pairs.enumerate() {
-            let [vertical0, lateral0, vertical1, lateral1] = c.bridge.rows_dot(
-                [&rows[0][0], &rows[0][1], &rows[1][0], &rows[1][1]],
+        let quads = self.sidewalk_rows.chunks_exact(4);
+        let rest = quads.remainder();
+        for (q, rows) in quads.enumerate() {
+            let values: [f64; 8] = c.bridge.rows_dot(
+                std::array::from_fn(|r| &rows[r / 2][r % 2]),
                 &b.acceleration,
             );
-            let k = 2 * p;
-            rec.sidewalk[k].push(vertical0);
-            rec.sidewalk[n + k].push(lateral0);
-            rec.sidewalk[k + 1].push(vertical1);
-            rec.sidewalk[n + k + 1].push(lateral1);
+            for (p, pair) in values.chunks_exact(2).enumerate() {
+                rec.sidewalk[4 * q + p].push(pair[0]);
+                rec.sidewalk[n + 4 * q + p].push(pair[1]);
+            }
         }
-        if let [rows] = single {
+        for (p, rows) in rest.iter().enumerate() {
+            let k = n - rest.len() + p;
             let [vertical, lateral] = c.bridge.rows_dot([&rows[0], &rows[1]], &b.acceleration);
-            rec.sidewalk[n - 1].push(vertical);
-            rec.sidewalk[2 * n - 1].push(lateral);
+            rec.sidewalk[k].push(vertical);
+            rec.sidewalk[n + k].push(lateral);
         }
         let n = self.control_rows.len();
         for (k, rows) in self.control_rows.iter().enumerate() {
