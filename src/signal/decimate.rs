@@ -201,6 +201,68 @@ impl Decimator {
     }
 }
 
+impl Decimator {
+    /// The samples [`Decimator::decimate_held`] holds beyond each end of a record: half the
+    /// filter, rounded up to whole decimation periods (so that output m stays at input sample
+    /// m x factor).
+    pub fn hold_samples(&self) -> usize {
+        (self.taps.len() / 2).div_ceil(self.factor) * self.factor
+    }
+
+    /// The record held at its end values for [`Decimator::hold_samples`] beyond each end,
+    /// filtered, and only the outputs at its own samples kept: ceil(len / factor) of them,
+    /// output m at input sample m x factor. For a record that starts and ends in a steady
+    /// state, where zeros beyond its ends would make a transient.
+    ///
+    /// The numbers of [`Decimator::decimate`] on the held copy, outputs `hold / factor`
+    /// onwards, without copying the record: each output is the same dot product over the same
+    /// window, read from the record itself or, near its ends, from a short held copy.
+    pub fn decimate_held(&self, samples: &[f64]) -> Vec<f64> {
+        let (n, f) = (samples.len(), self.factor);
+        if n == 0 {
+            return Vec::new();
+        }
+        let (pad, half) = (self.hold_samples(), self.taps.len() / 2);
+        let total = n + 2 * pad;
+        // Sample p of the held record.
+        let held = |p: usize| samples[p.saturating_sub(pad).min(n - 1)];
+        // A window reaching into the first hold ends before pad + 2 half; one reaching into the
+        // last starts at n + pad - 2 half or later.
+        let head: Vec<f64> = (0..total.min(pad + 2 * half)).map(held).collect();
+        let tail_start = (n + pad).saturating_sub(2 * half);
+        let tail: Vec<f64> = (tail_start..total).map(held).collect();
+        let inside = |m: usize| m * f >= half && m * f + half < n;
+        let window = |m: usize| -> &[f64] {
+            let c = m * f;
+            if inside(m) {
+                &samples[c - half..=c + half]
+            } else if c < half {
+                &head[c + pad - half..=c + pad + half]
+            } else {
+                &tail[c + pad - half - tail_start..=c + pad + half - tail_start]
+            }
+        };
+        let reversed: Vec<f64> = self.taps.iter().rev().copied().collect();
+        let outputs = n.div_ceil(f);
+        let mut out = Vec::with_capacity(outputs);
+        let mut m = 0;
+        while m < outputs {
+            // Eight outputs at once where their windows lie in the record (the same dots).
+            if m + 7 < outputs && inside(m) && inside(m + 7) {
+                out.extend(dot4_many::<8>(
+                    &reversed,
+                    std::array::from_fn(|i| window(m + i)),
+                ));
+                m += 8;
+            } else {
+                out.push(dot4_many(&reversed, [window(m)])[0]);
+                m += 1;
+            }
+        }
+        out
+    }
+}
+
 /// Dot products of `a` with each of `others` (each as long as `a`), four accumulators in a fixed
 /// order: `(sum0 + sum1) + (sum2 + sum3) + tail`, the tail's products summed in order.
 fn dot4_many<const L: usize>(a: &[f64], others: [&[f64]; L]) -> [f64; L] {
@@ -215,4 +277,43 @@ fn dot4_many<const L: usize>(a: &[f64], others: [&[f64]; L]) -> [f64; L] {
         let acc = sums[l];
         (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The held record decimated without the copy gives the copy's numbers, to the bit, for
+    /// records shorter than the filter, about as long, and far longer.
+    #[test]
+    fn decimating_the_held_record_needs_no_copy() {
+        for factor in [1, 2, 4, 5] {
+            let d = Decimator::new(factor, 1000.0, &DecimatorOptions::default()).unwrap();
+            let pad = d.hold_samples();
+            assert!(d.decimate_held(&[]).is_empty());
+            assert!(pad % factor == 0 && pad >= d.taps.len() / 2);
+            let lengths = [
+                1,
+                2,
+                7,
+                d.taps.len() - 1,
+                d.taps.len() + 3,
+                3 * d.taps.len() + 1,
+                5001,
+            ];
+            for n in lengths.into_iter().filter(|n| *n > 0) {
+                let x: Vec<f64> = (0..n)
+                    .map(|i| (0.37 * i as f64).sin() * 1.3 + (i % 7) as f64 * 1e-3)
+                    .collect();
+                let mut held = vec![x[0]; pad];
+                held.extend_from_slice(&x);
+                held.extend(std::iter::repeat_n(x[n - 1], pad));
+                let copy = d.decimate(&held);
+                let expected = &copy[pad / factor..pad / factor + n.div_ceil(factor)];
+                let got = d.decimate_held(&x);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&got), bits(expected), "factor {factor}, {n} samples");
+            }
+        }
+    }
 }

@@ -512,22 +512,9 @@ fn write_log(
         .map_err(|e| config_error("simulation.log_rate_hz", e.to_string()))?;
     let log_rate = rate_hz / factor as f64;
     // The zero-phase filter would see zeros beyond the record's ends: hold the end values
-    // instead (the run starts and ends in a steady state), padded by whole decimation periods so
-    // that output m stays at input sample m x factor.
-    let pad = (decimator.taps.len() / 2).div_ceil(factor) * factor;
+    // instead (the run starts and ends in a steady state).
     let down = |series: &[Vec<f64>]| -> Vec<Vec<f64>> {
-        series
-            .iter()
-            .map(|s| {
-                let (first, last) = (s[0], s[s.len() - 1]);
-                let mut padded = Vec::with_capacity(s.len() + 2 * pad);
-                padded.extend(std::iter::repeat_n(first, pad));
-                padded.extend_from_slice(s);
-                padded.extend(std::iter::repeat_n(last, pad));
-                let out = decimator.decimate(&padded);
-                out[pad / factor..pad / factor + s.len().div_ceil(factor)].to_vec()
-            })
-            .collect()
+        series.iter().map(|s| decimator.decimate_held(s)).collect()
     };
     let sample = |series: &[Vec<f64>]| -> Vec<Vec<f64>> {
         series
