@@ -65,8 +65,31 @@ pub struct RunRecord {
 
 /// Lower-case hex sha256 of some bytes.
 pub fn sha256_hex(bytes: &[u8]) -> String {
-    let digest = Sha256::digest(bytes);
-    let mut s = String::with_capacity(64);
+    hex(&Sha256::digest(bytes))
+}
+
+/// The sha256 (lowercase hex) and length of everything `reader` yields, read a block at a
+/// time: the same digest as [`sha256_hex`] of the whole, in the memory of one block.
+pub fn sha256_hex_streamed(mut reader: impl std::io::Read) -> std::io::Result<(String, u64)> {
+    let mut hasher = Sha256::new();
+    let mut block = vec![0u8; 1 << 18];
+    let mut len = 0u64;
+    loop {
+        match reader.read(&mut block) {
+            Ok(0) => break,
+            Ok(n) => {
+                hasher.update(&block[..n]);
+                len += n as u64;
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(e),
+        }
+    }
+    Ok((hex(&hasher.finalize()), len))
+}
+
+fn hex(digest: &[u8]) -> String {
+    let mut s = String::with_capacity(2 * digest.len());
     for b in digest {
         s.push_str(&format!("{b:02x}"));
     }
@@ -151,6 +174,23 @@ impl RunRecord {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sha256_streamed_is_the_whole_digest() {
+        // FIPS 180-2's two-block message, and a message longer than one read block.
+        let two = b"abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq";
+        let (digest, len) = sha256_hex_streamed(&two[..]).unwrap();
+        assert_eq!(
+            digest,
+            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1"
+        );
+        assert_eq!(len, two.len() as u64);
+        let long: Vec<u8> = (0..700_001u32).map(|i| (i * 7 % 251) as u8).collect();
+        assert_eq!(
+            sha256_hex_streamed(&long[..]).unwrap(),
+            (sha256_hex(&long), long.len() as u64)
+        );
+    }
 
     #[test]
     fn sha256_of_abc() {

@@ -11,7 +11,7 @@ use super::PipelineError;
 use super::layout::{Layout, RUN_TABLES};
 use super::plan::SweepPlan;
 use super::plan_file::{PlanFile, describe};
-use crate::log::run::sha256_hex;
+use crate::log::run::sha256_hex_streamed;
 
 /// Where a run folder keeps its copy of the limit curves (every curve the analysis uses).
 pub const INPUT_LIMITS_DIR: &str = "inputs/limits";
@@ -211,14 +211,15 @@ pub fn folder_files(dir: &Path) -> Result<Vec<String>, PipelineError> {
     Ok(out)
 }
 
-/// The size and sha256 of a file.
+/// The size and sha256 of a file (read a block at a time).
 pub fn file_entry(dir: &Path, rel: &str) -> Result<ManifestEntry, PipelineError> {
     let path = dir.join(rel);
-    let bytes = std::fs::read(&path).map_err(io(&path))?;
+    let file = std::fs::File::open(&path).map_err(io(&path))?;
+    let (sha256, bytes) = sha256_hex_streamed(file).map_err(io(&path))?;
     Ok(ManifestEntry {
         path: rel.to_string(),
-        bytes: bytes.len() as u64,
-        sha256: sha256_hex(&bytes),
+        bytes,
+        sha256,
     })
 }
 
@@ -265,6 +266,9 @@ struct StreamedManifest<'a> {
     files: StreamedEntries<'a>,
 }
 
+/// Files hashed together by [`write_manifest`].
+const MANIFEST_BATCH: usize = 64;
+
 /// The files of a [`StreamedManifest`]: each read and hashed as it is serialised; the first
 /// failure is kept in `failed` (serde's error carries only text).
 struct StreamedEntries<'a> {
@@ -275,15 +279,24 @@ struct StreamedEntries<'a> {
 
 impl Serialize for StreamedEntries<'_> {
     fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use rayon::prelude::*;
         use serde::ser::{Error, SerializeSeq};
         let mut seq = serializer.serialize_seq(Some(self.rels.len()))?;
-        for rel in self.rels {
-            match file_entry(self.dir, rel) {
-                Ok(entry) => seq.serialize_element(&entry)?,
-                Err(e) => {
-                    let message = e.to_string();
-                    *self.failed.borrow_mut() = Some(e);
-                    return Err(S::Error::custom(message));
+        // A batch of files hashed on every core, then written in order: the memory of a batch
+        // of read blocks, the entries as one at a time.
+        for batch in self.rels.chunks(MANIFEST_BATCH) {
+            let entries: Vec<_> = batch
+                .par_iter()
+                .map(|rel| file_entry(self.dir, rel))
+                .collect();
+            for entry in entries {
+                match entry {
+                    Ok(entry) => seq.serialize_element(&entry)?,
+                    Err(e) => {
+                        let message = e.to_string();
+                        *self.failed.borrow_mut() = Some(e);
+                        return Err(S::Error::custom(message));
+                    }
                 }
             }
         }
@@ -345,7 +358,7 @@ mod tests {
         let expected = Manifest {
             format: MANIFEST_FORMAT.into(),
             pipeline: "demo".into(),
-            plan_sha256: sha256_hex(plan.as_bytes()),
+            plan_sha256: crate::log::run::sha256_hex(plan.as_bytes()),
             program_version: crate::PROGRAM_VERSION.into(),
             files: vec![
                 entry("empty", 0, SHA256_EMPTY),

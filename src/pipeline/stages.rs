@@ -645,7 +645,11 @@ pub fn run_sweep(
                 .insert("report".into(), r.index.display().to_string());
             summary.notes.extend(r.notes);
         }
+        let t = Instant::now();
         let m = super::folder::write_manifest(&layout)?;
+        summary
+            .seconds
+            .insert("manifest".into(), t.elapsed().as_secs_f64());
         summary
             .outputs
             .insert("manifest".into(), m.display().to_string());
@@ -657,7 +661,11 @@ pub fn run_sweep(
             dir.display()
         ));
     } else {
+        let t = Instant::now();
         let m = super::folder::write_manifest(&layout)?;
+        summary
+            .seconds
+            .insert("manifest".into(), t.elapsed().as_secs_f64());
         summary
             .outputs
             .insert("manifest".into(), m.display().to_string());
