@@ -65,8 +65,10 @@ pub fn factor_skyline(a: &mut [f64], n: usize, cutoff: f64) -> Result<(), usize>
 /// Rows are factored [`ROW_BLOCK`] at a time, their entries in lockstep: entry (i, k) is
 /// (a_ik - dot(L_i[from..k], L_k[from..k])) / L_kk, a chain of dependent divisions along the row,
 /// and the rows of a block depend on each other only from the block's first column on, so
-/// interleaving them gives the processor independent chains. Every entry is computed by exactly
-/// the operations, in the order, of the row-by-row Cholesky-Banachiewicz.
+/// interleaving them gives the processor independent chains; where the block's dots for column k
+/// share their range they are computed together ([`crate::kernels::dots`]). Every entry is
+/// computed by exactly the operations, in the order, of the row-by-row Cholesky-Banachiewicz
+/// (tested to the bit).
 pub fn factor_skyline_with(
     a: &mut [f64],
     n: usize,
@@ -82,7 +84,7 @@ pub fn factor_skyline_with(
 }
 
 /// The rows factored together by [`factor_skyline_with`].
-const ROW_BLOCK: usize = 4;
+const ROW_BLOCK: usize = 8;
 
 /// L_ik = (a_ik - dot(L_i[from..k], L_k[from..k])) / L_kk.
 #[inline]
@@ -117,9 +119,22 @@ fn factor_row_block(a: &mut [f64], i: usize, count: usize, first: &[usize]) -> R
         rest = tail;
     }
     let from_k = first[i..i + count].iter().copied().min().unwrap_or(i);
+    let last_first = first[i..i + count].iter().copied().max().unwrap_or(i);
     for k in from_k..i {
         let rk = row_start(k);
         let row_k = &done[rk..rk + k + 1];
+        let fk = first[k];
+        if count == ROW_BLOCK && last_first <= fk {
+            // Every row's dot runs over fk..k: the block's dots share row k and are computed
+            // together (the same bits as one at a time).
+            let sums: [f64; ROW_BLOCK] =
+                crate::kernels::dots(&row_k[fk..k], std::array::from_fn(|t| &rows[t][fk..k]));
+            for (row, sum) in rows.iter_mut().zip(sums) {
+                let s = row[k] - sum;
+                row[k] = s / row_k[k];
+            }
+            continue;
+        }
         for (t, row) in rows.iter_mut().enumerate().take(count) {
             let f = first[i + t];
             if k >= f {
@@ -306,6 +321,44 @@ mod tests {
         for (x, y) in dense.iter().zip(&sky) {
             assert!((x - y).abs() < 1e-11, "{x} vs {y}");
         }
+    }
+
+    /// The blocked factor (rows in lockstep, a block's dots together where they share their
+    /// range) is the row-by-row Cholesky-Banachiewicz to the bit, on a skyline whose envelope
+    /// varies from row to row and a size that is not a whole number of blocks.
+    #[test]
+    fn blocked_factor_is_the_row_by_row_factor_to_the_bit() {
+        let n = 61;
+        // A coherence-like matrix exp(-|x_i - x_k| / 6) over uneven points, cut at 1e-3.
+        let x: Vec<f64> = (0..n)
+            .map(|i| i as f64 + 0.37 * ((i * 7 % 5) as f64))
+            .collect();
+        let mut a = vec![0.0; packed_len(n)];
+        for i in 0..n {
+            for k in 0..=i {
+                a[row_start(i) + k] = (-(x[i] - x[k]).abs() / 6.0).exp();
+            }
+        }
+        let cutoff = 1e-3;
+        let mut first = Vec::new();
+        let mut blocked = a.clone();
+        factor_skyline_with(&mut blocked, n, cutoff, &mut first).unwrap();
+        assert!(first.windows(2).any(|w| w[0] != w[1]) && first[n - 1] > 0);
+        let mut plain = a.clone();
+        for i in 0..n {
+            let ri = row_start(i);
+            plain[ri..ri + first[i]].fill(0.0);
+            for k in first[i]..i {
+                let rk = row_start(k);
+                let from = first[i].max(first[k]);
+                let d = dot(&plain[ri + from..ri + k], &plain[rk + from..rk + k]);
+                plain[ri + k] = (plain[ri + k] - d) / plain[rk + k];
+            }
+            let d = dot(&plain[ri + first[i]..ri + i], &plain[ri + first[i]..ri + i]);
+            plain[ri + i] = (plain[ri + i] - d).sqrt();
+        }
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&blocked), bits(&plain));
     }
 
     /// A rank-one all-ones matrix (coherence at f = 0) fails, the fallback jitter rescues it.
