@@ -127,6 +127,55 @@ mod x86 {
         out
     }
 
+    /// [`super::combine_nonzero`]: blocks of eight registers (32 entries), then single
+    /// registers, then the plain loop for the last entries.
+    ///
+    /// # Safety
+    /// The processor must have AVX2; every column must be at least as long as `out`.
+    #[target_feature(enable = "avx2")]
+    pub unsafe fn combine_nonzero_avx2<'a>(
+        out: &mut [f64],
+        coefficients: &[f64],
+        column: impl Fn(usize) -> &'a [f64] + Copy,
+    ) {
+        const BLOCK: usize = 8;
+        let n = out.len();
+        let mut i = 0;
+        while i + 4 * BLOCK <= n {
+            let mut acc = [_mm256_setzero_pd(); BLOCK];
+            for (j, c) in coefficients.iter().enumerate() {
+                if *c == 0.0 {
+                    continue;
+                }
+                let (scale, x) = (_mm256_set1_pd(*c), column(j).as_ptr());
+                for (v, a) in acc.iter_mut().enumerate() {
+                    // SAFETY: i + 4 v + 3 < n <= the column's length.
+                    let y = unsafe { _mm256_loadu_pd(x.add(i + 4 * v)) };
+                    *a = _mm256_add_pd(*a, _mm256_mul_pd(scale, y));
+                }
+            }
+            for (v, a) in acc.iter().enumerate() {
+                // SAFETY: i + 4 v + 3 < n.
+                unsafe { _mm256_storeu_pd(out.as_mut_ptr().add(i + 4 * v), *a) };
+            }
+            i += 4 * BLOCK;
+        }
+        while i + 4 <= n {
+            let mut acc = _mm256_setzero_pd();
+            for (j, c) in coefficients.iter().enumerate() {
+                if *c != 0.0 {
+                    // SAFETY: i + 3 < n <= the column's length.
+                    let y = unsafe { _mm256_loadu_pd(column(j).as_ptr().add(i)) };
+                    acc = _mm256_add_pd(acc, _mm256_mul_pd(_mm256_set1_pd(*c), y));
+                }
+            }
+            // SAFETY: i + 3 < n.
+            unsafe { _mm256_storeu_pd(out.as_mut_ptr().add(i), acc) };
+            i += 4;
+        }
+        super::combine_nonzero_plain(out, i, coefficients, column);
+    }
+
     /// [`super::accumulate4`] in two 128-bit registers per lane (sums 0, 1 and 2, 3).
     ///
     /// # Safety
@@ -190,6 +239,50 @@ fn axpy_plain(y: &mut [f64], scale: f64, x: &[f64]) {
 #[target_feature(enable = "avx2")]
 unsafe fn axpy_avx2(y: &mut [f64], scale: f64, x: &[f64]) {
     axpy_plain(y, scale, x);
+}
+
+/// `out = sum over j of c_j x_j` for the terms `(c_j, x_j)` with `c_j != 0`, j in
+/// 0..`coefficients.len()`, `x_j = column(j)`: the bits of `out.fill(0.0)` followed by
+/// [`axpy`]`(out, c_j, x_j)` for each such j in order (every column at least as long as `out`),
+/// without writing `out` back after each term: blocks of 32 entries are summed in registers,
+/// eight independent chains of additions (AVX2 when the processor has it). The dense inverse's
+/// product with a vector.
+pub fn combine_nonzero<'a>(
+    out: &mut [f64],
+    coefficients: &[f64],
+    column: impl Fn(usize) -> &'a [f64] + Copy,
+) {
+    for j in 0..coefficients.len() {
+        assert!(
+            column(j).len() >= out.len(),
+            "combine: column {j} is shorter than the output"
+        );
+    }
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2 (checked above); the lengths are checked above.
+        return unsafe { x86::combine_nonzero_avx2(out, coefficients, column) };
+    }
+    combine_nonzero_plain(out, 0, coefficients, column);
+}
+
+/// [`combine_nonzero`]'s plain loop, from entry `start` on.
+#[inline(always)]
+fn combine_nonzero_plain<'a>(
+    out: &mut [f64],
+    start: usize,
+    coefficients: &[f64],
+    column: impl Fn(usize) -> &'a [f64],
+) {
+    for (i, o) in out.iter_mut().enumerate().skip(start) {
+        let mut acc = 0.0;
+        for (j, c) in coefficients.iter().enumerate() {
+            if *c != 0.0 {
+                acc += c * column(j)[i];
+            }
+        }
+        *o = acc;
+    }
 }
 
 #[cfg(test)]
@@ -277,6 +370,28 @@ mod tests {
         let shared: Vec<f64> = (1..=9).map(f64::from).collect();
         let ones = [1.0; 9];
         assert_eq!(accumulate4(&shared, [&ones[..]]), [[6.0, 8.0, 10.0, 12.0]]);
+    }
+
+    #[test]
+    fn combine_nonzero_is_zeros_then_one_axpy_per_nonzero_term() {
+        for n in [0, 3, 4, 31, 32, 33, 71, 100] {
+            let xs: Vec<Vec<f64>> = (0..9).map(|l| values(n + l % 2, 40 + l as u64)).collect();
+            let mut c: Vec<f64> = values(9, 7);
+            c[4] = 0.0;
+            c[6] = -0.0;
+            let column = |j: usize| &xs[j][..];
+            let mut expected = vec![0.0; n];
+            for (j, c) in c.iter().enumerate().filter(|(_, c)| **c != 0.0) {
+                axpy_plain(&mut expected, *c, column(j));
+            }
+            let b = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            let mut got = vec![f64::NAN; n];
+            combine_nonzero(&mut got, &c, column);
+            assert_eq!(b(&got), b(&expected), "n = {n}");
+            let mut plain = vec![f64::NAN; n];
+            combine_nonzero_plain(&mut plain, 0, &c, column);
+            assert_eq!(b(&plain), b(&expected), "n = {n}");
+        }
     }
 
     #[test]

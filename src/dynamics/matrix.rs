@@ -65,12 +65,7 @@ impl Factor {
         match self {
             Factor::DenseInverse { inverse, .. } => {
                 scratch.copy_from_slice(x);
-                x.fill(0.0);
-                for (j, b) in scratch.iter().enumerate() {
-                    if *b != 0.0 {
-                        crate::kernels::axpy(x, *b, inverse.col_as_slice(j));
-                    }
-                }
+                crate::kernels::combine_nonzero(x, scratch, |j| inverse.col_as_slice(j));
             }
             Factor::SparseCholesky(llt) => {
                 llt.solve_in_place(MatMut::from_column_major_slice_mut(x, n, 1));
