@@ -291,7 +291,7 @@ mod tests {
             let d = Decimator::new(factor, 1000.0, &DecimatorOptions::default()).unwrap();
             let pad = d.hold_samples();
             assert!(d.decimate_held(&[]).is_empty());
-            assert!(pad % factor == 0 && pad >= d.taps.len() / 2);
+            assert!(pad.is_multiple_of(factor) && pad >= d.taps.len() / 2);
             let lengths = [
                 1,
                 2,
