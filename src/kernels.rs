@@ -127,53 +127,73 @@ mod x86 {
         out
     }
 
-    /// [`super::combine_nonzero`]: blocks of eight registers (32 entries), then single
-    /// registers, then the plain loop for the last entries.
+    /// [`super::combine`]: blocks of eight registers (32 entries), then the rest in
+    /// one pass of up to eight registers, the last one ending at the last entry (it may
+    /// overlap the one before: an entry computed twice gets the same bits twice). Fewer than
+    /// four entries take the plain loop.
     ///
     /// # Safety
     /// The processor must have AVX2; every column must be at least as long as `out`.
     #[target_feature(enable = "avx2")]
-    pub unsafe fn combine_nonzero_avx2<'a>(
+    pub unsafe fn combine_avx2<'a>(
         out: &mut [f64],
-        coefficients: &[f64],
-        column: impl Fn(usize) -> &'a [f64] + Copy,
+        terms: usize,
+        term: impl Fn(usize) -> Option<(f64, &'a [f64])> + Copy,
     ) {
-        const BLOCK: usize = 8;
         let n = out.len();
+        if n < 4 {
+            return super::combine_plain(out, terms, term);
+        }
         let mut i = 0;
-        while i + 4 * BLOCK <= n {
-            let mut acc = [_mm256_setzero_pd(); BLOCK];
-            for (j, c) in coefficients.iter().enumerate() {
-                if *c == 0.0 {
-                    continue;
-                }
-                let (scale, x) = (_mm256_set1_pd(*c), column(j).as_ptr());
-                for (v, a) in acc.iter_mut().enumerate() {
-                    // SAFETY: i + 4 v + 3 < n <= the column's length.
-                    let y = unsafe { _mm256_loadu_pd(x.add(i + 4 * v)) };
-                    *a = _mm256_add_pd(*a, _mm256_mul_pd(scale, y));
-                }
-            }
-            for (v, a) in acc.iter().enumerate() {
-                // SAFETY: i + 4 v + 3 < n.
-                unsafe { _mm256_storeu_pd(out.as_mut_ptr().add(i + 4 * v), *a) };
-            }
-            i += 4 * BLOCK;
+        while i + 32 <= n {
+            // SAFETY: every start + 3 < n (the caller's lengths).
+            unsafe { combine_block::<8>(out, std::array::from_fn(|v| i + 4 * v), terms, term) };
+            i += 32;
         }
-        while i + 4 <= n {
-            let mut acc = _mm256_setzero_pd();
-            for (j, c) in coefficients.iter().enumerate() {
-                if *c != 0.0 {
-                    // SAFETY: i + 3 < n <= the column's length.
-                    let y = unsafe { _mm256_loadu_pd(column(j).as_ptr().add(i)) };
-                    acc = _mm256_add_pd(acc, _mm256_mul_pd(_mm256_set1_pd(*c), y));
-                }
+        let rest = n - i;
+        let starts = |v: usize| (i + 4 * v).min(n - 4);
+        // SAFETY: as above: every start is at most n - 4.
+        unsafe {
+            match rest.div_ceil(4) {
+                0 => {}
+                1 => combine_block::<1>(out, std::array::from_fn(starts), terms, term),
+                2 => combine_block::<2>(out, std::array::from_fn(starts), terms, term),
+                3 => combine_block::<3>(out, std::array::from_fn(starts), terms, term),
+                4 => combine_block::<4>(out, std::array::from_fn(starts), terms, term),
+                5 => combine_block::<5>(out, std::array::from_fn(starts), terms, term),
+                6 => combine_block::<6>(out, std::array::from_fn(starts), terms, term),
+                7 => combine_block::<7>(out, std::array::from_fn(starts), terms, term),
+                _ => combine_block::<8>(out, std::array::from_fn(starts), terms, term),
             }
-            // SAFETY: i + 3 < n.
-            unsafe { _mm256_storeu_pd(out.as_mut_ptr().add(i), acc) };
-            i += 4;
         }
-        super::combine_nonzero_plain(out, i, coefficients, column);
+    }
+
+    /// `V` registers of [`super::combine`], at entries `starts[v]..starts[v] + 4`.
+    ///
+    /// # Safety
+    /// The processor must have AVX2; every start + 3 must be below `out.len()` and every
+    /// column's length.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    unsafe fn combine_block<'a, const V: usize>(
+        out: &mut [f64],
+        starts: [usize; V],
+        terms: usize,
+        term: impl Fn(usize) -> Option<(f64, &'a [f64])> + Copy,
+    ) {
+        let mut acc = [_mm256_setzero_pd(); V];
+        for (c, x) in (0..terms).filter_map(term) {
+            let (scale, x) = (_mm256_set1_pd(c), x.as_ptr());
+            for (a, start) in acc.iter_mut().zip(starts) {
+                // SAFETY: start + 3 < the column's length (the caller's promise).
+                let y = unsafe { _mm256_loadu_pd(x.add(start)) };
+                *a = _mm256_add_pd(*a, _mm256_mul_pd(scale, y));
+            }
+        }
+        for (a, start) in acc.iter().zip(starts) {
+            // SAFETY: start + 3 < out.len().
+            unsafe { _mm256_storeu_pd(out.as_mut_ptr().add(start), *a) };
+        }
     }
 
     /// [`super::accumulate4`] in two 128-bit registers per lane (sums 0, 1 and 2, 3).
@@ -241,45 +261,58 @@ unsafe fn axpy_avx2(y: &mut [f64], scale: f64, x: &[f64]) {
     axpy_plain(y, scale, x);
 }
 
-/// `out = sum over j of c_j x_j` for the terms `(c_j, x_j)` with `c_j != 0`, j in
-/// 0..`coefficients.len()`, `x_j = column(j)`: the bits of `out.fill(0.0)` followed by
-/// [`axpy`]`(out, c_j, x_j)` for each such j in order (every column at least as long as `out`),
-/// without writing `out` back after each term: blocks of 32 entries are summed in registers,
-/// eight independent chains of additions (AVX2 when the processor has it). The dense inverse's
-/// product with a vector.
+/// `out = sum over l of c_l x_l` for the terms `term(l) = Some((c_l, x_l))`, l in 0..`terms`
+/// (`None`: no term), with the bits of `out.fill(0.0)` followed by
+/// [`axpy`]`(out, c_l, x_l)` for each term in order (every x at least as long as `out`), but
+/// without writing `out` back after each term: up to 32 entries are summed in registers at a
+/// time, as many independent chains of additions (AVX2 when the processor has it).
+#[inline]
+pub fn combine<'a>(
+    out: &mut [f64],
+    terms: usize,
+    term: impl Fn(usize) -> Option<(f64, &'a [f64])> + Copy,
+) {
+    for l in 0..terms {
+        if let Some((_, x)) = term(l) {
+            assert!(
+                x.len() >= out.len(),
+                "combine: term {l} is shorter than the output"
+            );
+        }
+    }
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2 (checked above); the lengths are checked above.
+        return unsafe { x86::combine_avx2(out, terms, term) };
+    }
+    combine_plain(out, terms, term);
+}
+
+/// [`combine`] of the columns `column(j)` with the nonzero coefficients: the dense inverse's
+/// product with a vector (`A^-1 b`, the zeros of b skipped as the axpys skipped them).
+#[inline]
 pub fn combine_nonzero<'a>(
     out: &mut [f64],
     coefficients: &[f64],
     column: impl Fn(usize) -> &'a [f64] + Copy,
 ) {
-    for j in 0..coefficients.len() {
-        assert!(
-            column(j).len() >= out.len(),
-            "combine: column {j} is shorter than the output"
-        );
-    }
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the processor has AVX2 (checked above); the lengths are checked above.
-        return unsafe { x86::combine_nonzero_avx2(out, coefficients, column) };
-    }
-    combine_nonzero_plain(out, 0, coefficients, column);
+    combine(out, coefficients.len(), |j| {
+        let c = coefficients[j];
+        (c != 0.0).then(|| (c, column(j)))
+    });
 }
 
-/// [`combine_nonzero`]'s plain loop, from entry `start` on.
+/// [`combine`]'s plain loop.
 #[inline(always)]
-fn combine_nonzero_plain<'a>(
+fn combine_plain<'a>(
     out: &mut [f64],
-    start: usize,
-    coefficients: &[f64],
-    column: impl Fn(usize) -> &'a [f64],
+    terms: usize,
+    term: impl Fn(usize) -> Option<(f64, &'a [f64])>,
 ) {
-    for (i, o) in out.iter_mut().enumerate().skip(start) {
+    for (i, o) in out.iter_mut().enumerate() {
         let mut acc = 0.0;
-        for (j, c) in coefficients.iter().enumerate() {
-            if *c != 0.0 {
-                acc += c * column(j)[i];
-            }
+        for (c, x) in (0..terms).filter_map(&term) {
+            acc += c * x[i];
         }
         *o = acc;
     }
@@ -373,24 +406,34 @@ mod tests {
     }
 
     #[test]
-    fn combine_nonzero_is_zeros_then_one_axpy_per_nonzero_term() {
-        for n in [0, 3, 4, 31, 32, 33, 71, 100] {
+    fn combine_is_zeros_then_one_axpy_per_term() {
+        for n in [0, 3, 4, 5, 31, 32, 33, 63, 71, 100] {
             let xs: Vec<Vec<f64>> = (0..9).map(|l| values(n + l % 2, 40 + l as u64)).collect();
             let mut c: Vec<f64> = values(9, 7);
             c[4] = 0.0;
             c[6] = -0.0;
             let column = |j: usize| &xs[j][..];
+            let b = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            // Every term (zero coefficients add their signed zeros), but term 2.
+            let term = |l: usize| (l != 2).then(|| (c[l], column(l)));
+            let mut expected = vec![0.0; n];
+            for (c, x) in (0..9).filter_map(term) {
+                axpy_plain(&mut expected, c, x);
+            }
+            let mut got = vec![f64::NAN; n];
+            combine(&mut got, 9, term);
+            assert_eq!(b(&got), b(&expected), "n = {n}");
+            let mut plain = vec![f64::NAN; n];
+            combine_plain(&mut plain, 9, term);
+            assert_eq!(b(&plain), b(&expected), "n = {n}");
+            // The nonzero coefficients only.
             let mut expected = vec![0.0; n];
             for (j, c) in c.iter().enumerate().filter(|(_, c)| **c != 0.0) {
                 axpy_plain(&mut expected, *c, column(j));
             }
-            let b = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             let mut got = vec![f64::NAN; n];
             combine_nonzero(&mut got, &c, column);
             assert_eq!(b(&got), b(&expected), "n = {n}");
-            let mut plain = vec![f64::NAN; n];
-            combine_nonzero_plain(&mut plain, 0, &c, column);
-            assert_eq!(b(&plain), b(&expected), "n = {n}");
         }
     }
 

@@ -316,9 +316,10 @@ impl BridgeBlock for ModalBlock {
             return;
         }
         out.resize(self.dim(), 0.0);
-        for &(j, c) in reduced {
-            kernels::axpy(out, c, self.phi_t.col_as_slice(j));
-        }
+        kernels::combine(out, reduced.len(), |k| {
+            let (j, c) = reduced[k];
+            Some((c, self.phi_t.col_as_slice(j)))
+        });
     }
 
     fn row_dot(&self, row: &Vec<f64>, x: &[f64]) -> f64 {
@@ -345,19 +346,14 @@ impl BridgeBlock for ModalBlock {
     }
 
     fn solve_row(&self, reduced: &[(usize, f64)], out: &mut [f64]) {
-        out.fill(0.0);
-        for &(j, c) in reduced {
-            kernels::axpy(out, c, self.inverse_phi_t.col_as_slice(j));
-        }
+        kernels::combine(out, reduced.len(), |k| {
+            let (j, c) = reduced[k];
+            Some((c, self.inverse_phi_t.col_as_slice(j)))
+        });
     }
 
     fn project_force(&self, reduced: &[f64], out: &mut [f64]) {
-        out.fill(0.0);
-        for (j, f) in reduced.iter().enumerate() {
-            if *f != 0.0 {
-                kernels::axpy(out, *f, self.phi_t.col_as_slice(j));
-            }
-        }
+        kernels::combine_nonzero(out, reduced, |j| self.phi_t.col_as_slice(j));
     }
 }
 
