@@ -177,27 +177,7 @@ impl Decimator {
             c >= half && c + half < n
         };
         let window = |m: usize| &samples[m * self.factor - half..m * self.factor + half + 1];
-        let mut out = Vec::with_capacity(outputs);
-        let mut m = 0;
-        while m < outputs {
-            // Eight outputs inside the record at once (the same dots, computed together: eight
-            // chains of additions keep the processor's adders busy).
-            if m + 7 < outputs && inside(m) && inside(m + 7) {
-                out.extend(dot4_many::<8>(
-                    &reversed,
-                    std::array::from_fn(|i| window(m + i)),
-                ));
-                m += 8;
-            } else {
-                out.push(if inside(m) {
-                    dot4_many(&reversed, [window(m)])[0]
-                } else {
-                    edge(m)
-                });
-                m += 1;
-            }
-        }
-        out
+        filter_outputs(&reversed, outputs, inside, window, edge)
     }
 }
 
@@ -243,24 +223,41 @@ impl Decimator {
             }
         };
         let reversed: Vec<f64> = self.taps.iter().rev().copied().collect();
-        let outputs = n.div_ceil(f);
-        let mut out = Vec::with_capacity(outputs);
-        let mut m = 0;
-        while m < outputs {
-            // Eight outputs at once where their windows lie in the record (the same dots).
-            if m + 7 < outputs && inside(m) && inside(m + 7) {
-                out.extend(dot4_many::<8>(
-                    &reversed,
-                    std::array::from_fn(|i| window(m + i)),
-                ));
-                m += 8;
-            } else {
-                out.push(dot4_many(&reversed, [window(m)])[0]);
-                m += 1;
-            }
-        }
-        out
+        let near_end = |m: usize| dot4_many(&reversed, [window(m)])[0];
+        filter_outputs(&reversed, n.div_ceil(f), inside, window, near_end)
     }
+}
+
+/// Outputs 0..`count` of the filter (`reversed`: its taps in reverse): `window(m)` dotted with
+/// the taps where `inside(m)` (the outputs inside form one run), `outside(m)` elsewhere; eight
+/// inside outputs at once (the same dots, computed together: eight chains of additions keep the
+/// processor's adders busy).
+fn filter_outputs<'w, W: Fn(usize) -> &'w [f64]>(
+    reversed: &[f64],
+    count: usize,
+    inside: impl Fn(usize) -> bool,
+    window: W,
+    outside: impl Fn(usize) -> f64,
+) -> Vec<f64> {
+    let mut out = Vec::with_capacity(count);
+    let mut m = 0;
+    while m < count {
+        if m + 7 < count && inside(m) && inside(m + 7) {
+            out.extend(dot4_many::<8>(
+                reversed,
+                std::array::from_fn(|i| window(m + i)),
+            ));
+            m += 8;
+        } else {
+            out.push(if inside(m) {
+                dot4_many(reversed, [window(m)])[0]
+            } else {
+                outside(m)
+            });
+            m += 1;
+        }
+    }
+    out
 }
 
 /// Dot products of `a` with each of `others` (each as long as `a`), four accumulators in a fixed
