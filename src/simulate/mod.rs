@@ -9,6 +9,7 @@
 //! - [`run`]: the crossing and the log;
 //! - `record`: the recorded channels and the buffeting force between wind steps.
 
+pub mod blocks;
 mod cache;
 pub mod contact;
 pub mod coupled;
