@@ -645,14 +645,7 @@ pub fn run_sweep(
                 .insert("report".into(), r.index.display().to_string());
             summary.notes.extend(r.notes);
         }
-        let t = Instant::now();
-        let m = super::folder::write_manifest(&layout)?;
-        summary
-            .seconds
-            .insert("manifest".into(), t.elapsed().as_secs_f64());
-        summary
-            .outputs
-            .insert("manifest".into(), m.display().to_string());
+        write_manifest_timed(&layout, &mut summary)?;
     } else if !o.shard.is_all() {
         summary.notes.push(format!(
             "shard {}: run `wvbi aggregate {}` and `wvbi report {}` once every shard is done",
@@ -661,18 +654,24 @@ pub fn run_sweep(
             dir.display()
         ));
     } else {
-        let t = Instant::now();
-        let m = super::folder::write_manifest(&layout)?;
-        summary
-            .seconds
-            .insert("manifest".into(), t.elapsed().as_secs_f64());
-        summary
-            .outputs
-            .insert("manifest".into(), m.display().to_string());
+        write_manifest_timed(&layout, &mut summary)?;
     }
     drop(lock);
     summary.elapsed_s = t0.elapsed().as_secs_f64();
     Ok(summary)
+}
+
+/// Writes the folder's manifest, with its path and seconds in the summary.
+fn write_manifest_timed(layout: &Layout, summary: &mut SweepSummary) -> Result<(), PipelineError> {
+    let t = Instant::now();
+    let m = super::folder::write_manifest(layout)?;
+    summary
+        .seconds
+        .insert("manifest".into(), t.elapsed().as_secs_f64());
+    summary
+        .outputs
+        .insert("manifest".into(), m.display().to_string());
+    Ok(())
 }
 
 /// Processes the groups of runs on `jobs` worker threads, a group at a time per worker; the
