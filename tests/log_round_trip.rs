@@ -357,3 +357,57 @@ fn missing_channel_names_what_is_there() {
     assert!(e.contains("no channel `/nope`"), "{e}");
     assert!(e.contains("/vehicle/seat/acceleration"), "{e}");
 }
+
+/// `persist_while` hands the work a complete log in its temporary file (the final name not yet
+/// made), then gives it its final name: the same bytes as `finish`.
+#[test]
+fn a_log_is_read_back_whole_while_it_is_synced() {
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str| {
+        let run = RunMetadata {
+            run_id: "r-sync".into(),
+            seed: 5,
+            solver: "none".into(),
+            ..Default::default()
+        };
+        let mut log = RunLogWriter::create(dir.path().join(name), &run, "[a]\n").unwrap();
+        let spec = spec_for(Reserved::WindFieldU, 100.0);
+        let id = log.add_channel(spec).unwrap();
+        for step in 0..350 {
+            let v: Vec<f64> = (0..3).map(|i| awkward(step, i)).collect();
+            log.write(id, step as u64 * 10_000_000, &v).unwrap();
+        }
+        log
+    };
+    let finished = write("finished.mcap").finish().unwrap();
+    let reference = std::fs::read(&finished.path).unwrap();
+
+    let path = dir.path().join("synced.mcap");
+    let unsynced = write("synced.mcap").finish_unsynced().unwrap();
+    let tmp = unsynced.temporary_path().to_path_buf();
+    assert_eq!(tmp, dir.path().join("synced.mcap.tmp"));
+    let (persisted, seen) = unsynced.persist_while(|tmp| {
+        let bytes = std::fs::read(tmp).unwrap();
+        let reader = LogReader::from_bytes(tmp.to_path_buf(), bytes.clone()).unwrap();
+        assert!(
+            reader.truncation().is_none(),
+            "the log is whole before the sync"
+        );
+        (bytes, path.exists())
+    });
+    let persisted = persisted.unwrap();
+    let (bytes, final_name_during_work) = seen;
+    assert!(
+        !final_name_during_work,
+        "the final name is made after the sync"
+    );
+    assert_eq!(persisted.path, path);
+    assert!(!tmp.exists());
+    assert_eq!(persisted.bytes, reference.len() as u64);
+    assert_eq!(persisted.messages, finished.messages);
+    assert_eq!(
+        bytes, reference,
+        "the bytes read during the sync are the log's"
+    );
+    assert_eq!(std::fs::read(&path).unwrap(), reference);
+}

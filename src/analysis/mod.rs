@@ -285,19 +285,31 @@ fn facts(
 
 /// Analyses one log; a failure is a `failed` row in `runs`, never a panic or an early return.
 pub fn analyze_log(path: &Path, map: Option<&ChannelMap>, options: &AnalysisOptions) -> Tables {
-    let mut out = Tables::default();
-    let bytes = match std::fs::read(path) {
-        Ok(b) => b,
+    match std::fs::read(path) {
+        Ok(bytes) => analyze_log_bytes(path, bytes, map, options),
         Err(source) => {
             let mut row = base_row(path);
             row.error = Some(crate::error_text(&LogError::Io {
                 path: path.to_path_buf(),
                 source,
             }));
-            out.runs.push(row);
-            return out;
+            Tables {
+                runs: vec![row],
+                ..Tables::default()
+            }
         }
-    };
+    }
+}
+
+/// [`analyze_log`] of the bytes of the log at `path` (read already: a sweep reads a log from
+/// its temporary file while the log is synced).
+pub fn analyze_log_bytes(
+    path: &Path,
+    bytes: Vec<u8>,
+    map: Option<&ChannelMap>,
+    options: &AnalysisOptions,
+) -> Tables {
+    let mut out = Tables::default();
     let sha = crate::log::run::sha256_hex(&bytes);
     let len = bytes.len() as i64;
     let reader = match LogReader::from_bytes(path.to_path_buf(), bytes) {

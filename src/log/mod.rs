@@ -30,7 +30,7 @@ pub use reader::{AttachmentInfo, ChannelData, ChannelInfo, LogReader, MetadataRe
 pub use registry::{ChannelSpec, RESERVED, Reserved, ReservedChannel};
 pub use run::{RunMetadata, RunRecord};
 pub use schema::{LOG_SCHEMA_VERSION, MessageType};
-pub use writer::{ChannelId, RunLogWriter, WriterOptions, WrittenLog};
+pub use writer::{ChannelId, RunLogWriter, UnsyncedLog, WriterOptions, WrittenLog};
 
 /// The log time of time step `step` at `rate_hz`, ns (rounded to the nearest ns), so that every
 /// stage stamps its messages the same way.

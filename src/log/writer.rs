@@ -345,7 +345,14 @@ impl RunLogWriter {
 
     /// Writes every buffered block, the summary and the footer, syncs the file and renames it to
     /// its final name. The error of any step is returned (and the final name is not created).
-    pub fn finish(mut self) -> Result<WrittenLog, LogError> {
+    pub fn finish(self) -> Result<WrittenLog, LogError> {
+        self.finish_unsynced()?.persist()
+    }
+
+    /// Writes every buffered block, the summary and the footer into the temporary file, and
+    /// stops there: [`UnsyncedLog::persist_while`] then syncs and renames it while the caller
+    /// reads it.
+    pub fn finish_unsynced(mut self) -> Result<UnsyncedLog, LogError> {
         for i in 0..self.channels.len() {
             self.flush_channel(i)?;
         }
@@ -356,26 +363,79 @@ impl RunLogWriter {
             path: self.tmp_path.clone(),
             source: e.into_error(),
         })?;
-        let io = |source| LogError::Io {
+        let bytes = file.metadata().map_err(|source| LogError::Io {
             path: self.tmp_path.clone(),
             source,
-        };
-        file.sync_all().map_err(io)?;
-        let bytes = file.metadata().map_err(io)?.len();
-        drop(file);
-        std::fs::rename(&self.tmp_path, &self.path).map_err(|source| LogError::Io {
-            path: self.path.clone(),
+        })?;
+        Ok(UnsyncedLog {
+            file,
+            tmp_path: std::mem::take(&mut self.tmp_path),
+            written: WrittenLog {
+                path: std::mem::take(&mut self.path),
+                messages: self
+                    .channels
+                    .iter()
+                    .map(|c| (c.spec.topic.clone(), c.messages))
+                    .collect(),
+                bytes: bytes.len(),
+            },
+        })
+    }
+}
+
+/// A log written in full to its temporary file (`NAME.mcap.tmp`) but neither synced nor at its
+/// final name ([`RunLogWriter::finish_unsynced`]). Dropped, it leaves only the temporary file.
+#[derive(Debug)]
+pub struct UnsyncedLog {
+    file: File,
+    tmp_path: PathBuf,
+    written: WrittenLog,
+}
+
+impl UnsyncedLog {
+    /// The temporary file holding the log's bytes.
+    pub fn temporary_path(&self) -> &Path {
+        &self.tmp_path
+    }
+
+    /// Syncs the file and renames it to its final name ([`RunLogWriter::finish`]).
+    pub fn persist(self) -> Result<WrittenLog, LogError> {
+        let synced = self.file.sync_all();
+        self.rename_after(synced)
+    }
+
+    /// Syncs the file on another thread while `work` runs on this one with the temporary path
+    /// (to read the log back, say), then renames it to its final name: the disk's wait overlaps
+    /// the work. The log is at its final name, durable, once this returns `Ok`.
+    pub fn persist_while<R>(
+        self,
+        work: impl FnOnce(&Path) -> R,
+    ) -> (Result<WrittenLog, LogError>, R) {
+        let (synced, result) = std::thread::scope(|scope| {
+            let sync = scope.spawn(|| self.file.sync_all());
+            let result = work(&self.tmp_path);
+            (sync.join().expect("fsync does not panic"), result)
+        });
+        (self.rename_after(synced), result)
+    }
+
+    /// The final name, once the sync succeeded.
+    fn rename_after(self, synced: std::io::Result<()>) -> Result<WrittenLog, LogError> {
+        let UnsyncedLog {
+            file,
+            tmp_path,
+            written,
+        } = self;
+        synced.map_err(|source| LogError::Io {
+            path: tmp_path.clone(),
             source,
         })?;
-        Ok(WrittenLog {
-            path: self.path.clone(),
-            messages: self
-                .channels
-                .iter()
-                .map(|c| (c.spec.topic.clone(), c.messages))
-                .collect(),
-            bytes,
-        })
+        drop(file);
+        std::fs::rename(&tmp_path, &written.path).map_err(|source| LogError::Io {
+            path: written.path.clone(),
+            source,
+        })?;
+        Ok(written)
     }
 }
 

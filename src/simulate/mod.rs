@@ -26,6 +26,7 @@ pub use run_config::{
 };
 
 use crate::config::ConfigError;
+use crate::log::UnsyncedLog;
 use crate::progress::PhaseSeconds;
 
 /// Why a run failed.
@@ -84,7 +85,7 @@ pub struct RunSummary {
 /// Simulates one run and writes its log to `log_path` (atomically: `NAME.mcap.tmp`, then a
 /// rename; a failed run leaves no log).
 pub fn simulate_run(config: &RunConfig, log_path: &Path) -> Result<RunSummary, SimulateError> {
-    run::simulate(config, log_path, &mut PhaseSeconds::default())
+    simulate_run_timed(config, log_path, &mut PhaseSeconds::default())
 }
 
 /// [`simulate_run`], adding the time of each phase (bridge setup, road, wind field, modal
@@ -94,5 +95,21 @@ pub fn simulate_run_timed(
     log_path: &Path,
     phases: &mut PhaseSeconds,
 ) -> Result<RunSummary, SimulateError> {
+    let (summary, log) = run::simulate(config, log_path, phases)?;
+    let clock = std::time::Instant::now();
+    let persisted = log.persist();
+    phases.log_writing += clock.elapsed().as_secs_f64();
+    persisted.map_err(SimulateError::Log)?;
+    Ok(summary)
+}
+
+/// [`simulate_run_timed`] up to the log's last byte: the log is in its temporary file, to be
+/// made durable at its final name by [`UnsyncedLog::persist_while`] (a sweep analyses it
+/// meanwhile). A run that fails or overturns leaves no log.
+pub fn simulate_run_unsynced(
+    config: &RunConfig,
+    log_path: &Path,
+    phases: &mut PhaseSeconds,
+) -> Result<(RunSummary, UnsyncedLog), SimulateError> {
     run::simulate(config, log_path, phases)
 }

@@ -13,7 +13,7 @@ use std::sync::Arc;
 
 use crate::dynamics::HhtParams;
 use crate::excitation::{Component, LineInterpolator};
-use crate::log::{ChannelSpec, Reserved, RunLogWriter, RunMetadata, step_time_ns};
+use crate::log::{ChannelSpec, Reserved, RunLogWriter, RunMetadata, UnsyncedLog, step_time_ns};
 use crate::model::assembly::SparseMatrix;
 use crate::model::field::{SparseRow, dot};
 use crate::model::modal::{self, ModalParams, ModeRequest, Modes};
@@ -32,13 +32,13 @@ use super::{RunSummary, SimulateError};
 /// The HHT period error above which a kept mode is reported as under-resolved.
 const PERIOD_ERROR_WARNING: f64 = 0.01;
 
-/// Simulates one run and writes its log, adding the time of each phase to `phases` (also when
-/// it fails); see [`super::simulate_run`].
+/// Simulates one run and writes its log, not yet synced nor renamed, adding the time of each
+/// phase to `phases` (also when it fails); see [`super::simulate_run`].
 pub fn simulate(
     config: &RunConfig,
     log_path: &Path,
     phases: &mut PhaseSeconds,
-) -> Result<RunSummary, SimulateError> {
+) -> Result<(RunSummary, UnsyncedLog), SimulateError> {
     let run = RunModel::timed(config, phases)?;
     let mut clock = std::time::Instant::now();
     let sim = &config.simulation;
@@ -152,12 +152,12 @@ pub fn simulate(
         log_path,
     );
     phases.log_writing += lap_s(&mut clock);
-    written?;
-    Ok(RunSummary {
+    let summary = RunSummary {
         steps,
         duration_s: steps as f64 * dt,
         warnings,
-    })
+    };
+    Ok((summary, written?))
 }
 
 /// The modes of a run's bridge, computed once per process for each bridge text and request (a
@@ -507,7 +507,7 @@ fn write_log(
     rate_hz: f64,
     solver: &str,
     path: &Path,
-) -> Result<(), SimulateError> {
+) -> Result<UnsyncedLog, SimulateError> {
     let decimator = Decimator::new(factor, rate_hz, &DecimatorOptions::default())
         .map_err(|e| config_error("simulation.log_rate_hz", e.to_string()))?;
     let log_rate = rate_hz / factor as f64;
@@ -632,8 +632,7 @@ fn write_log(
                 .map_err(log_error)?;
         }
     }
-    log.finish().map_err(log_error)?;
-    Ok(())
+    log.finish_unsynced().map_err(log_error)
 }
 
 #[cfg(test)]
