@@ -32,6 +32,7 @@ pub mod plan_file;
 pub mod plan_json;
 pub mod probability;
 pub mod restriction;
+mod run_one;
 pub mod safety;
 pub mod select;
 mod settings;

@@ -13,9 +13,8 @@ use super::layout::Layout;
 use super::plan::SweepPlan;
 use super::plan_file::{Marker, analysis_options, analysis_sha256, provenance};
 use super::plan_json::PlanJson;
-use super::stages::{
-    parameter_rows, run_parameter_block, write_if_changed, write_parts, write_unsynced,
-};
+use super::run_one::{parameter_rows, write_parts};
+use super::stages::{run_parameter_block, write_if_changed, write_unsynced};
 use crate::analysis::{self, Tables};
 use crate::log::RunMetadata;
 use crate::log::example::ExampleLog;

@@ -1,0 +1,288 @@
+//! One run of a sweep: simulate it unless its log is there, analyse it, write its parts and then
+//! its marker (`stages` runs this over the runs, in parallel).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::time::Instant;
+
+use super::format::KeepLogs;
+use super::layout::Layout;
+use super::plan::{PlannedRun, SweepPlan};
+use super::plan_file::Marker;
+use super::stages::{Stages, write_unsynced};
+use super::{PipelineError, Progress, Stage};
+use crate::analysis::{self, AnalysisOptions, Status, Tables};
+use crate::log::LogReader;
+use crate::log::run::sha256_hex;
+use crate::progress::{PhaseSeconds, lap_s};
+use crate::table::{self, FileContext, RunParameterRow, RunRow};
+
+/// Whether a log is there and embeds the planned configuration.
+fn log_matches(path: &Path, run_id: &str, config_sha256: &str) -> bool {
+    let Ok(reader) = LogReader::open(path) else {
+        return false;
+    };
+    if reader.truncation().is_some() {
+        return false;
+    }
+    matches!(reader.run_record(), Some(Ok(r)) if r.config_sha256 == config_sha256 && r.run.run_id == run_id)
+}
+
+/// What happened to one run.
+#[derive(Clone, Debug)]
+pub(super) struct RunResult {
+    pub(super) status: Option<String>,
+    pub(super) error: Option<String>,
+    pub(super) simulated: bool,
+    pub(super) analysed: bool,
+    pub(super) skipped: bool,
+    /// The thread seconds of its phases.
+    pub(super) phases: PhaseSeconds,
+}
+
+pub(super) struct Context<'a> {
+    pub(super) plan: &'a SweepPlan<'a>,
+    pub(super) layout: &'a Layout,
+    pub(super) files: &'a FileContext,
+    pub(super) options: &'a AnalysisOptions,
+    pub(super) analysis_sha256: &'a str,
+    pub(super) stages: Stages,
+    pub(super) retry_failed: bool,
+    pub(super) keep_logs: KeepLogs,
+    pub(super) progress: &'a dyn Progress,
+}
+
+/// Why the simulator wrote no log: it failed, or the vehicle overturned (an outcome).
+#[derive(Clone, Debug)]
+struct NoLog {
+    status: Status,
+    message: String,
+}
+
+/// The tables of a run without a log: its `runs` row (failed: the message as `error`;
+/// overturned: as `notes`) and its parameters.
+fn no_log_tables(run: &PlannedRun, config_sha256: &str, why: &NoLog) -> Tables {
+    let params = run.parameter_texts();
+    let (error, notes) = match why.status {
+        Status::Overturned => (None, Some(why.message.clone())),
+        _ => (Some(why.message.clone()), None),
+    };
+    Tables {
+        runs: vec![RunRow {
+            run_id: run.run_id.clone(),
+            log_path: Layout::log_record(&run.run_id),
+            log_sha256: None,
+            log_bytes: None,
+            status: why.status.as_str().into(),
+            error,
+            notes,
+            truncated: false,
+            run_seed: Some(run.config.seed),
+            solver: None,
+            log_program_version: None,
+            config_sha256: Some(config_sha256.to_string()),
+            parameters_json: serde_json::to_string(&params).expect("strings serialise"),
+            analysis_program_version: crate::PROGRAM_VERSION.into(),
+        }],
+        run_parameters: parameter_rows(&run.run_id, &params),
+        ..Tables::default()
+    }
+}
+
+/// A run's `run_parameters` rows from its parameters as text.
+pub(crate) fn parameter_rows(
+    run_id: &str,
+    params: &BTreeMap<String, String>,
+) -> Vec<RunParameterRow> {
+    params
+        .iter()
+        .map(|(k, v)| RunParameterRow {
+            run_id: run_id.to_string(),
+            parameter: k.clone(),
+            value: v.clone(),
+            value_number: v.trim().parse::<f64>().ok(),
+        })
+        .collect()
+}
+
+pub(crate) fn write_parts(
+    layout: &Layout,
+    run_id: &str,
+    t: &Tables,
+    ctx: &FileContext,
+) -> Result<(), PipelineError> {
+    let p = |name: &str| layout.part(name, run_id);
+    table::write_part_to(&p("runs"), &t.runs, ctx)?;
+    table::write_part_to(&p("run_parameters"), &t.run_parameters, ctx)?;
+    table::write_part_to(&p("comfort"), &t.comfort, ctx)?;
+    table::write_part_to(&p("third_octave"), &t.third_octave, ctx)?;
+    table::write_part_to(&p("peak_envelope"), &t.peak_envelope, ctx)?;
+    table::write_part_to(&p("spectra"), &t.spectra, ctx)?;
+    table::write_part_to(&p("safety"), &t.safety, ctx)?;
+    Ok(())
+}
+
+pub(super) fn process(index: usize, ctx: &Context<'_>) -> Result<RunResult, PipelineError> {
+    let (run_id, config_sha256) = (ctx.plan.run_id(index), ctx.plan.config_sha256(index));
+    if let Some(m) = Marker::complete(ctx.layout, &run_id, &config_sha256, ctx.analysis_sha256)
+        && !(ctx.retry_failed && m.status == Status::Failed.as_str())
+    {
+        ctx.progress.advance(Stage::Simulate, 1);
+        ctx.progress.advance(Stage::Analyze, 1);
+        return Ok(RunResult {
+            status: Some(m.status),
+            error: m.error,
+            simulated: false,
+            analysed: false,
+            skipped: true,
+            phases: PhaseSeconds::default(),
+        });
+    }
+    // The run's configuration, resolved now; its hash must be the plan's.
+    let run = ctx.plan.run(index);
+    let resolved = sha256_hex(run.config.to_toml().as_bytes());
+    if resolved != config_sha256 {
+        return Err(PipelineError::Plan(format!(
+            "run {index} ({run_id}): the planned configuration sha256 {config_sha256} is not that of its resolved run.toml ({resolved}): a planning bug, please report it"
+        )));
+    }
+    let log = ctx.layout.log(&run.run_id);
+    let mut simulated = false;
+    let mut phases = PhaseSeconds::default();
+    let mut no_log: Option<NoLog> = None;
+    if !log_matches(&log, &run.run_id, &config_sha256) {
+        if !ctx.stages.simulate {
+            ctx.progress.advance(Stage::Simulate, 1);
+            ctx.progress.advance(Stage::Analyze, 1);
+            return Ok(RunResult {
+                status: None,
+                error: None,
+                simulated: false,
+                analysed: false,
+                skipped: false,
+                phases: PhaseSeconds::default(),
+            });
+        }
+        std::fs::create_dir_all(ctx.layout.logs()).map_err(|source| PipelineError::Io {
+            path: ctx.layout.logs(),
+            source,
+        })?;
+        let wrote_log = match crate::simulate::simulate_run_timed(&run.config, &log, &mut phases) {
+            Ok(_) => true,
+            // A full disk or a read-only folder is not the run's failure: stop with the error
+            // (no marker), so that the run is simulated again once the disk allows.
+            Err(e) if matches!(&e, crate::simulate::SimulateError::Log(l) if l.is_io()) => {
+                return Err(PipelineError::Simulate(e));
+            }
+            Err(e) => {
+                // An overturned vehicle is a simulated run (its outcome is known).
+                simulated = e.vehicle_overturned();
+                no_log = Some(NoLog {
+                    status: if e.vehicle_overturned() {
+                        Status::Overturned
+                    } else {
+                        Status::Failed
+                    },
+                    message: format!("simulate: {}", crate::error_text(&e)),
+                });
+                false
+            }
+        };
+        simulated |= wrote_log;
+        if wrote_log && !log_matches(&log, &run.run_id, &config_sha256) {
+            no_log = Some(NoLog {
+                status: Status::Failed,
+                message: format!(
+                    "simulate: the log written does not embed run id {} with configuration sha256 {config_sha256}",
+                    run.run_id
+                ),
+            });
+        }
+    }
+    ctx.progress.advance(Stage::Simulate, 1);
+    if !ctx.stages.analyze {
+        let status = no_log.as_ref().map_or(Status::Ok, |n| n.status);
+        if let Some(n) = no_log.as_ref().filter(|n| n.status == Status::Failed) {
+            ctx.progress
+                .message(&format!("failed: run {}: {}", run.run_id, n.message));
+        }
+        return Ok(RunResult {
+            status: Some(status.as_str().to_string()),
+            error: no_log.map(|n| n.message),
+            simulated,
+            analysed: false,
+            skipped: false,
+            phases,
+        });
+    }
+    let mut clock = Instant::now();
+    let (tables, log_bytes) = match &no_log {
+        Some(why) => (no_log_tables(&run, &config_sha256, why), None),
+        None => {
+            let mut t = analysis::analyze_log(&log, None, ctx.options);
+            let shown = log.display().to_string();
+            let rel = Layout::log_record(&run.run_id);
+            for r in &mut t.runs {
+                r.log_path = rel.clone();
+                r.error = r.error.take().map(|e| e.replace(&shown, &rel));
+                r.notes = r.notes.take().map(|e| e.replace(&shown, &rel));
+            }
+            let len = std::fs::metadata(&log).map(|m| m.len()).ok();
+            (t, len)
+        }
+    };
+    phases.analysis += lap_s(&mut clock);
+    let row = tables.runs.first();
+    let status = row.map_or(Status::Failed.as_str().to_string(), |r| r.status.clone());
+    let error = row.and_then(|r| r.error.clone().or_else(|| r.notes.clone()));
+    // The parts carry only their own run's row of the block (the same columns).
+    let files = FileContext {
+        parameters: ctx.files.parameters.only(&run.run_id),
+        provenance: ctx.files.provenance.clone(),
+    };
+    write_parts(ctx.layout, &run.run_id, &tables, &files)?;
+    let log_kept = ctx.keep_logs.keeps(&status);
+    let marker = Marker {
+        run_id: run.run_id.clone(),
+        config_sha256,
+        analysis_sha256: ctx.analysis_sha256.to_string(),
+        status: status.clone(),
+        log_bytes: log_bytes.filter(|_| log_kept),
+        log_kept,
+        error: error.clone(),
+    };
+    let marker_path = ctx.layout.marker(&run.run_id);
+    write_unsynced(
+        &marker_path,
+        serde_json::to_string_pretty(&marker)
+            .expect("a marker serialises")
+            .as_bytes(),
+    )?;
+    if !log_kept {
+        // After the marker: a kill in between leaves the log, which the next run keeps.
+        match std::fs::remove_file(&log) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(source) => return Err(PipelineError::Io { path: log, source }),
+        }
+    }
+    phases.parts += lap_s(&mut clock);
+    ctx.progress.advance(Stage::Analyze, 1);
+    if let Some(e) = &error {
+        let what = if status == Status::Overturned.as_str() {
+            "overturned"
+        } else {
+            "failed"
+        };
+        ctx.progress
+            .message(&format!("{what}: run {}: {e}", run.run_id));
+    }
+    Ok(RunResult {
+        status: Some(status),
+        error,
+        simulated,
+        analysed: true,
+        skipped: false,
+        phases,
+    })
+}
