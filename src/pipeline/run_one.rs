@@ -1,5 +1,10 @@
 //! One run of a sweep: simulate it unless its log is there, analyse it, write its parts and then
 //! its marker (`stages` runs this over the runs, in parallel).
+//!
+//! A log just written is analysed from its temporary file while another thread syncs it (the
+//! disk's wait, ~10 ms a log, overlaps the analysis instead of idling a core); it is renamed to
+//! its final name once synced, before the parts and the marker, so a marker always stands for a
+//! durable log.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -12,9 +17,10 @@ use super::plan_file::Marker;
 use super::stages::{Stages, write_unsynced};
 use super::{PipelineError, Progress, Stage};
 use crate::analysis::{self, AnalysisOptions, Status, Tables};
-use crate::log::LogReader;
 use crate::log::run::sha256_hex;
+use crate::log::{LogReader, UnsyncedLog};
 use crate::progress::{PhaseSeconds, lap_s};
+use crate::simulate::SimulateError;
 use crate::table::{self, FileContext, RunParameterRow, RunRow};
 
 /// Whether a log is there and embeds the planned configuration.
@@ -147,91 +153,42 @@ pub(super) fn process(index: usize, ctx: &Context<'_>) -> Result<RunResult, Pipe
         )));
     }
     let log = ctx.layout.log(&run.run_id);
-    let mut simulated = false;
     let mut phases = PhaseSeconds::default();
-    let mut no_log: Option<NoLog> = None;
-    if !log_matches(&log, &run.run_id, &config_sha256) {
-        if !ctx.stages.simulate {
-            ctx.progress.advance(Stage::Simulate, 1);
-            ctx.progress.advance(Stage::Analyze, 1);
-            return Ok(RunResult {
-                status: None,
-                error: None,
-                simulated: false,
-                analysed: false,
-                skipped: false,
-                phases: PhaseSeconds::default(),
-            });
-        }
-        std::fs::create_dir_all(ctx.layout.logs()).map_err(|source| PipelineError::Io {
-            path: ctx.layout.logs(),
-            source,
-        })?;
-        let wrote_log = match crate::simulate::simulate_run_timed(&run.config, &log, &mut phases) {
-            Ok(_) => true,
-            // A full disk or a read-only folder is not the run's failure: stop with the error
-            // (no marker), so that the run is simulated again once the disk allows.
-            Err(e) if matches!(&e, crate::simulate::SimulateError::Log(l) if l.is_io()) => {
-                return Err(PipelineError::Simulate(e));
-            }
-            Err(e) => {
-                // An overturned vehicle is a simulated run (its outcome is known).
-                simulated = e.vehicle_overturned();
-                no_log = Some(NoLog {
-                    status: if e.vehicle_overturned() {
-                        Status::Overturned
-                    } else {
-                        Status::Failed
-                    },
-                    message: format!("simulate: {}", crate::error_text(&e)),
-                });
-                false
-            }
-        };
-        simulated |= wrote_log;
-        if wrote_log && !log_matches(&log, &run.run_id, &config_sha256) {
-            no_log = Some(NoLog {
-                status: Status::Failed,
-                message: format!(
-                    "simulate: the log written does not embed run id {} with configuration sha256 {config_sha256}",
-                    run.run_id
-                ),
-            });
-        }
-    }
+    let Some(sim) = simulate_one(ctx, &run, &log, &config_sha256, &mut phases)? else {
+        // No log, and the simulate stage is not run.
+        ctx.progress.advance(Stage::Simulate, 1);
+        ctx.progress.advance(Stage::Analyze, 1);
+        return Ok(RunResult {
+            status: None,
+            error: None,
+            simulated: false,
+            analysed: false,
+            skipped: false,
+            phases,
+        });
+    };
     ctx.progress.advance(Stage::Simulate, 1);
+    let simulated = sim.simulated;
     if !ctx.stages.analyze {
-        let status = no_log.as_ref().map_or(Status::Ok, |n| n.status);
-        if let Some(n) = no_log.as_ref().filter(|n| n.status == Status::Failed) {
+        if let Some(p) = sim.pending {
+            persist(p, &mut phases)?;
+        }
+        let status = sim.no_log.as_ref().map_or(Status::Ok, |n| n.status);
+        if let Some(n) = sim.no_log.as_ref().filter(|n| n.status == Status::Failed) {
             ctx.progress
                 .message(&format!("failed: run {}: {}", run.run_id, n.message));
         }
         return Ok(RunResult {
             status: Some(status.as_str().to_string()),
-            error: no_log.map(|n| n.message),
+            error: sim.no_log.map(|n| n.message),
             simulated,
             analysed: false,
             skipped: false,
             phases,
         });
     }
+    let (tables, log_bytes) = analyse_one(ctx, &run, &log, &config_sha256, sim, &mut phases)?;
     let mut clock = Instant::now();
-    let (tables, log_bytes) = match &no_log {
-        Some(why) => (no_log_tables(&run, &config_sha256, why), None),
-        None => {
-            let mut t = analysis::analyze_log(&log, None, ctx.options);
-            let shown = log.display().to_string();
-            let rel = Layout::log_record(&run.run_id);
-            for r in &mut t.runs {
-                r.log_path = rel.clone();
-                r.error = r.error.take().map(|e| e.replace(&shown, &rel));
-                r.notes = r.notes.take().map(|e| e.replace(&shown, &rel));
-            }
-            let len = std::fs::metadata(&log).map(|m| m.len()).ok();
-            (t, len)
-        }
-    };
-    phases.analysis += lap_s(&mut clock);
     let row = tables.runs.first();
     let status = row.map_or(Status::Failed.as_str().to_string(), |r| r.status.clone());
     let error = row.and_then(|r| r.error.clone().or_else(|| r.notes.clone()));
@@ -285,4 +242,139 @@ pub(super) fn process(index: usize, ctx: &Context<'_>) -> Result<RunResult, Pipe
         skipped: false,
         phases,
     })
+}
+
+/// What the simulate stage leaves for the analysis of one run.
+struct Simulated {
+    /// The run's outcome is known: a log was written, or the vehicle overturned.
+    simulated: bool,
+    /// The log just written, in its temporary file until it is synced and renamed.
+    pending: Option<UnsyncedLog>,
+    /// Why there is no log to analyse.
+    no_log: Option<NoLog>,
+}
+
+/// Simulates a run unless its log is there; `None` when it is not and the stage is not run.
+fn simulate_one(
+    ctx: &Context<'_>,
+    run: &PlannedRun,
+    log: &Path,
+    config_sha256: &str,
+    phases: &mut PhaseSeconds,
+) -> Result<Option<Simulated>, PipelineError> {
+    let mut sim = Simulated {
+        simulated: false,
+        pending: None,
+        no_log: None,
+    };
+    if log_matches(log, &run.run_id, config_sha256) {
+        return Ok(Some(sim));
+    }
+    if !ctx.stages.simulate {
+        return Ok(None);
+    }
+    std::fs::create_dir_all(ctx.layout.logs()).map_err(|source| PipelineError::Io {
+        path: ctx.layout.logs(),
+        source,
+    })?;
+    match crate::simulate::simulate_run_unsynced(&run.config, log, phases) {
+        Ok((_, unsynced)) => {
+            sim.simulated = true;
+            if !log_matches(unsynced.temporary_path(), &run.run_id, config_sha256) {
+                sim.no_log = Some(NoLog {
+                    status: Status::Failed,
+                    message: format!(
+                        "simulate: the log written does not embed run id {} with configuration sha256 {config_sha256}",
+                        run.run_id
+                    ),
+                });
+            }
+            sim.pending = Some(unsynced);
+        }
+        // A full disk or a read-only folder is not the run's failure: stop with the error
+        // (no marker), so that the run is simulated again once the disk allows.
+        Err(e) if matches!(&e, SimulateError::Log(l) if l.is_io()) => {
+            return Err(PipelineError::Simulate(e));
+        }
+        Err(e) => {
+            // An overturned vehicle is a simulated run (its outcome is known).
+            sim.simulated = e.vehicle_overturned();
+            sim.no_log = Some(NoLog {
+                status: if e.vehicle_overturned() {
+                    Status::Overturned
+                } else {
+                    Status::Failed
+                },
+                message: format!("simulate: {}", crate::error_text(&e)),
+            });
+        }
+    }
+    Ok(Some(sim))
+}
+
+/// Syncs a log just written and gives it its final name.
+fn persist(log: UnsyncedLog, phases: &mut PhaseSeconds) -> Result<(), PipelineError> {
+    let clock = Instant::now();
+    let persisted = log.persist();
+    phases.log_writing += clock.elapsed().as_secs_f64();
+    persisted.map_err(|e| PipelineError::Simulate(SimulateError::Log(e)))?;
+    Ok(())
+}
+
+/// The run's tables and its log's size. A log just written is read back from its temporary
+/// file while it is synced; it has its final name, durable, when this returns (before the
+/// parts and the marker).
+fn analyse_one(
+    ctx: &Context<'_>,
+    run: &PlannedRun,
+    log: &Path,
+    config_sha256: &str,
+    sim: Simulated,
+    phases: &mut PhaseSeconds,
+) -> Result<(Tables, Option<u64>), PipelineError> {
+    let mut clock = Instant::now();
+    match (sim.no_log, sim.pending) {
+        (Some(why), pending) => {
+            if let Some(p) = pending {
+                persist(p, phases)?;
+            }
+            Ok((no_log_tables(run, config_sha256, &why), None))
+        }
+        (None, Some(unsynced)) => {
+            let (persisted, (tables, analysis_s)) = unsynced.persist_while(|tmp| {
+                let read = std::fs::read(tmp);
+                let t =
+                    read.map(|bytes| analysis::analyze_log_bytes(log, bytes, None, ctx.options));
+                (t, lap_s(&mut clock))
+            });
+            phases.analysis += analysis_s;
+            // What is left after the analysis is the wait for the disk.
+            phases.log_writing += lap_s(&mut clock);
+            let written = persisted.map_err(|e| PipelineError::Simulate(SimulateError::Log(e)))?;
+            let tables = tables.map_err(|source| PipelineError::Io {
+                path: log.to_path_buf(),
+                source,
+            })?;
+            Ok((in_folder(tables, log, &run.run_id), Some(written.bytes)))
+        }
+        (None, None) => {
+            let tables = analysis::analyze_log(log, None, ctx.options);
+            let len = std::fs::metadata(log).map(|m| m.len()).ok();
+            phases.analysis += lap_s(&mut clock);
+            Ok((in_folder(tables, log, &run.run_id), len))
+        }
+    }
+}
+
+/// The tables of a run's log with its path as the folder records it (relative, also in the
+/// messages).
+fn in_folder(mut tables: Tables, log: &Path, run_id: &str) -> Tables {
+    let shown = log.display().to_string();
+    let rel = Layout::log_record(run_id);
+    for r in &mut tables.runs {
+        r.log_path = rel.clone();
+        r.error = r.error.take().map(|e| e.replace(&shown, &rel));
+        r.notes = r.notes.take().map(|e| e.replace(&shown, &rel));
+    }
+    tables
 }

@@ -1,12 +1,12 @@
 //! The simulate and analyze stages over the runs of a sweep (or a shard), in parallel, resumable.
 //!
-//! Each run is one unit of work in a rayon pool of `jobs` threads: simulate (unless its log is
-//! already there with the planned configuration hash), analyze at once (the log is still in the
-//! page cache), write its seven table parts, then its completion marker. Memory is bounded by
-//! one run per thread. A run whose marker matches (configuration hash, analysis hash) is skipped;
-//! a failed run (simulator error) is a `failed` row in `runs` and the sweep goes on. Every file is
-//! written atomically, so a process killed at any moment leaves only complete files or
-//! temporaries, and the next run redoes exactly the unfinished runs.
+//! Each run is one unit of work in a rayon pool of `jobs` threads (`run_one`): simulate (unless
+//! its log is already there with the planned configuration hash), analyze at once (from its
+//! temporary file while it is synced), write its seven table parts, then its completion marker.
+//! Memory is bounded by one run per thread. A run whose marker matches (configuration hash,
+//! analysis hash) is skipped; a failed run (simulator error) is a `failed` row in `runs` and the
+//! sweep goes on. Every file is written atomically, so a process killed at any moment leaves
+//! only complete files or temporaries, and the next run redoes exactly the unfinished runs.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
