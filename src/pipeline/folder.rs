@@ -2,8 +2,9 @@
 //! every input the plan uses ([`write_inputs`]); the manifest of every file with its size and
 //! sha256 ([`write_manifest`]), which `wvbi verify DIR` checks.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeSet, HashMap};
 use std::path::{Path, PathBuf};
+use std::time::SystemTime;
 
 use serde::{Deserialize, Serialize};
 
@@ -211,16 +212,63 @@ pub fn folder_files(dir: &Path) -> Result<Vec<String>, PipelineError> {
     Ok(out)
 }
 
+/// Manifest entries of files hashed ahead of [`write_manifest_with`] (a sweep's logs, while its
+/// aggregate and report run on the other core), each with the size and modification time the
+/// file had before it was read: the manifest takes an entry only while both are unchanged, and
+/// hashes the file again otherwise.
+#[derive(Debug, Default)]
+pub struct Prehashed {
+    entries: HashMap<String, (ManifestEntry, SystemTime)>,
+}
+
+impl Prehashed {
+    /// The listed files under `DIR/<sub>/`, hashed one at a time on the calling thread; a file
+    /// that cannot be read is left to the manifest (which reports it).
+    pub fn files_under(layout: &Layout, sub: &str) -> Prehashed {
+        let dir = &layout.dir;
+        let Ok(rels) = folder_files(&dir.join(sub)) else {
+            return Prehashed::default();
+        };
+        let entries = rels
+            .into_iter()
+            .filter_map(|name| {
+                let rel = format!("{sub}/{name}");
+                let hashed = hashed_entry(dir, &rel).ok()?;
+                Some((rel, hashed))
+            })
+            .collect();
+        Prehashed { entries }
+    }
+
+    /// The entry of `rel` when the file still has the size and modification time it was
+    /// hashed with.
+    fn entry(&self, dir: &Path, rel: &str) -> Option<ManifestEntry> {
+        let (entry, modified) = self.entries.get(rel)?;
+        let now = std::fs::metadata(dir.join(rel)).ok()?;
+        (now.len() == entry.bytes && now.modified().ok()? == *modified).then(|| entry.clone())
+    }
+}
+
 /// The size and sha256 of a file (read a block at a time).
 pub fn file_entry(dir: &Path, rel: &str) -> Result<ManifestEntry, PipelineError> {
+    hashed_entry(dir, rel).map(|(entry, _)| entry)
+}
+
+/// [`file_entry`], with the file's modification time before it was read.
+fn hashed_entry(dir: &Path, rel: &str) -> Result<(ManifestEntry, SystemTime), PipelineError> {
     let path = dir.join(rel);
     let file = std::fs::File::open(&path).map_err(io(&path))?;
+    let modified = file
+        .metadata()
+        .and_then(|m| m.modified())
+        .map_err(io(&path))?;
     let (sha256, bytes) = sha256_hex_streamed(file).map_err(io(&path))?;
-    Ok(ManifestEntry {
+    let entry = ManifestEntry {
         path: rel.to_string(),
         bytes,
         sha256,
-    })
+    };
+    Ok((entry, modified))
 }
 
 /// Writes `DIR/manifest.json` (deterministic: the same files give the same bytes, and a
@@ -230,6 +278,11 @@ pub fn file_entry(dir: &Path, rel: &str) -> Result<ManifestEntry, PipelineError>
 /// folder of 10^5 runs (about 10^6 files, a manifest of 150 MB) is listed in the memory of
 /// its file names. The bytes are those of `serde_json::to_string_pretty(&Manifest)`.
 pub fn write_manifest(layout: &Layout) -> Result<PathBuf, PipelineError> {
+    write_manifest_with(layout, &Prehashed::default())
+}
+
+/// [`write_manifest`], taking the entries of `pre` that are still current (the same bytes).
+pub fn write_manifest_with(layout: &Layout, pre: &Prehashed) -> Result<PathBuf, PipelineError> {
     let (pipeline, plan_sha256) = PlanFile::read_head(layout)?;
     let rels = folder_files(&layout.dir)?;
     let failed = std::cell::RefCell::new(None);
@@ -241,6 +294,7 @@ pub fn write_manifest(layout: &Layout) -> Result<PathBuf, PipelineError> {
         files: StreamedEntries {
             dir: &layout.dir,
             rels: &rels,
+            pre,
             failed: &failed,
         },
     };
@@ -274,6 +328,7 @@ const MANIFEST_BATCH: usize = 64;
 struct StreamedEntries<'a> {
     dir: &'a Path,
     rels: &'a [String],
+    pre: &'a Prehashed,
     failed: &'a std::cell::RefCell<Option<PipelineError>>,
 }
 
@@ -287,7 +342,10 @@ impl Serialize for StreamedEntries<'_> {
         for batch in self.rels.chunks(MANIFEST_BATCH) {
             let entries: Vec<_> = batch
                 .par_iter()
-                .map(|rel| file_entry(self.dir, rel))
+                .map(|rel| match self.pre.entry(self.dir, rel) {
+                    Some(entry) => Ok(entry),
+                    None => file_entry(self.dir, rel),
+                })
                 .collect();
             for entry in entries {
                 match entry {
@@ -369,6 +427,35 @@ mod tests {
         let text = std::fs::read_to_string(&path).unwrap();
         assert_eq!(text, serde_json::to_string_pretty(&expected).unwrap());
         assert_eq!(read_manifest(&layout).unwrap(), expected);
+    }
+
+    #[test]
+    fn prehashed_entries_are_taken_while_size_and_time_are_unchanged() {
+        let (dir, layout, _) = folder();
+        let plain = std::fs::read(write_manifest(&layout).unwrap()).unwrap();
+        let pre = Prehashed::files_under(&layout, "parts");
+        assert_eq!(pre.entries.len(), 1, "the temporary is not listed");
+        let with = |pre: &Prehashed| std::fs::read(write_manifest_with(&layout, pre).unwrap());
+        assert_eq!(with(&pre).unwrap(), plain);
+        // The same size and modification time: the entry hashed before stands (the folder's
+        // lock keeps other writers out while a sweep's manifest is made).
+        let file = dir.path().join("parts/r1/a.txt");
+        let hashed_at = std::fs::metadata(&file).unwrap().modified().unwrap();
+        let rewrite = |text: &str, at: SystemTime| {
+            std::fs::write(&file, text).unwrap();
+            let f = std::fs::File::options().write(true).open(&file).unwrap();
+            f.set_modified(at).unwrap();
+        };
+        rewrite("xyz", hashed_at);
+        assert_eq!(with(&pre).unwrap(), plain, "the prehashed entry is taken");
+        // A new time or a new size: hashed again, as without prehashed entries.
+        rewrite("xyz", hashed_at + std::time::Duration::from_secs(1));
+        let fresh = std::fs::read(write_manifest(&layout).unwrap()).unwrap();
+        assert_ne!(fresh, plain);
+        assert_eq!(with(&pre).unwrap(), fresh);
+        rewrite("abcd", hashed_at);
+        let fresh = std::fs::read(write_manifest(&layout).unwrap()).unwrap();
+        assert_eq!(with(&pre).unwrap(), fresh);
     }
 
     #[test]

@@ -14,6 +14,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
+use super::folder::Prehashed;
 use super::format::{Pipeline, WIND_KEY};
 use super::layout::Layout;
 use super::lock::DirLock;
@@ -348,32 +349,15 @@ pub fn run_sweep(
         } else {
             Some(DirLock::acquire(&layout.lock(None))?)
         };
-        if o.stages.aggregate {
-            let t = Instant::now();
-            let a = super::aggregate::aggregate(dir, false, progress)?;
-            summary
-                .seconds
-                .insert("aggregate".into(), t.elapsed().as_secs_f64());
-            summary
-                .outputs
-                .insert("tables".into(), layout.tables().display().to_string());
-            summary.notes.extend(a.notes);
-        }
-        if o.stages.report {
-            let t = Instant::now();
-            let plan = PlanFile::read(&layout)?;
-            progress.start(Stage::Report, crate::report::FIGURE_COUNT, 0);
-            let r = crate::report::report(dir, &plan.axes, &plan.report, progress)?;
-            progress.finish(Stage::Report);
-            summary
-                .seconds
-                .insert("report".into(), t.elapsed().as_secs_f64());
-            summary
-                .outputs
-                .insert("report".into(), r.index.display().to_string());
-            summary.notes.extend(r.notes);
-        }
-        write_manifest_timed(&layout, &mut summary)?;
+        // The logs (most of the manifest's bytes) are hashed on a thread of their own while
+        // the aggregate and the report run, which use one core.
+        let prehashed = std::thread::scope(|scope| {
+            let logs = scope.spawn(|| Prehashed::files_under(&layout, "logs"));
+            let done = tables_and_report(dir, &layout, o.stages, progress, &mut summary);
+            let prehashed = logs.join().expect("hashing files does not panic");
+            done.map(|()| prehashed)
+        })?;
+        write_manifest_timed(&layout, &prehashed, &mut summary)?;
     } else if !o.shard.is_all() {
         summary.notes.push(format!(
             "shard {}: run `wvbi aggregate {}` and `wvbi report {}` once every shard is done",
@@ -382,17 +366,57 @@ pub fn run_sweep(
             dir.display()
         ));
     } else {
-        write_manifest_timed(&layout, &mut summary)?;
+        write_manifest_timed(&layout, &Prehashed::default(), &mut summary)?;
     }
     drop(lock);
     summary.elapsed_s = t0.elapsed().as_secs_f64();
     Ok(summary)
 }
 
+/// The aggregate and report stages of `run_sweep` that `stages` asks for.
+fn tables_and_report(
+    dir: &Path,
+    layout: &Layout,
+    stages: Stages,
+    progress: &dyn Progress,
+    summary: &mut SweepSummary,
+) -> Result<(), PipelineError> {
+    if stages.aggregate {
+        let t = Instant::now();
+        let a = super::aggregate::aggregate(dir, false, progress)?;
+        summary
+            .seconds
+            .insert("aggregate".into(), t.elapsed().as_secs_f64());
+        summary
+            .outputs
+            .insert("tables".into(), layout.tables().display().to_string());
+        summary.notes.extend(a.notes);
+    }
+    if stages.report {
+        let t = Instant::now();
+        let plan = PlanFile::read(layout)?;
+        progress.start(Stage::Report, crate::report::FIGURE_COUNT, 0);
+        let r = crate::report::report(dir, &plan.axes, &plan.report, progress)?;
+        progress.finish(Stage::Report);
+        summary
+            .seconds
+            .insert("report".into(), t.elapsed().as_secs_f64());
+        summary
+            .outputs
+            .insert("report".into(), r.index.display().to_string());
+        summary.notes.extend(r.notes);
+    }
+    Ok(())
+}
+
 /// Writes the folder's manifest, with its path and seconds in the summary.
-fn write_manifest_timed(layout: &Layout, summary: &mut SweepSummary) -> Result<(), PipelineError> {
+fn write_manifest_timed(
+    layout: &Layout,
+    pre: &Prehashed,
+    summary: &mut SweepSummary,
+) -> Result<(), PipelineError> {
     let t = Instant::now();
-    let m = super::folder::write_manifest(layout)?;
+    let m = super::folder::write_manifest_with(layout, pre)?;
     summary
         .seconds
         .insert("manifest".into(), t.elapsed().as_secs_f64());
