@@ -4,6 +4,7 @@
 
 use std::collections::{BTreeSet, HashMap};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::SystemTime;
 
 use serde::{Deserialize, Serialize};
@@ -222,15 +223,17 @@ pub struct Prehashed {
 }
 
 impl Prehashed {
-    /// The listed files under `DIR/<sub>/`, hashed one at a time on the calling thread; a file
-    /// that cannot be read is left to the manifest (which reports it).
-    pub fn files_under(layout: &Layout, sub: &str) -> Prehashed {
+    /// The listed files under `DIR/<sub>/`, hashed one at a time on the calling thread until
+    /// `stop` is set (the stages it overlaps failed: no manifest will be written); a file that
+    /// cannot be read is left to the manifest (which reports it).
+    pub fn files_under(layout: &Layout, sub: &str, stop: &AtomicBool) -> Prehashed {
         let dir = &layout.dir;
         let Ok(rels) = folder_files(&dir.join(sub)) else {
             return Prehashed::default();
         };
         let entries = rels
             .into_iter()
+            .take_while(|_| !stop.load(Ordering::Relaxed))
             .filter_map(|name| {
                 let rel = format!("{sub}/{name}");
                 let hashed = hashed_entry(dir, &rel).ok()?;
@@ -433,8 +436,13 @@ mod tests {
     fn prehashed_entries_are_taken_while_size_and_time_are_unchanged() {
         let (dir, layout, _) = folder();
         let plain = std::fs::read(write_manifest(&layout).unwrap()).unwrap();
-        let pre = Prehashed::files_under(&layout, "parts");
+        let pre = Prehashed::files_under(&layout, "parts", &AtomicBool::new(false));
         assert_eq!(pre.entries.len(), 1, "the temporary is not listed");
+        let stopped = Prehashed::files_under(&layout, "parts", &AtomicBool::new(true));
+        assert!(
+            stopped.entries.is_empty(),
+            "a stopped prehash reads no file"
+        );
         let with = |pre: &Prehashed| std::fs::read(write_manifest_with(&layout, pre).unwrap());
         assert_eq!(with(&pre).unwrap(), plain);
         // The same size and modification time: the entry hashed before stands (the folder's

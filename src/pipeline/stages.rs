@@ -350,10 +350,14 @@ pub fn run_sweep(
             Some(DirLock::acquire(&layout.lock(None))?)
         };
         // The logs (most of the manifest's bytes) are hashed on a thread of their own while
-        // the aggregate and the report run, which use one core.
+        // the aggregate and the report run, which use one core; a failed stage stops it.
+        let stop = std::sync::atomic::AtomicBool::new(false);
         let prehashed = std::thread::scope(|scope| {
-            let logs = scope.spawn(|| Prehashed::files_under(&layout, "logs"));
+            let logs = scope.spawn(|| Prehashed::files_under(&layout, "logs", &stop));
             let done = tables_and_report(dir, &layout, o.stages, progress, &mut summary);
+            if done.is_err() {
+                stop.store(true, std::sync::atomic::Ordering::Relaxed);
+            }
             let prehashed = logs.join().expect("hashing files does not panic");
             done.map(|()| prehashed)
         })?;
