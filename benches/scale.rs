@@ -1,6 +1,6 @@
 //! Sweeps at scale (issue 14): planning 10^3, 10^4 and 10^5 runs, a shard's fixed cost in a
 //! 10^5-run folder, and `aggregate` of 10^4 and 10^5 synthetic complete runs
-//! (`pipeline::synthetic`), each timed by divan (linearity: the 10^5 / 10^4 ratio) and, first,
+//! (`pipeline::runs::synthetic`), each timed by divan (linearity: the 10^5 / 10^4 ratio) and, first,
 //! once with its peak resident memory (VmHWM, reset through /proc/self/clear_refs before each).
 //!
 //! `cargo bench --bench scale`. Environment: `WVBI_SCALE_MAX=10000` leaves out the 10^5-run
@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 use std::time::Instant;
 
-use wvbi::pipeline::plan_json::PlanJson;
+use wvbi::pipeline::folder::plan_json::PlanJson;
 use wvbi::pipeline::{self, NoProgress, Override, Pipeline, RunOptions, Shard, Stages, SweepPlan};
 
 /// The paper pipeline resized to `runs` (10 vehicle speeds x 100 wind speeds x `runs / 1000`
@@ -108,7 +108,7 @@ fn folder(runs: usize) -> PathBuf {
                 let plan = SweepPlan::new(&p).unwrap();
                 let t = Instant::now();
                 let all: Vec<usize> = (0..plan.len()).collect();
-                pipeline::synthetic::complete_runs(&plan, &dir, &all).unwrap();
+                pipeline::runs::synthetic::complete_runs(&plan, &dir, &all).unwrap();
                 std::fs::write(&done, b"").unwrap();
                 println!(
                     "(setup: {runs} synthetic complete runs written in {:.1} s)",
@@ -122,9 +122,9 @@ fn folder(runs: usize) -> PathBuf {
 
 /// What `wvbi aggregate DIR` does: the sweep tables, then the folder's manifest (which hashes
 /// every file of the folder).
-fn aggregate(dir: &Path) -> pipeline::aggregate::AggregateSummary {
-    let summary = pipeline::aggregate::aggregate(dir, false, &NoProgress).unwrap();
-    pipeline::folder::write_manifest(&pipeline::Layout::new(dir)).unwrap();
+fn aggregate(dir: &Path) -> pipeline::tables::aggregate::AggregateSummary {
+    let summary = pipeline::tables::aggregate::aggregate(dir, false, &NoProgress).unwrap();
+    pipeline::folder::manifest::write_manifest(&pipeline::Layout::new(dir)).unwrap();
     summary
 }
 

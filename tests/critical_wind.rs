@@ -3,7 +3,9 @@
 //! a crossing at the lowest speed (an upper bound), failed runs skipped, statistics over seeds
 //! with censored seeds, groups and thresholds.
 
-use wvbi::pipeline::critical::{CriterionColumns, CriticalOptions, CurvePoint, critical_wind};
+use wvbi::pipeline::tables::critical::{
+    CriterionColumns, CriticalOptions, CurvePoint, critical_wind,
+};
 use wvbi::table::CriticalWindRow;
 
 fn point(group: &str, v: f64, seed: &str, u: f64, ltr: Option<f64>) -> CurvePoint {

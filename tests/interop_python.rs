@@ -186,7 +186,9 @@ fn every_reader_reads_every_table_with_the_documented_types() {
     assert!(!tables.safety.is_empty() && !tables.run_parameters.is_empty());
     tables.write(&out).unwrap();
     // The aggregate stage's table too, with a crossing and a censored seed (nulls).
-    use wvbi::pipeline::critical::{CriterionColumns, CriticalOptions, CurvePoint, critical_wind};
+    use wvbi::pipeline::tables::critical::{
+        CriterionColumns, CriticalOptions, CurvePoint, critical_wind,
+    };
     let points: Vec<CurvePoint> = [("0", 1.0), ("1", 0.3)]
         .into_iter()
         .flat_map(|(seed, scale)| {
@@ -235,7 +237,7 @@ fn every_reader_reads_every_table_with_the_documented_types() {
     wvbi::table::write_table_with(&out, &critical, &ctx).unwrap();
     // And the probability tables of the same outcomes (two seeds: fractions and a fit).
     let (probability, fragility, _) =
-        wvbi::pipeline::probability::probability_tables(&points, &[1.0], &columns, 0.05);
+        wvbi::pipeline::tables::probability::probability_tables(&points, &[1.0], &columns, 0.05);
     wvbi::table::write_table_with(&out, &probability, &ctx).unwrap();
     wvbi::table::write_table_with(&out, &fragility, &ctx).unwrap();
     // The report stage's comparison with the paper, on these tables: evaluated claims (a bool)

@@ -3,8 +3,8 @@
 //! cases (every run passing, every run failing, separated outcomes), which must be clear
 //! outcomes, not NaN.
 
-use wvbi::pipeline::critical::{CriterionColumns, CurvePoint};
-use wvbi::pipeline::probability::probability_tables;
+use wvbi::pipeline::tables::critical::{CriterionColumns, CurvePoint};
+use wvbi::pipeline::tables::probability::probability_tables;
 use wvbi::signal::{FitStatus, fit_fragility, normal_cdf, normal_pdf, normal_quantile, wilson};
 
 /// Wilson by hand: centre (p + z^2/2n) / (1 + z^2/n), half z sqrt(p(1-p)/n + z^2/4n^2) /

@@ -11,8 +11,8 @@ use serde::Serialize;
 use wvbi::log::RunMetadata;
 use wvbi::log::example::ExampleLog;
 use wvbi::log::run::sha256_hex;
-use wvbi::pipeline::plan_json::PlanJson;
-use wvbi::pipeline::stages::PlanFile;
+use wvbi::pipeline::folder::plan_file::PlanFile;
+use wvbi::pipeline::folder::plan_json::PlanJson;
 use wvbi::pipeline::{
     self, AnalysisSettings, Layout, NoProgress, Override, Pipeline, RunOptions, Shard, Stages,
     SweepPlan,
@@ -244,7 +244,7 @@ fn a_hundred_thousand_runs_plan_shard_resume_and_aggregate_at_full_size() {
             plan.config_sha256(*index)
         );
     }
-    let a = pipeline::aggregate::aggregate(dir.path(), true, &NoProgress).unwrap();
+    let a = pipeline::tables::aggregate::aggregate(dir.path(), true, &NoProgress).unwrap();
     assert_eq!((a.runs, a.missing.len()), (3, 100_097));
     let rows: Vec<RunRow> = table::read_rows(&layout.tables().join("runs.parquet")).unwrap();
     let mut expected: Vec<usize> = picks.iter().map(|(i, _)| *i).collect();

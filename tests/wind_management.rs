@@ -7,11 +7,13 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use wvbi::pipeline::critical::CurvePoint;
-use wvbi::pipeline::restriction::restrictions;
-use wvbi::pipeline::wind_management::{
-    ClassGroup, GroupFacts, PlanRun, RunComfort, StatisticPlan, WindManagementPlan,
-    WindManagementSettings, first_reached, plan_tables,
+use wvbi::pipeline::spec::wind_management::{
+    ClassGroup, StatisticPlan, WindManagementPlan, WindManagementSettings,
+};
+use wvbi::pipeline::tables::critical::CurvePoint;
+use wvbi::pipeline::tables::restriction::restrictions;
+use wvbi::pipeline::tables::wind_management::{
+    GroupFacts, PlanRun, RunComfort, first_reached, plan_tables,
 };
 use wvbi::pipeline::{Override, Pipeline};
 use wvbi::table::WindManagementRow;
@@ -254,7 +256,7 @@ fn the_pedestrian_line_takes_the_lowest_wind() {
 
 #[test]
 fn first_reached_is_linear_between_the_bracketing_points() {
-    use wvbi::pipeline::wind_management::Reached;
+    use wvbi::pipeline::tables::wind_management::Reached;
     let pts = [(0.0, 0.5), (10.0, 0.9), (20.0, 1.4)];
     assert_eq!(first_reached(&pts, 1.25), Reached::Within(17.0));
     assert_eq!(

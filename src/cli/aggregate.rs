@@ -27,9 +27,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let _lock = DirLock::acquire(&Layout::new(&args.dir).lock(None))?;
     let bars = Bars::new(args.json);
     let t = std::time::Instant::now();
-    let a = wvbi::pipeline::aggregate::aggregate(&args.dir, args.partial, &bars)?;
+    let a = wvbi::pipeline::tables::aggregate::aggregate(&args.dir, args.partial, &bars)?;
     // The folder changed: its manifest follows (`wvbi verify DIR`).
-    wvbi::pipeline::folder::write_manifest(&Layout::new(&args.dir))?;
+    wvbi::pipeline::folder::manifest::write_manifest(&Layout::new(&args.dir))?;
     if args.json {
         let v = serde_json::json!({
             "dir": args.dir.display().to_string(),

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args as ClapArgs;
-use wvbi::pipeline::stages::PlanFile;
+use wvbi::pipeline::folder::plan_file::PlanFile;
 use wvbi::pipeline::{Layout, Progress, Stage};
 
 use super::progress::Bars;
@@ -25,7 +25,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let r = wvbi::report::report(&args.dir, &plan.axes, &plan.report, &bars)?;
     bars.finish(Stage::Report);
     // The folder changed: its manifest follows (`wvbi verify DIR`).
-    wvbi::pipeline::folder::write_manifest(&layout)?;
+    wvbi::pipeline::folder::manifest::write_manifest(&layout)?;
     eprintln!(
         "wvbi report: {} files; open {}",
         r.files.len(),

@@ -5,8 +5,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args as ClapArgs;
-use wvbi::pipeline::verify::{Verdict, verify_log};
-use wvbi::pipeline::verify_folder::{FolderOptions, verify_folder};
+use wvbi::pipeline::verify::folder::{FolderOptions, verify_folder};
+use wvbi::pipeline::verify::log::{Verdict, verify_log};
 
 /// Arguments of `wvbi verify`.
 #[derive(Debug, ClapArgs)]

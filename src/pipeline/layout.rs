@@ -119,7 +119,7 @@ impl Layout {
     }
 
     /// The lock file of a shard (`.wvbi.lock` for the whole sweep).
-    pub fn lock(&self, shard: Option<&super::Shard>) -> PathBuf {
+    pub fn lock(&self, shard: Option<&crate::pipeline::shard::Shard>) -> PathBuf {
         match shard.filter(|s| !s.is_all()) {
             None => self.dir.join(".wvbi.lock"),
             Some(s) => self.dir.join(format!(".wvbi-shard-{}.lock", s.label())),
@@ -130,4 +130,17 @@ impl Layout {
 /// Whether a path exists as a file.
 pub fn is_file(path: &Path) -> bool {
     path.metadata().map(|m| m.is_file()).unwrap_or(false)
+}
+
+/// Where a run folder keeps its copy of the limit curves (every curve the analysis uses).
+pub const INPUT_LIMITS_DIR: &str = "inputs/limits";
+
+/// The path a run folder keeps an input under: `inputs/<kind>/<file name>`.
+pub(crate) fn input_path(kind: &str, file: &str) -> String {
+    let name = Path::new(file)
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .filter(|n| !n.is_empty())
+        .unwrap_or_else(|| format!("{kind}.toml"));
+    format!("inputs/{kind}/{name}")
 }

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::PipelineError;
+use crate::pipeline::error::PipelineError;
 
 /// A shard: `index` of `count`, 0-based.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

@@ -7,17 +7,18 @@
 
 use std::path::Path;
 
-use super::PipelineError;
-use super::folder::INPUT_LIMITS_DIR;
-use super::layout::Layout;
-use super::plan::SweepPlan;
-use super::plan_file::{Marker, analysis_options, analysis_sha256, provenance};
-use super::plan_json::PlanJson;
-use super::run_one::{parameter_rows, write_parts};
-use super::stages::{run_parameter_block, write_if_changed, write_unsynced};
 use crate::analysis::{self, Tables};
 use crate::log::RunMetadata;
 use crate::log::example::ExampleLog;
+use crate::pipeline::error::PipelineError;
+use crate::pipeline::files::{write_if_changed, write_unsynced};
+use crate::pipeline::folder::plan_file::{Marker, analysis_options, analysis_sha256, provenance};
+use crate::pipeline::folder::plan_json::PlanJson;
+use crate::pipeline::layout::INPUT_LIMITS_DIR;
+use crate::pipeline::layout::Layout;
+use crate::pipeline::plan::SweepPlan;
+use crate::pipeline::runs::parallel::run_parameter_block;
+use crate::pipeline::runs::run_one::{parameter_rows, write_parts};
 use crate::table::FileContext;
 
 /// Sets `dir` up for `plan` and makes runs `indices` complete (in parallel on the current rayon
@@ -26,7 +27,7 @@ pub fn complete_runs(plan: &SweepPlan, dir: &Path, indices: &[usize]) -> Result<
     use rayon::prelude::*;
     let p = plan.pipeline();
     let layout = Layout::new(dir);
-    super::folder::write_inputs(&layout, &p.inputs)?;
+    crate::pipeline::folder::write_inputs(&layout, &p.inputs)?;
     write_if_changed(&layout.pipeline(), p.effective_toml.as_bytes())?;
     let json = PlanJson::new(plan, INPUT_LIMITS_DIR);
     let scan = json.scan(&layout.plan())?;

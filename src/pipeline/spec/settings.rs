@@ -3,8 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::wind_management::WindManagementSettings;
 use crate::analysis::SafetySettings;
+use crate::pipeline::spec::wind_management::WindManagementSettings;
 
 /// `[baseline]`.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
@@ -61,7 +61,7 @@ pub struct AnalysisSettings {
     /// `data/safety/criterion.toml`); after validation its zone is a range of x.
     #[serde(default)]
     pub safety: SafetySettings,
-    /// `[analysis.wind_management]`: the wind management plan (`super::wind_management`).
+    /// `[analysis.wind_management]`: the wind management plan (`crate::pipeline::spec::wind_management`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wind_management: Option<WindManagementSettings>,
 }

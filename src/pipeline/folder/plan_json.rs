@@ -1,7 +1,7 @@
 //! `plan.json` written from a [`SweepPlan`] without holding it in memory.
 //!
 //! The bytes are those of `serde_json::to_string_pretty` of the whole plan file (format
-//! `wvbi-plan/2`, unchanged: [`super::plan_file::PlanFile`] reads it): the header serialised
+//! `wvbi-plan/2`, unchanged: [`crate::pipeline::folder::plan_file::PlanFile`] reads it): the header serialised
 //! once, then the runs in chunks serialised in parallel, each run pretty-printed alone and
 //! indented to its depth (JSON strings hold no raw newline, so every newline of a run's text is
 //! structural and takes the same four spaces). The chunks stream through sha256 and a
@@ -15,10 +15,10 @@ use std::path::Path;
 use serde::Serialize;
 use sha2::{Digest, Sha256};
 
-use super::PipelineError;
-use super::format::AnalysisSettings;
-use super::plan::SweepPlan;
-use super::plan_file::{PLAN_FORMAT, RawRun};
+use crate::pipeline::error::PipelineError;
+use crate::pipeline::folder::plan_file::{PLAN_FORMAT, RawRun};
+use crate::pipeline::plan::SweepPlan;
+use crate::pipeline::spec::settings::AnalysisSettings;
 use crate::report::ReportSettings;
 
 /// Runs per chunk serialised by one task.
@@ -45,7 +45,7 @@ struct Header<'a> {
 struct Tail<'a> {
     runs: &'a [u8],
     #[serde(skip_serializing_if = "Option::is_none")]
-    wind_management: Option<&'a super::wind_management::WindManagementPlan>,
+    wind_management: Option<&'a crate::pipeline::spec::wind_management::WindManagementPlan>,
 }
 
 /// The `plan.json` of a plan.
@@ -83,7 +83,10 @@ impl<'a, 'p> PlanJson<'a, 'p> {
                 .map(|a| {
                     (
                         a.key.clone(),
-                        a.values.iter().map(super::parameter_text).collect(),
+                        a.values
+                            .iter()
+                            .map(crate::pipeline::parameter_text)
+                            .collect(),
                     )
                 })
                 .collect(),
@@ -179,7 +182,7 @@ impl<'a, 'p> PlanJson<'a, 'p> {
             same = matches!(file.read(&mut [0u8; 1]), Ok(0));
         }
         Ok(Scan {
-            sha256: super::plan::hex(&sha.finalize()),
+            sha256: crate::pipeline::plan::hex(&sha.finalize()),
             unchanged: same,
         })
     }

@@ -10,43 +10,24 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::PipelineError;
-use super::fleet::{FLEET_KEY, FleetVehicle, LANE_KEY};
-use super::folder::{INPUT_LIMITS_DIR, input_path, limit_curve_texts};
-pub use super::settings::{AnalysisSettings, BaselineSettings, KeepLogs, OutputSettings};
-use super::sweep_axes::SweepAxes;
-use super::wind_management::WindManagementPlan;
-use crate::config::{ConfigError, SourceFile};
-pub use crate::report::{LtrRun, ReportSettings};
+use crate::config::SourceFile;
+use crate::pipeline::error::PipelineError;
+use crate::pipeline::layout::{INPUT_LIMITS_DIR, input_path};
+use crate::pipeline::spec::fields::{Fields, Override, field_error};
+use crate::pipeline::spec::fleet::{FLEET_KEY, FleetVehicle, LANE_KEY};
+use crate::pipeline::spec::inputs::limit_curve_texts;
+use crate::pipeline::spec::inputs::{Base, embed, shown_path};
+use crate::pipeline::spec::keys::{Axis, SEED_KEY, VEHICLE_KEY, WIND_KEY, section_table};
+use crate::pipeline::spec::settings::{AnalysisSettings, BaselineSettings, OutputSettings};
+use crate::pipeline::spec::sweep_axes::SweepAxes;
+use crate::pipeline::spec::wind_management::WindManagementPlan;
+use crate::report::ReportSettings;
 use crate::simulate::{EmbeddedFile, RoadSettings, SimulationSettings, WindSettings};
 
 /// The default pipeline (`wvbi run` without a file).
-pub const QUICK_PIPELINE: &str = include_str!("../../pipelines/quick.toml");
+pub const QUICK_PIPELINE: &str = include_str!("../../../pipelines/quick.toml");
 /// The name the embedded default is reported under.
 pub const QUICK_PIPELINE_NAME: &str = "<embedded pipelines/quick.toml>";
-
-/// Data files the binary carries, by the path a pipeline in `pipelines/` names them: the embedded
-/// default pipeline finds its bridge and vehicle without the repository.
-const EMBEDDED_DATA: [(&str, &str); 2] = [
-    (
-        "../data/bridges/wild_bridge.toml",
-        include_str!("../../data/bridges/wild_bridge.toml"),
-    ),
-    (
-        "../data/vehicles/high_sided_truck.toml",
-        include_str!("../../data/vehicles/high_sided_truck.toml"),
-    ),
-];
-
-/// The sweep keys with a meaning of their own (everything else is a dotted path into `[wind]`,
-/// `[road]` or `[simulation]`, or `analysis.ltr_threshold`).
-pub const WIND_KEY: &str = "basic_wind_speed_mps";
-/// Vehicle speed axis.
-pub const VEHICLE_KEY: &str = "vehicle_speed_kmh";
-/// Seed axis (replicates: the run seed derives from it).
-pub const SEED_KEY: &str = "seed";
-/// The LTR threshold axis (multiplies the critical wind curve, not the runs).
-pub const THRESHOLD_KEY: &str = "analysis.ltr_threshold";
 
 /// The raw pipeline file.
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -56,7 +37,7 @@ struct RawPipeline {
     #[serde(default)]
     description: String,
     bridge: String,
-    /// One file, or the fleet (`super::fleet`).
+    /// One file, or the fleet (`crate::pipeline::spec::fleet`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     vehicle: Option<toml::Value>,
     seed: u64,
@@ -77,15 +58,6 @@ struct RawPipeline {
     report: ReportSettings,
     #[serde(default)]
     output: OutputSettings,
-}
-
-/// One sweep axis: a key and its values, in order.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Axis {
-    /// `basic_wind_speed_mps`, `vehicle_speed_kmh`, `seed`, or a dotted settings path.
-    pub key: String,
-    /// The values (floats for the two speeds, non-negative integers for `seed`).
-    pub values: Vec<toml::Value>,
 }
 
 /// A validated pipeline.
@@ -135,124 +107,6 @@ pub struct Pipeline {
     /// Every input file the plan uses, by its path in a run folder (`inputs/...`) and text: the
     /// bridge, the vehicle and the full set of limit curves the analysis compares with.
     pub inputs: Vec<(String, String)>,
-}
-
-/// A `--set key=value` override.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Override {
-    /// The argument as given.
-    pub arg: String,
-    /// The key path (literal keys: `sweep."road.spectrum.class"` is two keys).
-    pub keys: Vec<String>,
-    /// The value.
-    pub value: toml::Value,
-}
-
-impl Override {
-    /// Parses `key=value`: the key in TOML key syntax (dotted, quoted parts allowed), the value
-    /// a TOML value, or else taken as a string (`--set simulation.solver=direct`).
-    pub fn parse(arg: &str) -> Result<Override, PipelineError> {
-        let bad = |message: String| PipelineError::Override {
-            arg: arg.to_string(),
-            message,
-        };
-        let Some((key, value)) = arg.split_once('=') else {
-            return Err(bad("expected KEY=VALUE".into()));
-        };
-        let (key, value) = (key.trim(), value.trim());
-        if key.is_empty() {
-            return Err(bad("the key is empty".into()));
-        }
-        let doc: toml::Table = match toml::from_str(&format!("{key} = {value}\n")) {
-            Ok(t) => t,
-            Err(_) => {
-                let quoted = toml::Value::String(value.to_string()).to_string();
-                toml::from_str(&format!("{key} = {quoted}\n")).map_err(|e| {
-                    bad(format!(
-                        "the key is not a TOML key path: {}",
-                        e.message().trim()
-                    ))
-                })?
-            }
-        };
-        // Unwrap the nested tables of the dotted key down to the value.
-        let mut keys = Vec::new();
-        let mut table = &doc;
-        loop {
-            let (k, v) = table.iter().next().expect("one key was parsed");
-            keys.push(k.clone());
-            match v {
-                toml::Value::Table(t) if keys.len() < key_depth(key) => table = t,
-                v => {
-                    return Ok(Override {
-                        arg: arg.to_string(),
-                        keys,
-                        value: v.clone(),
-                    });
-                }
-            }
-        }
-    }
-
-    fn apply(&self, doc: &mut toml::Table) -> Result<(), PipelineError> {
-        let mut table = doc;
-        for (i, k) in self.keys.iter().enumerate() {
-            if i + 1 == self.keys.len() {
-                table.insert(k.clone(), self.value.clone());
-                return Ok(());
-            }
-            let entry = table
-                .entry(k.clone())
-                .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-            table = match entry {
-                toml::Value::Table(t) => t,
-                other => {
-                    return Err(PipelineError::Override {
-                        arg: self.arg.clone(),
-                        message: format!(
-                            "`{}` is a {}, not a table",
-                            self.keys[..=i].join("."),
-                            other.type_str()
-                        ),
-                    });
-                }
-            };
-        }
-        Ok(())
-    }
-
-    /// Whether a field path (`simulation.solver`, `sweep`) lies under this override.
-    fn covers(&self, field: &str) -> bool {
-        let joined = self.keys.join(".");
-        field == joined
-            || field.starts_with(&format!("{joined}."))
-            || field.starts_with(&format!("{joined}["))
-            || joined.starts_with(&format!("{field}."))
-    }
-}
-
-/// The number of keys of a TOML key path (dots outside quotes + 1).
-fn key_depth(key: &str) -> usize {
-    let mut depth = 1;
-    let mut quote: Option<char> = None;
-    for c in key.chars() {
-        match (quote, c) {
-            (None, '"' | '\'') => quote = Some(c),
-            (Some(q), c) if c == q => quote = None,
-            (None, '.') => depth += 1,
-            _ => {}
-        }
-    }
-    depth
-}
-
-/// Where the bridge and vehicle files are looked for.
-#[derive(Clone, Debug)]
-enum Base {
-    /// A pipeline file on disk: paths relative to its folder.
-    Dir(PathBuf),
-    /// The embedded default: the embedded data files.
-    Embedded,
 }
 
 impl Pipeline {
@@ -325,20 +179,22 @@ impl Pipeline {
         let bridge_shown = shown_path(&base, &raw.bridge);
         bridge.file = input_path("bridge", &raw.bridge);
         raw.bridge = bridge.file.clone();
-        let (entries, fleet_axis) = super::fleet::entries(raw.vehicle.as_ref(), &mut raw.sweep)
-            .map_err(|(keys, m)| f.at_keys(&keys, m))?;
+        let (entries, fleet_axis) =
+            crate::pipeline::spec::fleet::entries(raw.vehicle.as_ref(), &mut raw.sweep)
+                .map_err(|(keys, m)| f.at_keys(&keys, m))?;
         let mut vehicles = Vec::new();
         for e in &entries {
             let text = embed(&base, &e.path)
                 .map_err(|m| f.at_keys(&e.keys, m))?
                 .text;
-            vehicles.push(super::fleet::load(
+            vehicles.push(crate::pipeline::spec::fleet::load(
                 &shown_path(&base, &e.path),
                 text,
                 input_path("vehicle", &e.path),
             )?);
         }
-        super::fleet::check_distinct(&vehicles).map_err(|m| f.at_keys(&entries[0].keys, m))?;
+        crate::pipeline::spec::fleet::check_distinct(&vehicles)
+            .map_err(|m| f.at_keys(&entries[0].keys, m))?;
         let wind = section_table(&raw.wind);
         let road = section_table(&raw.road);
         let simulation = section_table(&raw.simulation);
@@ -349,13 +205,13 @@ impl Pipeline {
             seed: seed_values,
             mut others,
             thresholds,
-        } = super::sweep_axes::parse(
+        } = crate::pipeline::spec::sweep_axes::parse(
             &raw.sweep,
             (raw.analysis.ltr_threshold, raw.baseline.no_wind),
             [&wind, &road, &simulation],
             &f,
         )?;
-        super::fleet::check_lanes(
+        crate::pipeline::spec::fleet::check_lanes(
             &bridge,
             &bridge_shown,
             &simulation,
@@ -411,7 +267,7 @@ impl Pipeline {
             .wind_management
             .as_ref()
             .map(|w| {
-                super::wind_management::resolve(
+                crate::pipeline::spec::wind_management::resolve(
                     w,
                     &bridge,
                     &axes,
@@ -441,11 +297,11 @@ impl Pipeline {
         raw.analysis.limits_dir = Some(INPUT_LIMITS_DIR.to_string());
         let effective_toml = toml::to_string(&raw).expect("a pipeline serialises (plain data)");
         let mut analysis = raw.analysis;
-        analysis.safety.zone = super::safety::resolve(
+        analysis.safety.zone = crate::pipeline::spec::safety::resolve(
             &analysis.safety,
             &bridge,
-            &super::safety::log_rates_hz(&simulation, &axes),
-            &super::safety::vehicle_speeds_kmh(&axes),
+            &crate::pipeline::spec::safety::log_rates_hz(&simulation, &axes),
+            &crate::pipeline::spec::safety::vehicle_speeds_kmh(&axes),
         )
         .map_err(|(field, m)| f.at(field, m))?;
         Ok(Pipeline {
@@ -483,38 +339,6 @@ impl Pipeline {
     /// The number of runs the sweep has.
     pub fn run_count(&self) -> usize {
         self.axes.iter().map(|a| a.values.len()).product()
-    }
-}
-
-/// Where the fields of a pipeline come from, for its errors: the file, and the `--set`
-/// overrides that may have written a field.
-pub(super) struct Fields<'a> {
-    src: &'a SourceFile,
-    overrides: &'a [Override],
-}
-
-impl Fields<'_> {
-    /// An error in `field` (a dotted path).
-    pub fn at(&self, field: &str, message: String) -> PipelineError {
-        field_error(self.src, self.overrides, field, &message)
-    }
-
-    /// An error in the field of `keys` (keys that may hold dots, quoted in the message).
-    pub fn at_keys(&self, keys: &[&str], message: String) -> PipelineError {
-        let field = keys.join(".");
-        if self.overrides.iter().any(|o| o.covers(&field)) {
-            return field_error(self.src, self.overrides, &field, &message);
-        }
-        PipelineError::Config(ConfigError::Field {
-            path: self.src.path.clone(),
-            location: self.src.locate_keys(keys),
-            field: if keys.len() > 1 {
-                format!("{}.\"{}\"", keys[0], keys[1..].join("\".\""))
-            } else {
-                field
-            },
-            message,
-        })
     }
 }
 
@@ -632,149 +456,6 @@ fn check_report(report: &ReportSettings, f: &Fields<'_>) -> Result<(), PipelineE
             "report.vehicle_speed_kmh",
             "expected a positive speed".into(),
         ));
-    }
-    Ok(())
-}
-
-/// A field error in the pipeline: attributed to the `--set` that wrote the field, else located
-/// in the file.
-fn field_error(
-    src: &SourceFile,
-    overrides: &[Override],
-    field: &str,
-    message: &str,
-) -> PipelineError {
-    if let Some(o) = overrides.iter().rev().find(|o| o.covers(field)) {
-        return PipelineError::Config(ConfigError::Field {
-            path: PathBuf::from(format!("--set {}", o.arg)),
-            location: None,
-            field: field.to_string(),
-            message: message.to_string(),
-        });
-    }
-    // An unknown field is located at its key when it can be found.
-    if let Some(name) = message
-        .strip_prefix("unknown field `")
-        .and_then(|r| r.split('`').next())
-    {
-        let full = if field.is_empty() {
-            name.to_string()
-        } else {
-            format!("{field}.{name}")
-        };
-        if let Some(loc) = src.locate(&full) {
-            return PipelineError::Config(ConfigError::Field {
-                path: src.path.clone(),
-                location: Some(loc),
-                field: field.to_string(),
-                message: message.to_string(),
-            });
-        }
-    }
-    PipelineError::Config(src.error_at(field, message))
-}
-
-/// The path of a named input as errors show it.
-fn shown_path(base: &Base, file: &str) -> String {
-    match base {
-        Base::Dir(dir) => dir.join(file).display().to_string(),
-        Base::Embedded => file.to_string(),
-    }
-}
-
-fn embed(base: &Base, file: &str) -> Result<EmbeddedFile, String> {
-    let text = match base {
-        Base::Dir(dir) => {
-            let path = dir.join(file);
-            std::fs::read_to_string(&path)
-                .map_err(|e| format!("cannot read {}: {e}", path.display()))?
-        }
-        Base::Embedded => EMBEDDED_DATA
-            .iter()
-            .find(|(name, _)| *name == file)
-            .map(|(_, text)| text.to_string())
-            .ok_or_else(|| {
-                format!(
-                    "`{file}`: the embedded pipeline can only name the embedded files ({}); write the pipeline to a file to use others",
-                    EMBEDDED_DATA
-                        .iter()
-                        .map(|(n, _)| *n)
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )
-            })?,
-    };
-    Ok(EmbeddedFile {
-        file: file.to_string(),
-        text,
-    })
-}
-
-fn section_table<T: Serialize>(settings: &T) -> toml::Table {
-    match toml::Value::try_from(settings).expect("settings serialise (plain data)") {
-        toml::Value::Table(t) => t,
-        _ => unreachable!("a settings struct serialises to a table"),
-    }
-}
-
-/// Validates a settings table after a sweep value was applied.
-pub(crate) fn check_section(section: &str, table: toml::Table) -> Result<(), String> {
-    let value = toml::Value::Table(table);
-    let describe = |e: serde_path_to_error::Error<toml::de::Error>| {
-        let p = e.path().to_string();
-        format!(
-            "{section}{}: {}",
-            if p == "." {
-                String::new()
-            } else {
-                format!(".{p}")
-            },
-            e.inner().message().trim()
-        )
-    };
-    match section {
-        "wind" => serde_path_to_error::deserialize::<_, WindSettings>(value)
-            .map(|_| ())
-            .map_err(describe),
-        "road" => serde_path_to_error::deserialize::<_, RoadSettings>(value)
-            .map(|_| ())
-            .map_err(describe),
-        "simulation" => serde_path_to_error::deserialize::<_, SimulationSettings>(value)
-            .map(|_| ())
-            .map_err(describe),
-        other => Err(format!("no section `{other}`")),
-    }
-}
-
-/// Sets `a.b.c` in a table, creating the intermediate tables.
-pub(crate) fn set_dotted(
-    table: &mut toml::Table,
-    path: &str,
-    value: toml::Value,
-) -> Result<(), String> {
-    let parts: Vec<&str> = path.split('.').collect();
-    let mut t = table;
-    for (i, p) in parts.iter().enumerate() {
-        if p.is_empty() {
-            return Err(format!("`{path}` has an empty key"));
-        }
-        if i + 1 == parts.len() {
-            t.insert(p.to_string(), value);
-            return Ok(());
-        }
-        let entry = t
-            .entry(p.to_string())
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-        t = match entry {
-            toml::Value::Table(inner) => inner,
-            other => {
-                return Err(format!(
-                    "`{}` is a {}, not a table",
-                    parts[..=i].join("."),
-                    other.type_str()
-                ));
-            }
-        };
     }
     Ok(())
 }

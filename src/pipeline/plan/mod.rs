@@ -20,15 +20,17 @@
 //! `RunConfig::run_id`; a run's [`RunConfig`] is built when the run starts
 //! ([`SweepPlan::config`]), and the stages check its hash against the plan's.
 
+pub mod select;
+
 use std::collections::{BTreeMap, HashSet};
 
 use serde::Serialize;
 use sha2::{Digest, Sha256};
 
-use super::PipelineError;
-use super::fleet;
-use super::format::{Pipeline, SEED_KEY, VEHICLE_KEY, WIND_KEY, set_dotted};
-pub use super::shard::Shard;
+use crate::pipeline::error::PipelineError;
+use crate::pipeline::spec::fleet;
+use crate::pipeline::spec::format::Pipeline;
+use crate::pipeline::spec::keys::{SEED_KEY, VEHICLE_KEY, WIND_KEY, set_dotted};
 use crate::simulate::{EmbeddedFile, RoadSettings, RunConfig, SimulationSettings, WindSettings};
 use crate::table::ParameterValue;
 

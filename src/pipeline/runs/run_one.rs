@@ -10,18 +10,76 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
 
-use super::format::KeepLogs;
-use super::layout::Layout;
-use super::plan::{PlannedRun, SweepPlan};
-use super::plan_file::Marker;
-use super::stages::{Stages, write_unsynced};
-use super::{PipelineError, Progress, Stage};
+use serde::Serialize;
+
 use crate::analysis::{self, AnalysisOptions, Status, Tables};
 use crate::log::run::sha256_hex;
 use crate::log::{LogReader, UnsyncedLog};
+use crate::pipeline::error::PipelineError;
+use crate::pipeline::files::write_unsynced;
+use crate::pipeline::folder::plan_file::Marker;
+use crate::pipeline::layout::Layout;
+use crate::pipeline::plan::{PlannedRun, SweepPlan};
+use crate::pipeline::spec::settings::KeepLogs;
 use crate::progress::{PhaseSeconds, lap_s};
+use crate::progress::{Progress, Stage};
 use crate::simulate::SimulateError;
 use crate::table::{self, FileContext, RunParameterRow, RunRow};
+
+/// Which stages to run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct Stages {
+    /// Simulate runs without a valid log.
+    pub simulate: bool,
+    /// Analyze logs into per-run parts.
+    pub analyze: bool,
+    /// Build the sweep tables and the critical wind curve.
+    pub aggregate: bool,
+    /// Draw the figures.
+    pub report: bool,
+}
+
+impl Stages {
+    /// Every stage.
+    pub const ALL: Stages = Stages {
+        simulate: true,
+        analyze: true,
+        aggregate: true,
+        report: true,
+    };
+
+    /// Parses `simulate,analyze,aggregate,report` (any subset).
+    pub fn parse(text: &str) -> Result<Stages, String> {
+        let mut s = Stages {
+            simulate: false,
+            analyze: false,
+            aggregate: false,
+            report: false,
+        };
+        for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+            match part {
+                "simulate" => s.simulate = true,
+                "analyze" => s.analyze = true,
+                "aggregate" => s.aggregate = true,
+                "report" => s.report = true,
+                other => {
+                    return Err(format!(
+                        "unknown stage `{other}`: expected simulate, analyze, aggregate, report"
+                    ));
+                }
+            }
+        }
+        if s == (Stages {
+            simulate: false,
+            analyze: false,
+            aggregate: false,
+            report: false,
+        }) {
+            return Err("no stage given".into());
+        }
+        Ok(s)
+    }
+}
 
 /// Whether a log is there and embeds the planned configuration.
 fn log_matches(path: &Path, run_id: &str, config_sha256: &str) -> bool {
@@ -36,26 +94,26 @@ fn log_matches(path: &Path, run_id: &str, config_sha256: &str) -> bool {
 
 /// What happened to one run.
 #[derive(Clone, Debug)]
-pub(super) struct RunResult {
-    pub(super) status: Option<String>,
-    pub(super) error: Option<String>,
-    pub(super) simulated: bool,
-    pub(super) analysed: bool,
-    pub(super) skipped: bool,
+pub(crate) struct RunResult {
+    pub(crate) status: Option<String>,
+    pub(crate) error: Option<String>,
+    pub(crate) simulated: bool,
+    pub(crate) analysed: bool,
+    pub(crate) skipped: bool,
     /// The thread seconds of its phases.
-    pub(super) phases: PhaseSeconds,
+    pub(crate) phases: PhaseSeconds,
 }
 
-pub(super) struct Context<'a> {
-    pub(super) plan: &'a SweepPlan<'a>,
-    pub(super) layout: &'a Layout,
-    pub(super) files: &'a FileContext,
-    pub(super) options: &'a AnalysisOptions,
-    pub(super) analysis_sha256: &'a str,
-    pub(super) stages: Stages,
-    pub(super) retry_failed: bool,
-    pub(super) keep_logs: KeepLogs,
-    pub(super) progress: &'a dyn Progress,
+pub(crate) struct Context<'a> {
+    pub(crate) plan: &'a SweepPlan<'a>,
+    pub(crate) layout: &'a Layout,
+    pub(crate) files: &'a FileContext,
+    pub(crate) options: &'a AnalysisOptions,
+    pub(crate) analysis_sha256: &'a str,
+    pub(crate) stages: Stages,
+    pub(crate) retry_failed: bool,
+    pub(crate) keep_logs: KeepLogs,
+    pub(crate) progress: &'a dyn Progress,
 }
 
 /// Why the simulator wrote no log: it failed, or the vehicle overturned (an outcome).
@@ -128,7 +186,7 @@ pub(crate) fn write_parts(
     Ok(())
 }
 
-pub(super) fn process(index: usize, ctx: &Context<'_>) -> Result<RunResult, PipelineError> {
+pub(crate) fn process(index: usize, ctx: &Context<'_>) -> Result<RunResult, PipelineError> {
     let (run_id, config_sha256) = (ctx.plan.run_id(index), ctx.plan.config_sha256(index));
     if let Some(m) = Marker::complete(ctx.layout, &run_id, &config_sha256, ctx.analysis_sha256)
         && !(ctx.retry_failed && m.status == Status::Failed.as_str())

@@ -3,10 +3,11 @@
 
 use std::collections::BTreeMap;
 
-use super::{WindManagementPlan, WindManagementSettings};
-use crate::pipeline::critical::CurvePoint;
-use crate::pipeline::plan_file::PlanFile;
-use crate::pipeline::{PipelineError, restriction};
+use crate::pipeline::error::PipelineError;
+use crate::pipeline::folder::plan_file::PlanFile;
+use crate::pipeline::spec::wind_management::{WindManagementPlan, WindManagementSettings};
+use crate::pipeline::tables::critical::CurvePoint;
+use crate::pipeline::tables::restriction;
 use crate::signal::{ComfortClass, Fragility, fit_fragility, wilson};
 use crate::table::{ComfortRow, ThirdOctaveRow, WindManagementPointRow, WindManagementRow};
 

@@ -9,7 +9,7 @@ use crate::model::Bridge;
 use crate::simulate::EmbeddedFile;
 use crate::units;
 
-use super::format::{Axis, VEHICLE_KEY};
+use crate::pipeline::spec::keys::{Axis, VEHICLE_KEY};
 
 /// The logged rates of the sweep: `simulation.log_rate_hz` and the values of a sweep over it.
 pub fn log_rates_hz(simulation: &toml::Table, axes: &[Axis]) -> Vec<f64> {

@@ -10,11 +10,12 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::PipelineError;
-use super::format::{AnalysisSettings, SEED_KEY, VEHICLE_KEY, WIND_KEY};
-use super::layout::{Layout, RUN_TABLES};
 use crate::analysis::AnalysisOptions;
 use crate::log::run::sha256_hex;
+use crate::pipeline::error::PipelineError;
+use crate::pipeline::layout::{Layout, RUN_TABLES};
+use crate::pipeline::spec::keys::{SEED_KEY, VEHICLE_KEY, WIND_KEY};
+use crate::pipeline::spec::settings::AnalysisSettings;
 use crate::report::ReportSettings;
 use crate::table::{self, FileContext, ParameterBlock, ParameterValue};
 
@@ -41,7 +42,7 @@ pub struct PlanFile {
     pub runs: PlanRuns,
     /// The wind management plan's anemometer and wind profile (`[analysis.wind_management]`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub wind_management: Option<super::wind_management::WindManagementPlan>,
+    pub wind_management: Option<crate::pipeline::spec::wind_management::WindManagementPlan>,
 }
 
 /// One run of `plan.json` (its `typed_parameters` are summarised in [`PlanRuns`]).
@@ -291,7 +292,7 @@ pub fn analysis_options(a: &AnalysisSettings, limits_dir: Option<&Path>) -> Anal
 /// limit curves by content, not by path: a folder moved elsewhere keeps its parts) and the
 /// program version.
 pub fn analysis_sha256(o: &AnalysisOptions) -> String {
-    let curves = super::folder::limit_curve_texts(o.limits_dir.as_deref())
+    let curves = crate::pipeline::spec::inputs::limit_curve_texts(o.limits_dir.as_deref())
         .map(|c| format!("{c:?}"))
         .unwrap_or_else(|e| e);
     let o = AnalysisOptions {

@@ -5,10 +5,11 @@
 
 use std::collections::BTreeMap;
 
-use super::PipelineError;
-use super::fleet::FLEET_KEY;
-use super::format::{
-    Axis, Fields, SEED_KEY, THRESHOLD_KEY, VEHICLE_KEY, WIND_KEY, check_section, set_dotted,
+use crate::pipeline::error::PipelineError;
+use crate::pipeline::spec::fields::Fields;
+use crate::pipeline::spec::fleet::FLEET_KEY;
+use crate::pipeline::spec::keys::{
+    Axis, SEED_KEY, THRESHOLD_KEY, VEHICLE_KEY, WIND_KEY, check_section, set_dotted,
 };
 
 /// The axes of `[sweep]`, each checked, no value twice.

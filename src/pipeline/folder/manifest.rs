@@ -1,54 +1,19 @@
-//! The run folder as an archive: one folder, one plan ([`check_plan`]); the folder's copies of
-//! every input the plan uses ([`write_inputs`]); the manifest of every file with its size and
-//! sha256 ([`write_manifest`]), which `wvbi verify DIR` checks.
+//! `DIR/manifest.json`: every file of a run folder with its size and sha256 ([`write_manifest`]),
+//! which `wvbi verify DIR` checks; streamed, hashed on every core, and the logs prehashed while
+//! the aggregate and the report run ([`Prehashed`]).
 
-use std::collections::{BTreeSet, HashMap};
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::SystemTime;
 
 use serde::{Deserialize, Serialize};
 
-use super::PipelineError;
-use super::layout::{Layout, RUN_TABLES};
-use super::plan::SweepPlan;
-use super::plan_file::{PlanFile, describe};
 use crate::log::run::sha256_hex_streamed;
-
-/// Where a run folder keeps its copy of the limit curves (every curve the analysis uses).
-pub const INPUT_LIMITS_DIR: &str = "inputs/limits";
-
-/// The path a run folder keeps an input under: `inputs/<kind>/<file name>`.
-pub(crate) fn input_path(kind: &str, file: &str) -> String {
-    let name = Path::new(file)
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .filter(|n| !n.is_empty())
-        .unwrap_or_else(|| format!("{kind}.toml"));
-    format!("inputs/{kind}/{name}")
-}
-
-/// The text of every limit curve the analysis uses: a file of `dir` where it has one of that
-/// name, else the embedded curve.
-pub fn limit_curve_texts(dir: Option<&Path>) -> Result<Vec<(&'static str, String)>, String> {
-    if let Some(d) = dir
-        && !d.is_dir()
-    {
-        return Err(format!("{}: not a folder", d.display()));
-    }
-    crate::analysis::limits::EMBEDDED
-        .iter()
-        .map(|(name, embedded)| {
-            let own = dir.map(|d| d.join(format!("{name}.csv")));
-            match own.filter(|p| p.exists()) {
-                Some(p) => std::fs::read_to_string(&p)
-                    .map(|t| (*name, t))
-                    .map_err(|e| format!("cannot read {}: {e}", p.display())),
-                None => Ok((*name, embedded.to_string())),
-            }
-        })
-        .collect()
-}
+use crate::pipeline::error::PipelineError;
+use crate::pipeline::files::io;
+use crate::pipeline::folder::plan_file::PlanFile;
+use crate::pipeline::layout::Layout;
 
 /// The format tag of `manifest.json`.
 pub const MANIFEST_FORMAT: &str = "wvbi-manifest/1";
@@ -78,104 +43,6 @@ pub struct ManifestEntry {
     pub bytes: u64,
     /// sha256 of its content (hex).
     pub sha256: String,
-}
-
-fn io(path: &Path) -> impl Fn(std::io::Error) -> PipelineError + '_ {
-    move |source| PipelineError::Io {
-        path: path.to_path_buf(),
-        source,
-    }
-}
-
-/// Refuses a run into a folder that holds another plan (other runs: the old `plan.json`'s ids
-/// and configuration hashes against the new plan's, in order), naming both plans and the
-/// way out; with `replace`, removes the old plan's files first (the logs, parts and markers of
-/// its runs the new plan does not have, the sweep tables, the report and the manifest) and
-/// says so in the returned note. Resume (the same runs) passes.
-pub fn check_plan(
-    layout: &Layout,
-    new: &SweepPlan,
-    new_sha256: &str,
-    replace: bool,
-) -> Result<Option<String>, PipelineError> {
-    if !layout.plan().exists() {
-        return Ok(None);
-    }
-    let same_runs =
-        |old: &PlanFile| {
-            old.runs.len() == new.len()
-                && old.runs.iter().enumerate().all(|(i, r)| {
-                    r.run_id == new.run_id(i) && r.config_sha256 == new.config_sha256(i)
-                })
-        };
-    let (old, removed) = match PlanFile::read_with_sha256(layout) {
-        Ok((plan, _)) if same_runs(&plan) => return Ok(None),
-        Ok((plan, sha)) => (plan.describe(&sha), Some(plan)),
-        Err(e) => (format!("an unreadable plan ({e})"), None),
-    };
-    let new_name = describe(&new.pipeline().name, new.len(), new_sha256);
-    if !replace {
-        return Err(PipelineError::OtherPlan {
-            dir: layout.dir.clone(),
-            old,
-            new: new_name,
-        });
-    }
-    let keep: BTreeSet<String> = (0..new.len()).map(|i| new.run_id(i)).collect();
-    let mut n = 0;
-    if let Some(old_plan) = &removed {
-        for r in old_plan.runs.iter().filter(|r| !keep.contains(&r.run_id)) {
-            remove(&layout.log(&r.run_id))?;
-            remove(&layout.marker(&r.run_id))?;
-            for t in RUN_TABLES {
-                let part = layout.part(t, &r.run_id);
-                remove(&part)?;
-                if let Some(dir) = part.parent() {
-                    let _ = std::fs::remove_dir(dir);
-                }
-            }
-            n += 1;
-        }
-    } else {
-        // No readable plan: nothing says which files are whose; every run's files go.
-        for d in [layout.logs(), layout.parts()] {
-            remove_tree(&d)?;
-        }
-    }
-    for d in [layout.tables(), layout.report()] {
-        remove_tree(&d)?;
-    }
-    remove(&layout.manifest())?;
-    Ok(Some(format!(
-        "--replace: removed the files of {old} ({n} runs not in this plan; the runs both plans have are kept)"
-    )))
-}
-
-fn remove(path: &Path) -> Result<(), PipelineError> {
-    match std::fs::remove_file(path) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(io(path)(e)),
-        _ => Ok(()),
-    }
-}
-
-fn remove_tree(path: &Path) -> Result<(), PipelineError> {
-    match std::fs::remove_dir_all(path) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(io(path)(e)),
-        _ => Ok(()),
-    }
-}
-
-/// Writes the folder's copies of the plan's inputs (`inputs/...`), each unless already there
-/// with the same bytes.
-pub fn write_inputs(layout: &Layout, inputs: &[(String, String)]) -> Result<(), PipelineError> {
-    for (rel, text) in inputs {
-        let path = layout.dir.join(rel);
-        if let Some(parent) = path.parent() {
-            std::fs::create_dir_all(parent).map_err(io(parent))?;
-        }
-        super::stages::write_if_changed(&path, text.as_bytes())?;
-    }
-    Ok(())
 }
 
 /// Whether a folder entry is left out of the manifest: the manifest itself, lock files,
@@ -395,7 +262,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let plan = format!(
             r#"{{"format": "{}", "pipeline": "demo", "runs": []}}"#,
-            super::super::plan_file::PLAN_FORMAT
+            crate::pipeline::folder::plan_file::PLAN_FORMAT
         );
         std::fs::write(dir.path().join("plan.json"), &plan).unwrap();
         std::fs::create_dir_all(dir.path().join("parts/r1")).unwrap();

@@ -4,8 +4,9 @@
 //! cartesian product of its axes, a run matches when each named axis' value does, so the
 //! selection is per axis value, not per run, and a shard enumerates only its own runs.
 
-use super::PipelineError;
-use super::plan::{Shard, SweepPlan, parameter_text};
+use crate::pipeline::error::PipelineError;
+use crate::pipeline::plan::{SweepPlan, parameter_text};
+use crate::pipeline::shard::Shard;
 
 /// Whether an axis value's text matches an `--only` value.
 fn matches(text: &str, wanted: &str) -> bool {

@@ -25,7 +25,7 @@
 
 use std::cmp::Ordering;
 
-use super::wind_management::WindManagementSettings;
+use crate::pipeline::spec::wind_management::WindManagementSettings;
 use crate::table::{WindManagementRow, WindRestrictionRow};
 
 /// Where a limit lies in the simulated winds.
@@ -70,7 +70,7 @@ fn describe_row(r: &WindManagementRow) -> String {
     let mut parts = vec![r.vehicle_class.clone(), r.lane.clone(), r.direction.clone()];
     if let Ok(serde_json::Value::Object(m)) = serde_json::from_str(&r.group_json) {
         for (k, v) in m {
-            if !super::fleet::FACT_KEYS.contains(&k.as_str()) {
+            if !crate::pipeline::spec::fleet::FACT_KEYS.contains(&k.as_str()) {
                 parts.push(format!("{k} = {}", v.as_str().unwrap_or_default()));
             }
         }

@@ -14,12 +14,12 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use super::PipelineError;
-use super::folder::{file_entry, folder_files, read_manifest};
-use super::layout::{Layout, RUN_TABLES};
-use super::plan_file::PlanFile;
-use super::verify::{Verdict, verify_log};
 use crate::log::run::sha256_hex;
+use crate::pipeline::error::PipelineError;
+use crate::pipeline::folder::manifest::{file_entry, folder_files, read_manifest};
+use crate::pipeline::folder::plan_file::PlanFile;
+use crate::pipeline::layout::{Layout, RUN_TABLES};
+use crate::pipeline::verify::log::{Verdict, verify_log};
 use crate::table::{self, CriticalWindRow, RunRow, Table};
 
 /// One check of one file.
@@ -157,8 +157,12 @@ fn table_checks(layout: &Layout) -> Result<Vec<FileCheck>, PipelineError> {
             .unwrap_or("x")
     ));
     let _ = std::fs::remove_dir_all(&scratch);
-    let rebuilt =
-        super::aggregate::aggregate_into(&layout.dir, &scratch, false, &super::NoProgress);
+    let rebuilt = crate::pipeline::tables::aggregate::aggregate_into(
+        &layout.dir,
+        &scratch,
+        false,
+        &crate::progress::NoProgress,
+    );
     let names: Vec<&str> = RUN_TABLES
         .iter()
         .copied()

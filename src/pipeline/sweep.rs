@@ -9,80 +9,29 @@
 //! only complete files or temporaries, and the next run redoes exactly the unfinished runs.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
 use serde::Serialize;
 
-use super::folder::Prehashed;
-use super::format::{Pipeline, WIND_KEY};
-use super::layout::Layout;
-use super::lock::DirLock;
-use super::plan::{Shard, SweepPlan};
-use super::plan_json::PlanJson;
-use super::run_one::{Context, RunResult, process};
-use super::{PipelineError, Progress, Stage};
+use crate::pipeline::error::PipelineError;
+use crate::pipeline::folder::lock::DirLock;
+use crate::pipeline::folder::manifest::Prehashed;
+use crate::pipeline::folder::plan_json::PlanJson;
+use crate::pipeline::layout::Layout;
+use crate::pipeline::plan::SweepPlan;
+use crate::pipeline::runs::run_one::{Context, RunResult};
+use crate::pipeline::shard::Shard;
+use crate::pipeline::spec::format::Pipeline;
+use crate::pipeline::spec::keys::WIND_KEY;
 use crate::progress::PhaseSeconds;
+use crate::progress::{Progress, Stage};
 use crate::table::FileContext;
 
-pub use super::plan_file::{
-    Marker, PLAN_FORMAT, PlanFile, PlanFileRun, analysis_options, analysis_sha256,
-};
-
-/// Which stages to run.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-pub struct Stages {
-    /// Simulate runs without a valid log.
-    pub simulate: bool,
-    /// Analyze logs into per-run parts.
-    pub analyze: bool,
-    /// Build the sweep tables and the critical wind curve.
-    pub aggregate: bool,
-    /// Draw the figures.
-    pub report: bool,
-}
-
-impl Stages {
-    /// Every stage.
-    pub const ALL: Stages = Stages {
-        simulate: true,
-        analyze: true,
-        aggregate: true,
-        report: true,
-    };
-
-    /// Parses `simulate,analyze,aggregate,report` (any subset).
-    pub fn parse(text: &str) -> Result<Stages, String> {
-        let mut s = Stages {
-            simulate: false,
-            analyze: false,
-            aggregate: false,
-            report: false,
-        };
-        for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
-            match part {
-                "simulate" => s.simulate = true,
-                "analyze" => s.analyze = true,
-                "aggregate" => s.aggregate = true,
-                "report" => s.report = true,
-                other => {
-                    return Err(format!(
-                        "unknown stage `{other}`: expected simulate, analyze, aggregate, report"
-                    ));
-                }
-            }
-        }
-        if s == (Stages {
-            simulate: false,
-            analyze: false,
-            aggregate: false,
-            report: false,
-        }) {
-            return Err("no stage given".into());
-        }
-        Ok(s)
-    }
-}
+use crate::pipeline::files::write_if_changed;
+use crate::pipeline::folder::plan_file::{PlanFile, analysis_options, analysis_sha256};
+use crate::pipeline::runs::parallel::{run_parallel, run_parameter_block};
+use crate::pipeline::runs::run_one::Stages;
 
 /// How to run a sweep.
 #[derive(Clone, Debug)]
@@ -172,33 +121,6 @@ pub struct SweepSummary {
     pub notes: Vec<String>,
 }
 
-/// Writes a small file atomically for the process (temporary, then rename) without syncing it:
-/// a torn marker after a machine crash does not parse and its run is redone.
-pub(crate) fn write_unsynced(path: &Path, bytes: &[u8]) -> Result<(), PipelineError> {
-    let io = |source| PipelineError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    std::fs::create_dir_all(path.parent().expect("a file in a folder")).map_err(io)?;
-    let mut tmp = path.as_os_str().to_os_string();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    std::fs::write(&tmp, bytes).map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(io)
-}
-
-/// Writes `bytes` to `path` atomically unless the file already has them (shards write the same
-/// plan concurrently).
-pub(crate) fn write_if_changed(path: &Path, bytes: &[u8]) -> Result<(), PipelineError> {
-    if std::fs::read(path).ok().as_deref() == Some(bytes) {
-        return Ok(());
-    }
-    crate::config::write_atomic(path, bytes).map_err(|source| PipelineError::Io {
-        path: path.to_path_buf(),
-        source,
-    })
-}
-
 /// Runs a pipeline's sweep (or shard) into `dir`.
 pub fn run_sweep(
     p: &Pipeline,
@@ -212,29 +134,29 @@ pub fn run_sweep(
     let mut seconds = BTreeMap::new();
     let t = Instant::now();
     let plan = SweepPlan::new(p)?;
-    super::select::check_only(&plan, &o.only)?;
+    crate::pipeline::plan::select::check_only(&plan, &o.only)?;
     seconds.insert("plan".to_string(), t.elapsed().as_secs_f64());
     let t = Instant::now();
-    let plan_json = PlanJson::new(&plan, super::folder::INPUT_LIMITS_DIR);
+    let plan_json = PlanJson::new(&plan, crate::pipeline::layout::INPUT_LIMITS_DIR);
     let scan = plan_json.scan(&layout.plan())?;
     let plan_sha256 = scan.sha256.clone();
     // The same bytes are the same plan: nothing to check, nothing to write.
     let replaced = if scan.unchanged {
         None
     } else {
-        super::folder::check_plan(&layout, &plan, &plan_sha256, o.replace)?
+        crate::pipeline::folder::check_plan(&layout, &plan, &plan_sha256, o.replace)?
     };
-    super::folder::write_inputs(&layout, &p.inputs)?;
+    crate::pipeline::folder::write_inputs(&layout, &p.inputs)?;
     write_if_changed(&layout.pipeline(), p.effective_toml.as_bytes())?;
     if !scan.unchanged {
         plan_json.write(&layout.plan())?;
     }
     seconds.insert("plan.json".to_string(), t.elapsed().as_secs_f64());
     let t = Instant::now();
-    let mut runs = super::select::selected(&plan, o.shard, &o.only);
+    let mut runs = crate::pipeline::plan::select::selected(&plan, o.shard, &o.only);
     let files = FileContext {
         parameters: run_parameter_block(&plan, &runs)?,
-        provenance: super::plan_file::provenance(&p.name, &plan_sha256),
+        provenance: crate::pipeline::folder::plan_file::provenance(&p.name, &plan_sha256),
     };
     // Execution order (not the table order): the runs sharing a wind field (the same run seed,
     // basic wind speed and swept `wind.*` settings: any vehicle, lane, direction of travel or
@@ -271,7 +193,7 @@ pub fn run_sweep(
     // The analysis reads the folder's copies of the limit curves (the plan's inputs).
     let options = analysis_options(
         &p.analysis,
-        Some(&layout.dir.join(super::folder::INPUT_LIMITS_DIR)),
+        Some(&layout.dir.join(crate::pipeline::layout::INPUT_LIMITS_DIR)),
     );
     let analysis_sha = analysis_sha256(&options);
     seconds.insert("select".to_string(), t.elapsed().as_secs_f64());
@@ -387,7 +309,7 @@ fn tables_and_report(
 ) -> Result<(), PipelineError> {
     if stages.aggregate {
         let t = Instant::now();
-        let a = super::aggregate::aggregate(dir, false, progress)?;
+        let a = crate::pipeline::tables::aggregate::aggregate(dir, false, progress)?;
         summary
             .seconds
             .insert("aggregate".into(), t.elapsed().as_secs_f64());
@@ -420,7 +342,7 @@ fn write_manifest_timed(
     summary: &mut SweepSummary,
 ) -> Result<(), PipelineError> {
     let t = Instant::now();
-    let m = super::folder::write_manifest_with(layout, pre)?;
+    let m = crate::pipeline::folder::manifest::write_manifest_with(layout, pre)?;
     summary
         .seconds
         .insert("manifest".into(), t.elapsed().as_secs_f64());
@@ -428,54 +350,6 @@ fn write_manifest_timed(
         .outputs
         .insert("manifest".into(), m.display().to_string());
     Ok(())
-}
-
-/// Processes the groups of runs on `jobs` worker threads, a group at a time per worker; the
-/// results in the order of the groups' runs.
-fn run_parallel(
-    groups: &[Vec<usize>],
-    ctx: &Context<'_>,
-    jobs: usize,
-) -> Result<Vec<RunResult>, PipelineError> {
-    use rayon::prelude::*;
-    let count = groups.iter().map(Vec::len).sum::<usize>() as u64;
-    ctx.progress.start(Stage::Simulate, count, 0);
-    ctx.progress.start(Stage::Analyze, count, 0);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.max(1))
-        .build()
-        .map_err(|e| PipelineError::Plan(format!("cannot start {jobs} worker threads: {e}")))?;
-    // `with_max_len(1)`: every group its own task (rayon would otherwise hand each worker a
-    // contiguous block of groups up front, and the faster one would sit idle at the end).
-    let results: Vec<Vec<Result<RunResult, PipelineError>>> = pool.install(|| {
-        groups
-            .par_iter()
-            .with_max_len(1)
-            .map(|g| g.iter().map(|&r| process(r, ctx)).collect())
-            .collect()
-    });
-    ctx.progress.finish(Stage::Simulate);
-    ctx.progress.finish(Stage::Analyze);
-    results.into_iter().flatten().collect()
-}
-
-/// The parameter block of the selected runs' parts: the columns and types of the whole sweep
-/// (unified over the plan's witnesses, which hold every axis value), the rows of the selected
-/// runs and the witnesses.
-pub(crate) fn run_parameter_block(
-    plan: &SweepPlan,
-    selected: &[usize],
-) -> Result<crate::table::ParameterBlock, PipelineError> {
-    let mut indices = plan.witnesses();
-    indices.extend_from_slice(selected);
-    indices.sort_unstable();
-    indices.dedup();
-    Ok(crate::table::ParameterBlock::new(
-        "run_id",
-        indices
-            .into_iter()
-            .map(|i| (plan.run_id(i), plan.typed_parameters(i))),
-    )?)
 }
 
 /// `wvbi simulate`: plan and simulate the selected runs (logs only).
@@ -495,9 +369,4 @@ pub fn simulate_only(
         ..o.clone()
     };
     run_sweep(p, dir, &o, progress)
-}
-
-/// The log paths of every run of a plan, in plan order (for tools).
-pub fn log_paths(layout: &Layout, plan: &PlanFile) -> Vec<PathBuf> {
-    plan.runs.iter().map(|r| layout.log(&r.run_id)).collect()
 }

@@ -11,7 +11,7 @@ use std::fs::{File, OpenOptions};
 use std::io::{Read, Seek, Write};
 use std::path::{Path, PathBuf};
 
-use super::PipelineError;
+use crate::pipeline::error::PipelineError;
 
 /// A held lock; released on drop.
 #[derive(Debug)]

@@ -7,9 +7,9 @@
 
 use std::path::Path;
 
-use super::PipelineError;
 use crate::config::SourceFile;
 use crate::log::LogReader;
+use crate::pipeline::error::PipelineError;
 use crate::simulate::{RunConfig, simulate_run};
 
 /// Where two logs first differ.

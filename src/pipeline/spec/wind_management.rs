@@ -17,25 +17,18 @@
 //!   fit, the observed bracket. The anemometer winds at which the driver's comfort reaches the
 //!   class of `driver_comfort_rank` and the deck's ratio to Irwin's curve reaches 1 (linear
 //!   between the simulated winds, the no-wind baseline included).
-//! - `wind_restrictions`: the lines an operator publishes (`super::restriction`).
+//! - `wind_restrictions`: the lines an operator publishes (`crate::pipeline::tables::restriction`).
 //!
 //! This file holds the settings and their resolution at planning; `tables.rs` builds the
 //! tables at aggregate.
 
 use serde::{Deserialize, Serialize};
 
-use super::fleet::FleetVehicle;
-use super::format::{Axis, VEHICLE_KEY, WIND_KEY};
 use crate::excitation::anemometer::{Anemometer, RawAnemometer, Site, Statistic};
 use crate::excitation::{MeanWind, TerrainCategory, Turbulence};
+use crate::pipeline::spec::fleet::FleetVehicle;
+use crate::pipeline::spec::keys::{Axis, VEHICLE_KEY, WIND_KEY};
 use crate::simulate::EmbeddedFile;
-
-mod tables;
-
-pub use tables::{
-    GroupFacts, PlanInput, PlanRun, Reached, RunComfort, first_reached, group_facts,
-    irwin_curve_names, plan_tables, run_comfort, write_tables,
-};
 
 /// The criteria a restriction can come from (`limits_from`).
 pub const LIMIT_SOURCES: [&str; 2] = ["safety", "driver_comfort"];

@@ -5,7 +5,7 @@
 
 use std::collections::BTreeMap;
 
-use super::critical::{CriterionColumns, CurvePoint};
+use crate::pipeline::tables::critical::{CriterionColumns, CurvePoint};
 use crate::signal::{FitStatus, Fragility, fit_fragility, wilson};
 use crate::table::{CriticalWindRow, FragilityRow, OverturningProbabilityRow};
 

@@ -9,13 +9,16 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use super::critical::{CriterionColumns, CriticalOptions, CurvePoint, critical_wind};
-use super::format::{SEED_KEY, VEHICLE_KEY, WIND_KEY};
-use super::layout::{Layout, RUN_TABLES};
-use super::plan_file::{Marker, PlanFile, analysis_sha256};
-use super::probability::probability_tables;
-use super::{PipelineError, Progress, Stage};
 use crate::analysis::{SafetyCriterion, Status};
+use crate::pipeline::error::PipelineError;
+use crate::pipeline::folder::plan_file::{Marker, PlanFile, analysis_sha256};
+use crate::pipeline::layout::{Layout, RUN_TABLES};
+use crate::pipeline::spec::keys::{SEED_KEY, VEHICLE_KEY, WIND_KEY};
+use crate::pipeline::tables::critical::{
+    CriterionColumns, CriticalOptions, CurvePoint, critical_wind,
+};
+use crate::pipeline::tables::probability::probability_tables;
+use crate::progress::{Progress, Stage};
 use crate::table::{
     self, ComfortRow, CriticalWindRow, FileContext, PeakEnvelopeRow, RunParameterRow, RunRow,
     SafetyRow, SpectrumRow, Table, ThirdOctaveRow,
@@ -269,12 +272,12 @@ pub fn aggregate_into(
     let path = write_sweep_table(tables_dir, &rows, &critical_files)?;
     tables.push(path);
     if let (Some(wm), Some(settings)) = (&plan.wind_management, &plan.analysis.wind_management) {
-        let runs = super::wind_management::PlanInput {
+        let runs = crate::pipeline::tables::wind_management::PlanInput {
             points: &stated_points,
             run_ids: &point_ids,
             threshold: plan.thresholds[0],
         };
-        let (written, note) = super::wind_management::write_tables(
+        let (written, note) = crate::pipeline::tables::wind_management::write_tables(
             tables_dir,
             &plan,
             &plan_sha256,

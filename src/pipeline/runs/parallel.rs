@@ -1,0 +1,55 @@
+//! The selected runs on `jobs` worker threads, a wind field's group of runs at a time per
+//! worker, and the parameter block their parts carry.
+
+use crate::pipeline::error::PipelineError;
+use crate::pipeline::plan::SweepPlan;
+use crate::pipeline::runs::run_one::{Context, RunResult, process};
+use crate::progress::Stage;
+
+/// Processes the groups of runs on `jobs` worker threads, a group at a time per worker; the
+/// results in the order of the groups' runs.
+pub(crate) fn run_parallel(
+    groups: &[Vec<usize>],
+    ctx: &Context<'_>,
+    jobs: usize,
+) -> Result<Vec<RunResult>, PipelineError> {
+    use rayon::prelude::*;
+    let count = groups.iter().map(Vec::len).sum::<usize>() as u64;
+    ctx.progress.start(Stage::Simulate, count, 0);
+    ctx.progress.start(Stage::Analyze, count, 0);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.max(1))
+        .build()
+        .map_err(|e| PipelineError::Plan(format!("cannot start {jobs} worker threads: {e}")))?;
+    // `with_max_len(1)`: every group its own task (rayon would otherwise hand each worker a
+    // contiguous block of groups up front, and the faster one would sit idle at the end).
+    let results: Vec<Vec<Result<RunResult, PipelineError>>> = pool.install(|| {
+        groups
+            .par_iter()
+            .with_max_len(1)
+            .map(|g| g.iter().map(|&r| process(r, ctx)).collect())
+            .collect()
+    });
+    ctx.progress.finish(Stage::Simulate);
+    ctx.progress.finish(Stage::Analyze);
+    results.into_iter().flatten().collect()
+}
+
+/// The parameter block of the selected runs' parts: the columns and types of the whole sweep
+/// (unified over the plan's witnesses, which hold every axis value), the rows of the selected
+/// runs and the witnesses.
+pub(crate) fn run_parameter_block(
+    plan: &SweepPlan,
+    selected: &[usize],
+) -> Result<crate::table::ParameterBlock, PipelineError> {
+    let mut indices = plan.witnesses();
+    indices.extend_from_slice(selected);
+    indices.sort_unstable();
+    indices.dedup();
+    Ok(crate::table::ParameterBlock::new(
+        "run_id",
+        indices
+            .into_iter()
+            .map(|i| (plan.run_id(i), plan.typed_parameters(i))),
+    )?)
+}

@@ -1,0 +1,16 @@
+//! Layer 1, the pipeline file (`pipelines/*.toml`, documented field by field in
+//! `pipelines/README.md`), bottom up: [`keys`] (the sweep keys, an axis, dotted paths into the
+//! settings tables), [`fields`] (`--set` overrides and where a field's error points), [`inputs`]
+//! (the embedded data, the files a pipeline names, the limit curves), the sections
+//! ([`settings`], [`wind_management`]), [`fleet`], [`sweep_axes`], the planning-time
+//! [`safety`] checks, and [`format`]: `Pipeline::from_source` on top.
+
+pub mod fields;
+pub mod fleet;
+pub mod format;
+pub mod inputs;
+pub mod keys;
+pub mod safety;
+pub mod settings;
+pub mod sweep_axes;
+pub mod wind_management;

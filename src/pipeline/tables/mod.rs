@@ -1,0 +1,10 @@
+//! Layer 5, the sweep tables: [`aggregate`] streams the per-run parts of every planned run
+//! into `DIR/tables/` and derives the rest from them: [`critical`] (the critical wind curve),
+//! [`probability`] (overturning probability and fragility over seeds), [`wind_management`]
+//! (the plan's points and winds) and [`restriction`] (the operator's lines).
+
+pub mod aggregate;
+pub mod critical;
+pub mod probability;
+pub mod restriction;
+pub mod wind_management;
