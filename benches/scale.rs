@@ -123,7 +123,12 @@ fn folder(runs: usize) -> PathBuf {
 /// What `wvbi aggregate DIR` does: the sweep tables, then the folder's manifest (which hashes
 /// every file of the folder).
 fn aggregate(dir: &Path) -> pipeline::tables::aggregate::AggregateSummary {
-    let summary = pipeline::tables::aggregate::aggregate(dir, false, &NoProgress).unwrap();
+    let summary = pipeline::tables::aggregate::aggregate(
+        &pipeline::folder::RunFolder::open(dir).unwrap(),
+        false,
+        &NoProgress,
+    )
+    .unwrap();
     pipeline::folder::manifest::write_manifest(&pipeline::Layout::new(dir)).unwrap();
     summary
 }

@@ -243,7 +243,12 @@ fn jobs_and_shards_give_the_same_bytes() {
         assert_eq!(s.runs_selected, 4);
     }
     // Before aggregation the parts are queryable; aggregate builds the same tables.
-    pipeline::tables::aggregate::aggregate(&sharded, false, &NoProgress).unwrap();
+    pipeline::tables::aggregate::aggregate(
+        &pipeline::folder::RunFolder::open(&sharded).unwrap(),
+        false,
+        &NoProgress,
+    )
+    .unwrap();
     let (a, b, c) = (table_bytes(&one), table_bytes(&two), table_bytes(&sharded));
     for ((x, y), z) in a.iter().zip(&b).zip(&c) {
         assert!(x.1 == y.1, "table {}: --jobs 1 and 2 differ", x.0);
@@ -294,9 +299,19 @@ fn aggregate_refuses_missing_runs_unless_partial() {
         ..RunOptions::default()
     };
     pipeline::run_sweep(&p, &dir, &o, &NoProgress).unwrap();
-    let e = pipeline::tables::aggregate::aggregate(&dir, false, &NoProgress).unwrap_err();
+    let e = pipeline::tables::aggregate::aggregate(
+        &pipeline::folder::RunFolder::open(&dir).unwrap(),
+        false,
+        &NoProgress,
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("4 of 8 planned runs"), "{e}");
-    let a = pipeline::tables::aggregate::aggregate(&dir, true, &NoProgress).unwrap();
+    let a = pipeline::tables::aggregate::aggregate(
+        &pipeline::folder::RunFolder::open(&dir).unwrap(),
+        true,
+        &NoProgress,
+    )
+    .unwrap();
     assert_eq!((a.runs, a.missing.len()), (4, 4));
 }
 

@@ -244,7 +244,12 @@ fn a_hundred_thousand_runs_plan_shard_resume_and_aggregate_at_full_size() {
             plan.config_sha256(*index)
         );
     }
-    let a = pipeline::tables::aggregate::aggregate(dir.path(), true, &NoProgress).unwrap();
+    let a = pipeline::tables::aggregate::aggregate(
+        &pipeline::folder::RunFolder::open(dir.path()).unwrap(),
+        true,
+        &NoProgress,
+    )
+    .unwrap();
     assert_eq!((a.runs, a.missing.len()), (3, 100_097));
     let rows: Vec<RunRow> = table::read_rows(&layout.tables().join("runs.parquet")).unwrap();
     let mut expected: Vec<usize> = picks.iter().map(|(i, _)| *i).collect();

@@ -5,6 +5,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args as ClapArgs;
+use wvbi::pipeline::folder::RunFolder;
+use wvbi::pipeline::folder::manifest::Prehashed;
 use wvbi::pipeline::{DirLock, Layout};
 
 use super::progress::Bars;
@@ -27,9 +29,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let _lock = DirLock::acquire(&Layout::new(&args.dir).lock(None))?;
     let bars = Bars::new(args.json);
     let t = std::time::Instant::now();
-    let a = wvbi::pipeline::tables::aggregate::aggregate(&args.dir, args.partial, &bars)?;
+    let folder = RunFolder::open(&args.dir)?;
+    let a = wvbi::pipeline::tables::aggregate::aggregate(&folder, args.partial, &bars)?;
     // The folder changed: its manifest follows (`wvbi verify DIR`).
-    wvbi::pipeline::folder::manifest::write_manifest(&Layout::new(&args.dir))?;
+    folder.write_manifest(&Prehashed::default())?;
     if args.json {
         let v = serde_json::json!({
             "dir": args.dir.display().to_string(),

@@ -4,8 +4,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args as ClapArgs;
-use wvbi::pipeline::folder::plan_file::PlanFile;
-use wvbi::pipeline::{Layout, Progress, Stage};
+use wvbi::pipeline::folder::RunFolder;
+use wvbi::pipeline::folder::manifest::Prehashed;
 
 use super::progress::Bars;
 
@@ -18,14 +18,10 @@ pub struct Args {
 
 /// Runs `wvbi report`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let layout = Layout::new(&args.dir);
-    let plan = PlanFile::read(&layout)?;
-    let bars = Bars::new(false);
-    bars.start(Stage::Report, wvbi::report::FIGURE_COUNT, 0);
-    let r = wvbi::report::report(&args.dir, &plan.axes, &plan.report, &bars)?;
-    bars.finish(Stage::Report);
+    let folder = RunFolder::open(&args.dir)?;
+    let r = wvbi::pipeline::sweep::report(&folder, &Bars::new(false))?;
     // The folder changed: its manifest follows (`wvbi verify DIR`).
-    wvbi::pipeline::folder::manifest::write_manifest(&layout)?;
+    folder.write_manifest(&Prehashed::default())?;
     eprintln!(
         "wvbi report: {} files; open {}",
         r.files.len(),

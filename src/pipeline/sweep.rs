@@ -23,14 +23,15 @@ use crate::pipeline::plan::SweepPlan;
 use crate::pipeline::runs::run_one::{Context, RunResult};
 use crate::pipeline::shard::Shard;
 use crate::pipeline::spec::format::Pipeline;
-use crate::pipeline::spec::keys::WIND_KEY;
 use crate::progress::PhaseSeconds;
 use crate::progress::{Progress, Stage};
 use crate::table::FileContext;
 
 use crate::pipeline::files::write_if_changed;
-use crate::pipeline::folder::plan_file::{PlanFile, analysis_options, analysis_sha256};
-use crate::pipeline::runs::parallel::{run_parallel, run_parameter_block};
+use crate::pipeline::folder::RunFolder;
+use crate::pipeline::folder::manifest::write_manifest_of;
+use crate::pipeline::folder::plan_file::{analysis_options, analysis_sha256};
+use crate::pipeline::runs::parallel::{field_groups, run_parallel, run_parameter_block};
 use crate::pipeline::runs::run_one::Stages;
 
 /// How to run a sweep.
@@ -121,7 +122,75 @@ pub struct SweepSummary {
     pub notes: Vec<String>,
 }
 
-/// Runs a pipeline's sweep (or shard) into `dir`.
+impl SweepSummary {
+    /// The summary before any run: the sweep's identity and the seconds of its planning.
+    fn new(
+        p: &Pipeline,
+        dir: &Path,
+        o: &RunOptions,
+        runs_planned: usize,
+        runs_selected: usize,
+        seconds: BTreeMap<String, f64>,
+    ) -> SweepSummary {
+        SweepSummary {
+            pipeline: p.name.clone(),
+            out_dir: dir.display().to_string(),
+            shard: o.shard.to_string(),
+            stages: o.stages,
+            jobs: o.jobs,
+            runs_planned,
+            runs_selected,
+            ok: 0,
+            overturned: 0,
+            failed: 0,
+            pending: 0,
+            simulated: 0,
+            analysed: 0,
+            skipped: 0,
+            failed_runs: Vec::new(),
+            seconds,
+            phases_s: PhaseSeconds::default(),
+            elapsed_s: 0.0,
+            outputs: BTreeMap::new(),
+            notes: Vec::new(),
+        }
+    }
+
+    /// Counts the runs' results (`results` in the order of the groups' runs), in plan order.
+    fn count_runs(&mut self, plan: &SweepPlan, groups: &[Vec<usize>], results: &[RunResult]) {
+        let order = groups.iter().flatten().copied();
+        let mut done: Vec<(usize, &RunResult)> = order.zip(results).collect();
+        done.sort_by_key(|(index, _)| *index);
+        for (index, r) in done {
+            self.simulated += usize::from(r.simulated);
+            self.analysed += usize::from(r.analysed);
+            self.skipped += usize::from(r.skipped);
+            self.phases_s.add(&r.phases);
+            match r.status.as_deref() {
+                Some("ok") => self.ok += 1,
+                Some("overturned") => self.overturned += 1,
+                Some(_) => {
+                    self.failed += 1;
+                    self.failed_runs.push(FailedRun {
+                        run_id: plan.run_id(index),
+                        parameters: plan.parameter_texts(index),
+                        error: r.error.clone().unwrap_or_default(),
+                    });
+                }
+                None => self.pending += 1,
+            }
+        }
+    }
+
+    /// The manifest written at `path`, its writing started at `started`.
+    fn manifest_written(&mut self, path: &Path, started: Instant) {
+        (self.seconds).insert("manifest".into(), started.elapsed().as_secs_f64());
+        (self.outputs).insert("manifest".into(), path.display().to_string());
+    }
+}
+
+/// Runs a pipeline's sweep (or shard) into `dir`: plan, the run folder, the runs (simulate and
+/// analyze), then the sweep tables, the report and the manifest.
 pub fn run_sweep(
     p: &Pipeline,
     dir: &Path,
@@ -137,59 +206,15 @@ pub fn run_sweep(
     crate::pipeline::plan::select::check_only(&plan, &o.only)?;
     seconds.insert("plan".to_string(), t.elapsed().as_secs_f64());
     let t = Instant::now();
-    let plan_json = PlanJson::new(&plan, crate::pipeline::layout::INPUT_LIMITS_DIR);
-    let scan = plan_json.scan(&layout.plan())?;
-    let plan_sha256 = scan.sha256.clone();
-    // The same bytes are the same plan: nothing to check, nothing to write.
-    let replaced = if scan.unchanged {
-        None
-    } else {
-        crate::pipeline::folder::check_plan(&layout, &plan, &plan_sha256, o.replace)?
-    };
-    crate::pipeline::folder::write_inputs(&layout, &p.inputs)?;
-    write_if_changed(&layout.pipeline(), p.effective_toml.as_bytes())?;
-    if !scan.unchanged {
-        plan_json.write(&layout.plan())?;
-    }
+    let (plan_sha256, replaced) = prepare_folder(p, &plan, &layout, o.replace)?;
     seconds.insert("plan.json".to_string(), t.elapsed().as_secs_f64());
     let t = Instant::now();
-    let mut runs = crate::pipeline::plan::select::selected(&plan, o.shard, &o.only);
+    let selected = crate::pipeline::plan::select::selected(&plan, o.shard, &o.only);
     let files = FileContext {
-        parameters: run_parameter_block(&plan, &runs)?,
+        parameters: run_parameter_block(&plan, &selected)?,
         provenance: crate::pipeline::folder::plan_file::provenance(&p.name, &plan_sha256),
     };
-    // Execution order (not the table order): the runs sharing a wind field (the same run seed,
-    // basic wind speed and swept `wind.*` settings: any vehicle, lane, direction of travel or
-    // speed) one after another, in the plan order of the first of each, so that a worker
-    // generates each field once while the simulator keeps it in its cache.
-    let field_axes: Vec<usize> = (p.axes.iter().enumerate())
-        .filter(|(_, a)| a.key == WIND_KEY || a.key.starts_with("wind."))
-        .map(|(i, _)| i)
-        .collect();
-    let mut first: BTreeMap<(u64, Vec<usize>), usize> = BTreeMap::new();
-    let mut keyed: Vec<(usize, usize)> = runs
-        .iter()
-        .map(|&index| {
-            let choice = plan.choice(index);
-            let key = (
-                plan.seed(index),
-                field_axes.iter().map(|&a| choice[a]).collect(),
-            );
-            (*first.entry(key).or_insert(index), index)
-        })
-        .collect();
-    keyed.sort_unstable();
-    // A group (the runs of one wind field) is one work item: a worker runs it whole, and an
-    // idle worker takes the next group (a sweep's groups differ in cost: overturned runs stop
-    // early), so neither worker waits while the other has groups left.
-    let mut groups: Vec<Vec<usize>> = Vec::new();
-    for (i, &(first, index)) in keyed.iter().enumerate() {
-        if i == 0 || keyed[i - 1].0 != first {
-            groups.push(Vec::new());
-        }
-        groups.last_mut().expect("pushed").push(index);
-    }
-    runs = keyed.into_iter().map(|(_, index)| index).collect();
+    let groups = field_groups(p, &plan, &selected);
     // The analysis reads the folder's copies of the limit curves (the plan's inputs).
     let options = analysis_options(
         &p.analysis,
@@ -197,73 +222,28 @@ pub fn run_sweep(
     );
     let analysis_sha = analysis_sha256(&options);
     seconds.insert("select".to_string(), t.elapsed().as_secs_f64());
-    let ctx = Context {
-        plan: &plan,
-        layout: &layout,
-        files: &files,
-        options: &options,
-        analysis_sha256: &analysis_sha,
-        stages: o.stages,
-        retry_failed: o.retry_failed,
-        keep_logs: p.output.keep_logs,
-        progress,
-    };
-    let mut summary = SweepSummary {
-        pipeline: p.name.clone(),
-        out_dir: dir.display().to_string(),
-        shard: o.shard.to_string(),
-        stages: o.stages,
-        jobs: o.jobs,
-        runs_planned: plan.len(),
-        runs_selected: runs.len(),
-        ok: 0,
-        overturned: 0,
-        failed: 0,
-        pending: 0,
-        simulated: 0,
-        analysed: 0,
-        skipped: 0,
-        failed_runs: Vec::new(),
-        seconds,
-        phases_s: PhaseSeconds::default(),
-        elapsed_s: 0.0,
-        outputs: BTreeMap::new(),
-        notes: replaced.into_iter().collect(),
-    };
+    let mut summary = SweepSummary::new(p, dir, o, plan.len(), selected.len(), seconds);
+    summary.notes.extend(replaced);
     if o.stages.simulate || o.stages.analyze {
+        let ctx = Context {
+            plan: &plan,
+            layout: &layout,
+            files: &files,
+            options: &options,
+            analysis_sha256: &analysis_sha,
+            stages: o.stages,
+            retry_failed: o.retry_failed,
+            keep_logs: p.output.keep_logs,
+            progress,
+        };
         let t = Instant::now();
         let results = run_parallel(&groups, &ctx, o.jobs)?;
-        let mut done: Vec<(usize, &RunResult)> = runs.iter().copied().zip(&results).collect();
-        done.sort_by_key(|(index, _)| *index);
-        for (index, r) in done {
-            summary.simulated += usize::from(r.simulated);
-            summary.analysed += usize::from(r.analysed);
-            summary.skipped += usize::from(r.skipped);
-            summary.phases_s.add(&r.phases);
-            match r.status.as_deref() {
-                Some("ok") => summary.ok += 1,
-                Some("overturned") => summary.overturned += 1,
-                Some(_) => {
-                    summary.failed += 1;
-                    summary.failed_runs.push(FailedRun {
-                        run_id: plan.run_id(index),
-                        parameters: plan.parameter_texts(index),
-                        error: r.error.clone().unwrap_or_default(),
-                    });
-                }
-                None => summary.pending += 1,
-            }
-        }
-        summary
-            .seconds
-            .insert("simulate+analyze".into(), t.elapsed().as_secs_f64());
+        summary.count_runs(&plan, &groups, &results);
+        (summary.seconds).insert("simulate+analyze".into(), t.elapsed().as_secs_f64());
     }
-    summary
-        .outputs
-        .insert("logs".into(), layout.logs().display().to_string());
-    summary
-        .outputs
-        .insert("parts".into(), layout.parts().display().to_string());
+    for (name, path) in [("logs", layout.logs()), ("parts", layout.parts())] {
+        (summary.outputs).insert(name.into(), path.display().to_string());
+    }
     if o.stages.aggregate || o.stages.report {
         // The sweep tables need every shard: a shard's aggregate takes the folder's main lock.
         let _main = if o.shard.is_all() {
@@ -271,19 +251,7 @@ pub fn run_sweep(
         } else {
             Some(DirLock::acquire(&layout.lock(None))?)
         };
-        // The logs (most of the manifest's bytes) are hashed on a thread of their own while
-        // the aggregate and the report run, which use one core; a failed stage stops it.
-        let stop = std::sync::atomic::AtomicBool::new(false);
-        let prehashed = std::thread::scope(|scope| {
-            let logs = scope.spawn(|| Prehashed::files_under(&layout, "logs", &stop));
-            let done = tables_and_report(dir, &layout, o.stages, progress, &mut summary);
-            if done.is_err() {
-                stop.store(true, std::sync::atomic::Ordering::Relaxed);
-            }
-            let prehashed = logs.join().expect("hashing files does not panic");
-            done.map(|()| prehashed)
-        })?;
-        write_manifest_timed(&layout, &prehashed, &mut summary)?;
+        tables_report_and_manifest(&layout, o.stages, progress, &mut summary)?;
     } else if !o.shard.is_all() {
         summary.notes.push(format!(
             "shard {}: run `wvbi aggregate {}` and `wvbi report {}` once every shard is done",
@@ -292,38 +260,88 @@ pub fn run_sweep(
             dir.display()
         ));
     } else {
-        write_manifest_timed(&layout, &Prehashed::default(), &mut summary)?;
+        let t = Instant::now();
+        let m = write_manifest_of(&layout, &p.name, &plan_sha256, &Prehashed::default())?;
+        summary.manifest_written(&m, t);
     }
     drop(lock);
     summary.elapsed_s = t0.elapsed().as_secs_f64();
     Ok(summary)
 }
 
+/// The run folder for a plan: refuses another plan (unless `replace`), writes the copies of
+/// the inputs, `pipeline.toml` and `plan.json` (each only when it changed); the plan's sha256
+/// and the note of what `replace` removed.
+fn prepare_folder(
+    p: &Pipeline,
+    plan: &SweepPlan,
+    layout: &Layout,
+    replace: bool,
+) -> Result<(String, Option<String>), PipelineError> {
+    let plan_json = PlanJson::new(plan, crate::pipeline::layout::INPUT_LIMITS_DIR);
+    let scan = plan_json.scan(&layout.plan())?;
+    // The same bytes are the same plan: nothing to check, nothing to write.
+    let replaced = if scan.unchanged {
+        None
+    } else {
+        crate::pipeline::folder::check_plan(layout, plan, &scan.sha256, replace)?
+    };
+    crate::pipeline::folder::write_inputs(layout, &p.inputs)?;
+    write_if_changed(&layout.pipeline(), p.effective_toml.as_bytes())?;
+    if !scan.unchanged {
+        plan_json.write(&layout.plan())?;
+    }
+    Ok((scan.sha256, replaced))
+}
+
+/// The aggregate and report stages that `stages` asks for, on the run folder opened once, then
+/// its manifest. The logs (most of the manifest's bytes) are hashed on a thread of their own
+/// while the aggregate and the report run, which use one core; a failed stage stops it.
+fn tables_report_and_manifest(
+    layout: &Layout,
+    stages: Stages,
+    progress: &dyn Progress,
+    summary: &mut SweepSummary,
+) -> Result<(), PipelineError> {
+    let folder = RunFolder::open(&layout.dir)?;
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let prehashed = std::thread::scope(|scope| {
+        let logs = scope.spawn(|| Prehashed::files_under(layout, "logs", &stop));
+        let done = tables_and_report(&folder, stages, progress, summary);
+        if done.is_err() {
+            stop.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+        let prehashed = logs.join().expect("hashing files does not panic");
+        done.map(|()| prehashed)
+    })?;
+    let t = Instant::now();
+    let m = folder.write_manifest(&prehashed)?;
+    summary.manifest_written(&m, t);
+    Ok(())
+}
+
 /// The aggregate and report stages of `run_sweep` that `stages` asks for.
 fn tables_and_report(
-    dir: &Path,
-    layout: &Layout,
+    folder: &RunFolder,
     stages: Stages,
     progress: &dyn Progress,
     summary: &mut SweepSummary,
 ) -> Result<(), PipelineError> {
     if stages.aggregate {
         let t = Instant::now();
-        let a = crate::pipeline::tables::aggregate::aggregate(dir, false, progress)?;
+        let a = crate::pipeline::tables::aggregate::aggregate(folder, false, progress)?;
         summary
             .seconds
             .insert("aggregate".into(), t.elapsed().as_secs_f64());
-        summary
-            .outputs
-            .insert("tables".into(), layout.tables().display().to_string());
+        summary.outputs.insert(
+            "tables".into(),
+            folder.layout().tables().display().to_string(),
+        );
         summary.notes.extend(a.notes);
     }
     if stages.report {
         let t = Instant::now();
-        let plan = PlanFile::read(layout)?;
-        progress.start(Stage::Report, crate::report::FIGURE_COUNT, 0);
-        let r = crate::report::report(dir, &plan.axes, &plan.report, progress)?;
-        progress.finish(Stage::Report);
+        let r = report(folder, progress)?;
         summary
             .seconds
             .insert("report".into(), t.elapsed().as_secs_f64());
@@ -335,21 +353,17 @@ fn tables_and_report(
     Ok(())
 }
 
-/// Writes the folder's manifest, with its path and seconds in the summary.
-fn write_manifest_timed(
-    layout: &Layout,
-    pre: &Prehashed,
-    summary: &mut SweepSummary,
-) -> Result<(), PipelineError> {
-    let t = Instant::now();
-    let m = crate::pipeline::folder::manifest::write_manifest_with(layout, pre)?;
-    summary
-        .seconds
-        .insert("manifest".into(), t.elapsed().as_secs_f64());
-    summary
-        .outputs
-        .insert("manifest".into(), m.display().to_string());
-    Ok(())
+/// The report stage on a run folder: the figures of its plan's `[report]` from its sweep
+/// tables.
+pub fn report(
+    folder: &RunFolder,
+    progress: &dyn Progress,
+) -> Result<crate::report::ReportSummary, PipelineError> {
+    let plan = folder.plan();
+    progress.start(Stage::Report, crate::report::FIGURE_COUNT, 0);
+    let r = crate::report::report(folder.dir(), &plan.axes, &plan.report, progress)?;
+    progress.finish(Stage::Report);
+    Ok(r)
 }
 
 /// `wvbi simulate`: plan and simulate the selected runs (logs only).

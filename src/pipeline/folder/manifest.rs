@@ -154,12 +154,23 @@ pub fn write_manifest(layout: &Layout) -> Result<PathBuf, PipelineError> {
 /// [`write_manifest`], taking the entries of `pre` that are still current (the same bytes).
 pub fn write_manifest_with(layout: &Layout, pre: &Prehashed) -> Result<PathBuf, PipelineError> {
     let (pipeline, plan_sha256) = PlanFile::read_head(layout)?;
+    write_manifest_of(layout, &pipeline, &plan_sha256, pre)
+}
+
+/// [`write_manifest_with`] for a plan whose pipeline name and `plan.json` sha256 the caller
+/// holds (a sweep, an opened [`RunFolder`](crate::pipeline::folder::RunFolder)).
+pub fn write_manifest_of(
+    layout: &Layout,
+    pipeline: &str,
+    plan_sha256: &str,
+    pre: &Prehashed,
+) -> Result<PathBuf, PipelineError> {
     let rels = folder_files(&layout.dir)?;
     let failed = std::cell::RefCell::new(None);
     let manifest = StreamedManifest {
         format: MANIFEST_FORMAT,
-        pipeline: &pipeline,
-        plan_sha256: &plan_sha256,
+        pipeline,
+        plan_sha256,
         program_version: crate::PROGRAM_VERSION,
         files: StreamedEntries {
             dir: &layout.dir,

@@ -6,6 +6,9 @@ pub mod lock;
 pub mod manifest;
 pub mod plan_file;
 pub mod plan_json;
+mod run_folder;
+
+pub use run_folder::{Completion, RunFolder};
 
 use std::collections::BTreeSet;
 use std::path::PathBuf;

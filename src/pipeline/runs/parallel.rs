@@ -1,9 +1,13 @@
 //! The selected runs on `jobs` worker threads, a wind field's group of runs at a time per
 //! worker, and the parameter block their parts carry.
 
+use std::collections::BTreeMap;
+
 use crate::pipeline::error::PipelineError;
 use crate::pipeline::plan::SweepPlan;
 use crate::pipeline::runs::run_one::{Context, RunResult, process};
+use crate::pipeline::spec::format::Pipeline;
+use crate::pipeline::spec::keys::WIND_KEY;
 use crate::progress::Stage;
 
 /// Processes the groups of runs on `jobs` worker threads, a group at a time per worker; the
@@ -52,4 +56,39 @@ pub(crate) fn run_parameter_block(
             .into_iter()
             .map(|i| (plan.run_id(i), plan.typed_parameters(i))),
     )?)
+}
+
+/// The execution order of the selected runs (not the table order), as groups: the runs
+/// sharing a wind field (the same run seed, basic wind speed and swept `wind.*` settings: any
+/// vehicle, lane, direction of travel or speed) one after another, in the plan order of the
+/// first of each, so that a worker generates each field once while the simulator keeps it in
+/// its cache. A group is one work item: a worker runs it whole, and an idle worker takes the
+/// next group (a sweep's groups differ in cost: overturned runs stop early), so neither worker
+/// waits while the other has groups left.
+pub(crate) fn field_groups(p: &Pipeline, plan: &SweepPlan, selected: &[usize]) -> Vec<Vec<usize>> {
+    let field_axes: Vec<usize> = (p.axes.iter().enumerate())
+        .filter(|(_, a)| a.key == WIND_KEY || a.key.starts_with("wind."))
+        .map(|(i, _)| i)
+        .collect();
+    let mut first: BTreeMap<(u64, Vec<usize>), usize> = BTreeMap::new();
+    let mut keyed: Vec<(usize, usize)> = selected
+        .iter()
+        .map(|&index| {
+            let choice = plan.choice(index);
+            let key = (
+                plan.seed(index),
+                field_axes.iter().map(|&a| choice[a]).collect(),
+            );
+            (*first.entry(key).or_insert(index), index)
+        })
+        .collect();
+    keyed.sort_unstable();
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for (i, &(first, index)) in keyed.iter().enumerate() {
+        if i == 0 || keyed[i - 1].0 != first {
+            groups.push(Vec::new());
+        }
+        groups.last_mut().expect("pushed").push(index);
+    }
+    groups
 }

@@ -16,8 +16,8 @@ use serde::Serialize;
 
 use crate::log::run::sha256_hex;
 use crate::pipeline::error::PipelineError;
-use crate::pipeline::folder::manifest::{file_entry, folder_files, read_manifest};
-use crate::pipeline::folder::plan_file::PlanFile;
+use crate::pipeline::folder::RunFolder;
+use crate::pipeline::folder::manifest::{file_entry, folder_files};
 use crate::pipeline::layout::{Layout, RUN_TABLES};
 use crate::pipeline::verify::log::{Verdict, verify_log};
 use crate::table::{self, CriticalWindRow, RunRow, Table};
@@ -56,19 +56,19 @@ fn check(path: &str, name: &'static str, ok: bool, detail: String) -> FileCheck 
 /// Checks a run folder; every problem is a failed [`FileCheck`], not an error (an error is a
 /// folder that is no run folder at all).
 pub fn verify_folder(dir: &Path, o: &FolderOptions) -> Result<Vec<FileCheck>, PipelineError> {
-    let layout = Layout::new(dir);
-    let plan = PlanFile::read(&layout)?;
-    let mut out = manifest_checks(&layout)?;
-    out.extend(log_checks(&layout, &plan)?);
-    out.extend(table_checks(&layout)?);
+    let folder = RunFolder::open(dir)?;
+    let mut out = manifest_checks(&folder)?;
+    out.extend(log_checks(&folder)?);
+    out.extend(table_checks(&folder)?);
     if o.resimulate {
-        out.extend(resimulate_checks(&layout, &plan, o.jobs)?);
+        out.extend(resimulate_checks(&folder, o.jobs)?);
     }
     Ok(out)
 }
 
-fn manifest_checks(layout: &Layout) -> Result<Vec<FileCheck>, PipelineError> {
-    let manifest = match read_manifest(layout) {
+fn manifest_checks(folder: &RunFolder) -> Result<Vec<FileCheck>, PipelineError> {
+    let layout = folder.layout();
+    let manifest = match folder.manifest() {
         Ok(m) => m,
         Err(e) => return Ok(vec![check("manifest.json", "manifest", false, e)]),
     };
@@ -101,7 +101,8 @@ fn manifest_checks(layout: &Layout) -> Result<Vec<FileCheck>, PipelineError> {
     Ok(out)
 }
 
-fn log_checks(layout: &Layout, plan: &PlanFile) -> Result<Vec<FileCheck>, PipelineError> {
+fn log_checks(folder: &RunFolder) -> Result<Vec<FileCheck>, PipelineError> {
+    let (layout, plan) = (folder.layout(), folder.plan());
     let mut rows: BTreeMap<String, RunRow> = BTreeMap::new();
     for r in &plan.runs {
         let part = layout.part("runs", &r.run_id);
@@ -148,7 +149,8 @@ fn log_checks(layout: &Layout, plan: &PlanFile) -> Result<Vec<FileCheck>, Pipeli
     Ok(out)
 }
 
-fn table_checks(layout: &Layout) -> Result<Vec<FileCheck>, PipelineError> {
+fn table_checks(folder: &RunFolder) -> Result<Vec<FileCheck>, PipelineError> {
+    let layout = folder.layout();
     let scratch = std::env::temp_dir().join(format!(
         "wvbi-verify-{}-{}",
         std::process::id(),
@@ -158,7 +160,7 @@ fn table_checks(layout: &Layout) -> Result<Vec<FileCheck>, PipelineError> {
     ));
     let _ = std::fs::remove_dir_all(&scratch);
     let rebuilt = crate::pipeline::tables::aggregate::aggregate_into(
-        &layout.dir,
+        folder,
         &scratch,
         false,
         &crate::progress::NoProgress,
@@ -208,11 +210,8 @@ fn table_checks(layout: &Layout) -> Result<Vec<FileCheck>, PipelineError> {
     Ok(out)
 }
 
-fn resimulate_checks(
-    layout: &Layout,
-    plan: &PlanFile,
-    jobs: usize,
-) -> Result<Vec<FileCheck>, PipelineError> {
+fn resimulate_checks(folder: &RunFolder, jobs: usize) -> Result<Vec<FileCheck>, PipelineError> {
+    let (layout, plan) = (folder.layout(), folder.plan());
     use rayon::prelude::*;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.max(1))
