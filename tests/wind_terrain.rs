@@ -406,8 +406,8 @@ fn nodes_between_points_are_loaded_exactly_for_a_linear_wind() {
     let bridge = refined_wild(10);
     let model = model::assemble(&bridge);
     let linear =
-        |p: &wvbi::model::bridge::WindPoint, a: [f64; 3]| a[0] + a[1] * p.x_m + a[2] * p.z_m;
-    let force = |points: &[wvbi::model::bridge::WindPoint]| {
+        |p: &wvbi::model::wind_points::WindPoint, a: [f64; 3]| a[0] + a[1] * p.x_m + a[2] * p.z_m;
+    let force = |points: &[wvbi::model::wind_points::WindPoint]| {
         let speeds = vec![24.0; points.len()];
         let aero = BridgeAero::new(&bridge, &model, points, &speeds, RHO_AIR).unwrap();
         let u: Vec<f64> = points

@@ -8,7 +8,8 @@ use nalgebra::Vector3;
 
 use super::AeroError;
 use crate::model::assembly::{FeModel, SparseMatrix};
-use crate::model::bridge::{Bridge, MemberGroup, SectionAero, WindPoint};
+use crate::model::bridge::{Bridge, MemberGroup, SectionAero};
+use crate::model::wind_points::WindPoint;
 use crate::model::wind_points::member_chains;
 
 /// A node that carries wind load of one class (a node loaded by two classes appears twice).

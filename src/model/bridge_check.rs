@@ -6,12 +6,11 @@ use std::collections::{BTreeMap, HashMap};
 
 use nalgebra::Vector3;
 
-use super::bridge::{
-    ControlPoint, Deck, Member, MemberGroup, NO_AERO_CLASS, Node, Offset, RigidLink, Zone,
-    item_path, non_negative, positive,
-};
 use super::element::{AxesError, FrameProperties, LocalAxes};
 use super::input::{RawBridge, RawDeck, RawMember};
+use super::parts::{
+    ControlPoint, Deck, Member, MemberGroup, NO_AERO_CLASS, Node, Offset, RigidLink, Zone,
+};
 use crate::config::ConfigError;
 
 /// The sections and materials `[arch_bridge]` names are defined.
@@ -396,4 +395,44 @@ pub(super) fn deck(
             })
             .collect(),
     })
+}
+
+/// Field path of the i-th item of a list that may start with generated items: generated items
+/// are reported at `generated_at` (the parametric section), explicit ones at their own index.
+pub(super) fn item_path(list: &str, i: usize, generated: usize, generated_at: &str) -> String {
+    if i < generated {
+        generated_at.to_string()
+    } else {
+        format!("{list}[{}]", i - generated)
+    }
+}
+
+pub(super) fn positive(
+    err: &impl Fn(&str, String) -> ConfigError,
+    field: &str,
+    value: f64,
+) -> Result<(), ConfigError> {
+    if value > 0.0 && value.is_finite() {
+        Ok(())
+    } else {
+        Err(err(
+            field,
+            format!("value {value} must be a positive number"),
+        ))
+    }
+}
+
+pub(super) fn non_negative(
+    err: &impl Fn(&str, String) -> ConfigError,
+    field: &str,
+    value: f64,
+) -> Result<(), ConfigError> {
+    if value >= 0.0 && value.is_finite() {
+        Ok(())
+    } else {
+        Err(err(
+            field,
+            format!("value {value} must be zero or positive"),
+        ))
+    }
 }

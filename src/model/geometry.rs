@@ -10,7 +10,7 @@
 
 use nalgebra::Vector3;
 
-use super::bridge::{Member, Node};
+use super::parts::{Member, Node};
 
 /// Relative tolerance of the collinearity and overlap tests (of the longer member's length).
 const RELATIVE_TOLERANCE: f64 = 1e-6;

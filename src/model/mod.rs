@@ -2,6 +2,7 @@
 //!
 //! - [`input`]: the raw TOML form (serde, unknown fields are errors);
 //! - [`arch`]: expansion of the parametric arch bridge;
+//! - [`parts`]: the plain data of a validated bridge (nodes, members, deck, damping, ...);
 //! - [`bridge`]: validation and cross-checks, resolved properties ([`Bridge`]);
 //! - [`geometry`]: members that fold back on each other or overlap in space;
 //! - [`element`]: the 12-DOF frame element;
@@ -12,7 +13,8 @@
 //! - [`field`]: the displacement field inside a member (shape functions), in reduced DOFs.
 //! - [`loads`]: point forces on members as consistent nodal forces.
 //! - [`export`]: the model as an OpenSeesPy script (an independent code's check).
-//! - [`wind_points`]: the ground under the bridge (`[site]`), member chains, the wind field's points.
+//! - [`site`]: the ground under the bridge (`[site]`);
+//! - [`wind_points`]: member chains, the wind field's points.
 //!
 //! No IO here: callers read files into [`crate::config::SourceFile`].
 
@@ -29,6 +31,8 @@ pub mod geometry;
 pub mod input;
 pub mod loads;
 pub mod modal;
+pub mod parts;
+pub mod site;
 pub mod wind_points;
 
 pub use assembly::{FeModel, assemble};

@@ -11,7 +11,7 @@ use crate::excitation::bridge_points::field_points;
 use crate::excitation::road_config::{RawGrid, RawRoadConfig, RawTracks, RoadConfig};
 use crate::excitation::wind_config::{RawMeanWind, RawPoints, RawWindConfig, WindConfig};
 use crate::excitation::{LineInterpolator, RoadProfile, WindField, road, veers};
-use crate::model::bridge::WindPoint;
+use crate::model::wind_points::WindPoint;
 use crate::model::wind_points::WindResolution;
 use crate::model::{self, Bridge, FeModel};
 use crate::progress::{PhaseSeconds, lap_s};

@@ -22,8 +22,8 @@ use faer::{Accum, Col, Mat, MatMut, MatRef, Par};
 use rand::RngExt;
 use rand_chacha::ChaCha20Rng;
 
-use super::ShiftedFactor;
 use super::block_solve::BlockSolver;
+use super::factor::ShiftedFactor;
 use crate::model::assembly::SparseMatrix;
 
 /// A direction whose M-norm after orthogonalisation falls below this fraction of its norm before
