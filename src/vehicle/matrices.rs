@@ -48,8 +48,8 @@
 use faer::Mat;
 use nalgebra::{DMatrix, SymmetricEigen};
 
+use super::dofs::{CONTACT_COUNT, DOF_COUNT, WHEELS, dof};
 use super::truck::Truck;
-use super::{CONTACT_COUNT, DOF_COUNT, WHEELS, dof};
 
 /// One linear spring-dashpot and the row of its deflection in the vehicle DOFs.
 #[derive(Clone, Debug)]

@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use super::aero::CoefficientTable;
+use super::coefficients::CoefficientTable;
 use super::input::{RawAxle, RawSpringDamper, RawVehicle};
 use crate::config::{ConfigError, SourceFile};
 
