@@ -1,5 +1,8 @@
-//! The crate's modules import only downwards: no import circle among the files of any folder
-//! module of the library, and inside `src/pipeline` no import of a higher layer.
+//! The crate's modules import only downwards: inside `src/pipeline`, `src/model` and
+//! `src/vehicle` no import circle at all (a `mod.rs` that children import from and that
+//! imports them is one) and, in the pipeline, no import of a higher layer; in every other
+//! folder module no circle among sibling files (the parent-child facade, a `mod.rs` holding
+//! items its children use and re-exporting them, is left to be cut there).
 //!
 //! The graph is read from the code itself: every path that starts with `crate::`, `super::`
 //! or `self::` (in `use` trees and inline, tests included), outside comments and literals,
@@ -236,7 +239,7 @@ fn paths(source: &Source) -> Vec<ModPath> {
                 i = end;
                 continue;
             }
-            Token::Ident(k) if (k == "crate" || k == "super" || k == "self") => {
+            Token::Ident(k) if toks.get(i + 1) == Some(&Token::Colons) => {
                 let prev_colons = i > 0 && toks[i - 1] == Token::Colons;
                 if !prev_colons {
                     let mut p = vec![k.clone()];
@@ -315,12 +318,13 @@ fn use_tree(toks: &[Token]) -> Vec<Vec<String>> {
     out
 }
 
-/// A path made absolute (segments after `crate`), or `None` for an external crate's path.
+/// A path made absolute (segments after `crate`). A path that starts elsewhere is taken
+/// relative to `here` (a child module's item, `use child::Item`); one that names no child
+/// module (an external crate's, a local name's) resolves to the file itself and is no edge.
 fn absolute(path: &[String], here: &[String]) -> Option<ModPath> {
     let mut base: Vec<String> = match path.first()?.as_str() {
         "crate" => Vec::new(),
-        "super" | "self" => here.to_vec(),
-        _ => return None,
+        _ => here.to_vec(),
     };
     let mut rest = path;
     if rest[0] == "crate" || rest[0] == "self" {
@@ -426,17 +430,6 @@ fn reexports(s: &Source) -> BTreeMap<String, ModPath> {
             .find(|&j| toks[j] == Token::Punct(';'))
             .unwrap_or(toks.len());
         for p in use_tree(&toks[i + 1..end]) {
-            let local = (p.first())
-                .filter(|f| !["crate", "super", "self"].contains(&f.as_str()))
-                .is_some();
-            let p = if local {
-                // A child module's item: `pub use child::Item`.
-                let mut q = vec!["self".to_string()];
-                q.extend(p);
-                q
-            } else {
-                p
-            };
             if let (Some(name), Some(abs)) = (p.last(), absolute(&p, &s.module))
                 && name != "*"
             {
@@ -526,21 +519,57 @@ fn src() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("src")
 }
 
+/// The edges between files of which neither is the other's ancestor module (a `mod.rs` and its
+/// descendants).
+fn sibling_edges(
+    krate: &Crate,
+    edges: &BTreeMap<usize, BTreeSet<usize>>,
+) -> BTreeMap<usize, BTreeSet<usize>> {
+    let module = |i: usize| &krate.sources[i].module;
+    let related = |a: &ModPath, b: &ModPath| a.starts_with(b) || b.starts_with(a);
+    (edges.iter())
+        .map(|(&from, to)| {
+            let to = to
+                .iter()
+                .copied()
+                .filter(|&t| !related(module(from), module(t)));
+            (from, to.collect())
+        })
+        .collect()
+}
+
+fn circles_in(
+    krate: &Crate,
+    edges: &BTreeMap<usize, BTreeSet<usize>>,
+    folders: &[PathBuf],
+) -> Vec<String> {
+    let mut found = Vec::new();
+    for folder in folders {
+        for c in circles(krate, edges, folder) {
+            found.push(format!("{}: {c}", folder.display()));
+        }
+    }
+    found
+}
+
 #[test]
-fn no_folder_module_has_an_import_circle() {
+fn no_import_circle_in_the_pipeline_the_model_or_the_vehicle() {
     let krate = Crate::read(&src());
     let edges = krate.edges();
+    let folders = ["pipeline", "model", "vehicle"].map(|f| src().join(f));
+    let found = circles_in(&krate, &edges, &folders);
+    assert!(found.is_empty(), "import circles:\n{}", found.join("\n"));
+}
+
+#[test]
+fn no_folder_module_has_an_import_circle_between_siblings() {
+    let krate = Crate::read(&src());
+    let edges = sibling_edges(&krate, &krate.edges());
     let folders: BTreeSet<PathBuf> = (krate.sources.iter())
         .filter_map(|s| s.file.parent().map(Path::to_path_buf))
         .filter(|d| *d != src())
         .collect();
-    let mut found = Vec::new();
-    for folder in &folders {
-        for c in circles(&krate, &edges, folder) {
-            found.push(format!("{}: {c}", folder.display()));
-        }
-    }
-    found.dedup();
+    let found = circles_in(&krate, &edges, &folders.into_iter().collect::<Vec<_>>());
     assert!(found.is_empty(), "import circles:\n{}", found.join("\n"));
 }
 
@@ -619,4 +648,27 @@ fn a_circle_through_a_reexport_and_an_inline_path_is_found() {
     std::fs::write(src.join("m/b.rs"), "pub struct Thing;\n").unwrap();
     let krate = Crate::read(src);
     assert!(circles(&krate, &krate.edges(), &src.join("m")).is_empty());
+    // A parent that holds an item its child imports, and re-exports the child: a circle of
+    // the two, which only the strict check sees.
+    std::fs::write(
+        src.join("m/mod.rs"),
+        "pub mod a;\npub mod b;\npub mod c;\npub use b::Thing;\npub const N: usize = 1;\n",
+    )
+    .unwrap();
+    std::fs::write(src.join("m/b.rs"), "pub struct Thing([u8; super::N]);\n").unwrap();
+    let krate = Crate::read(src);
+    let found = circles(&krate, &krate.edges(), &src.join("m"));
+    assert_eq!(found.len(), 1, "{found:?}");
+    assert!(
+        found[0].contains("mod.rs") && found[0].contains("b.rs"),
+        "{found:?}"
+    );
+    assert!(
+        circles(
+            &krate,
+            &sibling_edges(&krate, &krate.edges()),
+            &src.join("m")
+        )
+        .is_empty()
+    );
 }
