@@ -143,123 +143,22 @@ impl Pipeline {
         base: Base,
         overrides: &[Override],
     ) -> Result<Pipeline, PipelineError> {
-        let raw: RawPipeline = if overrides.is_empty() {
-            src.parse()?
-        } else {
-            let mut doc: toml::Table = src.parse()?;
-            for o in overrides {
-                o.apply(&mut doc)?;
-            }
-            let value = toml::Value::Table(doc);
-            serde_path_to_error::deserialize(value).map_err(|e| {
-                let field = e.path().to_string();
-                let field = if field == "." { String::new() } else { field };
-                field_error(src, overrides, &field, e.inner().message().trim())
-            })?
-        };
+        let mut raw = parse_raw(src, overrides)?;
         let f = Fields { src, overrides };
-        if raw.name.trim().is_empty()
-            || !raw
-                .name
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
-        {
-            return Err(f.at(
-                "name",
-                format!(
-                    "`{}`: expected a non-empty name of letters, digits, `_` and `-` (it names the default output folder)",
-                    raw.name
-                ),
-            ));
-        }
-        // The run configurations name the inputs by their place in the run folder, whatever
-        // their place here, so that the folder's own pipeline.toml plans the same runs.
-        let mut raw = raw;
-        let mut bridge = embed(&base, &raw.bridge).map_err(|m| f.at("bridge", m))?;
-        let bridge_shown = shown_path(&base, &raw.bridge);
-        bridge.file = input_path("bridge", &raw.bridge);
-        raw.bridge = bridge.file.clone();
-        let (entries, fleet_axis) =
-            crate::pipeline::spec::fleet::entries(raw.vehicle.as_ref(), &mut raw.sweep)
-                .map_err(|(keys, m)| f.at_keys(&keys, m))?;
-        let mut vehicles = Vec::new();
-        for e in &entries {
-            let text = embed(&base, &e.path)
-                .map_err(|m| f.at_keys(&e.keys, m))?
-                .text;
-            vehicles.push(crate::pipeline::spec::fleet::load(
-                &shown_path(&base, &e.path),
-                text,
-                input_path("vehicle", &e.path),
-            )?);
-        }
-        crate::pipeline::spec::fleet::check_distinct(&vehicles)
-            .map_err(|m| f.at_keys(&entries[0].keys, m))?;
-        let wind = section_table(&raw.wind);
-        let road = section_table(&raw.road);
-        let simulation = section_table(&raw.simulation);
-
-        let SweepAxes {
-            wind: wind_values,
-            vehicle: vehicle_values,
-            seed: seed_values,
-            mut others,
+        check_name(&raw.name, &f)?;
+        let Inputs {
+            bridge,
+            bridge_shown,
+            vehicles,
+            fleet_axis,
+        } = read_inputs(&mut raw, &base, &f)?;
+        let Sweep {
+            wind,
+            road,
+            simulation,
+            axes,
             thresholds,
-        } = crate::pipeline::spec::sweep_axes::parse(
-            &raw.sweep,
-            (raw.analysis.ltr_threshold, raw.baseline.no_wind),
-            [&wind, &road, &simulation],
-            &f,
-        )?;
-        crate::pipeline::spec::fleet::check_lanes(
-            &bridge,
-            &bridge_shown,
-            &simulation,
-            others
-                .iter()
-                .find(|a| a.key == LANE_KEY)
-                .map(|a| a.values.as_slice()),
-        )
-        .map_err(|(keys, m)| f.at_keys(&keys, m))?;
-        if fleet_axis {
-            let at = others.partition_point(|a| a.key.as_str() < FLEET_KEY);
-            others.insert(
-                at,
-                Axis {
-                    key: FLEET_KEY.into(),
-                    values: vehicles
-                        .iter()
-                        .map(|v| toml::Value::String(v.class.clone()))
-                        .collect(),
-                },
-            );
-            raw.vehicle = None;
-            raw.sweep.insert(
-                FLEET_KEY.into(),
-                toml::Value::Array(
-                    vehicles
-                        .iter()
-                        .map(|v| toml::Value::String(v.file.file.clone()))
-                        .collect(),
-                ),
-            );
-        } else {
-            raw.vehicle = Some(toml::Value::String(vehicles[0].file.file.clone()));
-        }
-        let mut axes = others;
-        axes.push(Axis {
-            key: SEED_KEY.into(),
-            values: seed_values,
-        });
-        axes.push(Axis {
-            key: VEHICLE_KEY.into(),
-            values: vehicle_values,
-        });
-        axes.push(Axis {
-            key: WIND_KEY.into(),
-            values: wind_values,
-        });
-
+        } = sweep(&mut raw, &bridge, &bridge_shown, &vehicles, fleet_axis, &f)?;
         let seed_from = seed_from(raw.seed_from.as_ref(), &axes, &f)?;
         check_analysis(&raw.analysis, &f)?;
         let a = &raw.analysis;
@@ -283,17 +182,7 @@ impl Pipeline {
             Base::Embedded => PathBuf::from(d),
         });
         check_report(&raw.report, &f)?;
-        let mut inputs = vec![(bridge.file.clone(), bridge.text.clone())];
-        inputs.extend(
-            vehicles
-                .iter()
-                .map(|v| (v.file.file.clone(), v.file.text.clone())),
-        );
-        for (name, text) in
-            limit_curve_texts(limits_dir.as_deref()).map_err(|m| f.at("analysis.limits_dir", m))?
-        {
-            inputs.push((format!("{INPUT_LIMITS_DIR}/{name}.csv"), text));
-        }
+        let inputs = folder_inputs(&bridge, &vehicles, limits_dir.as_deref(), &f)?;
         raw.analysis.limits_dir = Some(INPUT_LIMITS_DIR.to_string());
         let effective_toml = toml::to_string(&raw).expect("a pipeline serialises (plain data)");
         let mut analysis = raw.analysis;
@@ -345,6 +234,203 @@ impl Pipeline {
 /// Finite and positive.
 fn positive(x: f64) -> bool {
     x.is_finite() && x > 0.0
+}
+
+/// The raw pipeline: the file, with the `--set` overrides applied to its document before
+/// validation (an error in an overridden field names the `--set`).
+fn parse_raw(src: &SourceFile, overrides: &[Override]) -> Result<RawPipeline, PipelineError> {
+    if overrides.is_empty() {
+        return Ok(src.parse()?);
+    }
+    let mut doc: toml::Table = src.parse()?;
+    for o in overrides {
+        o.apply(&mut doc)?;
+    }
+    let value = toml::Value::Table(doc);
+    serde_path_to_error::deserialize(value).map_err(|e| {
+        let field = e.path().to_string();
+        let field = if field == "." { String::new() } else { field };
+        field_error(src, overrides, &field, e.inner().message().trim())
+    })
+}
+
+/// The pipeline's name: it names the default output folder.
+fn check_name(name: &str, f: &Fields<'_>) -> Result<(), PipelineError> {
+    if name.trim().is_empty()
+        || !name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+    {
+        return Err(f.at(
+            "name",
+            format!(
+                "`{name}`: expected a non-empty name of letters, digits, `_` and `-` (it names the default output folder)"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The bridge (with the path errors show) and the vehicles the pipeline names, read and
+/// validated, and whether the vehicles are a fleet axis. The run configurations name the
+/// inputs by their place in the run folder, whatever their place here, so that the folder's
+/// own pipeline.toml plans the same runs: `raw.bridge` becomes that place.
+fn read_inputs(
+    raw: &mut RawPipeline,
+    base: &Base,
+    f: &Fields<'_>,
+) -> Result<Inputs, PipelineError> {
+    let mut bridge = embed(base, &raw.bridge).map_err(|m| f.at("bridge", m))?;
+    let bridge_shown = shown_path(base, &raw.bridge);
+    bridge.file = input_path("bridge", &raw.bridge);
+    raw.bridge = bridge.file.clone();
+    let (entries, fleet_axis) =
+        crate::pipeline::spec::fleet::entries(raw.vehicle.as_ref(), &mut raw.sweep)
+            .map_err(|(keys, m)| f.at_keys(&keys, m))?;
+    let mut vehicles = Vec::new();
+    for e in &entries {
+        let text = embed(base, &e.path)
+            .map_err(|m| f.at_keys(&e.keys, m))?
+            .text;
+        vehicles.push(crate::pipeline::spec::fleet::load(
+            &shown_path(base, &e.path),
+            text,
+            input_path("vehicle", &e.path),
+        )?);
+    }
+    crate::pipeline::spec::fleet::check_distinct(&vehicles)
+        .map_err(|m| f.at_keys(&entries[0].keys, m))?;
+    Ok(Inputs {
+        bridge,
+        bridge_shown,
+        vehicles,
+        fleet_axis,
+    })
+}
+
+/// The files a pipeline names, read.
+struct Inputs {
+    bridge: EmbeddedFile,
+    /// The bridge's path as errors show it.
+    bridge_shown: String,
+    vehicles: Vec<FleetVehicle>,
+    /// Whether the vehicles are a sweep axis (the fleet).
+    fleet_axis: bool,
+}
+
+/// The settings tables (with every default) and the run axes, outermost first (other keys by
+/// name, then seed, vehicle speed, wind speed), with the LTR thresholds.
+struct Sweep {
+    wind: toml::Table,
+    road: toml::Table,
+    simulation: toml::Table,
+    axes: Vec<Axis>,
+    thresholds: Vec<f64>,
+}
+
+/// The `[sweep]` axes checked against the settings, the bridge's lanes and the fleet.
+fn sweep(
+    raw: &mut RawPipeline,
+    bridge: &EmbeddedFile,
+    bridge_shown: &str,
+    vehicles: &[FleetVehicle],
+    fleet_axis: bool,
+    f: &Fields<'_>,
+) -> Result<Sweep, PipelineError> {
+    let wind = section_table(&raw.wind);
+    let road = section_table(&raw.road);
+    let simulation = section_table(&raw.simulation);
+    let SweepAxes {
+        wind: wind_values,
+        vehicle: vehicle_values,
+        seed: seed_values,
+        mut others,
+        thresholds,
+    } = crate::pipeline::spec::sweep_axes::parse(
+        &raw.sweep,
+        (raw.analysis.ltr_threshold, raw.baseline.no_wind),
+        [&wind, &road, &simulation],
+        f,
+    )?;
+    crate::pipeline::spec::fleet::check_lanes(
+        bridge,
+        bridge_shown,
+        &simulation,
+        others
+            .iter()
+            .find(|a| a.key == LANE_KEY)
+            .map(|a| a.values.as_slice()),
+    )
+    .map_err(|(keys, m)| f.at_keys(&keys, m))?;
+    if fleet_axis {
+        fleet_axis_into(raw, &mut others, vehicles);
+    } else {
+        raw.vehicle = Some(toml::Value::String(vehicles[0].file.file.clone()));
+    }
+    let mut axes = others;
+    for (key, values) in [
+        (SEED_KEY, seed_values),
+        (VEHICLE_KEY, vehicle_values),
+        (WIND_KEY, wind_values),
+    ] {
+        axes.push(Axis {
+            key: key.into(),
+            values,
+        });
+    }
+    Ok(Sweep {
+        wind,
+        road,
+        simulation,
+        axes,
+        thresholds,
+    })
+}
+
+/// The fleet as an axis (the vehicles' class labels, in the key order of the other axes), and
+/// in the effective document as the sweep's list of the folder's copies.
+fn fleet_axis_into(raw: &mut RawPipeline, others: &mut Vec<Axis>, vehicles: &[FleetVehicle]) {
+    let at = others.partition_point(|a| a.key.as_str() < FLEET_KEY);
+    others.insert(
+        at,
+        Axis {
+            key: FLEET_KEY.into(),
+            values: vehicles
+                .iter()
+                .map(|v| toml::Value::String(v.class.clone()))
+                .collect(),
+        },
+    );
+    raw.vehicle = None;
+    raw.sweep.insert(
+        FLEET_KEY.into(),
+        toml::Value::Array(
+            vehicles
+                .iter()
+                .map(|v| toml::Value::String(v.file.file.clone()))
+                .collect(),
+        ),
+    );
+}
+
+/// Every input file the plan uses, by its path in a run folder and its text: the bridge, the
+/// vehicles and the full set of limit curves the analysis compares with.
+fn folder_inputs(
+    bridge: &EmbeddedFile,
+    vehicles: &[FleetVehicle],
+    limits_dir: Option<&Path>,
+    f: &Fields<'_>,
+) -> Result<Vec<(String, String)>, PipelineError> {
+    let mut inputs = vec![(bridge.file.clone(), bridge.text.clone())];
+    inputs.extend(
+        vehicles
+            .iter()
+            .map(|v| (v.file.file.clone(), v.file.text.clone())),
+    );
+    for (name, text) in limit_curve_texts(limits_dir).map_err(|m| f.at("analysis.limits_dir", m))? {
+        inputs.push((format!("{INPUT_LIMITS_DIR}/{name}.csv"), text));
+    }
+    Ok(inputs)
 }
 
 /// `seed_from`: which sweep keys a run's seed derives from (the seed axis by default, `"all"`, or
