@@ -57,6 +57,89 @@
 //!
 //! Public API: [`SectionAero`] (re-exported from the model), [`BridgeAero`] (`new`, `static_force`,
 //! `damping`, `stiffness`, `add_buffeting_force`, `loaded_nodes`), [`LoadedNode`], [`AeroError`].
+//!
+//! # Design
+//!
+//! Moved from ARCHITECTURE.md, which is now a map.
+//!
+//! Quasi-steady buffeting theory linearised about the mean wind (paper eqs. 9-14, Stroemmen 2006);
+//! pure numerics, no IO. Data: `[aerodynamics.<class>]` in the bridge file (FORMAT.md), validated in
+//! `model::bridge` into `SectionAero` (re-exported as `aero::SectionAero`); `Member::aero_class` names
+//! a member's class (`None`: no wind load, also for `aero_class = "none"`). The Wild Bridge's values
+//! are ASSUMED (EN 1991-1-4 8.3.1 and 7.6, typical slab-deck ranges), each with its source in the file.
+//!
+//! Conventions (also in `src/aero/mod.rs`):
+//! - Mean wind along +y, u along it, w vertical up. Per member: drag direction d = +y; lift direction
+//!   l normal to the member axis and to y with l_z >= 0 (deck along x: +z; vertical member: l_z = 0,
+//!   then l_x > 0: +x); nose-up axis a = l x d (deck along x: a = -x, so alpha = -theta_x and a nose-up
+//!   moment M acts as -M about +x); a is the member axis for members normal to the wind.
+//! - r = (p, h, alpha) = (d . u, l . u, a . theta) at each node (eq. 12f); node forces P^T f with
+//!   P = rows (d, 0), (l, 0), (0, a); matrices P^T W P; then `FeModel::dof_map` (slaves to masters,
+//!   fixed DOFs dropped), as `model::loads`.
+//! - Lumping: half of each loaded member's length projected normal to the wind, L sqrt(1 - e_y^2), to
+//!   each end node, with the member's own class and frame (a node loaded by two classes, e.g. an arch
+//!   knee under a column, carries both). U at a node = the mean speed of its wind point
+//!   (`node == Some(n)`); a node without one takes the wind of the points around it (mean speed and
+//!   buffeting shared between their turbulence: `LoadedNode::sources`): a deck path node the two
+//!   deck points around it, linearly in x; an arch, pier or column node the two points around it
+//!   along its member chain (`model::wind_points::member_chains`: members of one group end to end,
+//!   ended at branches, other groups, the deck path and rigid links), linearly in the distance along
+//!   it (the nearest point beyond a chain's last one, e.g. next to a base at grade); a node whose six
+//!   DOFs are all fixed may lack a point. Linear interpolation reproduces a wind linear along the
+//!   chain exactly, and with the lumping the total force on a chain is the integral of the
+//!   interpolated wind (`tests/wind_terrain.rs`: the coarse points load the 10x mesh exactly as
+//!   every-node points for a linear wind).
+//! - Wind resolution (`model::wind_points`, `[wind] deck_spacing_m`, `structure_spacing_m`, both 5 m):
+//!   the points are the deck path at <= 5 m (the vehicle reads the wind there) and, along each arch,
+//!   pier and column chain's part above the ground (length L), its ends and the nodes nearest to its
+//!   division into ceil(L / 5 m) equal pieces: at most that many points however fine the mesh (a
+//!   coarse mesh keeps its nodes); not every node, since the Veers Cholesky costs ~N^3 per frequency. The spacing by the coherence decay exp(-C f Delta / U) (u: C = 10 across
+//!   the wind and vertically): interpolating between points Delta apart, a long member's total
+//!   u-force variance at f is (a Delta / 2) coth(a Delta / 2) times the continuous field's,
+//!   a = C f / U; at U = 25 m/s:
+//!
+//!   | f (Hz) | neighbour coherence at 5 m | force variance, 5 m | 6.6 m (shipped arch nodes) | 2.5 m |
+//!   |---|---|---|---|---|
+//!   | 0.1 | 0.82 | +0.3 % | +0.6 % | +0.1 % |
+//!   | 0.3 | 0.55 | +3 % | +5 % | +0.7 % |
+//!   | 0.874 (L1) | 0.17 | +24 % | +41 % | +6 % |
+//!   | 2.586 (V1) | 0.006 | +162 % | +242 % | +50 % |
+//!
+//!   5 m is finer than the shipped arch's 6.6 m nodes (which all stay points) and the same as the
+//!   deck's; 2.5 m would double the structure points (~3x the Cholesky). The shipped mesh has 78
+//!   points (was 100: the springings and pier bases at grade have none, and the pier and column
+//!   nodes between the 5 m targets are interpolated); the 10x mesh 109 instead of 555 (every node;
+//!   its arch holds the 5 m targets the shipped 6.25 m arch elements cannot). The Veers coherence
+//!   with a U_m per pair is not positive definite at the lowest w bins over the valley (0.012 and
+//!   0.023 Hz on the Wild Bridge): the eigenvalue-clipping fallback (`cholesky.rs`) repairs them,
+//!   reported in `WindField::fallbacks` (clipped 0.022 and 0.0024).
+//! - Turbulence in the section plane: u along d and w l_z along l (the across-wind v is not used).
+//! - Eq. 10 is the identity: the mean wind is horizontal; alpha_s only says where the coefficients
+//!   were read. The paper's sign: aeroelastic force = C_ae r' + K_ae r, so the equation of motion
+//!   carries C - C_ae and K - K_ae (not symmetric in general).
+//!
+//! API: `BridgeAero::new(&bridge, &model, &points, &mean_speed_mps, rho)`, `static_force()` (F_s,
+//! reduced DOFs), `damping()` (C_ae), `stiffness()` (K_ae) as `SparseMatrix`,
+//! `add_buffeting_force(u, w, out)` (out += B v; one value per wind point; a compact per-point map of
+//! (reduced DOF, coef_u, coef_w), no allocation), `loaded_nodes()` (node, class, lumped length, mean
+//! speed, point), `point_count()`, `dof_count()`. Errors: `AeroError` (lengths, mean speed, air density,
+//! a loaded node without a wind point).
+//!
+//! Tests (`tests/bridge_aero.rs`): on a straight deck beam, the static force totals (y, z, rx) and the
+//! buffeting totals for uniform u, w equal eqs. 12a-b by hand (1e-12), with and without a static
+//! angle; on a simply supported beam, the lumped lengths by hand, the first vertical mode's
+//! Delta zeta = -phi^T C_ae phi / (2 omega) = rho U B (C_L' + (D/B) C_D) sum l h^2 / (4 omega) and a
+//! torsional mode's Delta omega^2 = -phi^T K_ae phi = -(rho U^2 B^2 C_M' / 2) sum l alpha^2 (1e-10);
+//! the single-mode free decay by HHT (alpha = 0) has the damping ratio zeta + Delta zeta within the
+//! trapezoidal rule's (omega dt)^2 / 6, and the exact discrete value of the bilinear map within 1e-6;
+//! on the Wild Bridge, lumped lengths per class = the member lengths (deck 157 m), B (u, 0) = 2 u/U F_s,
+//! the static wind deflects the whole deck leeward, and the torsional mode's projected omega^2
+//! falls with U (C_M' > 0); bad input (missing class table, negative depth, infinite width, NaN
+//! coefficient, unknown or missing key, static angle out of range) is named with file:line:column and
+//! field; bad wind inputs are `AeroError`s.
+//!
+//! Not yet: the across-wind turbulence v on vertical and inclined members (their lift-direction
+//! turbulence), shielding of the leeward rib, a static angle from the static twist (alpha_s is data).
 
 mod forces;
 

@@ -10,6 +10,33 @@
 //! [`Status`]); the notes give the time each channel covers. A signal with NaN or infinite
 //! samples is left out of the metrics and the run's `notes` say which and where (the other
 //! signals are analysed).
+//!
+//! # Design
+//!
+//! Moved from ARCHITECTURE.md, which is now a map.
+//!
+//! - `extract`: reserved channels of a wvbi log, or the `[[signal]]`s of a channel map (json with or
+//!   without a jsonschema, cdr with any ros2msg schema, via `log::ros2msg`), to uniformly sampled
+//!   signals. Irregular timestamps (a step more than 0.1 % off the median) are linearly interpolated
+//!   to a uniform rate and the run's `notes` say so.
+//! - `metrics`: which metric applies to which signal (seat: ISO 2631-1 comfort, FDP bands; deck
+//!   control points: peak, ISO 2631-2 base x Irwin multipliers; sidewalk arrays: peak envelope;
+//!   tyres: LTR per axle and vehicle). All numerics are `signal`'s.
+//! - `analyze_logs` runs logs in parallel (rayon); a log that fails is a `failed` row in `runs` with
+//!   its error; a signal with NaN/inf samples is left out with a note. A truncated log, or one whose
+//!   analysed channel ends early (more than two samples or 1 % of the longest span before the last
+//!   channel), is `partial`: analysed over what it has, never `ok`; its notes give the time each
+//!   channel covers (`extract::Coverage`, s since the log epoch).
+//! - `analyze_logs_to` (what `wvbi analyze` uses) streams: logs `STREAM_BATCH_LOGS` (16) at a time,
+//!   each batch's rows written as staging parts (`DIR/tables/.analyze-staging-<pid>/`), then
+//!   `table::concat_parts` into the tables, so memory is bounded by one batch whatever the number of
+//!   logs (a fixed count, so the bytes never depend on the thread count). Two logs with the same run
+//!   id give a warning and both rows are kept, each with its `log_path`. Peak RSS (`/usr/bin/time
+//!   -v`, the quick pipeline's 8 simulated logs, and 400 = those 8 x 50): 8 logs 57 MB, 400 logs
+//!   101 MB (1.8x; holding every row until the end it was 57 MB and 1010 MB), same table contents.
+//! - Time: a wvbi log's log times are its epoch (`wvbi.run` `log_epoch_ns`) + simulation time; the
+//!   analysis subtracts the epoch in integer ns before converting to seconds (exact for any epoch);
+//!   foreign logs count from the Unix epoch.
 
 pub mod extract;
 pub mod limits;

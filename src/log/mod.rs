@@ -12,6 +12,43 @@
 //!
 //! One message per time step per channel, log time = simulation time in ns, many signals per
 //! message (arrays over labelled entries).
+//!
+//! # Design
+//!
+//! Moved from ARCHITECTURE.md, which is now a map.
+//!
+//! - One MCAP file per run; `ros2msg` schemas (`schemas/wvbi_msgs/msg/*.msg`, embedded) and CDR
+//!   messages, hand-written: compact for float arrays, decoded by Foxglove and `mcap-ros2-support`.
+//!   Every message type is a flat struct of `float64` scalars and `float64[]` arrays over the
+//!   channel's labelled entries; the writer and reader take a message as one flat `&[f64]`, field by
+//!   field. One message per time step per channel, log time = the run's epoch + simulation time in
+//!   ns (`log::step_time_ns`); the epoch is `simulation.log_epoch_utc` (`log::epoch`: RFC 3339 UTC,
+//!   default 2000-01-01T00:00:00Z, fixed so logs stay byte-identical), recorded in `wvbi.run` as
+//!   `log_epoch_ns`.
+//! - The reserved channels (topic, type, units, what the entries are) are listed once, in
+//!   `log::registry::RESERVED`; `schemas/README.md` mirrors it with the channel metadata keys.
+//! - Writer (`RunLogWriter::create(path, &RunMetadata, resolved_config_toml)`, `add_channel(ChannelSpec)`,
+//!   `write(id, time_ns, &values)`, `finish()`): `wvbi.run` metadata and `run.toml` first (a truncated
+//!   log keeps them; writing them later would close chunks), then chunks in time order across
+//!   channels: the run is cut into 1 s windows of simulation time, and when a message falls past the
+//!   open window every channel writes its buffered messages of the window as its own zstd chunk (in
+//!   channel order; a channel over 4 MiB within a window writes early). So a log cut anywhere keeps
+//!   every channel up to about one window before the cut (`tests/log_round_trip.rs`,
+//!   `tests/interop_python.rs` with the Python stream reader at 25/50/75 % cuts), and reading one
+//!   channel still decompresses only its chunks; zstd in the calling thread (the sweep parallelises
+//!   over runs); all summary indexes; `finish()` syncs and renames `NAME.mcap.tmp` to `NAME.mcap`.
+//!   Times must increase per channel.
+//! - Reader (`LogReader::open`): the whole file in memory; a complete log through its summary
+//!   (metadata and attachments without a scan, messages of chosen topics through the crate's
+//!   indexed reader); a log without an end (no end magic) by a linear scan up to its last complete
+//!   record, with a `Truncation` notice; not-MCAP and damaged-summary files are errors. Every length
+//!   read from a file is capped (1 GiB) so damage cannot make it allocate without bound.
+//! - `tests/fuzz_readers.rs`: a bounded, deterministic mutation fuzz (splitmix64; byte flips,
+//!   interesting integers, inserted/deleted/duplicated/cut ranges, TOML token swaps) of the log
+//!   reader and the analysis, the channel map, the pipeline, bridge, vehicle, wind and road TOML
+//!   formats and the limit CSVs: a value or a typed error, never a panic (`WVBI_FUZZ_ITERATIONS=N`
+//!   multiplies the counts). `tests/pipeline_write_errors.rs`: a full disk (a writer's temporary
+//!   file made a link to `/dev/full`) and a read-only folder during a sweep.
 
 pub mod cdr;
 pub mod epoch;

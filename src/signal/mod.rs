@@ -68,6 +68,67 @@
 //!
 //! Errors: [`SignalError`]; [`check_finite`] names the first NaN/inf sample; [`LimitError`]
 //! (file:line: message) for limit files.
+//!
+//! # Design
+//!
+//! Moved from ARCHITECTURE.md, which is now a map.
+//!
+//! Pure functions on slices and small structs; no IO, no `mcap`/`arrow`; SI units in every name;
+//! errors are `SignalError` (thiserror), `LimitError` (file:line: message) for limit files; every
+//! function that takes a record and returns `Result` rejects a NaN/inf sample naming its index.
+//! No threads inside: callers parallelise over signals or runs; results do not depend on it (FFT
+//! plans are cached per thread and depend only on the length). The public API is listed at the top
+//! of `src/signal/mod.rs`.
+//!
+//! | file | owns |
+//! |---|---|
+//! | `weighting.rs` | ISO 2631-1 Annex A weightings Wk, Wd, Wc, We, Wb: parameters, exact analytic response, one biquad per block (matched design by default, pre-warped bilinear as an option), frequency-domain weighting, weighted rms from bin powers |
+//! | `biquad.rs` | analog second-order sections, their digital designs (bilinear with pre-warp; magnitude-matched after Vicanek 2016), a cascade run in one loop (const-generic state) |
+//! | `metrics.rs` | rms, running rms (exponential and linear, tau = 1 s), MTVV, VDV, crest factor, Annex C comfort class, `ComfortMetrics` (one `comfort` table row) |
+//! | `bands.rs` | IEC 61260-1 base-10 third-octave bands (ISO 2631 numbering, exact centre 10^(x/10), edges, R10 nominal label), band rms by FFT-bin summation (one real FFT per record), Butterworth order-4 filter bank |
+//! | `spectrum.rs` | bin powers (Parseval-normalised), one-sided amplitude spectrum (rectangular/Hann), Welch PSD (Hann, 50 %) |
+//! | `peaks.rs` | abs max with signed value, index, time; peak envelope per point, also from time-major frames |
+//! | `ltr.rs` | paper eq. 15 per axle and whole vehicle, extremes with time and deck position, lift-off runs (start, duration, position); `held_abs_max`: the largest level of abs(LTR) held for n consecutive samples within a mask (the zone), sliding-window minimum |
+//! | `lowpass.rs` | zero-phase low-pass of the tyre loads: Butterworth order 2, bilinear pre-warped, forward and backward (|H|^2 = 1 / (1 + (tan(pi f/fs) / tan(pi fc/fs))^4)), ends held |
+//! | `probability.rs` | normal CDF (libm erfc) and quantile (Acklam + one Halley step), Wilson score interval, lognormal fragility fit (probit regression on ln U_b, Newton with step halving, observed-information standard errors, `FitStatus` for all-pass, all-fail, separated, not increasing, fails without wind) |
+//! | `decimate.rs` | Kaiser-windowed FIR decimator (ripple 1e-4 to 0.8 x new Nyquist, 80 dB above it, zero phase); `decimate_held`: the record held at its end values beyond its ends, only the outputs at its own samples, without copying it (the run logs) |
+//! | `limits.rs` | parser of `data/limits/*.csv` (band-rms curves, log-log interpolation; peak limits a = c f0^e), comparison of band rms with a curve |
+//!
+//! Conventions decided here:
+//! - Comfort class: the lower bound of each overlapping Annex C range is the threshold
+//!   (0.315 / 0.5 / 0.8 / 1.25 / 2.0 m/s2).
+//! - Running rms: exponential from rest, one value per sample; linear over N = round(tau fs)
+//!   samples, one value per full window. MTVV is the maximum of either.
+//! - Band rms by FFT: bins with f_lower < f <= f_upper, rectangular window over the whole record.
+//!   A limit curve is evaluated at the band's exact mid-band frequency, log-log interpolated between
+//!   its points, undefined (no limit) outside them.
+//! - LTR: tyre forces positive in compression; LTR = (F_lee - F_wind) / (F_lee + F_wind), positive
+//!   when load moves leeward (+y); forces are used as given (a guided tyre in tension gives |LTR| > 1;
+//!   a lift-off event is a run of force <= threshold, default 0 N; with the unilateral contact, the
+//!   default, forces are >= 0 and exactly 0 while a tyre is off).
+//! - The stated safety criterion (`analysis::safety`, defaults with sources in
+//!   `data/safety/criterion.toml`): the tyre loads low-pass filtered (2 Hz default, recalled from
+//!   EN 14067-6, not verified), LTR per axle, the largest level held for `min_duration_s` while the
+//!   vehicle's CG is in the zone (default `bridge`); the raw criterion (unfiltered, whole path, any
+//!   axle) is reported beside it in `safety` and `critical_wind`.
+//! - Weighting filters are accurate to 0.5 % below 30 Hz at 1 kHz (0.09 % measured); below
+//!   fs = 512 Hz the accuracy above 0.1 fs degrades (table in `weighting.rs`): use
+//!   `weight_in_frequency_domain` or `weighted_rms_from_power` there.
+//! - Filter bank: Butterworth order 4, edges pre-warped (exact -3 dB points), unity gain at the
+//!   centre; on the four-tone record it reads the tone bands exactly in steady state (30 s settling
+//!   skipped), neighbours at -24 dB, and 0.28 dB low at 1 Hz over the whole record from rest
+//!   (`settle_s = 0`), as the reference sheet predicts.
+//! - Limit numbers that are recalled live only in `data/limits/*.csv`, with source and status in
+//!   their header; Irwin's storm curves are `base.scaled(multiplier)`, the multiplier a parameter.
+//!
+//! Performance (benches/signal.rs, 200 signals x 15 s at 1 kHz = 24 MB, one core, medians of a
+//! quiet run; the shared machine varies up to 2x): a sum of the same samples (baseline) 9.4 GB/s;
+//! Wk weighting + rms 1.23 GB/s; comfort metrics (weighting, rms, MTVV, VDV, crest) 0.79 GB/s;
+//! third-octave band rms by FFT 2.6 GB/s; peak 10.8 GB/s; peak envelope from time-major frames
+//! 11.7 GB/s. Per run: every signal weighted + banded + peaked 522 MB/s (ratio 0.055 to the
+//! baseline); the realistic mix (200 deck signals banded + peaked, 2 seat signals with full comfort
+//! metrics) 1.8 GB/s (ratio 0.19). The 200 MB/s per core goal then leaves the decoder most of the
+//! budget.
 
 mod bands;
 mod biquad;

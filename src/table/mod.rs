@@ -5,6 +5,43 @@
 //! (`wvbi.table`, `wvbi.table_schema_version`, `wvbi.program_version`). Every table is documented
 //! in `schemas/tables/<name>.md`; a golden test compares those files with [`Table::columns`].
 //! Writes are atomic (a temporary file in the same folder, then rename).
+//!
+//! # Design
+//!
+//! Moved from ARCHITECTURE.md, which is now a map.
+//!
+//! - One Parquet file per table (`DIR/tables/<name>.parquet`), zstd, dictionary encoding falling back
+//!   to PLAIN (every reader: pyarrow, DuckDB, polars, pandas, fastparquet, Spark; no
+//!   BYTE_STREAM_SPLIT, which fastparquet cannot decode), long format, units in column names;
+//!   `wvbi.table`, `wvbi.table_schema_version` (2), `wvbi.program_version`,
+//!   `wvbi.parameter_columns`, and in a sweep `wvbi.pipeline`, `wvbi.plan_sha256` in both the Arrow
+//!   schema metadata and the file's key-value metadata.
+//! - Rows are plain structs declared with the `table!` macro, which derives the column list and the
+//!   record batch (`parameters: true`: the table carries the parameter block); `schemas/tables/*.md`
+//!   documents them and `tests/table_schemas.rs` fails when the code and the documents (or the
+//!   frozen version-2 column list) disagree.
+//! - The parameter block (`table/parameters.rs`, rule in `schemas/README.md`): after a table's own
+//!   columns, `basic_wind_speed_mps`, `vehicle_speed_kmh`, `seed` (uint64), `solver`, then every
+//!   other sweep key by its dotted name, typed from its TOML values, nullable; built once per sweep
+//!   from `plan.json` (`PlanFile::run_parameter_block`, `group_parameter_block` for
+//!   `critical_wind`), so every part has the same columns; `wvbi analyze` without a plan types a
+//!   log's text parameters by what they read (`ParameterBlock::from_text_rows`). A parameter that
+//!   is a table's own column is not repeated. `FileContext` = block + provenance, passed to
+//!   `write_table_with`, `write_part_to`, `concat_parts`.
+//! - `runs` keeps run parameters as `parameters_json`, and `run_parameters` holds them in long format
+//!   (a fixed schema whatever the sweep's parameters); `runs.run_seed` is the derived seed (uint64).
+//! - Read back typed: `Table::from_batch`, `read_rows`, `read_rows_where` (one batch decoded at a
+//!   time, the block ignored); `concat_parts` streams parts into one file; `write_part_to` skips the
+//!   fsync (per-run parts; `is_readable` checks a footer). File key-value metadata is sorted by key
+//!   (deterministic bytes). `critical_wind` is the aggregate stage's table.
+//! - Encodings, measured on the 7 per-run tables of the quick pipeline's 8 logs (`wvbi analyze`,
+//!   same rows): before (BYTE_STREAM_SPLIT doubles, no dictionary) 340,680 bytes, fastparquet fails
+//!   on 6 of 7 ("Encoding 9"); after (PLAIN doubles without dictionary, dictionary for the rest, the
+//!   parameter block added) 367,566 bytes (+7.9 %; `spectra` 284,308 -> 304,554), every reader
+//!   opens all 7. pyarrow re-encoding of the same rows: BSS 339,502, PLAIN doubles 355,187,
+//!   dictionary doubles 447,677 bytes (why doubles have no dictionary). Read time of all 7 (median
+//!   of 15, pyarrow / polars; load average 19 on 2 cores): before 32-365 / 9-23 ms, after 37-245 /
+//!   6-28 ms: no difference above the noise of the shared machine.
 
 mod parameters;
 mod read;
