@@ -31,7 +31,7 @@ pub const DEFAULT_DECK_SPACING_M: f64 = 5.0;
 /// at U = 25 m/s and Delta = 5 m, +3 % at 0.3 Hz and +24 % at the first lateral mode (0.87 Hz),
 /// against +41 % there at the 6.6 m node spacing of the shipped arch ribs (whose nodes all stay
 /// points: their elements are longer than 5 m) and +6 % at 2.5 m; 2.5 m would double the
-/// structure points and cost ~3x in the Veers Cholesky. See ARCHITECTURE.md (Bridge aerodynamics).
+/// structure points and cost ~3x in the Veers Cholesky. See the `aero` module doc (Design).
 pub const DEFAULT_STRUCTURE_SPACING_M: f64 = 5.0;
 
 /// A point where the wind field is wanted: on the deck path, or a node of a member that carries
