@@ -132,6 +132,7 @@
 //!   16x CPU, 27x generation (and 21x, 14x, 25x in 5 one-thread rounds at load 2).
 //! - load 4-6: PyConTurb default threads 149-286 s (its threads spin for each other): 397x wall;
 //!   one thread 12x wall.
+//!
 //! So against PyConTurb as installed the 50x goal holds on CPU and generation time; on wall time it
 //! is just short at load 2-3 (48x) and far exceeded at higher load. Against PyConTurb's best setting
 //! (one thread) it does not hold: wvbi would need 0.12-0.15 s for the whole process, less than

@@ -209,36 +209,25 @@ pub fn run_sweep(
     let (plan_sha256, replaced) = prepare_folder(p, &plan, &layout, o.replace)?;
     seconds.insert("plan.json".to_string(), t.elapsed().as_secs_f64());
     let t = Instant::now();
-    let selected = crate::pipeline::plan::select::selected(&plan, o.shard, &o.only);
-    let files = FileContext {
-        parameters: run_parameter_block(&plan, &selected)?,
-        provenance: crate::pipeline::folder::plan_file::provenance(&p.name, &plan_sha256),
-    };
-    let groups = field_groups(p, &plan, &selected);
-    // The analysis reads the folder's copies of the limit curves (the plan's inputs).
-    let options = analysis_options(
-        &p.analysis,
-        Some(&layout.dir.join(crate::pipeline::layout::INPUT_LIMITS_DIR)),
-    );
-    let analysis_sha = analysis_sha256(&options);
+    let work = Work::select(p, &plan, &layout, o, &plan_sha256)?;
     seconds.insert("select".to_string(), t.elapsed().as_secs_f64());
-    let mut summary = SweepSummary::new(p, dir, o, plan.len(), selected.len(), seconds);
+    let mut summary = SweepSummary::new(p, dir, o, plan.len(), work.runs, seconds);
     summary.notes.extend(replaced);
     if o.stages.simulate || o.stages.analyze {
         let ctx = Context {
             plan: &plan,
             layout: &layout,
-            files: &files,
-            options: &options,
-            analysis_sha256: &analysis_sha,
+            files: &work.files,
+            options: &work.options,
+            analysis_sha256: &work.analysis_sha256,
             stages: o.stages,
             retry_failed: o.retry_failed,
             keep_logs: p.output.keep_logs,
             progress,
         };
         let t = Instant::now();
-        let results = run_parallel(&groups, &ctx, o.jobs)?;
-        summary.count_runs(&plan, &groups, &results);
+        let results = run_parallel(&work.groups, &ctx, o.jobs)?;
+        summary.count_runs(&plan, &work.groups, &results);
         (summary.seconds).insert("simulate+analyze".into(), t.elapsed().as_secs_f64());
     }
     for (name, path) in [("logs", layout.logs()), ("parts", layout.parts())] {
@@ -267,6 +256,46 @@ pub fn run_sweep(
     drop(lock);
     summary.elapsed_s = t0.elapsed().as_secs_f64();
     Ok(summary)
+}
+
+/// The selected runs' work: their groups in execution order, the file context of their parts
+/// and the analysis they run.
+struct Work {
+    /// How many runs are selected.
+    runs: usize,
+    groups: Vec<Vec<usize>>,
+    files: FileContext,
+    options: crate::analysis::AnalysisOptions,
+    analysis_sha256: String,
+}
+
+impl Work {
+    /// The runs of the shard and `--only`, grouped by wind field.
+    fn select(
+        p: &Pipeline,
+        plan: &SweepPlan,
+        layout: &Layout,
+        o: &RunOptions,
+        plan_sha256: &str,
+    ) -> Result<Work, PipelineError> {
+        let selected = crate::pipeline::plan::select::selected(plan, o.shard, &o.only);
+        let files = FileContext {
+            parameters: run_parameter_block(plan, &selected)?,
+            provenance: crate::pipeline::folder::plan_file::provenance(&p.name, plan_sha256),
+        };
+        // The analysis reads the folder's copies of the limit curves (the plan's inputs).
+        let options = analysis_options(
+            &p.analysis,
+            Some(&layout.dir.join(crate::pipeline::layout::INPUT_LIMITS_DIR)),
+        );
+        Ok(Work {
+            runs: selected.len(),
+            groups: field_groups(p, plan, &selected),
+            files,
+            analysis_sha256: analysis_sha256(&options),
+            options,
+        })
+    }
 }
 
 /// The run folder for a plan: refuses another plan (unless `replace`), writes the copies of

@@ -87,9 +87,9 @@
 //!   for byte, F_s(theta) = sin^2(theta) F_s(90) entrywise, H H^T = the projected coherence exactly,
 //!   bad angles named; `tests/coupled_wind_oracle.rs`: the skewed yaw, relative speed and LTR by hand.
 //!   Recorded at the integration rate, decimated (Kaiser FIR, zero phase, ends held) to the log
-//!   rate, except the tyre forces, which are sampled at the logged instants (exact contact forces:
-//!   >= 0 with the unilateral contact, zero while a tyre is off; the filter would ring around an
-//!   opening); channels: sidewalk (the deck path nodes at most `simulation.sidewalk_spacing_m`,
+//!   rate, except the tyre forces, which are sampled at the logged instants (exact contact forces,
+//!   non-negative with the unilateral contact, zero while a tyre is off; the filter would ring
+//!   around an opening); channels: sidewalk (the deck path nodes at most `simulation.sidewalk_spacing_m`,
 //!   2.5 m, apart, at the sidewalk offset: every node of the shipped mesh, not 10x the entries on a
 //!   10x mesh),
 //!   control points, seat, body state, tyre forces (road on tyre: vertical + up = compression,
