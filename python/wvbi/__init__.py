@@ -1,0 +1,46 @@
+"""wvbi for Python: wind-vehicle-bridge interaction (the Rust library, not a reimplementation).
+
+- :func:`wind_field`: a turbulent wind field (Veers) from a wind configuration file or dict;
+- :func:`read_log`: a run log's channels as numpy arrays with their times and metadata;
+- :func:`modes`: the modes of a bridge file;
+- :mod:`wvbi.signal`: ISO 2631-1 weightings and comfort metrics, one-third-octave bands,
+  peaks and the load transfer ratio on numpy arrays;
+- :mod:`wvbi.errors`: the exceptions, carrying wvbi's located messages.
+
+Units are SI and named in every argument (``_mps2``, ``_hz``, ``_s``, ``_n``, ``_m``).
+Long calls release the GIL.
+"""
+
+from __future__ import annotations
+
+from . import errors, signal
+from ._wvbi import (
+    Channel,
+    Log,
+    Modes,
+    WindField,
+    __version__,
+    modes,
+    read_log,
+    wind_field,
+)
+from .errors import ConfigError, ExcitationError, LogError, ModalError, SignalError, WvbiError
+
+__all__ = [
+    "Channel",
+    "ConfigError",
+    "ExcitationError",
+    "Log",
+    "LogError",
+    "ModalError",
+    "Modes",
+    "SignalError",
+    "WindField",
+    "WvbiError",
+    "__version__",
+    "errors",
+    "modes",
+    "read_log",
+    "signal",
+    "wind_field",
+]
