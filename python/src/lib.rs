@@ -8,6 +8,7 @@ mod config_dict;
 mod errors;
 mod log;
 mod modes;
+mod road;
 mod signal;
 mod wind;
 
@@ -22,6 +23,8 @@ fn _wvbi(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_function(wrap_pyfunction!(log::read_log, module)?)?;
     module.add_class::<log::Log>()?;
     module.add_class::<log::Channel>()?;
+    module.add_function(wrap_pyfunction!(road::road_profile, module)?)?;
+    module.add_class::<road::RoadProfile>()?;
     module.add_function(wrap_pyfunction!(modes::modes, module)?)?;
     module.add_class::<modes::Modes>()?;
     signal::register(module)?;

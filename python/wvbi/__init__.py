@@ -1,6 +1,7 @@
 """wvbi for Python: wind-vehicle-bridge interaction (the Rust library, not a reimplementation).
 
 - :func:`wind_field`: a turbulent wind field (Veers) from a wind configuration file or dict;
+- :func:`road_profile`: two ISO 8608 wheel-track profiles from a road configuration;
 - :func:`read_log`: a run log's channels as numpy arrays with their times and metadata;
 - :func:`modes`: the modes of a bridge file;
 - :mod:`wvbi.signal`: ISO 2631-1 weightings and comfort metrics, one-third-octave bands,
@@ -18,10 +19,12 @@ from ._wvbi import (
     Channel,
     Log,
     Modes,
+    RoadProfile,
     WindField,
     __version__,
     modes,
     read_log,
+    road_profile,
     wind_field,
 )
 from .errors import ConfigError, ExcitationError, LogError, ModalError, SignalError, WvbiError
@@ -34,6 +37,7 @@ __all__ = [
     "LogError",
     "ModalError",
     "Modes",
+    "RoadProfile",
     "SignalError",
     "WindField",
     "WvbiError",
@@ -41,6 +45,7 @@ __all__ = [
     "errors",
     "modes",
     "read_log",
+    "road_profile",
     "signal",
     "wind_field",
 ]

@@ -49,6 +49,33 @@ def wind_field(config: str | os.PathLike[str] | Mapping[str, Any]) -> WindField:
     ``wvbi wind`` writes. Raises ConfigError (with path, line, column, field) on a bad field,
     FileNotFoundError on a missing file."""
 
+# --- road -------------------------------------------------------------------------------------
+
+@final
+class RoadProfile:
+    """Two ISO 8608 road profiles (wheel tracks) on a regular grid, periodic over period_m."""
+
+    seed: int
+    step_m: float
+    period_m: float
+    x_m: F64
+    track_1_m: F64
+    track_2_m: F64
+    period_track_1_m: F64
+    """Track 1 over one whole period, m."""
+    period_track_2_m: F64
+    g_d_n0_m3: float
+    """G_d(n0) of G_d(n) = G_d(n0) (n / n0)^-w, n0 = 0.1 cycle/m, m^3."""
+    waviness: float
+    band_cpm: tuple[float, float]
+    track_spacing_m: float
+    contact_length_m: float | None
+    resolved_toml: str
+
+def road_profile(config: str | os.PathLike[str] | Mapping[str, Any]) -> RoadProfile:
+    """The two ISO 8608 wheel-track profiles of a road configuration (TOML path or dict), bit
+    for bit those ``wvbi road`` writes."""
+
 # --- logs ---------------------------------------------------------------------------------------
 
 @final
