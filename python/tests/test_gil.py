@@ -15,16 +15,16 @@ import wvbi.signal as ws
 
 def test_weighted_rms_lets_other_threads_run() -> None:
     x = np.random.default_rng(3).standard_normal(4_000_000)
-    # This thread's loop rate alone, steps per second.
-    steps = 0
-    t0 = time.perf_counter()
-    while time.perf_counter() - t0 < 0.05:
-        steps += 1
-    rate = steps / (time.perf_counter() - t0)
-
     counter = [0]
     seen: dict[str, float] = {}
     done = threading.Event()
+
+    # This thread's rate alone, steps per second, with the very loop body used below.
+    t0 = time.perf_counter()
+    while not done.is_set() and time.perf_counter() - t0 < 0.1:
+        counter[0] += 1
+    rate = counter[0] / (time.perf_counter() - t0)
+    counter[0] = 0
 
     def work() -> None:
         seen["before"], start = counter[0], time.perf_counter()
@@ -34,9 +34,9 @@ def test_weighted_rms_lets_other_threads_run() -> None:
 
     worker = threading.Thread(target=work)
     worker.start()
-    while not done.is_set():
+    while not done.is_set() and time.perf_counter() - t0 < 1e9:
         counter[0] += 1
-        time.perf_counter()  # the same work per step as the rate loop
     worker.join()
+    # Released: about rate x call_s steps (less on a loaded machine); held: rate x 5 ms.
     during = seen["after"] - seen["before"]
-    assert during > 0.25 * rate * seen["call_s"], (during, rate, seen)
+    assert during > 0.1 * rate * seen["call_s"], (during, rate, seen)
