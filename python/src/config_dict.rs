@@ -5,7 +5,8 @@ use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
-fn value(obj: &Bound<'_, PyAny>, at: &str) -> PyResult<toml::Value> {
+/// The TOML value of a Python object (`at` names it in errors).
+pub(crate) fn value(obj: &Bound<'_, PyAny>, at: &str) -> PyResult<toml::Value> {
     // bool before int: Python's bool is an int.
     if let Ok(b) = obj.cast::<PyBool>() {
         return Ok(toml::Value::Boolean(b.is_true()));

@@ -9,6 +9,7 @@ mod errors;
 mod log;
 mod modes;
 mod road;
+mod run;
 mod signal;
 mod wind;
 
@@ -27,6 +28,9 @@ fn _wvbi(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_class::<road::RoadProfile>()?;
     module.add_function(wrap_pyfunction!(modes::modes, module)?)?;
     module.add_class::<modes::Modes>()?;
+    module.add_function(wrap_pyfunction!(run::run, module)?)?;
+    module.add_class::<run::RunFolder>()?;
+    module.add_class::<run::Table>()?;
     signal::register(module)?;
     Ok(())
 }

@@ -4,6 +4,8 @@
 - :func:`road_profile`: two ISO 8608 wheel-track profiles from a road configuration;
 - :func:`read_log`: a run log's channels as numpy arrays with their times and metadata;
 - :func:`modes`: the modes of a bridge file;
+- :func:`run`: a sweep pipeline into a folder, its tables as Arrow streams
+  (``pyarrow.table(folder["comfort"])``, ``polars.DataFrame(...)``);
 - :mod:`wvbi.signal`: ISO 2631-1 weightings and comfort metrics, one-third-octave bands,
   peaks and the load transfer ratio on numpy arrays;
 - :mod:`wvbi.errors`: the exceptions, carrying wvbi's located messages.
@@ -20,14 +22,26 @@ from ._wvbi import (
     Log,
     Modes,
     RoadProfile,
+    RunFolder,
+    Table,
     WindField,
     __version__,
     modes,
     read_log,
     road_profile,
+    run,
     wind_field,
 )
-from .errors import ConfigError, ExcitationError, LogError, ModalError, SignalError, WvbiError
+from .errors import (
+    ConfigError,
+    ExcitationError,
+    LogError,
+    ModalError,
+    PipelineError,
+    SignalError,
+    TableError,
+    WvbiError,
+)
 
 __all__ = [
     "Channel",
@@ -37,7 +51,11 @@ __all__ = [
     "LogError",
     "ModalError",
     "Modes",
+    "PipelineError",
     "RoadProfile",
+    "RunFolder",
+    "Table",
+    "TableError",
     "SignalError",
     "WindField",
     "WvbiError",
@@ -46,6 +64,7 @@ __all__ = [
     "modes",
     "read_log",
     "road_profile",
+    "run",
     "signal",
     "wind_field",
 ]

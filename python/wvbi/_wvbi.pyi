@@ -148,6 +148,49 @@ def modes(
     """The modal analysis of a bridge file: the ``count`` lowest modes (10 by default) or every
     mode below ``below_hz``."""
 
+# --- sweeps -----------------------------------------------------------------------------------
+
+@final
+class Table:
+    """One table of a run folder, exported through the Arrow PyCapsule interface."""
+
+    name: str
+    path: os.PathLike[str]
+    num_rows: int
+    def __arrow_c_stream__(self, requested_schema: object | None = None) -> object: ...
+    def __len__(self) -> int: ...
+
+@final
+class RunFolder:
+    """A run folder after :func:`run`: counts, failed runs and its tables by name."""
+
+    path: os.PathLike[str]
+    pipeline: str
+    runs_planned: int
+    runs_selected: int
+    ok: int
+    overturned: int
+    failed: int
+    simulated: int
+    analysed: int
+    skipped: int
+    failed_runs: list[tuple[str, dict[str, str], str]]
+    seconds: dict[str, float]
+    tables: dict[str, Table]
+    def __getitem__(self, name: str) -> Table: ...
+
+def run(
+    pipeline: str | os.PathLike[str] | None = None,
+    *,
+    out: str | os.PathLike[str] | None = None,
+    set: Mapping[str, Any] | None = None,
+    jobs: int | None = None,
+    stages: str | None = None,
+    replace: bool = False,
+) -> RunFolder:
+    """Runs a sweep pipeline into a folder like ``wvbi run`` (``set`` as ``--set``); the embedded
+    quick pipeline when ``pipeline`` is None."""
+
 # --- signal -------------------------------------------------------------------------------------
 
 def weighting_magnitude(weighting: WeightingName, freq_hz: F64) -> F64:

@@ -47,6 +47,15 @@ class ExcitationError(WvbiError):
     """The wind field could not be generated (e.g. an indefinite coherence matrix)."""
 
 
+class PipelineError(WvbiError):
+    """A sweep could not run: a bad ``set`` override, a folder holding another plan or locked
+    by another run, a file-system failure (the message says which)."""
+
+
+class TableError(WvbiError):
+    """A run folder's table could not be read."""
+
+
 __all__ = [
     "WvbiError",
     "ConfigError",
@@ -54,4 +63,6 @@ __all__ = [
     "LogError",
     "ModalError",
     "ExcitationError",
+    "PipelineError",
+    "TableError",
 ]

@@ -1,0 +1,252 @@
+//! `wvbi.run`: a sweep pipeline run into a folder (`wvbi run`), returning a handle to the
+//! folder's tables, each exported through the Arrow PyCapsule interface
+//! (`__arrow_c_stream__`), so pyarrow, polars, pandas or DuckDB read the record batches the
+//! Parquet reader decodes without another copy and without pyarrow being a dependency.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+use arrow_array::RecordBatchReader;
+use arrow_array::ffi_stream::FFI_ArrowArrayStream;
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyCapsule, PyDict};
+use wvbi::pipeline::{self, NoProgress, Override, Pipeline, PipelineError, RunOptions, Stages};
+
+use crate::config_dict::value;
+use crate::errors::{config_error, io_error, wvbi_error};
+
+fn pipeline_error(py: Python<'_>, error: &PipelineError) -> PyErr {
+    match error {
+        PipelineError::Config(e) => config_error(py, e),
+        _ => wvbi_error(py, "PipelineError", error),
+    }
+}
+
+/// One table of a run folder (`tables/<name>.parquet`).
+#[pyclass(frozen, get_all, module = "wvbi")]
+pub struct Table {
+    /// The table's name (`comfort`, `safety`, ...; schemas/tables/<name>.md).
+    name: String,
+    /// The Parquet file.
+    path: PathBuf,
+    /// Its number of rows (from the file's metadata).
+    num_rows: i64,
+}
+
+fn open(path: &Path) -> Result<ParquetRecordBatchReaderBuilder<File>, String> {
+    let file = File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    ParquetRecordBatchReaderBuilder::try_new(file)
+        .map_err(|e| format!("{}: not a readable Parquet file: {e}", path.display()))
+}
+
+#[pymethods]
+impl Table {
+    /// The Arrow C stream of the table's record batches (the Arrow PyCapsule interface).
+    /// `requested_schema` is accepted and ignored: the table keeps its own schema.
+    #[pyo3(signature = (requested_schema = None))]
+    fn __arrow_c_stream__<'py>(
+        &self,
+        py: Python<'py>,
+        requested_schema: Option<Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyCapsule>> {
+        let _ = requested_schema;
+        let reader = open(&self.path)
+            .and_then(|b| {
+                b.build()
+                    .map_err(|e| format!("{}: {e}", self.path.display()))
+            })
+            .map_err(|m| wvbi_error(py, "TableError", &Message(m)))?;
+        let reader: Box<dyn RecordBatchReader + Send> = Box::new(reader);
+        let stream = FFI_ArrowArrayStream::new(reader);
+        // The consumer moves the stream out of the capsule (its release set to null); the
+        // capsule's destructor then drops an empty stream, or releases one never consumed.
+        PyCapsule::new_with_value(py, stream, c"arrow_array_stream")
+    }
+
+    fn __len__(&self) -> usize {
+        self.num_rows.max(0) as usize
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Table({:?}, {} rows)", self.name, self.num_rows)
+    }
+}
+
+/// A plain message as an error (for the exception classes).
+#[derive(Debug)]
+struct Message(String);
+
+impl std::fmt::Display for Message {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Message {}
+
+/// A run folder after `wvbi.run`: its counts, failed runs and tables.
+#[pyclass(frozen, get_all, module = "wvbi")]
+pub struct RunFolder {
+    /// The folder.
+    path: PathBuf,
+    /// The pipeline's name.
+    pipeline: String,
+    /// Runs planned, selected, and their outcomes.
+    runs_planned: usize,
+    runs_selected: usize,
+    ok: usize,
+    overturned: usize,
+    failed: usize,
+    /// Runs simulated, analysed, and skipped as already complete by this call.
+    simulated: usize,
+    analysed: usize,
+    skipped: usize,
+    /// Each failed run: (run_id, parameters, error).
+    failed_runs: Vec<(String, BTreeMap<String, String>, String)>,
+    /// Seconds per stage.
+    seconds: BTreeMap<String, f64>,
+    /// The sweep tables (`tables/*.parquet`), by name.
+    tables: BTreeMap<String, Py<Table>>,
+}
+
+#[pymethods]
+impl RunFolder {
+    /// The table `name`.
+    fn __getitem__(&self, py: Python<'_>, name: &str) -> PyResult<Py<Table>> {
+        self.tables
+            .get(name)
+            .map(|t| t.clone_ref(py))
+            .ok_or_else(|| {
+                let known: Vec<&str> = self.tables.keys().map(String::as_str).collect();
+                pyo3::exceptions::PyKeyError::new_err(format!(
+                    "{}: no table `{name}` (the folder has: {})",
+                    self.path.display(),
+                    known.join(", ")
+                ))
+            })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "RunFolder({:?}, ok {}, overturned {}, failed {}, tables {:?})",
+            self.path.display().to_string(),
+            self.ok,
+            self.overturned,
+            self.failed,
+            self.tables.keys().collect::<Vec<_>>()
+        )
+    }
+}
+
+fn tables(py: Python<'_>, dir: &Path) -> PyResult<BTreeMap<String, Py<Table>>> {
+    let mut out = BTreeMap::new();
+    let entries = match std::fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(out),
+        Err(e) => return Err(io_error(&e, &e)),
+    };
+    for entry in entries {
+        let path = entry.map_err(|e| io_error(&e, &e))?.path();
+        if path.extension().and_then(|e| e.to_str()) != Some("parquet") {
+            continue;
+        }
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let num_rows = open(&path)
+            .map_err(|m| wvbi_error(py, "TableError", &Message(m)))?
+            .metadata()
+            .file_metadata()
+            .num_rows();
+        out.insert(
+            name.clone(),
+            Py::new(
+                py,
+                Table {
+                    name,
+                    path,
+                    num_rows,
+                },
+            )?,
+        );
+    }
+    Ok(out)
+}
+
+/// Runs a sweep pipeline (a file such as `pipelines/quick.toml`, or the embedded quick pipeline
+/// when None) into `out` (default: the pipeline's own), like `wvbi run`: `set` overrides fields
+/// as `--set` does (`{"sweep.vehicle_speed_kmh": [80.0]}`), `jobs` worker threads (default: the
+/// machine's), `stages` a subset of "simulate,analyze,aggregate,report". A folder that holds the
+/// same plan resumes; `replace=True` removes another plan's files first. Runs without the GIL;
+/// returns the folder with its tables.
+#[pyfunction]
+#[pyo3(signature = (pipeline = None, *, out = None, set = None, jobs = None, stages = None, replace = false))]
+#[allow(clippy::too_many_arguments)] // a Python signature: keyword arguments with defaults
+pub(crate) fn run(
+    py: Python<'_>,
+    pipeline: Option<PathBuf>,
+    out: Option<PathBuf>,
+    set: Option<Bound<'_, PyDict>>,
+    jobs: Option<usize>,
+    stages: Option<&str>,
+    replace: bool,
+) -> PyResult<RunFolder> {
+    let mut overrides = Vec::new();
+    if let Some(set) = &set {
+        for (key, item) in set.iter() {
+            let key: String = key
+                .extract()
+                .map_err(|_| PyValueError::new_err("set: every key must be a str"))?;
+            let text = value(&item, &key)?.to_string();
+            let parsed =
+                Override::parse(&format!("{key}={text}")).map_err(|e| pipeline_error(py, &e))?;
+            overrides.push(parsed);
+        }
+    }
+    let stages = match stages {
+        Some(s) => Stages::parse(s).map_err(|m| PyValueError::new_err(format!("stages: {m}")))?,
+        None => Stages::ALL,
+    };
+    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    if jobs == 0 {
+        return Err(PyValueError::new_err("jobs must be at least 1"));
+    }
+    let pipeline = match &pipeline {
+        Some(path) => Pipeline::read(path, &overrides),
+        None => Pipeline::quick(&overrides),
+    }
+    .map_err(|e| pipeline_error(py, &e))?;
+    let out = out.unwrap_or_else(|| pipeline.default_out_dir());
+    let options = RunOptions {
+        jobs,
+        stages,
+        replace,
+        ..RunOptions::default()
+    };
+    let summary = py
+        .detach(|| pipeline::run_sweep(&pipeline, &out, &options, &NoProgress))
+        .map_err(|e| pipeline_error(py, &e))?;
+    Ok(RunFolder {
+        tables: tables(py, &out.join("tables"))?,
+        path: out,
+        pipeline: summary.pipeline,
+        runs_planned: summary.runs_planned,
+        runs_selected: summary.runs_selected,
+        ok: summary.ok,
+        overturned: summary.overturned,
+        failed: summary.failed,
+        simulated: summary.simulated,
+        analysed: summary.analysed,
+        skipped: summary.skipped,
+        failed_runs: summary
+            .failed_runs
+            .into_iter()
+            .map(|f| (f.run_id, f.parameters.into_iter().collect(), f.error))
+            .collect(),
+        seconds: summary.seconds,
+    })
+}
