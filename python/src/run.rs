@@ -6,6 +6,7 @@
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 use arrow_array::RecordBatchReader;
 use arrow_array::ffi_stream::FFI_ArrowArrayStream;
@@ -13,7 +14,9 @@ use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyCapsule, PyDict};
-use wvbi::pipeline::{self, NoProgress, Override, Pipeline, PipelineError, RunOptions, Stages};
+use wvbi::pipeline::{
+    self, NoProgress, Override, Pipeline, PipelineError, Progress, RunOptions, Stage, Stages,
+};
 
 use crate::config_dict::value;
 use crate::errors::{config_error, io_error, wvbi_error};
@@ -72,6 +75,43 @@ impl Table {
 
     fn __repr__(&self) -> String {
         format!("Table({:?}, {} rows)", self.name, self.num_rows)
+    }
+}
+
+/// Stage progress into a Python callable `callback(stage, done, total)`, called from the worker
+/// threads (each call takes the GIL). The first exception it raises is kept and raised when the
+/// sweep returns (the sweep itself goes on: a progress display must not stop a run).
+struct PyProgress {
+    callback: Py<PyAny>,
+    /// (done, total) per stage.
+    counts: Mutex<BTreeMap<&'static str, (u64, u64)>>,
+    error: Mutex<Option<PyErr>>,
+}
+
+impl PyProgress {
+    fn report(&self, stage: Stage, update: impl FnOnce(&mut (u64, u64))) {
+        let (done, total) = {
+            let mut counts = self.counts.lock().unwrap_or_else(|p| p.into_inner());
+            let entry = counts.entry(stage.name()).or_insert((0, 0));
+            update(entry);
+            *entry
+        };
+        Python::attach(|py| {
+            if let Err(e) = self.callback.call1(py, (stage.name(), done, total)) {
+                let mut first = self.error.lock().unwrap_or_else(|p| p.into_inner());
+                first.get_or_insert(e);
+            }
+        });
+    }
+}
+
+impl Progress for PyProgress {
+    fn start(&self, stage: Stage, total: u64, done: u64) {
+        self.report(stage, |c| *c = (done, total));
+    }
+
+    fn advance(&self, stage: Stage, n: u64) {
+        self.report(stage, |c| c.0 += n);
     }
 }
 
@@ -181,10 +221,11 @@ fn tables(py: Python<'_>, dir: &Path) -> PyResult<BTreeMap<String, Py<Table>>> {
 /// when None) into `out` (default: the pipeline's own), like `wvbi run`: `set` overrides fields
 /// as `--set` does (`{"sweep.vehicle_speed_kmh": [80.0]}`), `jobs` worker threads (default: the
 /// machine's), `stages` a subset of "simulate,analyze,aggregate,report". A folder that holds the
-/// same plan resumes; `replace=True` removes another plan's files first. Runs without the GIL;
-/// returns the folder with its tables.
+/// same plan resumes; `replace=True` removes another plan's files first. `progress`, if given,
+/// is called as `progress(stage, done, total)` from the worker threads as items finish (e.g. to
+/// drive a tqdm bar). Runs without the GIL; returns the folder with its tables.
 #[pyfunction]
-#[pyo3(signature = (pipeline = None, *, out = None, set = None, jobs = None, stages = None, replace = false))]
+#[pyo3(signature = (pipeline = None, *, out = None, set = None, jobs = None, stages = None, replace = false, progress = None))]
 #[allow(clippy::too_many_arguments)] // a Python signature: keyword arguments with defaults
 pub(crate) fn run(
     py: Python<'_>,
@@ -194,6 +235,7 @@ pub(crate) fn run(
     jobs: Option<usize>,
     stages: Option<&str>,
     replace: bool,
+    progress: Option<Py<PyAny>>,
 ) -> PyResult<RunFolder> {
     let mut overrides = Vec::new();
     if let Some(set) = &set {
@@ -227,9 +269,21 @@ pub(crate) fn run(
         replace,
         ..RunOptions::default()
     };
+    let reporter = progress.map(|callback| PyProgress {
+        callback,
+        counts: Mutex::new(BTreeMap::new()),
+        error: Mutex::new(None),
+    });
     let summary = py
-        .detach(|| pipeline::run_sweep(&pipeline, &out, &options, &NoProgress))
+        .detach(|| match &reporter {
+            Some(r) => pipeline::run_sweep(&pipeline, &out, &options, r),
+            None => pipeline::run_sweep(&pipeline, &out, &options, &NoProgress),
+        })
         .map_err(|e| pipeline_error(py, &e))?;
+    if let Some(e) = reporter.and_then(|r| r.error.into_inner().unwrap_or_else(|p| p.into_inner()))
+    {
+        return Err(e);
+    }
     Ok(RunFolder {
         tables: tables(py, &out.join("tables"))?,
         path: out,

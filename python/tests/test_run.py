@@ -70,6 +70,30 @@ def test_a_second_call_resumes(folders, root: Path) -> None:
     assert (again.skipped, again.simulated) == (1, 0)
 
 
+def test_progress_is_reported_per_stage(tmp_path: Path, root: Path) -> None:
+    calls: list[tuple[str, int, int]] = []
+    folder = wvbi.run(
+        root / "pipelines/quick.toml",
+        out=tmp_path / "p",
+        set=SET,
+        jobs=2,
+        stages=STAGES,
+        progress=lambda stage, done, total: calls.append((stage, done, total)),
+    )
+    simulate = [c for c in calls if c[0] == "simulate"]
+    assert simulate[0] == ("simulate", 0, 1) and simulate[-1] == ("simulate", 1, 1)
+    assert folder.ok == 1
+
+    def broken(stage: str, done: int, total: int) -> None:
+        raise RuntimeError("the progress bar broke")
+
+    with pytest.raises(RuntimeError, match="the progress bar broke"):
+        wvbi.run(
+            root / "pipelines/quick.toml", out=tmp_path / "q", set=SET, jobs=1,
+            stages=STAGES, progress=broken,
+        )  # fmt: skip
+
+
 def test_run_errors(tmp_path: Path, root: Path) -> None:
     with pytest.raises(wvbi.WvbiError, match="simulation.solver"):
         wvbi.run(

@@ -1,7 +1,7 @@
 """Type stubs of the native module ``wvbi._wvbi`` (re-exported by ``wvbi`` and ``wvbi.signal``)."""
 
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, Literal, final
 
 import numpy as np
@@ -187,9 +187,11 @@ def run(
     jobs: int | None = None,
     stages: str | None = None,
     replace: bool = False,
+    progress: Callable[[str, int, int], object] | None = None,
 ) -> RunFolder:
     """Runs a sweep pipeline into a folder like ``wvbi run`` (``set`` as ``--set``); the embedded
-    quick pipeline when ``pipeline`` is None."""
+    quick pipeline when ``pipeline`` is None; ``progress(stage, done, total)`` is called from the
+    worker threads as items finish."""
 
 # --- signal -------------------------------------------------------------------------------------
 
