@@ -12,6 +12,7 @@ pub mod excitation;
 pub mod kernels;
 pub mod log;
 pub mod model;
+pub mod oma;
 pub mod pipeline;
 pub mod progress;
 pub mod report;

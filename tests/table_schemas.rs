@@ -65,6 +65,8 @@ fn code_and_documents_agree() {
 /// them, `schemas/README.md`): a change here is a schema change. Version 1 had `runs.seed` as
 /// text, no `comfort_class_rank`, `critical_wind.seed` as text, no parameter block, and none of
 /// the safety criterion's columns, the lift-off columns, the probability tables, `paper_comparison` or the wind management plan's three tables.
+/// `identified_modes` and `stabilization` (`wvbi identify`) are new tables in version 2: no
+/// existing file's columns changed.
 #[test]
 fn golden_columns_of_schema_version_2() {
     assert_eq!(table::TABLE_SCHEMA_VERSION, "2");
@@ -124,6 +126,14 @@ fn golden_columns_of_schema_version_2() {
         (
             "wind_restrictions",
             "group:string classes:string line:int64 bound:string from_wind_mps:double? max_speed_kmh:double? governed_by:string governing:string text:string",
+        ),
+        (
+            "identified_modes",
+            "record:string log_path:string duration_s:double sample_rate_hz:double mode:int64 frequency_hz:double frequency_sd_hz:double damping_ratio:double damping_ratio_sd:double poles:int64 lowest_order:int64 mpc:double fdd_frequency_hz:double? fdd_mac:double? channel:string shape:double shape_imag:double",
+        ),
+        (
+            "stabilization",
+            "record:string model_order:int64 frequency_hz:double damping_ratio:double mpc:double physical:bool frequency_change:double? damping_change:double? mac_previous:double? stable:bool",
         ),
     ];
     let tables = table::all_tables();

@@ -3,6 +3,7 @@
 //! - [`extract`]: a log to uniformly sampled signals (resampling irregular timestamps, saying so).
 //! - [`map`]: the channel map for logs wvbi did not write.
 //! - [`metrics`]: signals to rows, through `crate::signal` (weightings, bands, spectra, limits).
+//! - [`identify`]: a log's deck signals to its modes (`crate::oma`) and their rows (`wvbi identify`).
 //!
 //! One log's failure never stops the others: [`analyze_logs`] gives every log a `runs` row, `ok`,
 //! `partial` or `failed` with its error. `partial`: the rows were computed but cover less than the
@@ -12,6 +13,7 @@
 //! signals are analysed).
 
 pub mod extract;
+pub mod identify;
 pub mod limits;
 pub mod map;
 pub mod metrics;

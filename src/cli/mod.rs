@@ -17,6 +17,7 @@ macro_rules! outln {
 mod aggregate;
 mod analyze;
 mod calibrate;
+mod identify;
 mod inspect;
 mod mesh;
 mod modes;
@@ -63,6 +64,9 @@ enum Command {
     /// Comfort, spectra, peak and safety tables from MCAP logs.
     /// Exit code 3 when some logs failed (their rows in the runs table say why).
     Analyze(analyze::Args),
+    /// Operational modal analysis: the modes of logs' deck accelerometers (SSI-COV, automatic
+    /// selection, FDD cross-check) into the identified_modes and stabilization tables.
+    Identify(identify::Args),
     /// Generate a turbulent wind field (Veers) into an MCAP log.
     Wind(wind::Args),
     /// Generate ISO 8608 road profiles for two wheel tracks.
@@ -106,6 +110,7 @@ fn run(command: Command) -> anyhow::Result<ExitCode> {
         Command::Calibrate(args) => done(calibrate::run(args)),
         Command::Inspect(args) => done(inspect::run(args)),
         Command::Analyze(args) => analyze::run(args),
+        Command::Identify(args) => done(identify::run(args)),
         Command::Wind(args) => done(wind::run(args)),
         Command::Road(args) => done(road::run(args)),
     }

@@ -491,3 +491,71 @@ table! {
         why: String,
     }
 }
+
+table! {
+    /// `identified_modes`: the modes `wvbi identify` found in a record (SSI-COV, automatic
+    /// selection, FDD cross-check), one row per mode and channel.
+    IdentifiedModeRow, "identified_modes", parameters: false, {
+        /// The record: the log's run id (a wvbi log) or file stem.
+        record: String,
+        /// The log's path as given.
+        log_path: String,
+        /// The record's duration, s.
+        duration_s: f64,
+        /// The sample rate identified at (after decimation), Hz.
+        sample_rate_hz: f64,
+        /// The mode's number, 1 for the lowest frequency.
+        mode: i64,
+        /// Natural frequency: the mean over the mode's cluster of stable poles, Hz.
+        frequency_hz: f64,
+        /// Its standard deviation over the cluster, Hz.
+        frequency_sd_hz: f64,
+        /// Damping ratio (fraction of critical): the mean over the cluster.
+        damping_ratio: f64,
+        /// Its standard deviation over the cluster.
+        damping_ratio_sd: f64,
+        /// Poles in the cluster (one per model order at most).
+        poles: i64,
+        /// The lowest model order in the cluster.
+        lowest_order: i64,
+        /// Modal phase collinearity of the shape (1: a real mode).
+        mpc: f64,
+        /// The FDD cross-check: the peak of the first singular value near the mode, Hz (null when outside the spectrum).
+        fdd_frequency_hz: Option<f64>,
+        /// MAC of the FDD shape (first singular vector at the peak) with the SSI shape.
+        fdd_mac: Option<f64>,
+        /// The channel (sensor).
+        channel: String,
+        /// The shape at the channel: real part, scaled so that the largest entry is 1.
+        shape: f64,
+        /// The shape's imaginary part (near 0 for a classically damped structure).
+        shape_imag: f64,
+    }
+}
+
+table! {
+    /// `stabilization`: every pole of every model order of `wvbi identify`'s SSI-COV, with its
+    /// marks in the stabilization diagram.
+    StabilizationRow, "stabilization", parameters: false, {
+        /// The record (as in `identified_modes`).
+        record: String,
+        /// The model order.
+        model_order: i64,
+        /// Natural frequency, Hz.
+        frequency_hz: f64,
+        /// Damping ratio.
+        damping_ratio: f64,
+        /// Modal phase collinearity.
+        mpc: f64,
+        /// Passes the hard criteria (0 < damping ratio <= maximum, MPC >= minimum).
+        physical: bool,
+        /// abs(f - f_prev) / f against its partner in the previous order (the nearest in frequency within all three tolerances, else the nearest in frequency); null at the first order.
+        frequency_change: Option<f64>,
+        /// abs(zeta - zeta_prev) / zeta against that pole.
+        damping_change: Option<f64>,
+        /// MAC with that pole.
+        mac_previous: Option<f64>,
+        /// Stable in frequency, damping and shape, and physical.
+        stable: bool,
+    }
+}

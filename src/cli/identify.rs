@@ -1,0 +1,117 @@
+//! `wvbi identify`: operational modal analysis of logs' deck accelerometers (SSI-COV with a
+//! stabilization diagram, automatic mode selection, FDD cross-check) into the tables
+//! `identified_modes` and `stabilization`.
+
+use anyhow::Context;
+use clap::Args as ClapArgs;
+
+use wvbi::analysis::ChannelMap;
+use wvbi::analysis::identify::{self, IdentifyOptions};
+use wvbi::analysis::map::Axis;
+use wvbi::oma::OmaParams;
+use wvbi::table;
+
+/// Arguments of `wvbi identify`.
+#[derive(Debug, ClapArgs)]
+pub struct Args {
+    /// MCAP logs (wvbi's own, or any through --map); each is identified on its own.
+    #[arg(required = true)]
+    pub logs: Vec<std::path::PathBuf>,
+    /// Output folder: the tables go to DIR/tables/{identified_modes,stabilization}.parquet.
+    #[arg(long)]
+    pub out: std::path::PathBuf,
+    /// Channel map (TOML) for logs wvbi did not write; its `kind = "deck"` signals are used.
+    #[arg(long)]
+    pub map: Option<std::path::PathBuf>,
+    /// The lowest frequency of interest, Hz: the record must hold 500 of its periods.
+    #[arg(long)]
+    pub min_frequency_hz: f64,
+    /// The highest frequency of interest, Hz (default: the Nyquist frequency); logs sampled
+    /// faster than 2.5 times it are decimated.
+    #[arg(long)]
+    pub max_frequency_hz: Option<f64>,
+    /// The highest SSI model order (even).
+    #[arg(long, default_value_t = 60)]
+    pub max_order: usize,
+    /// SSI block rows (default: lags spanning 2.5 periods of the lowest frequency).
+    #[arg(long)]
+    pub block_rows: Option<usize>,
+    /// The deck axes used.
+    #[arg(long, value_delimiter = ',', default_value = "vertical,lateral")]
+    pub axes: Vec<String>,
+}
+
+fn axis(name: &str) -> anyhow::Result<Axis> {
+    match name {
+        "vertical" => Ok(Axis::Vertical),
+        "lateral" => Ok(Axis::Lateral),
+        "longitudinal" => Ok(Axis::Longitudinal),
+        other => {
+            anyhow::bail!("--axes: `{other}` is not an axis (vertical, lateral, longitudinal)")
+        }
+    }
+}
+
+/// Runs `wvbi identify`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let map = match &args.map {
+        Some(p) => Some(ChannelMap::read(p)?),
+        None => None,
+    };
+    let mut oma = OmaParams::new(args.min_frequency_hz);
+    oma.max_frequency_hz = args.max_frequency_hz;
+    oma.ssi.max_order = args.max_order;
+    oma.ssi.block_rows = args.block_rows;
+    let mut options = IdentifyOptions::new(oma);
+    options.axes = args
+        .axes
+        .iter()
+        .map(|a| axis(a))
+        .collect::<Result<_, _>>()?;
+    let mut modes = Vec::new();
+    let mut poles = Vec::new();
+    for path in &args.logs {
+        let log = identify::identify_log(path, map.as_ref(), &options)
+            .with_context(|| "cannot identify the modes".to_string())?;
+        outln!(
+            "{} ({}): {} channels, {:.0} s at {} Hz (decimated by {}), {} block rows, {} modes",
+            log.record,
+            log.log_path,
+            log.channels.len(),
+            log.duration_s,
+            log.sample_rate_hz,
+            log.decimation,
+            log.identification.block_rows,
+            log.identification.modes.len()
+        );
+        outln!("  mode  frequency_hz (sd)      damping_ratio (sd)   poles  fdd_hz   fdd_mac");
+        for (k, m) in log.identification.modes.iter().enumerate() {
+            let (fdd_hz, fdd_mac) = m
+                .fdd
+                .as_ref()
+                .map_or((f64::NAN, f64::NAN), |p| (p.frequency_hz, p.mac));
+            outln!(
+                "  {:>4}  {:>8.4} ({:.4})     {:.4} ({:.4})      {:>5}  {:>7.4}  {:.3}",
+                k + 1,
+                m.ssi.frequency_hz,
+                m.ssi.frequency_sd_hz,
+                m.ssi.damping_ratio,
+                m.ssi.damping_ratio_sd,
+                m.ssi.poles,
+                fdd_hz,
+                fdd_mac
+            );
+        }
+        modes.extend(identify::mode_rows(&log));
+        poles.extend(identify::stabilization_rows(&log));
+    }
+    let written = [
+        table::write_table(&args.out, &modes),
+        table::write_table(&args.out, &poles),
+    ];
+    for path in written {
+        let path = path.with_context(|| format!("cannot write under {}", args.out.display()))?;
+        eprintln!("wrote {}", path.display());
+    }
+    Ok(())
+}

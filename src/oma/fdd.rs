@@ -1,0 +1,188 @@
+//! Frequency domain decomposition (Brincker, Zhang & Andersen 2001; oma.md section 4): the
+//! cross-spectral density matrix G_yy(f) by Welch (periodic Hann segments, 50 % overlap),
+//! decomposed per frequency line, G = U S U^H. Near a mode the first singular value s_1 peaks
+//! and u_1 estimates the shape; a peak in s_2 flags a close mode. Used here as a cross-check of
+//! the SSI modes: the peak of s_1 within a window around each SSI frequency.
+
+use faer::{Mat, c64};
+
+use crate::signal::real_fft;
+
+use super::dense::hermitian_eigen;
+use super::mac::{mac, normalise_to_largest};
+use super::{OmaError, Record};
+
+/// Settings of the FDD.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FddParams {
+    /// Samples per Welch segment; None: the power of two giving lines at most
+    /// `resolution_fraction` of the lowest frequency of interest apart (but at least 8
+    /// segments of the record).
+    pub segment_len: Option<usize>,
+    /// The line spacing as a fraction of the lowest frequency, when `segment_len` is None.
+    pub resolution_fraction: f64,
+    /// Half-width of the search window around an SSI frequency, as a fraction of it (at least
+    /// two lines).
+    pub window_fraction: f64,
+}
+
+impl Default for FddParams {
+    fn default() -> Self {
+        FddParams {
+            segment_len: None,
+            resolution_fraction: 0.02,
+            window_fraction: 0.05,
+        }
+    }
+}
+
+/// The singular value spectra of the CSD matrix.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FddSpectrum {
+    /// Line spacing, Hz.
+    pub df_hz: f64,
+    /// Frequency of each line, Hz (0 to the Nyquist frequency).
+    pub frequency_hz: Vec<f64>,
+    /// `singular_values[line][k]`: the k-th singular value (largest first), (m/s2)^2/Hz.
+    pub singular_values: Vec<Vec<f64>>,
+    /// The first singular vector of each line.
+    pub first_vector: Vec<Vec<c64>>,
+    /// Welch segments averaged.
+    pub segments: usize,
+}
+
+/// The segment length for a lowest frequency of interest.
+pub fn segment_len_for(params: &FddParams, record: &Record, min_frequency_hz: f64) -> usize {
+    if let Some(n) = params.segment_len {
+        return n;
+    }
+    let fs = record.sample_rate_hz();
+    let wanted = (fs / (params.resolution_fraction * min_frequency_hz)).ceil() as usize;
+    let longest = (record.len() * 2 / 9).max(8);
+    wanted
+        .next_power_of_two()
+        .min(longest.next_power_of_two() / 2)
+        .max(8)
+}
+
+/// The CSD matrix by Welch and its decomposition on every line.
+pub fn fdd(record: &Record, segment_len: usize) -> Result<FddSpectrum, OmaError> {
+    let l = record.channels();
+    if segment_len < 8 || segment_len > record.len() {
+        return Err(OmaError::Parameter {
+            name: "segment_len",
+            value: segment_len.to_string(),
+            expected: format!("8 to {} samples (the record)", record.len()),
+        });
+    }
+    let window: Vec<f64> = (0..segment_len)
+        .map(|i| {
+            (std::f64::consts::PI * i as f64 / segment_len as f64)
+                .sin()
+                .powi(2)
+        })
+        .collect();
+    let sum_w2: f64 = window.iter().map(|w| w * w).sum();
+    let hop = segment_len / 2;
+    let segments = (record.len() - segment_len) / hop + 1;
+    let lines = segment_len / 2 + 1;
+    // g[line][a * l + b] = sum over segments of X_a X_b^*.
+    let mut g = vec![vec![c64::new(0.0, 0.0); l * l]; lines];
+    let mut spectra = vec![Vec::new(); l];
+    let mut buf = vec![0.0; segment_len];
+    for s in 0..segments {
+        for (spectrum, y) in spectra.iter_mut().zip(record.samples()) {
+            let seg = &y[s * hop..s * hop + segment_len];
+            for ((b, x), w) in buf.iter_mut().zip(seg).zip(&window) {
+                *b = x * w;
+            }
+            *spectrum = real_fft(&buf);
+        }
+        for (k, gk) in g.iter_mut().enumerate() {
+            for a in 0..l {
+                for b in 0..=a {
+                    gk[a * l + b] += spectra[a][k] * spectra[b][k].conj();
+                }
+            }
+        }
+    }
+    let fs = record.sample_rate_hz();
+    // One-sided density: 2 / (fs sum w^2 segments), 1 at DC and Nyquist.
+    let scale = 1.0 / (fs * sum_w2 * segments as f64);
+    let mut singular_values = Vec::with_capacity(lines);
+    let mut first_vector = Vec::with_capacity(lines);
+    for (k, gk) in g.iter().enumerate() {
+        let factor = if k == 0 || k == lines - 1 { 1.0 } else { 2.0 };
+        let m = Mat::from_fn(l, l, |a, b| {
+            if a >= b {
+                gk[a * l + b] * (factor * scale)
+            } else {
+                gk[b * l + a].conj() * (factor * scale)
+            }
+        });
+        let (values, vectors) = hermitian_eigen(m.as_ref(), "the CSD matrix's decomposition")?;
+        singular_values.push(values.iter().map(|v| v.max(0.0)).collect());
+        first_vector.push(normalise_to_largest(
+            &(0..l).map(|a| vectors[(a, 0)]).collect::<Vec<_>>(),
+        ));
+    }
+    let df_hz = fs / segment_len as f64;
+    Ok(FddSpectrum {
+        df_hz,
+        frequency_hz: (0..lines).map(|k| k as f64 * df_hz).collect(),
+        singular_values,
+        first_vector,
+        segments,
+    })
+}
+
+/// The FDD estimate of one mode: the peak of s_1 near a frequency.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FddPeak {
+    /// The peak's frequency, Hz (parabolic interpolation of s_1 over the peak line and its
+    /// neighbours).
+    pub frequency_hz: f64,
+    /// The first singular vector at the peak line, scaled to its largest entry.
+    pub shape: Vec<c64>,
+    /// MAC of that shape with the mode's (SSI) shape.
+    pub mac: f64,
+    /// s_2 / s_1 at the peak line (near 1: a close mode or noise).
+    pub second_ratio: f64,
+}
+
+/// The peak of s_1 within `window_fraction` of `frequency_hz` (at least two lines), compared
+/// with `shape`. None when the window holds no line inside the spectrum.
+pub fn peak_near(
+    spectrum: &FddSpectrum,
+    frequency_hz: f64,
+    shape: &[c64],
+    params: &FddParams,
+) -> Option<FddPeak> {
+    let half = (params.window_fraction * frequency_hz).max(2.0 * spectrum.df_hz);
+    let lines = spectrum.frequency_hz.len();
+    let lo = (((frequency_hz - half) / spectrum.df_hz).ceil().max(1.0)) as usize;
+    let hi = (((frequency_hz + half) / spectrum.df_hz).floor() as usize).min(lines - 2);
+    if lo > hi {
+        return None;
+    }
+    let s1 = |k: usize| spectrum.singular_values[k][0];
+    let k = (lo..=hi).max_by(|&a, &b| s1(a).total_cmp(&s1(b)))?;
+    // Parabola through (k-1, k, k+1); the vertex offset lies in [-1/2, 1/2] at a true peak.
+    let (a, b, c) = (s1(k - 1), s1(k), s1(k + 1));
+    let denom = a - 2.0 * b + c;
+    let offset = if denom < 0.0 {
+        (0.5 * (a - c) / denom).clamp(-0.5, 0.5)
+    } else {
+        0.0
+    };
+    let peak_shape = spectrum.first_vector[k].clone();
+    let values = &spectrum.singular_values[k];
+    Some(FddPeak {
+        frequency_hz: (k as f64 + offset) * spectrum.df_hz,
+        mac: mac(&peak_shape, shape),
+        second_ratio: values
+            .get(1)
+            .map_or(0.0, |s2| s2 / b.max(f64::MIN_POSITIVE)),
+        shape: peak_shape,
+    })
+}
