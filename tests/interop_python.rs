@@ -3,6 +3,8 @@
 //! table with the documented types and its parameter block. The Python packages are in .ci/requirements.txt (CI installs them). Without them the
 //! test fails when `CI` is set and prints a skip notice otherwise.
 
+mod chain_oracle;
+
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Command;
@@ -245,6 +247,7 @@ fn every_reader_reads_every_table_with_the_documented_types() {
     assert!(comparison.iter().any(|r| r.reproduced.is_some()));
     assert!(comparison.iter().any(|r| r.reproduced.is_none()));
     wvbi::table::write_table(&out, &comparison).unwrap();
+    write_identification_tables(&out);
     let docs = format!("{}/schemas/tables", env!("CARGO_MANIFEST_DIR"));
     // The example log states two parameters and its solver; the bad one none (nulls).
     let mut args: Vec<std::ffi::OsString> = vec![
@@ -260,4 +263,35 @@ fn every_reader_reads_every_table_with_the_documented_types() {
     }
     let refs: Vec<&std::ffi::OsStr> = args.iter().map(|a| a.as_os_str()).collect();
     run_script("check_tables.py", &refs);
+}
+
+/// `wvbi identify`'s two tables from a real identification: the oracle chain of
+/// tests/oma_chain.rs (700 s at 20 Hz, 2 % sensor noise).
+fn write_identification_tables(out: &std::path::Path) {
+    use wvbi::analysis::identify::{IdentifiedLog, mode_rows, stabilization_rows};
+    let c = chain_oracle::chain();
+    let names: Vec<String> = (1..=chain_oracle::MASSES)
+        .map(|i| format!("mass_{i} vertical"))
+        .collect();
+    let samples = chain_oracle::simulate(&c, 700.0, 0.02, 27);
+    let record =
+        wvbi::oma::Record::new(names.clone(), samples, chain_oracle::SAMPLE_RATE_HZ).unwrap();
+    let params = wvbi::oma::OmaParams {
+        max_frequency_hz: Some(9.0),
+        ..wvbi::oma::OmaParams::new(0.8)
+    };
+    let log = IdentifiedLog {
+        record: "chain".into(),
+        log_path: "chain.mcap".into(),
+        channels: names,
+        duration_s: record.duration_s(),
+        sample_rate_hz: record.sample_rate_hz(),
+        decimation: 1,
+        identification: wvbi::oma::identify(&record, &params).unwrap(),
+    };
+    let (modes, poles) = (mode_rows(&log), stabilization_rows(&log));
+    // Rows, and nulls in the nullable columns (the first order has no previous one).
+    assert!(!modes.is_empty() && poles.iter().any(|p| p.frequency_change.is_none()));
+    wvbi::table::write_table(out, &modes).unwrap();
+    wvbi::table::write_table(out, &poles).unwrap();
 }

@@ -592,13 +592,15 @@ fn cli_analyze_writes_every_table() {
     assert_eq!(o.status.code(), Some(3), "{err}");
     assert!(err.contains("2 logs analysed, 1 failed"), "{err}");
     // Every table of the analyze stage (the tables over a sweep's runs are the aggregate
-    // stage's).
+    // stage's; `identified_modes` and `stabilization` are `wvbi identify`'s).
     for (name, _) in table::all_tables() {
         if [
             "critical_wind",
             "overturning_probability",
             "fragility",
             "paper_comparison",
+            "identified_modes",
+            "stabilization",
         ]
         .contains(&name)
             || table::WIND_MANAGEMENT_TABLES.contains(&name)
