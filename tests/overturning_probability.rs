@@ -44,6 +44,22 @@ fn wilson_interval_by_hand() {
     assert_eq!(wilson(0, 0, 0.95), (0.0, 1.0));
 }
 
+/// The interval contains its estimate exactly, the ends included: `fraction BETWEEN
+/// wilson_lower AND wilson_upper` holds for every cell (issue 25: 33 of the 96 cells of
+/// pipelines/monte_carlo.toml had a lower bound of 1.4e-17 over a fraction of 0).
+#[test]
+fn wilson_interval_contains_its_estimate_exactly() {
+    for n in 1..=300u64 {
+        for k in 0..=n {
+            let p = k as f64 / n as f64;
+            let (lo, hi) = wilson(k, n, 0.95);
+            assert!(lo <= p && p <= hi, "{k}/{n}: {lo} <= {p} <= {hi}");
+        }
+        assert_eq!(wilson(0, n, 0.95).0, 0.0, "0/{n}");
+        assert_eq!(wilson(n, n, 0.95).1, 1.0, "{n}/{n}");
+    }
+}
+
 #[test]
 fn normal_quantile_inverts_the_cdf() {
     for p in [

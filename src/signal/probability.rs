@@ -83,6 +83,10 @@ pub fn normal_quantile(p: f64) -> f64 {
 /// The Wilson score interval of k successes in n trials at two-sided level `level`
 /// (0.95: z = 1.96): (centre +- half) with centre = (p + z^2 / 2n) / (1 + z^2 / n),
 /// half = z sqrt(p (1 - p) / n + z^2 / 4 n^2) / (1 + z^2 / n). n = 0: (0, 1).
+///
+/// The interval always holds its estimate p = k / n: at k = 0 the lower bound is 0 and at
+/// k = n the upper bound is 1, exactly (centre - half is 0 there in exact arithmetic; in floating
+/// point it came out as 1.4e-17, so `fraction BETWEEN wilson_lower AND wilson_upper` was false).
 pub fn wilson(k: u64, n: u64, level: f64) -> (f64, f64) {
     if n == 0 {
         return (0.0, 1.0);
@@ -94,7 +98,9 @@ pub fn wilson(k: u64, n: u64, level: f64) -> (f64, f64) {
     let denominator = 1.0 + z2 / n;
     let centre = (p + z2 / (2.0 * n)) / denominator;
     let half = z * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt() / denominator;
-    ((centre - half).max(0.0), (centre + half).min(1.0))
+    let lower = (centre - half).min(p).max(0.0);
+    let upper = (centre + half).max(p).min(1.0);
+    (lower, upper)
 }
 
 /// What the fit found.
