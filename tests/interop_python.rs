@@ -6,7 +6,7 @@
 mod chain_oracle;
 
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use serde_json::json;
@@ -110,14 +110,77 @@ fn python_mcap_reader_decodes_our_logs() {
     run_script("check_log.py", &[log.as_os_str(), expected.as_os_str()]);
 }
 
-/// A log cut at 25 %, 50 % and 75 % of its bytes: the Python stream reader finds every channel
-/// up to about the cut (the writer's chunks follow time across channels), and wvbi's analysis
-/// calls the run `partial`, with the time each channel covers.
-#[test]
-fn python_mcap_reader_finds_every_channel_up_to_the_cut() {
-    if !python_ready("mcap, mcap_ros2") {
-        return;
+/// A log cut at 25 %, 50 % and 75 % of its bytes: wvbi's reader and the Python stream reader
+/// find every channel up to about the cut (the chunks follow time across channels: within one
+/// writer window of 1 s and two samples of the latest message read), and wvbi's analysis calls
+/// the run `partial`, with the time each channel covers. The Python side runs when its
+/// packages are there (always in CI).
+fn check_cuts(log: &Path, rate_hz: f64) {
+    let python = python_ready("mcap, mcap_ros2");
+    let reader = LogReader::open(log).unwrap();
+    let mut channels = BTreeMap::new();
+    for c in reader.channels() {
+        channels.insert(
+            c.topic.clone(),
+            reader.read_channel(&c.topic).unwrap().time_ns,
+        );
     }
+    assert!(channels.len() >= 3, "{channels:?}");
+    let tolerance_ns = 1_000_000_000 + 2 * wvbi::log::step_time_ns(1, rate_hz);
+    let dir = tempfile::tempdir().unwrap();
+    let expected = dir.path().join("expected.json");
+    std::fs::write(
+        &expected,
+        serde_json::to_vec(&json!({"tolerance_ns": tolerance_ns, "channels": channels})).unwrap(),
+    )
+    .unwrap();
+    let bytes = std::fs::read(log).unwrap();
+    for percent in [25, 50, 75] {
+        let cut = dir.path().join(format!("cut{percent}.mcap"));
+        std::fs::write(&cut, &bytes[..bytes.len() * percent / 100]).unwrap();
+        let r = LogReader::open(&cut).unwrap();
+        assert!(r.truncation().is_some(), "{percent} %");
+        let ends: BTreeMap<&String, u64> = channels
+            .keys()
+            .map(|topic| {
+                let t = r.read_channel(topic).unwrap().time_ns;
+                assert!(!t.is_empty(), "{percent} %: {topic} has no message");
+                assert_eq!(t[..], channels[topic][..t.len()], "{percent} %: {topic}");
+                (topic, *t.last().unwrap())
+            })
+            .collect();
+        let latest = *ends.values().max().unwrap();
+        for (topic, end) in &ends {
+            assert!(
+                *end + tolerance_ns >= latest,
+                "{percent} %: {topic} ends at {end} ns, the latest channel at {latest} ns"
+            );
+        }
+        if python {
+            run_script(
+                "check_truncated_log.py",
+                &[cut.as_os_str(), expected.as_os_str()],
+            );
+        }
+        let t = analysis::analyze_logs(&[cut], None, &AnalysisOptions::default());
+        let run = &t.runs[0];
+        assert_eq!(run.status, "partial", "{percent} %: {:?}", run.error);
+        // The channels the analysis reads, each with the time it covers.
+        let notes = run.notes.as_deref().unwrap();
+        for topic in [
+            "/bridge/sidewalk/acceleration",
+            "/bridge/control/acceleration",
+            "/vehicle/seat/acceleration",
+            "/vehicle/tyre/force",
+            "/vehicle/position",
+        ] {
+            assert!(notes.contains(&format!("{topic} 0.000 to ")), "{notes}");
+        }
+    }
+}
+
+#[test]
+fn a_cut_example_log_keeps_every_channel_up_to_the_cut() {
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("example.mcap");
     let example = ExampleLog {
@@ -125,40 +188,42 @@ fn python_mcap_reader_finds_every_channel_up_to_the_cut() {
         ..ExampleLog::default()
     };
     example.write(&log).unwrap();
-    let reader = LogReader::open(&log).unwrap();
-    let mut channels = BTreeMap::new();
-    for c in reader.channels() {
-        channels.insert(
-            c.topic.clone(),
-            json!(reader.read_channel(&c.topic).unwrap().time_ns),
-        );
-    }
-    // One writer window (1 s) plus two samples.
-    let tolerance_ns = 1_000_000_000 + 2 * wvbi::log::step_time_ns(1, example.rate_hz);
-    let expected = dir.path().join("expected.json");
-    std::fs::write(
-        &expected,
-        serde_json::to_vec(&json!({"tolerance_ns": tolerance_ns, "channels": channels})).unwrap(),
-    )
-    .unwrap();
-    let bytes = std::fs::read(&log).unwrap();
-    for percent in [25, 50, 75] {
-        let cut = dir.path().join(format!("cut{percent}.mcap"));
-        std::fs::write(&cut, &bytes[..bytes.len() * percent / 100]).unwrap();
-        run_script(
-            "check_truncated_log.py",
-            &[cut.as_os_str(), expected.as_os_str()],
-        );
-        let t = analysis::analyze_logs(&[cut], None, &AnalysisOptions::default());
-        let run = &t.runs[0];
-        assert_eq!(run.status, "partial", "{percent} %: {:?}", run.error);
-        let notes = run.notes.as_deref().unwrap();
-        for topic in [
-            "/vehicle/seat/acceleration",
-            "/vehicle/tyre/force",
-            "/vehicle/position",
-        ] {
-            assert!(notes.contains(&format!("{topic} 0.000 to ")), "{notes}");
+    check_cuts(&log, example.rate_hz);
+}
+
+/// The log of one run of a shipped pipeline, as the sweep's simulator writes it.
+fn simulator_log(pipeline: &str, wind_mps: f64, vehicle_kmh: f64, dir: &Path) -> (PathBuf, f64) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(pipeline);
+    let p = wvbi::pipeline::Pipeline::read(&path, &[]).unwrap();
+    let plan = wvbi::pipeline::plan(&p).unwrap();
+    let run = plan
+        .runs
+        .iter()
+        .find(|r| {
+            r.config.basic_wind_speed_mps == wind_mps && r.config.vehicle_speed_kmh == vehicle_kmh
+        })
+        .unwrap_or_else(|| panic!("{pipeline} has no run at {wind_mps} m/s, {vehicle_kmh} km/h"));
+    let log = dir.join(format!("{}.mcap", run.run_id));
+    wvbi::simulate::simulate_run(&run.config, &log).unwrap();
+    (log, run.config.simulation.log_rate_hz)
+}
+
+/// The defect of log schema version 1: the simulator wrote one channel after the other, so a
+/// cut log kept only the first. Its own logs, quick and paper, cut at 25, 50 and 75 %.
+#[test]
+fn a_cut_simulator_log_keeps_every_channel_up_to_the_cut() {
+    let dir = tempfile::tempdir().unwrap();
+    for (pipeline, wind, vehicle) in [
+        ("pipelines/quick.toml", 20.0, 80.0),
+        ("pipelines/paper.toml", 15.0, 100.0),
+    ] {
+        let (log, rate_hz) = simulator_log(pipeline, wind, vehicle, dir.path());
+        check_cuts(&log, rate_hz);
+        // Every message decodes with the Python ROS 2 decoder (Foxglove's schema and encoding).
+        if python_ready("mcap, mcap_ros2") {
+            let expected = dir.path().join("expected.json");
+            std::fs::write(&expected, serde_json::to_vec(&expectation(&log)).unwrap()).unwrap();
+            run_script("check_log.py", &[log.as_os_str(), expected.as_os_str()]);
         }
     }
 }

@@ -49,6 +49,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 args.path.display()
             )
         }
+        Verdict::OlderVersion {
+            log_version,
+            writer,
+        } => {
+            anyhow::bail!(
+                "{}: {}",
+                args.path.display(),
+                Verdict::older_version_text(log_version, &writer)
+            )
+        }
     }
 }
 

@@ -66,7 +66,7 @@ pub use epoch::{DEFAULT_LOG_EPOCH_UTC, LogEpoch};
 pub use reader::{AttachmentInfo, ChannelData, ChannelInfo, LogReader, MetadataRecord, Truncation};
 pub use registry::{ChannelSpec, RESERVED, Reserved, ReservedChannel};
 pub use run::{RunMetadata, RunRecord};
-pub use schema::{LOG_SCHEMA_VERSION, MessageType};
+pub use schema::{LOG_SCHEMA_VERSION, MessageType, check_log_schema_version};
 pub use writer::{ChannelId, RunLogWriter, UnsyncedLog, WriterOptions, WrittenLog};
 
 /// The log time of time step `step` at `rate_hz`, ns (rounded to the nearest ns), so that every
@@ -118,6 +118,15 @@ pub enum LogError {
     /// The `wvbi.run` record is incomplete.
     #[error("run metadata: {message}")]
     BadRunMetadata { message: String },
+    /// The log's schema version is not one this wvbi reads (a later wvbi wrote it).
+    #[error("{}: {message}{}", path.display(), writer.as_ref().map(|w| format!(" (it was written by wvbi {w})")).unwrap_or_default())]
+    UnreadableVersion {
+        path: PathBuf,
+        /// What [`check_log_schema_version`] says.
+        message: String,
+        /// The writer's `program_version`, when the log records it.
+        writer: Option<String>,
+    },
 }
 
 impl LogError {

@@ -20,7 +20,7 @@ use super::LogError;
 use super::cdr;
 use super::registry::ChannelSpec;
 use super::run::{CONFIG_ATTACHMENT_NAME, RUN_METADATA_NAME, RunRecord};
-use super::schema::{MESSAGE_ENCODING, MessageType};
+use super::schema::{MESSAGE_ENCODING, MessageType, check_log_schema_version};
 
 /// No record or chunk of a log may claim more than this (a damaged length must not allocate).
 const RECORD_LIMIT: usize = 1 << 30;
@@ -224,8 +224,37 @@ impl LogReader {
         LogReader::from_bytes(path, bytes)
     }
 
-    /// [`LogReader::open`] on bytes already in memory (`path` names them in messages).
+    /// [`LogReader::open`] on bytes already in memory (`path` names them in messages). A log
+    /// that records a schema version this wvbi does not read (`log_schema_version` of
+    /// `wvbi.run`, a channel's `wvbi.schema_version`) is refused.
     pub fn from_bytes(path: PathBuf, bytes: Vec<u8>) -> Result<LogReader, LogError> {
+        LogReader::from_bytes_any_version(path, bytes)?.check_version()
+    }
+
+    /// Refuses a log of a schema version this wvbi does not read.
+    fn check_version(self) -> Result<LogReader, LogError> {
+        let run = self.metadata.iter().find(|m| m.name == RUN_METADATA_NAME);
+        let recorded = run
+            .and_then(|m| m.entries.get("log_schema_version"))
+            .into_iter()
+            .chain(
+                self.channels
+                    .iter()
+                    .filter_map(|c| c.metadata.get("wvbi.schema_version")),
+            );
+        for text in recorded {
+            if let Err(message) = check_log_schema_version(text) {
+                return Err(LogError::UnreadableVersion {
+                    path: self.path,
+                    message,
+                    writer: run.and_then(|m| m.entries.get("program_version").cloned()),
+                });
+            }
+        }
+        Ok(self)
+    }
+
+    fn from_bytes_any_version(path: PathBuf, bytes: Vec<u8>) -> Result<LogReader, LogError> {
         if !bytes.starts_with(mcap::MAGIC) {
             return Err(LogError::NotMcap {
                 path,

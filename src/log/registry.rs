@@ -398,7 +398,7 @@ impl ChannelSpec {
     /// The channel metadata written into the log.
     pub fn to_metadata(&self) -> BTreeMap<String, String> {
         let mut m = self.extra.clone();
-        m.insert("wvbi.schema_version".into(), LOG_SCHEMA_VERSION.into());
+        m.insert("wvbi.schema_version".into(), LOG_SCHEMA_VERSION.to_string());
         if let Some(unit) = self.unit() {
             m.insert("unit".into(), unit.into());
         }

@@ -107,7 +107,7 @@ impl RunMetadata {
         m.insert("seed".into(), self.seed.to_string());
         m.insert("solver".into(), self.solver.clone());
         m.insert("program_version".into(), crate::PROGRAM_VERSION.into());
-        m.insert("log_schema_version".into(), LOG_SCHEMA_VERSION.into());
+        m.insert("log_schema_version".into(), LOG_SCHEMA_VERSION.to_string());
         m.insert(LOG_EPOCH_KEY.into(), self.log_epoch_ns.to_string());
         m.insert(
             "config_sha256".into(),

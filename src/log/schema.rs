@@ -6,9 +6,36 @@
 //! to and from the writer and reader as one flat `&[f64]` laid out field by field in schema order:
 //! for [`MessageType::VerticalLateral`] with n labels, `vertical[0..n]` then `lateral[0..n]`.
 
-/// The schema version of wvbi logs: bumped when a message type, a reserved channel or a metadata
-/// key changes meaning. Written into every log (`wvbi.run` metadata and channel metadata).
-pub const LOG_SCHEMA_VERSION: &str = "1";
+/// The schema version of the logs this wvbi writes: bumped when a message type, a reserved
+/// channel, a metadata key or the layout of the chunks changes, or when the simulator's numbers
+/// change by design (every log's bytes). Written into every log (`wvbi.run` metadata and channel
+/// metadata); `schemas/README.md` lists the versions and what changed.
+///
+/// - 1: the first version.
+/// - 2: chunks in time order across every channel (version 1's simulator wrote one channel
+///   after the other), zstd level 1 instead of 3, and the modal solver's sidewalk decimated in
+///   modal coordinates before its rows are applied (the same values up to rounding).
+///
+/// Every version from 1 to this one is read the same way: the messages did not change.
+pub const LOG_SCHEMA_VERSION: u32 = 2;
+
+/// Whether this wvbi reads a log of schema version `text` (the `log_schema_version` of its
+/// `wvbi.run` record, or a channel's `wvbi.schema_version`): `Err` with what is wrong when it
+/// is not a version from 1 to [`LOG_SCHEMA_VERSION`].
+pub fn check_log_schema_version(text: &str) -> Result<u32, String> {
+    match text.trim().parse::<u32>() {
+        Ok(v) if (1..=LOG_SCHEMA_VERSION).contains(&v) => Ok(v),
+        Ok(v) if v > LOG_SCHEMA_VERSION => Err(format!(
+            "log schema version {v} is newer than this wvbi {} reads (versions 1 to \
+             {LOG_SCHEMA_VERSION}): read it with the wvbi that wrote it, or a later one",
+            crate::PROGRAM_VERSION
+        )),
+        _ => Err(format!(
+            "log schema version `{text}` is not a version this wvbi reads (a whole number from 1 \
+             to {LOG_SCHEMA_VERSION})"
+        )),
+    }
+}
 
 /// The schema encoding of every wvbi message type.
 pub const SCHEMA_ENCODING: &str = "ros2msg";

@@ -2,9 +2,17 @@
 //! the bridge's output rows (sidewalk and control points) in block coordinates, the full-rate
 //! series ([`Records`], decimated into the log by `run::write_log`), and the buffeting force,
 //! linear in time between the two cached wind steps around t ([`Buffeting`]).
+//!
+//! The sidewalk rows of a block with fewer coordinates than rows (the modal block: 71 modes
+//! against 2 x 80 rows on the paper's bridge) are applied after the decimation, not before: the
+//! block's accelerations are recorded and decimated, then the rows are dotted with them at the
+//! log rate only ([`Outputs::sidewalk_at_log_rate`]). Decimation is linear, so the values are
+//! those of decimating the rows' series, up to rounding (log schema version 2; version 1
+//! decimated the rows).
 
 use crate::excitation::Component;
 use crate::model::field::{SparseRow, dot};
+use crate::signal::Decimator;
 use crate::vehicle::{DOF_COUNT, TruckModel};
 
 use super::coupled::{BridgeBlock, Coupled};
@@ -17,9 +25,17 @@ struct OutputPoint {
     lateral: SparseRow,
 }
 
+/// How the sidewalk is recorded at the integration rate (see the module documentation).
+pub(super) enum SidewalkSeries {
+    /// The rows' values, entry-major (vertical of every point, then lateral).
+    Rows(Vec<Vec<f64>>),
+    /// The block's accelerations, coordinate-major.
+    Block(Vec<Vec<f64>>),
+}
+
 /// Recorded full-rate series, entry-major.
 pub(super) struct Records {
-    pub sidewalk: Vec<Vec<f64>>,
+    pub sidewalk: SidewalkSeries,
     pub control_acceleration: Vec<Vec<f64>>,
     pub control_displacement: Vec<Vec<f64>>,
     pub seat: Vec<Vec<f64>>,
@@ -38,7 +54,10 @@ impl Records {
     /// Empty series for `outputs`, with room for `len` samples each.
     pub fn new<B: BridgeBlock>(outputs: &Outputs<B>, len: usize) -> Records {
         Records {
-            sidewalk: series(2 * outputs.sidewalk_rows.len(), len),
+            sidewalk: match outputs.sidewalk_block_dim {
+                Some(dim) => SidewalkSeries::Block(series(dim, len)),
+                None => SidewalkSeries::Rows(series(2 * outputs.sidewalk_rows.len(), len)),
+            },
             control_acceleration: series(2 * outputs.control_rows.len(), len),
             control_displacement: series(2 * outputs.control_rows.len(), len),
             seat: series(2, len),
@@ -55,6 +74,9 @@ impl Records {
 /// lateral each, with the control points' static wind deflection.
 pub(super) struct Outputs<B: BridgeBlock> {
     sidewalk_rows: Vec<[B::Row; 2]>,
+    /// The block's dimension when the sidewalk is recorded in block coordinates (fewer series
+    /// than its rows), else none.
+    sidewalk_block_dim: Option<usize>,
     control_rows: Vec<[B::Row; 2]>,
     control_static: Vec<[f64; 2]>,
 }
@@ -98,6 +120,7 @@ impl<B: BridgeBlock> Outputs<B> {
         let static_q = run.wind.as_ref().map(|w| w.static_deflection.clone());
         Outputs {
             sidewalk_rows: block_rows(&sidewalk),
+            sidewalk_block_dim: (block.dim() < 2 * sidewalk.len()).then(|| block.dim()),
             control_rows: block_rows(&controls),
             control_static: controls
                 .iter()
@@ -120,26 +143,19 @@ impl<B: BridgeBlock> Outputs<B> {
         rel: [f64; 2],
     ) {
         let b = &c.bridge_state;
-        // Four sidewalk points (eight rows) at a time, the rest one by one: the same dots,
-        // computed together (eight chains of additions keep the processor's adders busy).
-        let n = self.sidewalk_rows.len();
-        let quads = self.sidewalk_rows.chunks_exact(4);
-        let rest = quads.remainder();
-        for (q, rows) in quads.enumerate() {
-            let values: [f64; 8] = c.bridge.rows_dot(
-                std::array::from_fn(|r| &rows[r / 2][r % 2]),
-                &b.acceleration,
-            );
-            for (p, pair) in values.chunks_exact(2).enumerate() {
-                rec.sidewalk[4 * q + p].push(pair[0]);
-                rec.sidewalk[n + 4 * q + p].push(pair[1]);
+        match &mut rec.sidewalk {
+            SidewalkSeries::Rows(series) => {
+                let n = self.sidewalk_rows.len();
+                self.sidewalk_dots(&c.bridge, &b.acceleration, |k, vertical, lateral| {
+                    series[k].push(vertical);
+                    series[n + k].push(lateral);
+                });
             }
-        }
-        for (p, rows) in rest.iter().enumerate() {
-            let k = n - rest.len() + p;
-            let [vertical, lateral] = c.bridge.rows_dot([&rows[0], &rows[1]], &b.acceleration);
-            rec.sidewalk[k].push(vertical);
-            rec.sidewalk[n + k].push(lateral);
+            SidewalkSeries::Block(series) => {
+                for (s, a) in series.iter_mut().zip(&b.acceleration) {
+                    s.push(*a);
+                }
+            }
         }
         let n = self.control_rows.len();
         for (k, rows) in self.control_rows.iter().enumerate() {
@@ -166,6 +182,62 @@ impl<B: BridgeBlock> Outputs<B> {
         rec.position.push(x_cg);
         rec.wind[0].push(rel[0]);
         rec.wind[1].push(rel[1]);
+    }
+}
+
+impl<B: BridgeBlock> Outputs<B> {
+    /// Every sidewalk row dotted with `x` (block coordinates): `put(point, vertical, lateral)`.
+    /// Four points (eight rows) at a time, the rest one by one: the same dots, computed
+    /// together (eight chains of additions keep the processor's adders busy).
+    fn sidewalk_dots(&self, block: &B, x: &[f64], mut put: impl FnMut(usize, f64, f64)) {
+        let n = self.sidewalk_rows.len();
+        let quads = self.sidewalk_rows.chunks_exact(4);
+        let rest = quads.remainder();
+        for (q, rows) in quads.enumerate() {
+            let values: [f64; 8] = block.rows_dot(std::array::from_fn(|r| &rows[r / 2][r % 2]), x);
+            for (p, pair) in values.chunks_exact(2).enumerate() {
+                put(4 * q + p, pair[0], pair[1]);
+            }
+        }
+        for (p, rows) in rest.iter().enumerate() {
+            let [vertical, lateral] = block.rows_dot([&rows[0], &rows[1]], x);
+            put(n - rest.len() + p, vertical, lateral);
+        }
+    }
+
+    /// The sidewalk's series at the log rate, entry-major (vertical of every point, then
+    /// lateral): the rows' series decimated, or the block's accelerations decimated and then
+    /// the rows applied (see the module documentation). The decimator holds the end values
+    /// beyond the record's ends (the run starts and ends in a steady state).
+    pub fn sidewalk_at_log_rate(
+        &self,
+        rec: &Records,
+        block: &B,
+        decimator: &Decimator,
+    ) -> Vec<Vec<f64>> {
+        match &rec.sidewalk {
+            SidewalkSeries::Rows(series) => {
+                series.iter().map(|s| decimator.decimate_held(s)).collect()
+            }
+            SidewalkSeries::Block(series) => {
+                let logged: Vec<Vec<f64>> =
+                    series.iter().map(|s| decimator.decimate_held(s)).collect();
+                let samples = logged.first().map_or(0, Vec::len);
+                let n = self.sidewalk_rows.len();
+                let mut out = self::series(2 * n, samples);
+                let mut x = vec![0.0; logged.len()];
+                for m in 0..samples {
+                    for (xi, s) in x.iter_mut().zip(&logged) {
+                        *xi = s[m];
+                    }
+                    self.sidewalk_dots(block, &x, |k, vertical, lateral| {
+                        out[k].push(vertical);
+                        out[n + k].push(lateral);
+                    });
+                }
+                out
+            }
+        }
     }
 }
 

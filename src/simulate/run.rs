@@ -65,6 +65,8 @@ pub fn simulate(
         ));
     }
     let factor = factor as usize;
+    let decimator = Decimator::new(factor, rate_hz, &DecimatorOptions::default())
+        .map_err(|e| config_error("simulation.log_rate_hz", e.to_string()))?;
     if !(sim.sidewalk_spacing_m.is_finite() && sim.sidewalk_spacing_m > 0.0) {
         return Err(config_error(
             "simulation.sidewalk_spacing_m",
@@ -95,7 +97,7 @@ pub fn simulate(
             )
             .map_err(|e| config_error("simulation", e.to_string()))?;
             phases.modal_setup += lap_s(&mut clock);
-            integrate(config, &run, block, params)
+            integrate(config, &run, block, params, &decimator)
         }
         Solver::Modal => {
             let request = match (sim.modes, sim.modes_below_hz) {
@@ -136,18 +138,17 @@ pub fn simulate(
                 params,
             )?;
             phases.modal_setup += lap_s(&mut clock);
-            integrate(config, &run, block, params)
+            integrate(config, &run, block, params, &decimator)
         }
     };
     phases.integration += lap_s(&mut clock);
-    let records = records?;
+    let (records, sidewalk) = records?;
     let steps = records.position.len() as u64 - 1;
     let written = write_log(
         config,
         &run,
-        &records,
-        factor,
-        rate_hz,
+        (&records, sidewalk),
+        &decimator,
         &solver_name,
         log_path,
     );
@@ -418,7 +419,8 @@ fn integrate<B: BridgeBlock>(
     run: &RunModel,
     block: B,
     params: HhtParams,
-) -> Result<Records, SimulateError> {
+    decimator: &Decimator,
+) -> Result<(Records, Vec<Vec<f64>>), SimulateError> {
     let dt = params.time_step_s;
     let v = run.vehicle_speed_mps;
     let (x_start, x_end) = path_m(run);
@@ -469,7 +471,8 @@ fn integrate<B: BridgeBlock>(
         std::mem::swap(&mut f_b_now, &mut f_b_next);
         f_v_now = f_v_next;
     }
-    Ok(rec)
+    let sidewalk = outputs.sidewalk_at_log_rate(&rec, &coupled.bridge, decimator);
+    Ok((rec, sidewalk))
 }
 
 /// The vehicle's initial displacement and closed contacts: its static equilibrium on the
@@ -499,18 +502,18 @@ fn initial_vehicle_state(
     }
 }
 
+/// Writes the log of a run: `rec` at the integration rate and the sidewalk at the log rate
+/// already ([`Outputs::sidewalk_at_log_rate`]).
 fn write_log(
     config: &RunConfig,
     run: &RunModel,
-    rec: &Records,
-    factor: usize,
-    rate_hz: f64,
+    (rec, sidewalk_logged): (&Records, Vec<Vec<f64>>),
+    decimator: &Decimator,
     solver: &str,
     path: &Path,
 ) -> Result<UnsyncedLog, SimulateError> {
-    let decimator = Decimator::new(factor, rate_hz, &DecimatorOptions::default())
-        .map_err(|e| config_error("simulation.log_rate_hz", e.to_string()))?;
-    let log_rate = rate_hz / factor as f64;
+    let factor = decimator.factor;
+    let log_rate = decimator.sample_rate_hz / factor as f64;
     // The zero-phase filter would see zeros beyond the record's ends: hold the end values
     // instead (the run starts and ends in a steady state).
     let down = |series: &[Vec<f64>]| -> Vec<Vec<f64>> {
@@ -562,7 +565,7 @@ fn write_log(
     add(
         ChannelSpec::reserved(Reserved::SidewalkAcceleration, log_rate, sidewalk_labels)
             .with_x_m(sidewalk_x),
-        down(&rec.sidewalk),
+        sidewalk_logged,
     )?;
     if !control_labels.is_empty() {
         add(
@@ -622,14 +625,18 @@ fn write_log(
         ChannelSpec::reserved(Reserved::WindVehicle, log_rate, vec![]),
         down(&rec.wind),
     )?;
+    // Time step by time step across the channels (log schema version 2): the writer then
+    // closes each 1 s window for every channel together, so the chunks follow time and a log
+    // cut anywhere keeps every channel up to about the cut. (Version 1 wrote channel after
+    // channel: the first channel's windows, then each other channel as one chunk.)
     let samples = channels[0].1[0].len();
     let mut message = Vec::new();
-    for (id, data) in &channels {
-        for m in 0..samples {
+    for m in 0..samples {
+        let time_ns = step_time_ns(m as u64, log_rate);
+        for (id, data) in &channels {
             message.clear();
             message.extend(data.iter().map(|s| s[m]));
-            log.write(*id, step_time_ns(m as u64, log_rate), &message)
-                .map_err(log_error)?;
+            log.write(*id, time_ns, &message).map_err(log_error)?;
         }
     }
     log.finish_unsynced().map_err(log_error)

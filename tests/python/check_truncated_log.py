@@ -11,6 +11,7 @@ EXPECTED.json (written by tests/interop_python.rs):
   {"tolerance_ns": N, "channels": {topic: [log time of every message of the complete log]}}
 """
 import json
+import struct
 import sys
 
 from mcap.exceptions import McapError
@@ -45,7 +46,9 @@ def main():
                         )
                     decoders[record.channel_id](record.data)  # must decode
                     times[channel.topic].append(record.log_time)
-        except (McapError, EOFError, ValueError) as e:
+        # The stream reader's errors at the cut: where the last record ends mid-field it is
+        # struct's (unpack of a short read), not an McapError.
+        except (McapError, EOFError, ValueError, struct.error) as e:
             stopped = f"{type(e).__name__}: {e}"
     failures = []
     ends = [t[-1] for t in times.values() if t]

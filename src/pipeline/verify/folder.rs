@@ -240,6 +240,15 @@ fn resimulate_checks(folder: &RunFolder, jobs: usize) -> Result<Vec<FileCheck>, 
                         false,
                         format!("differs from a fresh run: {d}"),
                     ),
+                    Ok(Verdict::OlderVersion {
+                        log_version,
+                        writer,
+                    }) => check(
+                        &rel,
+                        "resimulate",
+                        false,
+                        Verdict::older_version_text(log_version, &writer),
+                    ),
                     Err(e) => check(&rel, "resimulate", false, e.to_string()),
                 }
             })

@@ -39,12 +39,43 @@ pub enum Verdict {
     },
     /// It does not.
     Differs(Difference),
+    /// The log is of an older schema version than this wvbi writes: its bytes cannot be made
+    /// again here (the layout of its chunks, its codec level or its rounding changed by design).
+    OlderVersion {
+        /// The log's `log_schema_version`.
+        log_version: u32,
+        /// The writer's `program_version`.
+        writer: String,
+    },
+}
+
+impl Verdict {
+    /// The sentence a user reads for an [`Verdict::OlderVersion`] log.
+    pub fn older_version_text(log_version: u32, writer: &str) -> String {
+        format!(
+            "log schema version {log_version} (written by wvbi {writer}) cannot be re-simulated \
+             byte for byte by wvbi {}, which writes version {} (schemas/README.md says what \
+             changed); verify it with wvbi {writer}, or inspect and analyse it here",
+            crate::PROGRAM_VERSION,
+            crate::log::LOG_SCHEMA_VERSION
+        )
+    }
 }
 
 /// Re-simulates the run of `log` from its embedded configuration (into a temporary folder
 /// beside nothing of the user's) and compares.
 pub fn verify_log(log: &Path) -> Result<Verdict, PipelineError> {
     let reader = LogReader::open(log)?;
+    if let Some(Ok(record)) = reader.run_record() {
+        let version = crate::log::check_log_schema_version(&record.log_schema_version)
+            .expect("the reader refuses the versions it does not read");
+        if version < crate::log::LOG_SCHEMA_VERSION {
+            return Ok(Verdict::OlderVersion {
+                log_version: version,
+                writer: record.program_version,
+            });
+        }
+    }
     let Some(text) = reader.resolved_config()? else {
         return Err(PipelineError::Output {
             dir: log.to_path_buf(),
