@@ -33,11 +33,18 @@
 //!   channels: the run is cut into 1 s windows of simulation time, and when a message falls past the
 //!   open window every channel writes its buffered messages of the window as its own zstd chunk (in
 //!   channel order; a channel over 4 MiB within a window writes early). So a log cut anywhere keeps
-//!   every channel up to about one window before the cut (`tests/log_round_trip.rs`,
-//!   `tests/interop_python.rs` with the Python stream reader at 25/50/75 % cuts), and reading one
-//!   channel still decompresses only its chunks; zstd in the calling thread (the sweep parallelises
-//!   over runs); all summary indexes; `finish()` syncs and renames `NAME.mcap.tmp` to `NAME.mcap`.
-//!   Times must increase per channel.
+//!   every channel up to about one window before the cut, provided its writer writes time step by
+//!   time step across the channels, as the simulator does since log schema version 2 (version 1's
+//!   wrote channel after channel: `tests/log_versions.rs` cuts its fixture). Tested on the
+//!   simulator's own logs (quick and paper runs) and the example writer's, cut at 25/50/75 %, with
+//!   wvbi's reader, its analysis and the Python stream reader (`tests/interop_python.rs`,
+//!   `tests/log_round_trip.rs`); reading one channel still decompresses only its chunks; zstd level
+//!   1 in the calling thread (the sweep parallelises over runs); all summary indexes; `finish()`
+//!   syncs and renames `NAME.mcap.tmp` to `NAME.mcap`. Times must increase per channel.
+//! - Versions (`schema::LOG_SCHEMA_VERSION`, listed in `schemas/README.md`): every version up to
+//!   the current one is read; a later one is refused at open (`LogError::UnreadableVersion`, naming
+//!   both). `tests/golden_bytes.rs` pins the quick pipeline's bytes, so that a change of them is a
+//!   decision.
 //! - Reader (`LogReader::open`): the whole file in memory; a complete log through its summary
 //!   (metadata and attachments without a scan, messages of chosen topics through the crate's
 //!   indexed reader); a log without an end (no end magic) by a linear scan up to its last complete

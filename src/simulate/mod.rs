@@ -87,7 +87,8 @@
 //!   for byte, F_s(theta) = sin^2(theta) F_s(90) entrywise, H H^T = the projected coherence exactly,
 //!   bad angles named; `tests/coupled_wind_oracle.rs`: the skewed yaw, relative speed and LTR by hand.
 //!   Recorded at the integration rate, decimated (Kaiser FIR, zero phase, ends held) to the log
-//!   rate, except the tyre forces, which are sampled at the logged instants (exact contact forces,
+//!   rate (the modal solver's sidewalk in modal coordinates, its rows applied at the log rate:
+//!   `record.rs`), except the tyre forces, which are sampled at the logged instants (exact contact forces,
 //!   non-negative with the unilateral contact, zero while a tyre is off; the filter would ring
 //!   around an opening); channels: sidewalk (the deck path nodes at most `simulation.sidewalk_spacing_m`,
 //!   2.5 m, apart, at the sidewalk offset: every node of the shipped mesh, not 10x the entries on a

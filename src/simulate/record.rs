@@ -223,19 +223,31 @@ impl<B: BridgeBlock> Outputs<B> {
                 let logged: Vec<Vec<f64>> =
                     series.iter().map(|s| decimator.decimate_held(s)).collect();
                 let samples = logged.first().map_or(0, Vec::len);
-                let n = self.sidewalk_rows.len();
-                let mut out = self::series(2 * n, samples);
-                let mut x = vec![0.0; logged.len()];
-                for m in 0..samples {
-                    for (xi, s) in x.iter_mut().zip(&logged) {
-                        *xi = s[m];
-                    }
-                    self.sidewalk_dots(block, &x, |k, vertical, lateral| {
-                        out[k].push(vertical);
-                        out[n + k].push(lateral);
-                    });
-                }
-                out
+                // The block's state at each logged instant, then each row against eight
+                // instants at once (a row read once for eight dots; the same bits as one
+                // instant at a time: the products commute exactly).
+                let states: Vec<Vec<f64>> = (0..samples)
+                    .map(|m| logged.iter().map(|s| s[m]).collect())
+                    .collect();
+                let verticals = self.sidewalk_rows.iter().map(|[v, _]| v);
+                let laterals = self.sidewalk_rows.iter().map(|[_, l]| l);
+                verticals
+                    .chain(laterals)
+                    .map(|row| {
+                        let mut out = Vec::with_capacity(samples);
+                        let eights = states.chunks_exact(8);
+                        let rest = eights.remainder();
+                        for x in eights {
+                            let values: [f64; 8] =
+                                block.row_dots(row, std::array::from_fn(|i| &x[i][..]));
+                            out.extend(values);
+                        }
+                        for x in rest {
+                            out.push(block.row_dot(row, x));
+                        }
+                        out
+                    })
+                    .collect()
             }
         }
     }

@@ -141,8 +141,10 @@ pub fn simulate(
             integrate(config, &run, block, params, &decimator)
         }
     };
-    phases.integration += lap_s(&mut clock);
-    let (records, sidewalk) = records?;
+    let (records, sidewalk, decimation_s) = records?;
+    // The sidewalk's decimation ran at the end of the integration; it is the log's work.
+    phases.integration += lap_s(&mut clock) - decimation_s;
+    phases.log_writing += decimation_s;
     let steps = records.position.len() as u64 - 1;
     let written = write_log(
         config,
@@ -414,13 +416,16 @@ pub fn coupled_system<B: BridgeBlock>(
     )
 }
 
+/// The crossing, step by step: the full-rate records, the sidewalk at the log rate
+/// ([`Outputs::sidewalk_at_log_rate`]) and the seconds that decimation took; an error when the
+/// vehicle overturns (unilateral contact) or a step fails.
 fn integrate<B: BridgeBlock>(
     config: &RunConfig,
     run: &RunModel,
     block: B,
     params: HhtParams,
     decimator: &Decimator,
-) -> Result<(Records, Vec<Vec<f64>>), SimulateError> {
+) -> Result<(Records, Vec<Vec<f64>>, f64), SimulateError> {
     let dt = params.time_step_s;
     let v = run.vehicle_speed_mps;
     let (x_start, x_end) = path_m(run);
@@ -471,8 +476,9 @@ fn integrate<B: BridgeBlock>(
         std::mem::swap(&mut f_b_now, &mut f_b_next);
         f_v_now = f_v_next;
     }
+    let mut clock = std::time::Instant::now();
     let sidewalk = outputs.sidewalk_at_log_rate(&rec, &coupled.bridge, decimator);
-    Ok((rec, sidewalk))
+    Ok((rec, sidewalk, lap_s(&mut clock)))
 }
 
 /// The vehicle's initial displacement and closed contacts: its static equilibrium on the
