@@ -135,10 +135,15 @@ struct Grid {
     columns: Vec<Vec<f64>>,
 }
 
+/// The most samples of a resampled grid per sample recorded: more would interpolate mostly
+/// across gaps (and a damaged timestamp far from the others would ask for any memory).
+const MAX_GRID_PER_SAMPLE: usize = 100;
+
 /// Puts columns sampled at `time_s` on a uniform grid. Regular timestamps (every step within
 /// 0.1 % of the median) are kept as they are, at their mean rate (or `declared_hz` when it
 /// agrees within 0.1 %); irregular ones are linearly interpolated to `target_hz` (default: the
 /// median step's rate), and a note says so. Unsorted times are sorted, repeated times dropped.
+/// A grid of more than [`MAX_GRID_PER_SAMPLE`] samples per sample recorded is an error.
 fn regularise(
     what: &str,
     mut time_s: Vec<f64>,
@@ -212,7 +217,15 @@ fn regularise(
         });
     }
     let rate = target_hz.unwrap_or(1.0 / median);
-    let m = (span * rate).floor() as usize + 1;
+    let grid = (span * rate).floor() + 1.0;
+    if !(grid <= (MAX_GRID_PER_SAMPLE * n) as f64) {
+        return Err(format!(
+            "{what}: the {n} timestamps span {span} s, which at {rate} Hz is a grid of {grid} \
+             samples, more than {MAX_GRID_PER_SAMPLE} per sample recorded: expected a record \
+             without long gaps (a time far from the others is a damaged or foreign timestamp)"
+        ));
+    }
+    let m = grid as usize;
     let t0 = time_s[0];
     let mut out = vec![Vec::with_capacity(m); columns.len()];
     let mut j = 0;
@@ -624,6 +637,25 @@ mod tests {
         assert_eq!(g.sample_rate_hz, 200.0);
         assert_eq!(g.columns[0], x);
         assert!(notes.is_empty());
+    }
+
+    /// Found by tests/fuzz_readers.rs: one damaged timestamp 10^9 s away asked for a grid of
+    /// 10^11 samples (24 GB before the process was killed).
+    #[test]
+    fn a_timestamp_far_from_the_others_is_an_error_not_a_huge_grid() {
+        let mut t: Vec<f64> = (0..100).map(|i| i as f64 * 0.01).collect();
+        t.push(1e9);
+        let x = vec![0.0; t.len()];
+        let mut notes = Vec::new();
+        let Err(e) = regularise("s", t, vec![x.clone()], None, None, &mut notes) else {
+            panic!("a grid of 10^11 samples was made");
+        };
+        assert!(e.contains("more than 100 per sample recorded"), "{e}");
+        // A gap of up to 100 samples per sample is still resampled.
+        let mut t: Vec<f64> = (0..100).map(|i| i as f64 * 0.01).collect();
+        t.push(t[99] + 90.0);
+        let g = regularise("s", t, vec![x], None, None, &mut notes).unwrap();
+        assert!(g.columns[0].len() > 9000);
     }
 
     #[test]
