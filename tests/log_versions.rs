@@ -193,3 +193,29 @@ fn a_version_1_log_cut_in_half_loses_the_channels_written_last() {
         assert_eq!(count(topic), 0, "{topic}");
     }
 }
+
+/// The CLI on the version 1 log: `wvbi inspect` shows it, `wvbi verify` says why it cannot.
+#[test]
+fn the_cli_inspects_a_version_1_log_and_verify_says_it_cannot_make_it_again() {
+    let wvbi = env!("CARGO_BIN_EXE_wvbi");
+    let out = std::process::Command::new(wvbi)
+        .arg("inspect")
+        .arg(fixture())
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}");
+    assert!(text.contains("log_schema_version = 1"), "{text}");
+    assert!(text.contains("/vehicle/body/state"), "{text}");
+    let out = std::process::Command::new(wvbi)
+        .arg("verify")
+        .arg(fixture())
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        text.contains("log schema version 1 (written by wvbi 0.1.0) cannot be re-simulated"),
+        "{text}"
+    );
+}
