@@ -134,6 +134,55 @@ fn only_matching_no_run_lists_the_values() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// A simulation setting no run can use is refused when the sweep plans, naming the first run
+/// that has it, the field, the value and what was expected; nothing is simulated or written
+/// (before, `--set simulation.log_rate_hz=300` planned and then every run failed).
+#[test]
+fn a_setting_no_run_can_use_is_refused_at_planning() {
+    let dir = temp("settings");
+    for (set, field, expected) in [
+        (
+            "simulation.log_rate_hz=300",
+            "simulation.log_rate_hz",
+            "300 Hz: expected the integration rate 1000 Hz divided by a whole number",
+        ),
+        (
+            "simulation.sidewalk_spacing_m=-1",
+            "simulation.sidewalk_spacing_m",
+            "-1: expected a positive spacing, m",
+        ),
+        (
+            "simulation.hht_alpha=0.2",
+            "simulation.hht_alpha",
+            "in [-1/3, 0]",
+        ),
+        (
+            r#"sweep."simulation.log_rate_hz"=[250.0,300.0]"#,
+            "simulation.log_rate_hz",
+            "300 Hz: expected",
+        ),
+    ] {
+        let (code, err) = wvbi(&[
+            "run".as_ref(),
+            "pipelines/quick.toml".as_ref(),
+            "--quiet".as_ref(),
+            "--set".as_ref(),
+            set.as_ref(),
+            "--out".as_ref(),
+            dir.as_os_str(),
+        ]);
+        assert_eq!(code, 1, "{set}: {err}");
+        assert!(err.contains("run "), "{set}: {err}");
+        assert!(err.contains(&format!("{field}: ")), "{set}: {err}");
+        assert!(err.contains(expected), "{set}: {err}");
+        assert!(
+            !dir.join("logs").exists() && !dir.join("plan.json").exists(),
+            "{set}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// A reader that stops early (`wvbi mesh BRIDGE | head`) ends the program quietly with
 /// success, not with a panic about a broken pipe: the read end is closed before the 132 kB of
 /// JSON (twice a pipe's buffer) are written.

@@ -26,7 +26,7 @@ use super::contact::DeckPointRows;
 use super::coupled::{BridgeBlock, ContactGeometry, Coupled, DirectBlock, ModalBlock, Tyres};
 use super::prepare::{RunModel, config_error};
 use super::record::{Buffeting, Outputs, Records, sidewalk_nodes};
-use super::run_config::{ContactModel, DEFAULT_MODES_BELOW_HZ, RunConfig, Solver};
+use super::run_config::{ContactModel, RunConfig, Solver};
 use super::{RunSummary, SimulateError};
 
 /// The HHT period error above which a kept mode is reported as under-resolved.
@@ -39,40 +39,23 @@ pub fn simulate(
     log_path: &Path,
     phases: &mut PhaseSeconds,
 ) -> Result<(RunSummary, UnsyncedLog), SimulateError> {
+    let sim = &config.simulation;
+    let problem = |p: super::run_config::SettingsProblem| {
+        config_error(format!("simulation.{}", p.field), p.message)
+    };
+    sim.validate().map_err(problem)?;
     let run = RunModel::timed(config, phases)?;
     let mut clock = std::time::Instant::now();
-    let sim = &config.simulation;
+    let hht = sim.hht().map_err(problem)?;
     let params = HhtParams {
         alpha: sim.hht_alpha,
         time_step_s: sim.time_step_s,
     };
-    let hht = crate::dynamics::HhtCoefficients::new(params)
-        .map_err(|e| config_error("simulation", e.to_string()))?;
     let dt = hht.time_step_s;
     let rate_hz = 1.0 / dt;
-    let factor = (rate_hz / sim.log_rate_hz).round();
-    if !(sim.log_rate_hz.is_finite()
-        && sim.log_rate_hz > 0.0
-        && factor >= 1.0
-        && (factor * sim.log_rate_hz - rate_hz).abs() < 1e-9 * rate_hz)
-    {
-        return Err(config_error(
-            "simulation.log_rate_hz",
-            format!(
-                "{} Hz: expected the integration rate {rate_hz} Hz divided by a whole number",
-                sim.log_rate_hz
-            ),
-        ));
-    }
-    let factor = factor as usize;
+    let factor = sim.log_decimation().map_err(problem)?;
     let decimator = Decimator::new(factor, rate_hz, &DecimatorOptions::default())
         .map_err(|e| config_error("simulation.log_rate_hz", e.to_string()))?;
-    if !(sim.sidewalk_spacing_m.is_finite() && sim.sidewalk_spacing_m > 0.0) {
-        return Err(config_error(
-            "simulation.sidewalk_spacing_m",
-            format!("{}: expected a positive spacing, m", sim.sidewalk_spacing_m),
-        ));
-    }
     let rayleigh = (
         run.bridge.damping.mass_coefficient_per_s,
         run.bridge.damping.stiffness_coefficient_s,
@@ -100,18 +83,7 @@ pub fn simulate(
             integrate(config, &run, block, params, &decimator)
         }
         Solver::Modal => {
-            let request = match (sim.modes, sim.modes_below_hz) {
-                (Some(n), None) if n > 0 => ModeRequest::Count(n),
-                (None, Some(f)) if f.is_finite() && f > 0.0 => ModeRequest::BelowHz(f),
-                (None, None) => ModeRequest::BelowHz(DEFAULT_MODES_BELOW_HZ),
-                _ => {
-                    return Err(config_error(
-                        "simulation.modes",
-                        "expected at most one of `modes` (a positive count) and `modes_below_hz` \
-                         (a positive frequency)",
-                    ));
-                }
-            };
+            let request = sim.mode_request().map_err(problem)?;
             let modes = cached_modes(config, &run, request)?;
             let freqs = modes.frequencies_hz();
             let top = freqs.last().copied().unwrap_or(0.0);

@@ -416,6 +416,108 @@ impl Default for SimulationSettings {
 /// The default modal cutoff when neither `modes` nor `modes_below_hz` is given, Hz.
 pub const DEFAULT_MODES_BELOW_HZ: f64 = 25.0;
 
+/// A `[simulation]` value no run can use: the field (its key under `[simulation]`) and what was
+/// found and expected.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SettingsProblem {
+    /// The key under `[simulation]`, e.g. `log_rate_hz`.
+    pub field: &'static str,
+    /// The value found and what was expected.
+    pub message: String,
+}
+
+impl SimulationSettings {
+    /// Every check of these settings that needs neither the bridge nor the vehicle, so that a
+    /// sweep refuses a bad value when it plans (naming the first run that has it) instead of
+    /// failing every run that does: the HHT parameters, the log rate, the modes asked for, the
+    /// sidewalk spacing and gravity.
+    pub fn validate(&self) -> Result<(), SettingsProblem> {
+        self.hht()?;
+        self.log_decimation()?;
+        if self.solver == Solver::Modal {
+            self.mode_request()?;
+        }
+        if !(self.sidewalk_spacing_m.is_finite() && self.sidewalk_spacing_m > 0.0) {
+            return Err(SettingsProblem {
+                field: "sidewalk_spacing_m",
+                message: format!(
+                    "{}: expected a positive spacing, m",
+                    self.sidewalk_spacing_m
+                ),
+            });
+        }
+        if !(self.gravity_mps2.is_finite() && self.gravity_mps2 > 0.0) {
+            return Err(SettingsProblem {
+                field: "gravity_mps2",
+                message: format!(
+                    "{}: expected a positive acceleration, m/s2",
+                    self.gravity_mps2
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// The HHT-alpha coefficients of `hht_alpha` and `time_step_s`.
+    pub fn hht(&self) -> Result<crate::dynamics::HhtCoefficients, SettingsProblem> {
+        let params = crate::dynamics::HhtParams {
+            alpha: self.hht_alpha,
+            time_step_s: self.time_step_s,
+        };
+        crate::dynamics::HhtCoefficients::new(params).map_err(|e| SettingsProblem {
+            field: if self.hht_alpha_is_valid() {
+                "time_step_s"
+            } else {
+                "hht_alpha"
+            },
+            message: e.to_string(),
+        })
+    }
+
+    fn hht_alpha_is_valid(&self) -> bool {
+        (-1.0 / 3.0..=0.0).contains(&self.hht_alpha)
+    }
+
+    /// The decimation factor from the integration rate (1 / `time_step_s`) to `log_rate_hz`:
+    /// a whole number, at least 1.
+    pub fn log_decimation(&self) -> Result<usize, SettingsProblem> {
+        let rate_hz = 1.0 / self.time_step_s;
+        let factor = (rate_hz / self.log_rate_hz).round();
+        if self.log_rate_hz.is_finite()
+            && self.log_rate_hz > 0.0
+            && factor >= 1.0
+            && (factor * self.log_rate_hz - rate_hz).abs() < 1e-9 * rate_hz
+        {
+            Ok(factor as usize)
+        } else {
+            Err(SettingsProblem {
+                field: "log_rate_hz",
+                message: format!(
+                    "{} Hz: expected the integration rate {rate_hz} Hz divided by a whole number",
+                    self.log_rate_hz
+                ),
+            })
+        }
+    }
+
+    /// The modes the modal solver keeps: `modes`, `modes_below_hz` (at most one of them), or
+    /// every mode below [`DEFAULT_MODES_BELOW_HZ`].
+    pub fn mode_request(&self) -> Result<crate::model::modal::ModeRequest, SettingsProblem> {
+        use crate::model::modal::ModeRequest;
+        match (self.modes, self.modes_below_hz) {
+            (Some(n), None) if n > 0 => Ok(ModeRequest::Count(n)),
+            (None, Some(f)) if f.is_finite() && f > 0.0 => Ok(ModeRequest::BelowHz(f)),
+            (None, None) => Ok(ModeRequest::BelowHz(DEFAULT_MODES_BELOW_HZ)),
+            _ => Err(SettingsProblem {
+                field: "modes",
+                message: "expected at most one of `modes` (a positive count) and \
+                          `modes_below_hz` (a positive frequency)"
+                    .into(),
+            }),
+        }
+    }
+}
+
 /// The resolved configuration of one run.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]

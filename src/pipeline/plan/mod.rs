@@ -204,6 +204,11 @@ pub(crate) fn hex(bytes: &[u8]) -> String {
 /// A settings error of a combination, named at a run when it is reported.
 enum SettingsError {
     Key(PipelineError),
+    /// A value that parses but no run can use (`SimulationSettings::validate`).
+    Invalid {
+        field: String,
+        message: String,
+    },
     Field {
         section: &'static str,
         error: Box<serde_path_to_error::Error<toml::de::Error>>,
@@ -258,6 +263,10 @@ impl<'p> SweepPlan<'p> {
                 let index = plan.first_run_of_settings(combination);
                 match e {
                     SettingsError::Key(e) => e,
+                    SettingsError::Invalid { field, message } => PipelineError::Plan(format!(
+                        "run {index} ({}): {field}: {message}",
+                        plan.combination(index)
+                    )),
                     SettingsError::Field { section, error } => PipelineError::Plan(format!(
                         "run {index} ({}): {section}.{}: {}",
                         plan.combination(index),
@@ -495,6 +504,10 @@ impl<'p> SweepPlan<'p> {
         let simulation: SimulationSettings =
             serde_path_to_error::deserialize(toml::Value::Table(simulation))
                 .map_err(field("simulation"))?;
+        simulation.validate().map_err(|p| SettingsError::Invalid {
+            field: format!("simulation.{}", p.field),
+            message: p.message,
+        })?;
         let toml = to_toml(&SettingsToml {
             wind: &wind,
             road: &road,
