@@ -218,7 +218,7 @@ fn regularise(
     }
     let rate = target_hz.unwrap_or(1.0 / median);
     let grid = (span * rate).floor() + 1.0;
-    if !(grid <= (MAX_GRID_PER_SAMPLE * n) as f64) {
+    if grid.is_nan() || grid > (MAX_GRID_PER_SAMPLE * n) as f64 {
         return Err(format!(
             "{what}: the {n} timestamps span {span} s, which at {rate} Hz is a grid of {grid} \
              samples, more than {MAX_GRID_PER_SAMPLE} per sample recorded: expected a record \
