@@ -134,7 +134,7 @@ fn only_matching_no_run_lists_the_values() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// A simulation setting no run can use is refused when the sweep plans, naming the first run
+/// A `[simulation]`, `[wind]` or `[road]` setting no run can use is refused when the sweep plans, naming the first run
 /// that has it, the field, the value and what was expected; nothing is simulated or written
 /// (before, `--set simulation.log_rate_hz=300` planned and then every run failed).
 #[test]
@@ -160,6 +160,21 @@ fn a_setting_no_run_can_use_is_refused_at_planning() {
             r#"sweep."simulation.log_rate_hz"=[250.0,300.0]"#,
             "simulation.log_rate_hz",
             "300 Hz: expected",
+        ),
+        (
+            r#"wind.terrain="bogus""#,
+            "wind.mean_wind.terrain",
+            r#"unknown terrain category "bogus""#,
+        ),
+        (
+            r#"road.spectrum.class="Z""#,
+            "road.spectrum.class",
+            r#"unknown road class "Z""#,
+        ),
+        (
+            "wind.air_density_kgpm3=0",
+            "wind.air_density_kgpm3",
+            "0: expected a positive density",
         ),
     ] {
         let (code, err) = wvbi(&[

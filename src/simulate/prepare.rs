@@ -21,7 +21,7 @@ use crate::vehicle::{Truck, TruckModel};
 use super::SimulateError;
 use super::cache::ProcessCache;
 use super::contact::DeckLine;
-use super::run_config::RunConfig;
+use super::run_config::{RoadSettings, RunConfig, WindSettings};
 
 /// The wind of a run (absent for a no-wind run).
 pub struct RunWind {
@@ -202,30 +202,107 @@ fn road_profile(
     let points = &truck.contact.points_m;
     let spacing = (points[1][1] - points[0][1]).abs();
     let margin = 1.0;
+    let road_config = road_config(
+        settings,
+        config.seed,
+        spacing,
+        (start - margin, end - start + 2.0 * margin),
+    )?;
+    let profile = road::generate(&road_config.spec, config.seed)
+        .map_err(|e| config_error(format!("road.{}", e.field()), e.to_string_message()))?;
+    Ok(Some(profile))
+}
+
+/// The road generator's configuration of `[road]` for tracks `track_spacing_m` apart over
+/// `(start_m, length_m)` of road (from the vehicle and the bridge).
+fn road_config(
+    settings: &RoadSettings,
+    seed: u64,
+    track_spacing_m: f64,
+    (start_m, length_m): (f64, f64),
+) -> Result<RoadConfig, SimulateError> {
     let raw = RawRoadConfig {
-        seed: config.seed,
+        seed,
         spectrum: settings.spectrum.clone(),
         tracks: RawTracks {
-            spacing_m: spacing,
+            spacing_m: track_spacing_m,
             coherence: settings.coherence.clone(),
             coherence_table: settings.coherence_table.clone(),
         },
         grid: RawGrid {
-            start_m: start - margin,
-            length_m: end - start + 2.0 * margin,
+            start_m,
+            length_m,
             step_m: settings.step_m,
         },
         tyre: settings.tyre.clone(),
     };
     let text = toml::to_string(&raw).expect("plain data serialises");
-    let road_config =
-        RoadConfig::from_source(&SourceFile::from_text("road", text)).map_err(|e| {
-            // The generated fields (tracks.spacing_m, grid) come from the vehicle and bridge.
-            within("road", e)
-        })?;
-    let profile = road::generate(&road_config.spec, config.seed)
-        .map_err(|e| config_error(format!("road.{}", e.field()), e.to_string_message()))?;
-    Ok(Some(profile))
+    RoadConfig::from_source(&SourceFile::from_text("road", text)).map_err(|e| within("road", e))
+}
+
+/// The wind generator's configuration of `[wind]` at `basic_speed_mps` on points at
+/// `positions` with `heights_m` above the ground (from the bridge), as TOML text and parsed.
+fn wind_config(
+    w: &WindSettings,
+    seed: u64,
+    basic_speed_mps: f64,
+    (positions, heights_m): (Vec<[f64; 3]>, Vec<f64>),
+) -> Result<(String, WindConfig), SimulateError> {
+    for (field, spacing) in [
+        ("wind.deck_spacing_m", w.deck_spacing_m),
+        ("wind.structure_spacing_m", w.structure_spacing_m),
+    ] {
+        if !(spacing.is_finite() && spacing > 0.0) {
+            return Err(config_error(
+                field,
+                format!("{spacing}: expected a positive spacing, m"),
+            ));
+        }
+    }
+    if !(w.air_density_kgpm3.is_finite() && w.air_density_kgpm3 > 0.0) {
+        return Err(config_error(
+            "wind.air_density_kgpm3",
+            format!(
+                "{}: expected a positive density, kg/m3",
+                w.air_density_kgpm3
+            ),
+        ));
+    }
+    let raw = RawWindConfig {
+        seed,
+        time: w.time.clone(),
+        mean_wind: RawMeanWind {
+            terrain: w.terrain.clone(),
+            orography: w.orography,
+            basic_speed_mps: Some(basic_speed_mps),
+            reference: None,
+        },
+        turbulence: w.turbulence,
+        coherence: w.coherence.clone(),
+        points: RawPoints {
+            list: Some(positions),
+            heights_m: Some(heights_m),
+            ..RawPoints::default()
+        },
+    };
+    let text = toml::to_string(&raw).expect("plain data serialises");
+    let config = WindConfig::from_source(&SourceFile::from_text("wind", text.clone()))
+        .map_err(|e| within("wind", e))?;
+    Ok((text, config))
+}
+
+/// Every check of `[wind]` and `[road]` that needs neither the bridge nor the vehicle (the
+/// generators' own checks, on stand-in points, tracks and a stand-in basic wind speed), so
+/// that a sweep refuses a bad value when it plans instead of failing every run that has it.
+pub fn validate_wind_and_road(
+    wind: &WindSettings,
+    road: &RoadSettings,
+) -> Result<(), SimulateError> {
+    wind_config(wind, 0, 20.0, (vec![[0.0, 0.0, 10.0]], vec![10.0]))?;
+    if road.rough {
+        road_config(road, 0, 2.0, (0.0, 100.0))?;
+    }
+    Ok(())
 }
 
 /// The wind field of a wind configuration text, generated once per process while it is in use:
@@ -261,17 +338,6 @@ fn run_wind(
 ) -> Result<RunWind, SimulateError> {
     let mut clock = Instant::now();
     let w = &config.wind;
-    for (field, spacing) in [
-        ("wind.deck_spacing_m", w.deck_spacing_m),
-        ("wind.structure_spacing_m", w.structure_spacing_m),
-    ] {
-        if !(spacing.is_finite() && spacing > 0.0) {
-            return Err(config_error(
-                field,
-                format!("{spacing}: expected a positive spacing, m"),
-            ));
-        }
-    }
     let points = bridge.wind_points_with(
         &bridge.ground,
         WindResolution {
@@ -279,27 +345,12 @@ fn run_wind(
             structure_spacing_m: Some(w.structure_spacing_m),
         },
     );
-    let (positions, heights) = field_points(&points, &bridge.ground);
-    let raw = RawWindConfig {
-        seed: config.seed,
-        time: w.time.clone(),
-        mean_wind: RawMeanWind {
-            terrain: w.terrain.clone(),
-            orography: w.orography,
-            basic_speed_mps: Some(config.basic_wind_speed_mps),
-            reference: None,
-        },
-        turbulence: w.turbulence,
-        coherence: w.coherence.clone(),
-        points: RawPoints {
-            list: Some(positions),
-            heights_m: Some(heights),
-            ..RawPoints::default()
-        },
-    };
-    let text = toml::to_string(&raw).expect("plain data serialises");
-    let mut wind_config = WindConfig::from_source(&SourceFile::from_text("wind", text.clone()))
-        .map_err(|e| within("wind", e))?;
+    let (text, mut wind_config) = wind_config(
+        w,
+        config.seed,
+        config.basic_wind_speed_mps,
+        field_points(&points, &bridge.ground),
+    )?;
     let axis = w.mean_wind_axis();
     wind_config.spec.coherence.mean_wind_axis = axis;
     // The cache key: the field's configuration, with a skewed direction.
@@ -326,15 +377,6 @@ fn run_wind(
         .collect();
     let deck_line = LineInterpolator::new(deck_stations, "wind points on the deck")
         .map_err(|e| config_error("bridge.text", e.to_string_message()))?;
-    if !(w.air_density_kgpm3.is_finite() && w.air_density_kgpm3 > 0.0) {
-        return Err(config_error(
-            "wind.air_density_kgpm3",
-            format!(
-                "{}: expected a positive density, kg/m3",
-                w.air_density_kgpm3
-            ),
-        ));
-    }
     // The cosine rule: the bridge is loaded by the mean wind's component normal to the deck.
     let normal_speed_mps: Vec<f64> = match axis {
         None => field.mean_speed_mps.clone(),

@@ -508,6 +508,17 @@ impl<'p> SweepPlan<'p> {
             field: format!("simulation.{}", p.field),
             message: p.message,
         })?;
+        crate::simulate::prepare::validate_wind_and_road(&wind, &road).map_err(|e| match e {
+            crate::simulate::SimulateError::Config(crate::config::ConfigError::Field {
+                field,
+                message,
+                ..
+            }) => SettingsError::Invalid { field, message },
+            other => SettingsError::Invalid {
+                field: "[wind] or [road]".into(),
+                message: crate::error_text(&other),
+            },
+        })?;
         let toml = to_toml(&SettingsToml {
             wind: &wind,
             road: &road,
