@@ -65,13 +65,7 @@ fn sha256_file(path: &Path) -> (String, u64) {
 fn log_pin(path: &Path, run_id: &str) -> LogPin {
     let (sha256, bytes) = sha256_file(path);
     let log = LogReader::open(path).unwrap();
-    let run = log
-        .metadata()
-        .iter()
-        .find(|m| m.name == "wvbi.run")
-        .unwrap()
-        .entries
-        .clone();
+    let run = log.run_entries().unwrap().clone();
     let channels = log
         .channels()
         .iter()

@@ -78,13 +78,7 @@ fn expectation(log: &Path) -> serde_json::Value {
             }),
         );
     }
-    let run = reader
-        .metadata()
-        .iter()
-        .find(|m| m.name == "wvbi.run")
-        .unwrap()
-        .entries
-        .clone();
+    let run = reader.run_entries().unwrap().clone();
     json!({
         "run": run,
         "config": reader.resolved_config().unwrap().unwrap(),

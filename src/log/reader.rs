@@ -233,9 +233,9 @@ impl LogReader {
 
     /// Refuses a log of a schema version this wvbi does not read.
     fn check_version(self) -> Result<LogReader, LogError> {
-        let run = self.metadata.iter().find(|m| m.name == RUN_METADATA_NAME);
+        let run = self.run_entries();
         let recorded = run
-            .and_then(|m| m.entries.get("log_schema_version"))
+            .and_then(|m| m.get("log_schema_version"))
             .into_iter()
             .chain(
                 self.channels
@@ -245,9 +245,9 @@ impl LogReader {
         for text in recorded {
             if let Err(message) = check_log_schema_version(text) {
                 return Err(LogError::UnreadableVersion {
-                    path: self.path,
+                    path: self.path.clone(),
                     message,
-                    writer: run.and_then(|m| m.entries.get("program_version").cloned()),
+                    writer: run.and_then(|m| m.get("program_version").cloned()),
                 });
             }
         }
@@ -515,12 +515,17 @@ impl LogReader {
         &self.metadata
     }
 
-    /// The `wvbi.run` record, when the log has one.
-    pub fn run_record(&self) -> Option<Result<RunRecord, LogError>> {
+    /// The entries of the `wvbi.run` record as written (flat strings), when the log has one.
+    pub fn run_entries(&self) -> Option<&BTreeMap<String, String>> {
         self.metadata
             .iter()
             .find(|m| m.name == RUN_METADATA_NAME)
-            .map(|m| RunRecord::from_record(&m.entries))
+            .map(|m| &m.entries)
+    }
+
+    /// The `wvbi.run` record, when the log has one.
+    pub fn run_record(&self) -> Option<Result<RunRecord, LogError>> {
+        self.run_entries().map(RunRecord::from_record)
     }
 
     /// The attachments.
