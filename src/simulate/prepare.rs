@@ -112,12 +112,8 @@ impl RunModel {
                 ),
             ));
         }
-        if !(sim.gravity_mps2.is_finite() && sim.gravity_mps2 > 0.0) {
-            return Err(config_error(
-                "simulation.gravity_mps2",
-                format!("{}: expected a positive value", sim.gravity_mps2),
-            ));
-        }
+        sim.validate()
+            .map_err(|p| config_error(format!("simulation.{}", p.field), p.message))?;
         let bridge = Bridge::from_source(&config.bridge.source())?;
         let model = model::assemble(&bridge);
         let deck = DeckLine::new(&bridge).map_err(|m| config_error("bridge.text", m))?;

@@ -39,12 +39,12 @@ pub fn simulate(
     log_path: &Path,
     phases: &mut PhaseSeconds,
 ) -> Result<(RunSummary, UnsyncedLog), SimulateError> {
+    // The model validates the settings first (`SimulationSettings::validate`).
+    let run = RunModel::timed(config, phases)?;
     let sim = &config.simulation;
     let problem = |p: super::run_config::SettingsProblem| {
         config_error(format!("simulation.{}", p.field), p.message)
     };
-    sim.validate().map_err(problem)?;
-    let run = RunModel::timed(config, phases)?;
     let mut clock = std::time::Instant::now();
     let hht = sim.hht().map_err(problem)?;
     let params = HhtParams {

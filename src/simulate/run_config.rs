@@ -465,17 +465,13 @@ impl SimulationSettings {
             time_step_s: self.time_step_s,
         };
         crate::dynamics::HhtCoefficients::new(params).map_err(|e| SettingsProblem {
-            field: if self.hht_alpha_is_valid() {
-                "time_step_s"
-            } else {
-                "hht_alpha"
+            // The integrator names its parameter; `alpha` is `hht_alpha` here.
+            field: match &e {
+                crate::dynamics::DynamicsError::Parameter { name: "alpha", .. } => "hht_alpha",
+                _ => "time_step_s",
             },
             message: e.to_string(),
         })
-    }
-
-    fn hht_alpha_is_valid(&self) -> bool {
-        (-1.0 / 3.0..=0.0).contains(&self.hht_alpha)
     }
 
     /// The decimation factor from the integration rate (1 / `time_step_s`) to `log_rate_hz`:
