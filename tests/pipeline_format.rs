@@ -186,6 +186,56 @@ fn errors_name_file_line_field_and_value() {
 }
 
 #[test]
+fn mode_table_settings_are_checked_at_reading() {
+    let e = err(from_text(MINIMAL, &["analysis.modes.count=0"]));
+    assert!(
+        e.contains("analysis.modes.count") && e.contains("expected 1 to 100"),
+        "{e}"
+    );
+    let e = err(from_text(MINIMAL, &["analysis.modes.min_mac=1.5"]));
+    assert!(
+        e.contains("analysis.modes.min_mac") && e.contains("1.5"),
+        "{e}"
+    );
+    let e = err(from_text(MINIMAL, &["analysis.modes.targets=\"nope.csv\""]));
+    assert!(
+        e.contains("analysis.modes.targets") && e.contains("nope.csv"),
+        "{e}"
+    );
+    // A targets file that is no target list: its line named.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("t.csv"),
+        "mode,frequency_hz,kind\n1,0.9,sideways\n",
+    )
+    .unwrap();
+    let at = dir.path().join("t.csv");
+    let e = err(from_text(
+        MINIMAL,
+        &[&format!(
+            "analysis.modes.targets={:?}",
+            at.display().to_string()
+        )],
+    ));
+    assert!(e.contains("t.csv") && e.contains("sideways"), "{e}");
+    // A good one is the run folder's input, its path the copy's.
+    let p = from_text(
+        MINIMAL,
+        &["analysis.modes.targets=\"../data/bridges/wild_bridge_modes.csv\""],
+    )
+    .unwrap();
+    assert_eq!(
+        p.analysis.modes.targets.as_deref(),
+        Some("inputs/mode_targets.csv")
+    );
+    assert!(
+        p.inputs
+            .iter()
+            .any(|(path, text)| path == "inputs/mode_targets.csv" && text.contains("0.874"))
+    );
+}
+
+#[test]
 fn overrides_go_through_the_same_validation() {
     let p = from_text(
         MINIMAL,

@@ -66,8 +66,8 @@ fn code_and_documents_agree() {
 /// text, no `comfort_class_rank`, `critical_wind.seed` as text, no parameter block, and none of
 /// the safety criterion's columns, the lift-off columns, the probability tables, `paper_comparison` or the wind management plan's three tables.
 /// `identified_modes` and `stabilization` (`wvbi identify`), `inputs` (what a run folder's
-/// results stand on), `sensitivity` and `design_outputs` (a sampling design's measures) and `critical_search`
-/// (the root-searched critical winds) are new
+/// results stand on), `sensitivity` and `design_outputs` (a sampling design's measures), `critical_search`
+/// (the root-searched critical winds) and `modes` (each run's bridge modes) are new
 /// tables in version 2: no existing file's columns changed.
 #[test]
 fn golden_columns_of_schema_version_2() {
@@ -100,6 +100,10 @@ fn golden_columns_of_schema_version_2() {
         (
             "safety",
             "run_id:string axle:string ltr_max:double ltr_min:double time_of_max_s:double x_of_max_m:double? lift_off:bool lift_off_events:int64 first_lift_off_s:double? longest_lift_off_s:double? x_of_longest_lift_off_m:double? judged:bool criterion_ltr:double criterion_time_s:double criterion_x_m:double? criterion_lowpass_hz:double? criterion_min_duration_s:double criterion_zone:string criterion_zone_from_m:double? criterion_zone_to_m:double?",
+        ),
+        (
+            "modes",
+            "run_id:string mode:int64 frequency_hz:double kind:string mass_fraction_x:double mass_fraction_y:double mass_fraction_z:double mass_fraction_rx:double reference_mode:int64? mac:double? target_mode:int64? target_frequency_hz:double? target_relative_error:double?",
         ),
         (
             "critical_wind",

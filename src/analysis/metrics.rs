@@ -49,6 +49,38 @@ pub struct AnalysisOptions {
     /// The stated overturning criterion of the `safety` rows (default: the data file's, over
     /// the whole path).
     pub safety: super::SafetyCriterion,
+    /// The `modes` table of a sweep's runs.
+    pub modes: ModesOptions,
+}
+
+/// The `modes` table of a sweep's runs: computed by the pipeline from each run's bridge file
+/// (`crate::pipeline`), not from its log; here because the parts depend on it as on the rest.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModesOptions {
+    /// How many of the lowest modes.
+    pub count: usize,
+    /// A CSV of target modes (`model::calibrate::parse_targets`: frequency_hz, kind).
+    pub targets: Option<std::path::PathBuf>,
+    /// The least MAC at which a run's mode is the reference mode of that shape.
+    pub min_mac: f64,
+}
+
+/// The least MAC of a pairing by default: two shapes of one structure with a MAC of 0.8 or more
+/// are taken as the same mode in the usual practice of model updating (Allemang, "The modal
+/// assurance criterion: twenty years of use and abuse", 2003; recalled).
+pub const DEFAULT_MIN_PAIRING_MAC: f64 = 0.8;
+
+/// The modes a `modes` table lists by default.
+pub const DEFAULT_MODE_COUNT: usize = 10;
+
+impl Default for ModesOptions {
+    fn default() -> Self {
+        ModesOptions {
+            count: DEFAULT_MODE_COUNT,
+            targets: None,
+            min_mac: DEFAULT_MIN_PAIRING_MAC,
+        }
+    }
 }
 
 impl Default for AnalysisOptions {
@@ -63,6 +95,7 @@ impl Default for AnalysisOptions {
             limits_dir: None,
             max_rate_hz: None,
             safety: super::SafetyCriterion::default(),
+            modes: ModesOptions::default(),
         }
     }
 }

@@ -50,12 +50,12 @@ use std::path::{Path, PathBuf};
 
 use crate::log::{LogError, LogReader};
 use crate::table::{
-    self, ComfortRow, PeakEnvelopeRow, RunParameterRow, RunRow, SafetyRow, SpectrumRow, Table,
-    TableError, ThirdOctaveRow,
+    self, ComfortRow, ModeRow, PeakEnvelopeRow, RunParameterRow, RunRow, SafetyRow, SpectrumRow,
+    Table, TableError, ThirdOctaveRow,
 };
 
 pub use map::ChannelMap;
-pub use metrics::AnalysisOptions;
+pub use metrics::{AnalysisOptions, DEFAULT_MIN_PAIRING_MAC, DEFAULT_MODE_COUNT, ModesOptions};
 pub use safety::{SafetyCriterion, SafetySettings};
 
 /// The `status` of a `runs` row.
@@ -158,6 +158,8 @@ pub struct Tables {
     pub spectra: Vec<SpectrumRow>,
     /// `safety`.
     pub safety: Vec<SafetyRow>,
+    /// `modes` (a sweep's runs: from the run's bridge, not from the log; empty here).
+    pub modes: Vec<ModeRow>,
 }
 
 impl Tables {
@@ -170,6 +172,7 @@ impl Tables {
         self.peak_envelope.extend(other.peak_envelope);
         self.spectra.extend(other.spectra);
         self.safety.extend(other.safety);
+        self.modes.extend(other.modes);
     }
 
     /// Writes every table as `dir/<table>.parquet` (each atomically, unsynced: staging parts),

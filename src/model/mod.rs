@@ -103,6 +103,7 @@ pub mod geometry;
 pub mod input;
 pub mod loads;
 pub mod modal;
+pub mod pairing;
 pub mod parts;
 pub mod site;
 pub mod wind_points;

@@ -31,7 +31,7 @@
 use std::path::{Path, PathBuf};
 
 /// The tables the analyze stage writes per run, in the order of `analysis::Tables::write`.
-pub const RUN_TABLES: [&str; 7] = [
+pub const RUN_TABLES: [&str; 8] = [
     "runs",
     "run_parameters",
     "comfort",
@@ -39,6 +39,7 @@ pub const RUN_TABLES: [&str; 7] = [
     "peak_envelope",
     "spectra",
     "safety",
+    "modes",
 ];
 
 /// Paths of an output folder.
@@ -134,6 +135,8 @@ pub fn is_file(path: &Path) -> bool {
 
 /// Where a run folder keeps its copy of the limit curves (every curve the analysis uses).
 pub const INPUT_LIMITS_DIR: &str = "inputs/limits";
+/// The run folder's copy of the target modes (`analysis.modes.targets`).
+pub const INPUT_MODE_TARGETS: &str = "inputs/mode_targets.csv";
 
 /// The path a run folder keeps an input under: `inputs/<kind>/<file name>`.
 pub(crate) fn input_path(kind: &str, file: &str) -> String {

@@ -219,6 +219,11 @@ pub fn run_sweep(
             layout: &layout,
             files: &work.files,
             options: &work.options,
+            modes: &crate::pipeline::runs::modes::ModeTable::new(
+                &p.bridge.file,
+                &p.bridge.text,
+                &work.options.modes,
+            )?,
             analysis_sha256: &work.analysis_sha256,
             stages: o.stages,
             retry_failed: o.retry_failed,
@@ -300,6 +305,7 @@ impl Work {
         // The analysis reads the folder's copies of the limit curves (the plan's inputs).
         let options = analysis_options(
             &p.analysis,
+            &layout.dir,
             Some(&layout.dir.join(crate::pipeline::layout::INPUT_LIMITS_DIR)),
         );
         Ok(Work {

@@ -69,9 +69,10 @@ pub use read::{
 };
 pub use rows::{
     ComfortRow, CriticalSearchRow, CriticalWindRow, DesignOutputRow, FragilityRow,
-    IdentifiedModeRow, InputRow, OverturningProbabilityRow, PaperComparisonRow, PeakEnvelopeRow,
-    RunParameterRow, RunRow, SafetyRow, SensitivityRow, SpectrumRow, StabilizationRow,
-    ThirdOctaveRow, WindManagementPointRow, WindManagementRow, WindRestrictionRow,
+    IdentifiedModeRow, InputRow, ModeRow, OverturningProbabilityRow, PaperComparisonRow,
+    PeakEnvelopeRow, RunParameterRow, RunRow, SafetyRow, SensitivityRow, SpectrumRow,
+    StabilizationRow, ThirdOctaveRow, WindManagementPointRow, WindManagementRow,
+    WindRestrictionRow,
 };
 
 /// The table schema version: bumped when a column is added, removed, renamed or retyped.
@@ -718,6 +719,7 @@ pub fn all_tables() -> Vec<(&'static str, Vec<ColumnDef>)> {
         (PeakEnvelopeRow::NAME, PeakEnvelopeRow::columns()),
         (SpectrumRow::NAME, SpectrumRow::columns()),
         (SafetyRow::NAME, SafetyRow::columns()),
+        (ModeRow::NAME, ModeRow::columns()),
         (CriticalWindRow::NAME, CriticalWindRow::columns()),
         (
             OverturningProbabilityRow::NAME,

@@ -208,6 +208,39 @@ table! {
 }
 
 table! {
+    /// `modes`: the run's bridge's lowest modes, each paired by MAC with a mode of the
+    /// pipeline's bridge file as written, and through it with a target mode (paper Table 2).
+    ModeRow, "modes", parameters: true, {
+        /// The run id.
+        run_id: String,
+        /// The mode's number, from 1 by ascending frequency.
+        mode: i64,
+        /// Natural frequency, Hz.
+        frequency_hz: f64,
+        /// `lateral`, `vertical`, `torsional`, `longitudinal` or `mixed` (the deck's motion).
+        kind: String,
+        /// Effective modal mass fraction in x (along the bridge).
+        mass_fraction_x: f64,
+        /// Effective modal mass fraction in y (across).
+        mass_fraction_y: f64,
+        /// Effective modal mass fraction in z (vertical).
+        mass_fraction_z: f64,
+        /// Effective modal mass fraction about x.
+        mass_fraction_rx: f64,
+        /// The mode of the pipeline's bridge file (unswept) with this shape: the one-to-one pairing by descending MAC, null below the least MAC.
+        reference_mode: Option<i64>,
+        /// The MAC with `reference_mode`.
+        mac: Option<f64>,
+        /// The target mode (`analysis.modes.targets`) paired with `reference_mode` by kind and order; null when none.
+        target_mode: Option<i64>,
+        /// The target's frequency, Hz.
+        target_frequency_hz: Option<f64>,
+        /// (frequency_hz - target_frequency_hz) / target_frequency_hz.
+        target_relative_error: Option<f64>,
+    }
+}
+
+table! {
     /// `critical_wind`: the critical wind curve: for each vehicle speed, the lowest basic wind
     /// speed at which max abs(LTR) reaches the threshold, per seed and as statistics over seeds.
     CriticalWindRow, "critical_wind", parameters: true, {

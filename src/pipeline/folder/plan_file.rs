@@ -215,7 +215,7 @@ impl PlanFile {
     /// The analysis options of the plan in the folder `dir` (the limit curves are its copies).
     pub fn analysis_options(&self, dir: &Path) -> AnalysisOptions {
         let limits = self.limits_dir.as_deref().map(|l| dir.join(l));
-        analysis_options(&self.analysis, limits.as_deref())
+        analysis_options(&self.analysis, dir, limits.as_deref())
     }
 
     /// A short name for messages: `` `quick` (8 runs, plan sha256 0123456789ab) ``.
@@ -282,8 +282,13 @@ pub fn describe(pipeline: &str, runs: usize, sha256: &str) -> String {
     )
 }
 
-/// The analysis options of `[analysis]`.
-pub fn analysis_options(a: &AnalysisSettings, limits_dir: Option<&Path>) -> AnalysisOptions {
+/// The analysis options of `[analysis]` in the run folder `dir` (`analysis.modes.targets` is
+/// its copy, relative to it).
+pub fn analysis_options(
+    a: &AnalysisSettings,
+    dir: &Path,
+    limits_dir: Option<&Path>,
+) -> AnalysisOptions {
     AnalysisOptions {
         vertical_f0_hz: a.vertical_f0_hz,
         irwin_multipliers: a.irwin_multipliers.clone(),
@@ -294,21 +299,31 @@ pub fn analysis_options(a: &AnalysisSettings, limits_dir: Option<&Path>) -> Anal
         limits_dir: limits_dir.map(Path::to_path_buf),
         max_rate_hz: a.max_rate_hz,
         safety: a.safety.criterion(),
+        modes: crate::analysis::ModesOptions {
+            count: a.modes.count,
+            targets: a.modes.targets.as_ref().map(|t| dir.join(t)),
+            min_mac: a.modes.min_mac,
+        },
     }
 }
 
 /// The hash of what the per-run parts depend on besides the log: the analysis options (the
-/// limit curves by content, not by path: a folder moved elsewhere keeps its parts) and the
-/// program version.
+/// limit curves and the mode targets by content, not by path: a folder moved elsewhere keeps
+/// its parts) and the program version.
 pub fn analysis_sha256(o: &AnalysisOptions) -> String {
     let curves = crate::pipeline::spec::inputs::limit_curve_texts(o.limits_dir.as_deref())
         .map(|c| format!("{c:?}"))
         .unwrap_or_else(|e| e);
-    let o = AnalysisOptions {
+    let targets =
+        o.modes.targets.as_ref().map(|t| {
+            std::fs::read_to_string(t).unwrap_or_else(|e| format!("{}: {e}", t.display()))
+        });
+    let mut o = AnalysisOptions {
         limits_dir: None,
         ..o.clone()
     };
-    sha256_hex(format!("{o:?}\n{curves}\n{}", crate::PROGRAM_VERSION).as_bytes())
+    o.modes.targets = None;
+    sha256_hex(format!("{o:?}\n{curves}\n{targets:?}\n{}", crate::PROGRAM_VERSION).as_bytes())
 }
 
 /// A run's completion marker (`parts/_done/<run_id>.json`).

@@ -20,6 +20,7 @@ use crate::pipeline::files::write_unsynced;
 use crate::pipeline::folder::plan_file::Marker;
 use crate::pipeline::layout::Layout;
 use crate::pipeline::plan::{PlannedRun, SweepPlan};
+use crate::pipeline::runs::modes::ModeTable;
 use crate::pipeline::spec::settings::KeepLogs;
 use crate::progress::{PhaseSeconds, lap_s};
 use crate::progress::{Progress, Stage};
@@ -109,6 +110,8 @@ pub(crate) struct Context<'a> {
     pub(crate) layout: &'a Layout,
     pub(crate) files: &'a FileContext,
     pub(crate) options: &'a AnalysisOptions,
+    /// The `modes` table's reference and targets.
+    pub(crate) modes: &'a ModeTable,
     pub(crate) analysis_sha256: &'a str,
     pub(crate) stages: Stages,
     pub(crate) retry_failed: bool,
@@ -183,6 +186,7 @@ pub(crate) fn write_parts(
     table::write_part_to(&p("peak_envelope"), &t.peak_envelope, ctx)?;
     table::write_part_to(&p("spectra"), &t.spectra, ctx)?;
     table::write_part_to(&p("safety"), &t.safety, ctx)?;
+    table::write_part_to(&p("modes"), &t.modes, ctx)?;
     Ok(())
 }
 
@@ -245,8 +249,9 @@ pub(crate) fn process(index: usize, ctx: &Context<'_>) -> Result<RunResult, Pipe
             phases,
         });
     }
-    let (tables, log_bytes) = analyse_one(ctx, &run, &log, &config_sha256, sim, &mut phases)?;
+    let (mut tables, log_bytes) = analyse_one(ctx, &run, &log, &config_sha256, sim, &mut phases)?;
     let mut clock = Instant::now();
+    tables.modes = ctx.modes.rows(&run.run_id, &run.config.bridge.text);
     let row = tables.runs.first();
     let status = row.map_or(Status::Failed.as_str().to_string(), |r| r.status.clone());
     let error = row.and_then(|r| r.error.clone().or_else(|| r.notes.clone()));

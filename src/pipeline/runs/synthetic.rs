@@ -34,7 +34,11 @@ pub fn complete_runs(plan: &SweepPlan, dir: &Path, indices: &[usize]) -> Result<
     if !scan.unchanged {
         json.write(&layout.plan())?;
     }
-    let options = analysis_options(&p.analysis, Some(&layout.dir.join(INPUT_LIMITS_DIR)));
+    let options = analysis_options(
+        &p.analysis,
+        &layout.dir,
+        Some(&layout.dir.join(INPUT_LIMITS_DIR)),
+    );
     let analysis_sha = analysis_sha256(&options);
     let template = template_tables(plan, &layout, &options)?;
     let files = FileContext {
@@ -86,8 +90,15 @@ fn template_tables(
     ExampleLog::default()
         .write_run(&log, &meta, &run.config.to_toml())
         .map_err(PipelineError::Log)?;
-    let tables = analysis::analyze_log(&log, None, options);
+    let mut tables = analysis::analyze_log(&log, None, options);
     let _ = std::fs::remove_file(&log);
+    let p = plan.pipeline();
+    tables.modes = crate::pipeline::runs::modes::ModeTable::new(
+        &p.bridge.file,
+        &p.bridge.text,
+        &options.modes,
+    )?
+    .rows(&run.run_id, &run.config.bridge.text);
     Ok(tables)
 }
 
@@ -111,6 +122,6 @@ fn retagged(template: &Tables, plan: &SweepPlan, index: usize, config_sha256: &s
             }
         )*};
     }
-    retag!(comfort, third_octave, peak_envelope, spectra, safety);
+    retag!(comfort, third_octave, peak_envelope, spectra, safety, modes);
     t
 }

@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use crate::config::SourceFile;
 use crate::config::uncertainty::RawUncertainty;
 use crate::pipeline::error::PipelineError;
-use crate::pipeline::layout::{INPUT_LIMITS_DIR, input_path};
+use crate::pipeline::layout::{INPUT_LIMITS_DIR, INPUT_MODE_TARGETS, input_path};
 use crate::pipeline::spec::design::{Design, RawDesign};
 use crate::pipeline::spec::fields::{Fields, Override, field_error};
 use crate::pipeline::spec::file_values::InputFile;
@@ -216,8 +216,14 @@ impl Pipeline {
             Base::Embedded => PathBuf::from(d),
         });
         check_report(&raw.report, &f)?;
-        let inputs = folder_inputs(&bridge, &vehicles, limits_dir.as_deref(), &f)?;
+        let mut inputs = folder_inputs(&bridge, &vehicles, limits_dir.as_deref(), &f)?;
         raw.analysis.limits_dir = Some(INPUT_LIMITS_DIR.to_string());
+        if let Some(t) = &raw.analysis.modes.targets {
+            let targets = crate::pipeline::spec::inputs::mode_targets(&base, t)
+                .map_err(|m| f.at("analysis.modes.targets", m))?;
+            inputs.push((INPUT_MODE_TARGETS.to_string(), targets.text));
+            raw.analysis.modes.targets = Some(INPUT_MODE_TARGETS.to_string());
+        }
         let effective_toml = toml::to_string(&raw).expect("a pipeline serialises (plain data)");
         let mut analysis = raw.analysis;
         analysis.safety.zone = crate::pipeline::spec::safety::resolve(
@@ -632,6 +638,19 @@ fn check_analysis(a: &AnalysisSettings, f: &Fields<'_>) -> Result<(), PipelineEr
         ));
     }
     a.safety.check().map_err(|(field, m)| f.at(field, m))?;
+    let max = crate::pipeline::spec::settings::MAX_MODE_COUNT;
+    if !(1..=max).contains(&a.modes.count) {
+        return Err(f.at(
+            "analysis.modes.count",
+            format!("{}: expected 1 to {max} modes", a.modes.count),
+        ));
+    }
+    if !(a.modes.min_mac > 0.0 && a.modes.min_mac <= 1.0) {
+        return Err(f.at(
+            "analysis.modes.min_mac",
+            format!("{}: expected a MAC in (0, 1]", a.modes.min_mac),
+        ));
+    }
     Ok(())
 }
 

@@ -7,7 +7,7 @@ use crate::simulate::EmbeddedFile;
 
 /// Data files the binary carries, by the path a pipeline in `pipelines/` names them: the embedded
 /// default pipeline finds its bridge and vehicle without the repository.
-pub(crate) const EMBEDDED_DATA: [(&str, &str); 2] = [
+pub(crate) const EMBEDDED_DATA: [(&str, &str); 3] = [
     (
         "../data/bridges/wild_bridge.toml",
         include_str!("../../../data/bridges/wild_bridge.toml"),
@@ -15,6 +15,10 @@ pub(crate) const EMBEDDED_DATA: [(&str, &str); 2] = [
     (
         "../data/vehicles/high_sided_truck.toml",
         include_str!("../../../data/vehicles/high_sided_truck.toml"),
+    ),
+    (
+        "../data/bridges/wild_bridge_modes.csv",
+        include_str!("../../../data/bridges/wild_bridge_modes.csv"),
     ),
 ];
 
@@ -61,6 +65,14 @@ pub(crate) fn embed(base: &Base, file: &str) -> Result<EmbeddedFile, String> {
         file: file.to_string(),
         text,
     })
+}
+
+/// The target modes of `analysis.modes.targets`, read and checked (`frequency_hz`, `kind`).
+pub(crate) fn mode_targets(base: &Base, file: &str) -> Result<EmbeddedFile, String> {
+    let embedded = embed(base, file)?;
+    crate::model::calibrate::parse_targets(&shown_path(base, file), &embedded.text)
+        .map_err(|e| e.to_string())?;
+    Ok(embedded)
 }
 
 /// The text of every limit curve the analysis uses: a file of `dir` where it has one of that

@@ -64,6 +64,47 @@ pub struct AnalysisSettings {
     /// `[analysis.wind_management]`: the wind management plan (`crate::pipeline::spec::wind_management`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wind_management: Option<WindManagementSettings>,
+    /// `[analysis.modes]`: the `modes` table of every run.
+    #[serde(default)]
+    pub modes: ModesSettings,
+}
+
+/// `[analysis.modes]`: the `modes` table of every run (its bridge's lowest modes, paired by MAC
+/// with the modes of the pipeline's bridge file and through them with target modes).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ModesSettings {
+    /// How many of the lowest modes (1 to [`MAX_MODE_COUNT`]).
+    #[serde(default = "default_mode_count")]
+    pub count: usize,
+    /// A CSV of target modes (frequency_hz, kind; `wvbi calibrate --targets`), relative to the
+    /// pipeline file; in a run folder, its copy.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub targets: Option<String>,
+    /// The least MAC at which a run's mode is the bridge file's mode of that shape (0 to 1).
+    #[serde(default = "default_min_mac")]
+    pub min_mac: f64,
+}
+
+fn default_min_mac() -> f64 {
+    crate::analysis::DEFAULT_MIN_PAIRING_MAC
+}
+
+/// The most modes a `modes` table lists.
+pub const MAX_MODE_COUNT: usize = 100;
+
+fn default_mode_count() -> usize {
+    crate::analysis::DEFAULT_MODE_COUNT
+}
+
+impl Default for ModesSettings {
+    fn default() -> Self {
+        ModesSettings {
+            count: default_mode_count(),
+            targets: None,
+            min_mac: default_min_mac(),
+        }
+    }
 }
 
 fn one() -> f64 {
@@ -100,6 +141,7 @@ impl Default for AnalysisSettings {
             critical_quantile: default_quantile(),
             safety: SafetySettings::default(),
             wind_management: None,
+            modes: ModesSettings::default(),
         }
     }
 }

@@ -22,8 +22,8 @@ use crate::pipeline::tables::probability::probability_tables;
 use crate::pipeline::tables::wind_management::{PlanInput, write_tables};
 use crate::progress::{Progress, Stage};
 use crate::table::{
-    self, ComfortRow, CriticalWindRow, FileContext, PeakEnvelopeRow, RunParameterRow, RunRow,
-    SafetyRow, SpectrumRow, Table, ThirdOctaveRow,
+    self, ComfortRow, CriticalWindRow, FileContext, ModeRow, PeakEnvelopeRow, RunParameterRow,
+    RunRow, SafetyRow, SpectrumRow, Table, ThirdOctaveRow,
 };
 
 /// What aggregate did.
@@ -187,6 +187,7 @@ fn concat_run_tables(
     one!(PeakEnvelopeRow);
     one!(SpectrumRow);
     one!(SafetyRow);
+    one!(ModeRow);
     Ok(tables)
 }
 
