@@ -429,6 +429,7 @@ fn the_shipped_sensitivity_study_weighs_the_papers_assumptions() {
         "wind.coherence.u:scale",
         "bridge.damping.target_ratios[0][0]",
         "bridge.arch_bridge.pier_heights_m:scale",
+        "road.spectrum.g_d_n0_m3",
     ] {
         assert!(keys.contains(&wanted), "{wanted} not in {keys:?}");
     }
@@ -438,5 +439,8 @@ fn the_shipped_sensitivity_study_weighs_the_papers_assumptions() {
     assert_eq!(m.trajectories, 10);
     assert_eq!(plan(&p).unwrap().runs.len(), 10 * (keys.len() + 1));
     assert!(p.critical_search.is_some());
-    assert_eq!(d.spec.measures.len(), 4);
+    // The five measures, the first lateral frequency among them.
+    let names: Vec<&str> = d.spec.measures.iter().map(|m| m.name.as_str()).collect();
+    assert_eq!(names.len(), 5, "{names:?}");
+    assert!(names.contains(&"first_lateral_frequency"), "{names:?}");
 }

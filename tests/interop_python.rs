@@ -315,6 +315,31 @@ fn every_reader_reads_every_table_with_the_documented_types() {
         .map(wvbi::pipeline::tables::inputs::row)
         .collect();
     wvbi::table::write_table(&out, &inputs).unwrap();
+    // The modes of the Wild Bridge against paper Table 2 (targets paired and not: nulls).
+    let bridge = std::fs::read_to_string("data/bridges/wild_bridge.toml").unwrap();
+    let modes = wvbi::pipeline::runs::modes::ModeTable::new(
+        "wild_bridge.toml",
+        &bridge,
+        &wvbi::analysis::ModesOptions {
+            targets: Some("data/bridges/wild_bridge_modes.csv".into()),
+            ..Default::default()
+        },
+    )
+    .unwrap()
+    .rows(&tables.runs[0].run_id, &bridge);
+    assert!(
+        modes.iter().any(|m| m.target_mode.is_some())
+            && modes.iter().any(|m| m.target_mode.is_none())
+    );
+    let ctx = wvbi::table::FileContext {
+        parameters: wvbi::table::ParameterBlock::from_text_rows(
+            &tables.runs,
+            &tables.run_parameters,
+        )
+        .unwrap(),
+        ..wvbi::table::FileContext::none()
+    };
+    wvbi::table::write_table_with(&out, &modes, &ctx).unwrap();
     let docs = format!("{}/schemas/tables", env!("CARGO_MANIFEST_DIR"));
     // The example log states two parameters and its solver; the bad one none (nulls).
     let mut args: Vec<std::ffi::OsString> = vec![

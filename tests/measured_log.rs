@@ -602,6 +602,8 @@ fn cli_analyze_writes_every_table() {
             "paper_comparison",
             "identified_modes",
             "stabilization",
+            // A sweep's runs' bridge modes, from their bridge files (a log has none).
+            "modes",
         ]
         .contains(&name)
             || table::WIND_MANAGEMENT_TABLES.contains(&name)

@@ -214,6 +214,11 @@ fn with_bridge_declarations(declarations: &str) -> Result<Pipeline, PipelineErro
     );
     std::fs::write(dir.path().join("data/bridges/wild_bridge.toml"), text).unwrap();
     std::fs::copy(
+        "data/bridges/wild_bridge_modes.csv",
+        dir.path().join("data/bridges/wild_bridge_modes.csv"),
+    )
+    .unwrap();
+    std::fs::copy(
         "data/vehicles/high_sided_truck.toml",
         dir.path().join("data/vehicles/high_sided_truck.toml"),
     )

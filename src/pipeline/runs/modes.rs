@@ -20,7 +20,7 @@ use crate::pipeline::error::PipelineError;
 use crate::table::ModeRow;
 
 /// The modes of a sweep's bridges, against the reference and the targets.
-pub(crate) struct ModeTable {
+pub struct ModeTable {
     count: usize,
     min_mac: f64,
     reference: NodeTranslations,
@@ -33,7 +33,7 @@ pub(crate) struct ModeTable {
 impl ModeTable {
     /// The table for `options`, its reference the modes of `bridge_text` (the pipeline's
     /// bridge file, `bridge_file` in messages).
-    pub(crate) fn new(
+    pub fn new(
         bridge_file: &str,
         bridge_text: &str,
         options: &ModesOptions,
@@ -66,7 +66,7 @@ impl ModeTable {
 
     /// The rows of run `run_id` with the bridge `bridge_text`; none when its modes cannot be
     /// computed (the run itself fails then, and says why).
-    pub(crate) fn rows(&self, run_id: &str, bridge_text: &str) -> Vec<ModeRow> {
+    pub fn rows(&self, run_id: &str, bridge_text: &str) -> Vec<ModeRow> {
         let key = sha256_hex(bridge_text.as_bytes());
         let cached = self
             .computed
