@@ -181,3 +181,64 @@ fn bad_searches_name_their_field() {
         assert!(err.contains(field) && err.contains(says), "{search}: {err}");
     }
 }
+
+/// `only` (the library's `RunOptions::only`) narrows the search to the configurations it
+/// selects, its value on the basic wind speed left out (the search varies it); the others are
+/// searched when their runs are.
+#[test]
+fn only_narrows_the_search_to_its_configurations() {
+    use wvbi::pipeline::{self, NoProgress, Override, Pipeline, RunOptions, Stages};
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("only");
+    let sets: Vec<Override> = [
+        "sweep.basic_wind_speed_mps=[10.0]",
+        "sweep.vehicle_speed_kmh=[100.0, 120.0]",
+        "baseline.no_wind=false",
+        "critical_search={ low_mps = 5.0, high_mps = 30.0, tolerance_mps = 2.0 }",
+    ]
+    .iter()
+    .map(|s| Override::parse(s).unwrap())
+    .collect();
+    let p = Pipeline::read(Path::new("pipelines/quick.toml"), &sets).unwrap();
+    let plan = pipeline::plan(&p).unwrap();
+    let results = |out: &Path| -> Vec<String> {
+        let mut found: Vec<String> = std::fs::read_dir(out.join("search"))
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| n.ends_with(".json"))
+            .collect();
+        found.sort();
+        found
+    };
+    let template = |kmh: f64| -> String {
+        let r = plan
+            .runs
+            .iter()
+            .find(|r| r.config.vehicle_speed_kmh == kmh)
+            .unwrap();
+        format!("{}.json", r.run_id)
+    };
+    let options = RunOptions {
+        stages: Stages {
+            aggregate: false,
+            report: false,
+            ..Stages::ALL
+        },
+        only: vec![
+            ("vehicle_speed_kmh".into(), "120".into()),
+            ("basic_wind_speed_mps".into(), "10".into()),
+        ],
+        ..RunOptions::default()
+    };
+    pipeline::run_sweep(&p, &out, &options, &NoProgress).unwrap();
+    assert_eq!(results(&out), vec![template(120.0)]);
+    // The whole sweep searches the other configuration, and keeps the first.
+    pipeline::run_sweep(&p, &out, &RunOptions::default(), &NoProgress).unwrap();
+    let mut both = vec![template(100.0), template(120.0)];
+    both.sort();
+    assert_eq!(results(&out), both);
+    let rows: Vec<CriticalSearchRow> =
+        table::read_rows(&table::table_path(&out, "critical_search")).unwrap();
+    assert_eq!(rows.len(), 2);
+}

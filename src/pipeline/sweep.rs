@@ -234,12 +234,12 @@ pub fn run_sweep(
         let results = run_parallel(&work.groups, &ctx, o.jobs)?;
         summary.count_runs(&plan, &work.groups, &results);
         (summary.seconds).insert("simulate+analyze".into(), t.elapsed().as_secs_f64());
-        if o.stages.simulate && o.stages.analyze && o.only.is_empty() {
+        if o.stages.simulate && o.stages.analyze {
             let t = Instant::now();
             let searched = crate::pipeline::runs::search::run_searches(
                 &plan,
                 &layout,
-                o.shard,
+                (o.shard, &o.only),
                 o.jobs,
                 &work.options,
                 progress,

@@ -75,6 +75,20 @@ pub fn check_only(plan: &SweepPlan, only: &[(String, String)]) -> Result<(), Pip
     )))
 }
 
+/// Whether `only` selects run `index`, its `--only` on the axis `except` left out (the critical
+/// search varies the basic wind speed: an `--only` on it narrows the grid, not the search).
+pub fn selects_except(
+    plan: &SweepPlan,
+    only: &[(String, String)],
+    except: &str,
+    index: usize,
+) -> bool {
+    let kept: Vec<(String, String)> = only.iter().filter(|(k, _)| k != except).cloned().collect();
+    let accepted = accepted(plan, &kept);
+    let choice = plan.choice(index);
+    accepted.iter().all(|(a, ok)| ok[choice[*a]])
+}
+
 /// The plan indices of the runs of `shard` that `only` selects, in plan order.
 pub fn selected(plan: &SweepPlan, shard: Shard, only: &[(String, String)]) -> Vec<usize> {
     let accepted = accepted(plan, only);

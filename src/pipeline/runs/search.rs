@@ -139,12 +139,13 @@ pub fn root_search(s: &RawSearch, threshold: f64) -> RootSearch {
     }
 }
 
-/// Runs the searches of this shard's configurations (those without a result), in parallel on
-/// `jobs` threads; the number searched.
+/// Runs the searches of this shard's configurations that `only` selects (its `--only` on the
+/// basic wind speed left out) and that have no result, in parallel on `jobs` threads; the
+/// number searched.
 pub(crate) fn run_searches(
     plan: &SweepPlan,
     layout: &Layout,
-    shard: Shard,
+    (shard, only): (Shard, &[(String, String)]),
     jobs: usize,
     options: &AnalysisOptions,
     progress: &dyn Progress,
@@ -160,6 +161,7 @@ pub(crate) fn run_searches(
     let todo: Vec<usize> = (templates(plan).into_iter().enumerate())
         .filter(|(g, _)| shard.owns(*g))
         .map(|(_, index)| index)
+        .filter(|&index| crate::pipeline::plan::select::selects_except(plan, only, WIND_KEY, index))
         .filter(|&index| !has_result(layout, &plan.run_id(index), &key))
         .collect();
     for dir in ["points", "logs"] {
