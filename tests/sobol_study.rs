@@ -63,3 +63,57 @@ fn a_sobol_study_of_the_bridge_frequency_finds_the_pier_heights_alone() {
     assert!(within(1.0, piers.st_low, piers.st_high), "{piers:?}");
     assert!(within(0.0, mass.s1_low, mass.s1_high), "{mass:?}");
 }
+
+/// A design with root-searched critical winds, sharded over two jobs and aggregated, gives the
+/// same bytes as one run: the design's points and the searches are split between the shards,
+/// each done once.
+#[test]
+fn a_sharded_design_with_searches_gives_the_unsharded_tables() {
+    let dir = tempfile::tempdir().unwrap();
+    let sets = [
+        "sweep.basic_wind_speed_mps=[15.0]".to_string(),
+        "sweep.vehicle_speed_kmh=[120.0]".into(),
+        "baseline.no_wind=false".into(),
+        "simulation.contact=\"guided\"".into(),
+        "design.method=\"morris\"".into(),
+        "design.trajectories=2".into(),
+        format!("design.inputs=[\"{MASS}\", \"vehicle.aerodynamics.coefficients.roll:scale\"]"),
+        "design.measure=[{ name = \"critical\", measure = { table = \"critical_search\", column = \"critical_basic_wind_speed_mps\", where = { vehicle_speed_kmh = \"120\" }, reduce = \"max\" } }]".into(),
+        "critical_search={ low_mps = 5.0, high_mps = 30.0, tolerance_mps = 0.5 }".into(),
+    ];
+    let wvbi = |args: &[&str]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_wvbi"))
+            .args(args)
+            .args(sets.iter().flat_map(|s| ["--set", s.as_str()]))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let whole = dir.path().join("whole");
+    let sharded = dir.path().join("sharded");
+    let (w, s) = (whole.to_str().unwrap(), sharded.to_str().unwrap());
+    wvbi(&["run", "pipelines/quick.toml", "--out", w]);
+    let mut searched = 0;
+    for shard in ["0/2", "1/2"] {
+        let err = wvbi(&["run", "pipelines/quick.toml", "--out", s, "--shard", shard]);
+        searched += err.matches("critical search: run").count();
+    }
+    // 2 trajectories x 3 points: 6 configurations, each searched by one shard.
+    assert_eq!(searched, 6);
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_wvbi"))
+        .args(["aggregate", s])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for t in [
+        "critical_search",
+        "design_outputs",
+        "sensitivity",
+        "modes",
+        "safety",
+    ] {
+        let read = |d: &Path| std::fs::read(table::table_path(d, t)).unwrap();
+        assert!(read(&whole) == read(&sharded), "{t} differs");
+    }
+}
