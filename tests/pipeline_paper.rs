@@ -116,4 +116,19 @@ fn sensitivity_study_end_to_end() {
         })
         .unwrap();
     assert_eq!(roll.mu.unwrap(), -roll.mu_star.unwrap(), "{roll:?}");
+    // The bridge's frequency moves with its structure only: no aerodynamic, damping, wind,
+    // road or truck input changes it at all; shorter approach piers stiffen it.
+    for r in rows
+        .iter()
+        .filter(|r| r.measure == "first_lateral_frequency")
+    {
+        if r.input == "bridge.arch_bridge.pier_heights_m:scale" {
+            assert!(
+                r.mu.unwrap() < 0.0 && r.mu == r.mu_star.map(|m| -m),
+                "{r:?}"
+            );
+        } else {
+            assert_eq!(r.mu_star, Some(0.0), "{r:?}");
+        }
+    }
 }
