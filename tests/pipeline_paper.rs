@@ -54,6 +54,70 @@ fn paper_pipeline_end_to_end_and_read_with_duckdb() {
     );
     println!("{}", String::from_utf8_lossy(&py.stdout));
     assert!(dir.join("report/index.html").is_file());
+    critical_winds_by_search_are_the_grids(&dir, &pipeline, &solver);
+}
+
+/// The paper's critical wind curve by root search (issue 26 part 5) on the folder of the grid:
+/// the grid's runs are kept (`--replace` keeps the runs both plans have), the search adds its
+/// own; each vehicle speed's critical wind within the grid's step of the grid curve's, in at
+/// most 60 runs for the 7 speeds (the grid: 357).
+fn critical_winds_by_search_are_the_grids(dir: &std::path::Path, pipeline: &str, solver: &str) {
+    use wvbi::table::{self, CriticalSearchRow, CriticalWindRow};
+    let out = Command::new(env!("CARGO_BIN_EXE_wvbi"))
+        .args([
+            "run",
+            pipeline,
+            "--json",
+            "--jobs",
+            "2",
+            "--replace",
+            "--set",
+        ])
+        .arg(format!("simulation.solver={solver}"))
+        .args([
+            "--set",
+            "critical_search={ low_mps = 5.0, high_mps = 30.0 }",
+            "--out",
+        ])
+        .arg(dir)
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .env_remove("SLURM_ARRAY_TASK_COUNT")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(s["simulated"], 0, "the grid's runs are kept: {s}");
+    let search: Vec<CriticalSearchRow> =
+        table::read_rows(&table::table_path(dir, "critical_search")).unwrap();
+    let grid: Vec<CriticalWindRow> =
+        table::read_rows(&table::table_path(dir, "critical_wind")).unwrap();
+    assert_eq!(search.len(), 7);
+    let runs: i64 = search.iter().map(|r| r.n_runs).sum();
+    for r in &search {
+        let g = grid
+            .iter()
+            .find(|g| {
+                g.criterion == "stated"
+                    && g.statistic == "seed"
+                    && g.vehicle_speed_kmh == r.vehicle_speed_kmh
+            })
+            .unwrap();
+        let (found, on_grid) = (
+            r.critical_basic_wind_speed_mps.unwrap(),
+            g.critical_basic_wind_speed_mps.unwrap(),
+        );
+        println!(
+            "critical wind at {} km/h: search {found:.2} m/s in {} runs, grid {on_grid:.2} m/s",
+            r.vehicle_speed_kmh, r.n_runs
+        );
+        assert!((found - on_grid).abs() <= 0.5, "{r:?} against {g:?}");
+    }
+    println!("critical wind curve by search: {runs} runs (grid: 357)");
+    assert!(runs <= 60, "{runs} runs");
 }
 
 /// The shipped sensitivity study end to end (pipelines/sensitivity.toml: Morris r = 10 over
