@@ -349,6 +349,11 @@ fn the_shipped_claims_give_the_hand_values_on_a_synthetic_folder() {
             r.why
         );
     }
+    // No modes table (no bridge in this folder): Table 2 is not evaluable, not "not reproduced".
+    for r in rows.iter().filter(|r| r.claim_id.starts_with("table2_")) {
+        assert_eq!(r.status, "not_evaluable", "{}: {}", r.claim_id, r.why);
+        assert!(r.why.contains("table `modes` is absent"), "{}", r.why);
+    }
     // The table and its section.
     table::write_table(dir.path(), &rows).unwrap();
     let back: Vec<PaperComparisonRow> =
@@ -356,7 +361,7 @@ fn the_shipped_claims_give_the_hand_values_on_a_synthetic_folder() {
     assert_eq!(back, rows);
     let html = wvbi::report::comparison::html_section(&rows);
     assert!(
-        html.contains("5 reproduced, 2 not reproduced, 2 not evaluable"),
+        html.contains("5 reproduced, 2 not reproduced, 8 not evaluable"),
         "{html}"
     );
 }
@@ -390,6 +395,22 @@ source = "test"
 statement = "a location no row has"
 measure = { table = "comfort", column = "weighted_rms_mps2", where = { location = "roof" }, reduce = "max" }
 accept = { at_least = 0.0 }
+
+[[claim]]
+id = "no_rows_not_reproduced"
+source = "test"
+statement = "a location no row has, which the model should have"
+measure = { table = "comfort", column = "weighted_rms_mps2", where = { location = "roof" }, reduce = "max" }
+accept = { at_least = 0.0 }
+absent = "not_reproduced"
+
+[[claim]]
+id = "no_table_not_reproduced"
+source = "test"
+statement = "a table the folder does not have"
+measure = { table = "modes", column = "frequency_hz", where = { target_mode = "1" }, reduce = "min" }
+accept = { at_least = 0.0 }
+absent = "not_reproduced"
 
 [[claim]]
 id = "all_censored"
@@ -450,6 +471,26 @@ fn means_alternatives_nulls_and_what_is_not_evaluable() {
     assert!(
         r.why
             .contains("no row of `comfort` matches location = roof"),
+        "{}",
+        r.why
+    );
+    // The same with `absent = "not_reproduced"`: the rows are the model's answer; but a table
+    // the folder lacks still says nothing.
+    let r = by_id(&rows, "no_rows_not_reproduced");
+    assert_eq!(
+        (r.status.as_str(), r.reproduced),
+        ("not_reproduced", Some(false))
+    );
+    assert!(
+        r.why
+            .contains("no row of `comfort` matches location = roof"),
+        "{}",
+        r.why
+    );
+    let r = by_id(&rows, "no_table_not_reproduced");
+    assert_eq!(
+        (r.status.as_str(), r.reproduced),
+        ("not_evaluable", None),
         "{}",
         r.why
     );

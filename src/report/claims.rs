@@ -35,6 +35,21 @@ pub struct Claim {
     /// When present, the wvbi value is measure / reference.
     pub reference: Option<Measure>,
     pub accept: Accept,
+    /// What a measure that finds no row in a table the folder has means.
+    #[serde(default)]
+    pub absent: Absent,
+}
+
+/// What a claim whose measure finds no row (its table present) is.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Absent {
+    /// Not evaluable on this folder (the default: another sweep may have the rows).
+    #[default]
+    NotEvaluable,
+    /// Not reproduced: the rows are the model's answer (a target mode no computed mode pairs
+    /// with is a mode the model does not have).
+    NotReproduced,
 }
 
 /// The acceptance rule: exactly one field.

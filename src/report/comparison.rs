@@ -6,12 +6,13 @@
 //! A measure is `crate::table::measure`'s (the same syntax measures a sensitivity study). With
 //! a reference the wvbi value is measure / reference. A claim whose table, run parameter, swept
 //! value or rows are absent from the folder is `not_evaluable`, with the
-//! reason; nothing is ever adjusted to make a claim pass.
+//! reason (rows absent from a table the folder has: `not_reproduced` when the claim says
+//! `absent = "not_reproduced"`); nothing is ever adjusted to make a claim pass.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use super::claims::{Accept, Claim, ClaimsFile};
+use super::claims::{Absent, Accept, Claim, ClaimsFile};
 use crate::config::{ConfigError, SourceFile};
 use crate::table::measure::{MeasureReader, num};
 use crate::table::{self, PaperComparisonRow, TableError};
@@ -115,7 +116,16 @@ pub fn evaluate(dir: &Path, claims: &ClaimsFile) -> Result<Vec<PaperComparisonRo
         let m = match measure {
             Ok(m) => m,
             Err(why) => {
-                r.why = format!("not evaluable: {why}");
+                let present = table::table_path(dir, &claim.measure.table).is_file();
+                if present && claim.absent == Absent::NotReproduced {
+                    r.status = "not_reproduced".into();
+                    r.reproduced = Some(false);
+                    r.why = format!(
+                        "no value: {why} (the claim's `absent` counts that as not reproduced)"
+                    );
+                } else {
+                    r.why = format!("not evaluable: {why}");
+                }
                 out.push(r);
                 continue;
             }
