@@ -255,6 +255,56 @@ where
         in_contact: [bool; NC],
     ) -> Result<(), DynamicsError> {
         let n = self.bridge.dim();
+        let zero = vec![0.0; n];
+        self.start_vehicle(
+            vehicle_displacement,
+            geometry,
+            (&zero, &zero),
+            vehicle_force,
+            in_contact,
+        )?;
+        let mut fb = bridge_force.to_vec();
+        for (a, b) in fb.iter_mut().zip(&self.bridge_interaction) {
+            *a += b;
+        }
+        self.bridge_state = self.bridge.hht().initial_state(zero.clone(), zero, &fb)?;
+        Ok(())
+    }
+
+    /// Restarts the vehicle at `vehicle_displacement`, at rest, with the contacts `in_contact`
+    /// closed, keeping the bridge's state: the end of a spin-up. The caller keeps the vehicle
+    /// off the deck (`geometry` without bridge rows), so the bridge feels no change of force.
+    pub fn restart_vehicle(
+        &mut self,
+        vehicle_displacement: [f64; NV],
+        geometry: &ContactGeometry<NC>,
+        vehicle_force: &[f64; NV],
+        in_contact: [bool; NC],
+    ) -> Result<(), DynamicsError> {
+        let (u_b, v_b) = (
+            self.bridge_state.displacement.clone(),
+            self.bridge_state.velocity.clone(),
+        );
+        self.start_vehicle(
+            vehicle_displacement,
+            geometry,
+            (&u_b, &v_b),
+            vehicle_force,
+            in_contact,
+        )
+    }
+
+    /// The tyre forces, the interaction and the vehicle's state (at rest at
+    /// `vehicle_displacement`, its acceleration from the equations of motion) on a bridge in
+    /// the state `(u_b, v_b)`.
+    fn start_vehicle(
+        &mut self,
+        vehicle_displacement: [f64; NV],
+        geometry: &ContactGeometry<NC>,
+        (u_b, v_b): (&[f64], &[f64]),
+        vehicle_force: &[f64; NV],
+        in_contact: [bool; NC],
+    ) -> Result<(), DynamicsError> {
         let mut rows: [B::Row; NC] = std::array::from_fn(|_| B::Row::default());
         let mut slope_rows: [B::Row; NC] = std::array::from_fn(|_| B::Row::default());
         for i in 0..NC {
@@ -262,24 +312,18 @@ where
             self.bridge
                 .make_row(&geometry.slope_rows[i], &mut slope_rows[i]);
         }
-        let zero = vec![0.0; n];
         let f = self.tyre_forces_at(
             geometry,
             &rows,
             &slope_rows,
-            (&zero, &zero),
+            (u_b, v_b),
             (&vehicle_displacement, &[0.0; NV]),
         );
         let f: [f64; NC] = std::array::from_fn(|i| if in_contact[i] { f[i] } else { 0.0 });
         self.tyre_forces_n = f;
         self.in_contact = in_contact;
         self.set_interaction(&rows, &f);
-        let mut fb = bridge_force.to_vec();
-        for (a, b) in fb.iter_mut().zip(&self.bridge_interaction) {
-            *a += b;
-        }
         let fv: [f64; NV] = std::array::from_fn(|j| vehicle_force[j] + self.vehicle_interaction[j]);
-        self.bridge_state = self.bridge.hht().initial_state(zero.clone(), zero, &fb)?;
         self.vehicle_state =
             self.vehicle
                 .initial_state(vehicle_displacement.to_vec(), vec![0.0; NV], &fv)?;

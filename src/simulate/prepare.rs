@@ -94,11 +94,24 @@ impl RunModel {
     pub fn timed(config: &RunConfig, phases: &mut PhaseSeconds) -> Result<RunModel, SimulateError> {
         let mut clock = Instant::now();
         let sim = &config.simulation;
-        if !(config.vehicle_speed_kmh.is_finite() && config.vehicle_speed_kmh > 0.0) {
+        let parked = sim.duration_s.is_some();
+        if !(config.vehicle_speed_kmh.is_finite()
+            && (config.vehicle_speed_kmh > 0.0 || parked && config.vehicle_speed_kmh == 0.0))
+        {
             return Err(config_error(
                 "vehicle_speed_kmh",
                 format!(
-                    "{} km/h: expected a positive speed",
+                    "{} km/h: expected a positive speed (or 0, a parked vehicle, with simulation.duration_s)",
+                    config.vehicle_speed_kmh
+                ),
+            ));
+        }
+        if parked && config.vehicle_speed_kmh != 0.0 {
+            return Err(config_error(
+                "simulation.duration_s",
+                format!(
+                    "{} s with a vehicle at {} km/h: a duration is for a parked vehicle (vehicle_speed_kmh = 0); a crossing lasts until the vehicle leaves the road",
+                    sim.duration_s.unwrap_or_default(),
                     config.vehicle_speed_kmh
                 ),
             ));

@@ -401,26 +401,46 @@ fn integrate<B: BridgeBlock>(
     let dt = params.time_step_s;
     let v = run.vehicle_speed_mps;
     let (x_start, x_end) = path_m(run);
-    let steps = ((x_end - x_start).abs() / (v * dt)).ceil() as usize;
+    let steps = match config.simulation.duration_s {
+        // A parked vehicle (`RunModel` checked the speed is 0).
+        Some(d) => (d / dt).ceil() as usize,
+        None => ((x_end - x_start).abs() / (v * dt)).ceil() as usize,
+    };
     let mut coupled = coupled_system(run, block, config.simulation.contact, params)
         .map_err(|e| config_error("simulation", e.to_string()))?;
     let outputs = Outputs::new(config, run, &coupled.bridge);
     let mut rec = Records::new(&outputs, steps + 1);
     // Initial state: the vehicle in static equilibrium on the platform under gravity and the
-    // wind at t = 0, the bridge in its static wind equilibrium.
+    // wind at t = 0, the bridge in its static wind equilibrium; after a spin-up, the bridge as
+    // the wind left it and the vehicle in its equilibrium then.
     let mut geometry = ContactGeometry::default();
     contact_geometry(run, x_start, &mut geometry);
     let mut wind_weights = Vec::new();
-    let (f_v0, rel0) = vehicle_force(run, x_start, 0.0, &mut wind_weights);
-    let (x0, closed0) = initial_vehicle_state(config, run, &geometry, &f_v0)?;
+    // The spin-up in whole steps: the wind's time at the log's start.
+    let spin_up_steps = (config.simulation.spin_up_s / dt).round() as usize;
+    let spin_up_s = spin_up_steps as f64 * dt;
     let mut buffeting = Buffeting::new(run, &coupled.bridge);
     let mut f_b_now = vec![0.0; coupled.bridge.dim()];
     let mut f_b_next = f_b_now.clone();
-    buffeting.force_at(0.0, &coupled.bridge, &mut f_b_now);
+    if spin_up_steps > 0 {
+        spin_up(
+            run,
+            &mut coupled,
+            (&mut buffeting, &mut f_b_now, &mut f_b_next),
+            &geometry,
+            (spin_up_steps, dt),
+        )?;
+    }
+    let (f_v0, rel0) = vehicle_force(run, x_start, spin_up_s, &mut wind_weights);
+    let (x0, closed0) = initial_vehicle_state(config, run, &geometry, &f_v0)?;
     let mut f_v_now = f_v0;
-    coupled
-        .initialise_with_contacts(x0, &geometry, &f_b_now, &f_v_now, closed0)
-        .map_err(|e| config_error("simulation", e.to_string()))?;
+    if spin_up_steps > 0 {
+        coupled.restart_vehicle(x0, &geometry, &f_v_now, closed0)
+    } else {
+        buffeting.force_at(0.0, &coupled.bridge, &mut f_b_now);
+        coupled.initialise_with_contacts(x0, &geometry, &f_b_now, &f_v_now, closed0)
+    }
+    .map_err(|e| config_error("simulation", e.to_string()))?;
     outputs.record(&mut rec, &coupled, &run.truck_model, x_start, rel0);
     // The static tip-over angle: the centre of gravity over the leeward wheels.
     let truck_geometry = &run.truck.geometry;
@@ -430,8 +450,9 @@ fn integrate<B: BridgeBlock>(
         let t = step as f64 * dt;
         let x_cg = x_start + run.travel_sign * v * t;
         contact_geometry(run, x_cg, &mut geometry);
-        buffeting.force_at(t, &coupled.bridge, &mut f_b_next);
-        let (f_v_next, rel) = vehicle_force(run, x_cg, t, &mut wind_weights);
+        // The wind's time runs on from the spin-up.
+        buffeting.force_at(spin_up_s + t, &coupled.bridge, &mut f_b_next);
+        let (f_v_next, rel) = vehicle_force(run, x_cg, spin_up_s + t, &mut wind_weights);
         coupled
             .step(&geometry, (&f_b_now, &f_b_next), (&f_v_now, &f_v_next))
             .map_err(|e| SimulateError::Integration(e.to_string()))?;
@@ -451,6 +472,51 @@ fn integrate<B: BridgeBlock>(
     let mut clock = std::time::Instant::now();
     let sidewalk = outputs.sidewalk_at_log_rate(&rec, &coupled.bridge, decimator);
     Ok((rec, sidewalk, lap_s(&mut clock)))
+}
+
+/// The spin-up (`simulation.spin_up_s`, in whole steps): the bridge in the wind from rest in
+/// its mean-wind equilibrium for `steps`, the vehicle held at its start under gravity alone
+/// (off the deck: it exchanges no force with the bridge; its state is restarted afterwards).
+/// `f_b_now` ends as the buffeting force at the spin-up's end.
+fn spin_up<B: BridgeBlock>(
+    run: &RunModel,
+    coupled: &mut Coupled<B>,
+    (buffeting, f_b_now, f_b_next): (&mut Buffeting, &mut Vec<f64>, &mut Vec<f64>),
+    start: &ContactGeometry,
+    (steps, dt): (usize, f64),
+) -> Result<(), SimulateError> {
+    if start.rows.iter().any(|r| !r.is_empty()) {
+        return Err(config_error(
+            "simulation.spin_up_s",
+            format!(
+                "{} s: the vehicle starts on the deck (the bridge file's approach platform is shorter than the vehicle), and a spin-up needs it off the deck",
+                steps as f64 * dt
+            ),
+        ));
+    }
+    // Held: its contacts at their start, without a rate.
+    let mut held = start.clone();
+    held.offset_rate_mps.fill(0.0);
+    let gravity = run.truck_model.gravity;
+    let fail = |e: crate::dynamics::DynamicsError| config_error("simulation", e.to_string());
+    buffeting.force_at(0.0, &coupled.bridge, f_b_now);
+    coupled
+        .initialise_with_contacts(
+            run.truck_model.static_response(&gravity).displacement,
+            &held,
+            f_b_now,
+            &gravity,
+            [true; CONTACT_COUNT],
+        )
+        .map_err(fail)?;
+    for step in 1..=steps {
+        buffeting.force_at(step as f64 * dt, &coupled.bridge, f_b_next);
+        coupled
+            .step(&held, (f_b_now, f_b_next), (&gravity, &gravity))
+            .map_err(|e| SimulateError::Integration(e.to_string()))?;
+        std::mem::swap(f_b_now, f_b_next);
+    }
+    Ok(())
 }
 
 /// The vehicle's initial displacement and closed contacts: its static equilibrium on the

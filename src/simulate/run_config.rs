@@ -360,6 +360,21 @@ pub struct SimulationSettings {
     /// `crate::log::DEFAULT_LOG_EPOCH_UTC`, fixed so that logs stay byte-identical).
     #[serde(default)]
     pub log_epoch_utc: crate::log::LogEpoch,
+    /// The bridge in the turbulent wind for this long before the log starts, s, the vehicle
+    /// held at its start off the deck: the crossing then meets a developed buffeting response
+    /// (without it the bridge starts at rest in its mean-wind equilibrium when the crossing
+    /// starts; a lightly damped mode needs about 1 / (zeta omega) to build up: 15 s at 1 Hz and
+    /// 1 %). Left out of the canonical TOML at 0, so that runs keep their ids.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub spin_up_s: f64,
+    /// With `vehicle_speed_kmh = 0`: the vehicle parked at its start (off the deck) for this
+    /// long, s: a record of the bridge in the wind alone. Only with a parked vehicle.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub duration_s: Option<f64>,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 fn default_sidewalk_spacing_m() -> f64 {
@@ -409,6 +424,8 @@ impl Default for SimulationSettings {
             gravity_mps2: default_gravity(),
             sidewalk_spacing_m: default_sidewalk_spacing_m(),
             log_epoch_utc: crate::log::LogEpoch::default(),
+            spin_up_s: 0.0,
+            duration_s: None,
         }
     }
 }
@@ -453,6 +470,20 @@ impl SimulationSettings {
                     "{}: expected a positive acceleration, m/s2",
                     self.gravity_mps2
                 ),
+            });
+        }
+        if !(self.spin_up_s.is_finite() && self.spin_up_s >= 0.0) {
+            return Err(SettingsProblem {
+                field: "spin_up_s",
+                message: format!("{}: expected 0 or a positive duration, s", self.spin_up_s),
+            });
+        }
+        if let Some(d) = self.duration_s
+            && !(d.is_finite() && d > 0.0)
+        {
+            return Err(SettingsProblem {
+                field: "duration_s",
+                message: format!("{d}: expected a positive duration, s"),
             });
         }
         Ok(())

@@ -54,13 +54,31 @@ pub(super) fn parse(
                 for v in &values {
                     let x = number(v)
                         .ok_or_else(|| f.at_keys(&keys, format!("value {v}: expected a number")))?;
-                    let ok = if key == WIND_KEY { x >= 0.0 } else { x > 0.0 };
+                    // A vehicle at 0 km/h is parked for `simulation.duration_s`.
+                    let parked = simulation.contains_key("duration_s");
+                    let ok = if key == WIND_KEY {
+                        x >= 0.0
+                    } else {
+                        x > 0.0 || parked && x == 0.0
+                    };
                     if !x.is_finite() || !ok {
                         return Err(f.at_keys(
                             &keys,
                             format!(
                                 "value {x}: expected a finite speed {}",
-                                if key == WIND_KEY { ">= 0" } else { "> 0" }
+                                if key == WIND_KEY {
+                                    ">= 0"
+                                } else {
+                                    "> 0 (or 0, a parked vehicle, with simulation.duration_s)"
+                                }
+                            ),
+                        ));
+                    }
+                    if key == VEHICLE_KEY && parked && x != 0.0 {
+                        return Err(f.at_keys(
+                            &keys,
+                            format!(
+                                "value {x}: simulation.duration_s is for a parked vehicle: expected 0 km/h (a crossing lasts until the vehicle leaves the road)"
                             ),
                         ));
                     }
