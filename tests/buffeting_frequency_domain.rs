@@ -109,26 +109,22 @@ fn the_time_domain_deck_response_is_the_frequency_domain_solution() {
     let grid = &wind.field.grid;
     let points = wind.points.len();
     let mut force = vec![0.0; n];
-    let mut modal_force = vec![vec![0.0; grid.steps]; m];
-    for k in 0..grid.steps {
-        let u: Vec<f64> = (0..points)
-            .map(|p| wind.field.series(Component::U, p)[k])
-            .collect();
-        let w: Vec<f64> = (0..points)
-            .map(|p| wind.field.series(Component::W, p)[k])
-            .collect();
-        force.fill(0.0);
-        wind.aero.add_buffeting_force(&u, &w, &mut force);
-        for j in 0..m {
-            modal_force[j][k] = (0..n).map(|i| phi[(i, j)] * force[i]).sum();
-        }
-    }
+    let per_sample: Vec<DVector<f64>> = (0..grid.steps)
+        .map(|k| {
+            let at = |c: Component| -> Vec<f64> {
+                (0..points).map(|p| wind.field.series(c, p)[k]).collect()
+            };
+            force.fill(0.0);
+            wind.aero
+                .add_buffeting_force(&at(Component::U), &at(Component::W), &mut force);
+            phi.tr_mul(&DVector::from_column_slice(&force))
+        })
+        .collect();
     let mut planner = FftPlanner::<f64>::new();
     let fft = planner.plan_fft_forward(grid.steps);
-    let spectra: Vec<Vec<Complex<f64>>> = modal_force
-        .iter()
-        .map(|s| {
-            let mut buf: Vec<Complex<f64>> = s.iter().map(|x| c64(*x, 0.0)).collect();
+    let spectra: Vec<Vec<Complex<f64>>> = (0..m)
+        .map(|j| {
+            let mut buf: Vec<Complex<f64>> = per_sample.iter().map(|f| c64(f[j], 0.0)).collect();
             fft.process(&mut buf);
             buf
         })
@@ -164,9 +160,8 @@ fn the_time_domain_deck_response_is_the_frequency_domain_solution() {
             };
             diagonal - c64(k_ae[(r, c)], omega * c_ae[(r, c)])
         });
-        let rhs = DVector::from_fn(m, |j, _| {
-            spectra[j][l] * (interpolation / grid.steps as f64)
-        });
+        let scale = interpolation / grid.steps as f64;
+        let rhs = DVector::from_iterator(m, spectra.iter().map(|s| s[l] * scale));
         let q = z.lu().solve(&rhs).unwrap();
         let acc = q * c64(-omega * omega, 0.0);
         let at = |o: &DVector<f64>| -> Complex<f64> {
