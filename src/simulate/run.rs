@@ -5,7 +5,10 @@
 //! `simulation.direction`: along -x from the east end, turned 180 degrees about z). Every
 //! channel is recorded at the integration rate, decimated (Kaiser FIR, zero phase) to the log
 //! rate (the tyre forces and the position sampled instead: exact values at the logged instants),
-//! and written on the reserved channels. Accelerations are absolute (the bridge's ground is
+//! and written on the reserved channels. With `simulation.spin_up_s` the bridge is first
+//! integrated in the wind for that long, the vehicle held at its start off the deck and then
+//! restarted in its static equilibrium (`spin_up`); with `vehicle_speed_kmh = 0` the vehicle
+//! stays parked there for `simulation.duration_s`: the bridge in the wind alone. Accelerations are absolute (the bridge's ground is
 //! fixed, the vehicle's DOFs are inertial); signs: vertical +z up, lateral +y (leeward).
 
 use std::path::Path;
