@@ -61,6 +61,9 @@ struct Truck {
     lift: Vec<f64>,
     roll: Vec<f64>,
     yaw: Vec<f64>,
+    /// 1 with the weights' moments on the rolled body and axles, 0 without
+    /// (`simulation.vehicle_gravity_moment = false`).
+    gravity_moment: f64,
 }
 
 impl Truck {
@@ -106,6 +109,7 @@ impl Truck {
             lift: list("lift"),
             roll: list("roll"),
             yaw: list("yaw"),
+            gravity_moment: 1.0,
         }
     }
 
@@ -138,15 +142,15 @@ impl Truck {
         let kt = 2.0 * self.tyre_npm * self.b1_m.powi(2);
         // Unknowns: the body's roll Theta, the front and rear axle beams' rolls Phi_f, Phi_r.
         let m = Matrix3::new(
-            2.0 * ks - self.body_kg * g * self.h2_m,
+            2.0 * ks - self.gravity_moment * self.body_kg * g * self.h2_m,
             -ks,
             -ks,
             -ks,
-            kt + ks - front_weight * ra,
+            kt + ks - self.gravity_moment * front_weight * ra,
             0.0,
             -ks,
             0.0,
-            kt + ks - rear_weight * ra,
+            kt + ks - self.gravity_moment * rear_weight * ra,
         );
         let rhs = Vector3::new(roll - ra * side, ra * front_lateral, ra * rear_lateral);
         let x = m.lu().solve(&rhs).unwrap();
@@ -251,6 +255,55 @@ fn the_rolling_moments_elementary_effect_on_the_critical_wind_is_the_hand_balanc
         // A larger rolling moment lowers the critical wind.
         assert!(hand < 0.0 && measured < 0.0);
     }
+}
+
+/// The same balance without the weights' moments on the rolled truck
+/// (`simulation.vehicle_gravity_moment = false`, a model linear about the upright truck): the
+/// pipeline's critical wind on the approach road is the hand one with and without them, and
+/// the two differ by far more than the brackets.
+#[test]
+fn without_the_gravity_moment_the_critical_wind_is_the_balance_without_it() {
+    let mut truck = Truck::read(Path::new("data/vehicles/high_sided_truck.toml"));
+    let dir = tempfile::tempdir().unwrap();
+    let speed_mps = VEHICLE_SPEED_KMH / 3.6;
+    let mut found = Vec::new();
+    for (name, moment) in [("with", 1.0), ("without", 0.0)] {
+        let out = dir.path().join(name);
+        let sets = [
+            "sweep.basic_wind_speed_mps=[15.0]".to_string(),
+            format!("sweep.vehicle_speed_kmh=[{VEHICLE_SPEED_KMH:.1}]"),
+            "baseline.no_wind=false".into(),
+            "wind.turbulent=false".into(),
+            "road.rough=false".into(),
+            "simulation.contact=\"guided\"".into(),
+            format!("simulation.vehicle_gravity_moment={}", moment == 1.0),
+            "analysis.safety.axles=[\"vehicle\"]".into(),
+            "analysis.safety.lowpass_hz=\"none\"".into(),
+            "analysis.safety.zone={ from_m = -40.0, to_m = -10.0 }".into(),
+            "critical_search={ low_mps = 5.0, high_mps = 50.0, tolerance_mps = 0.01, max_runs = 30 }".into(),
+        ];
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_wvbi"))
+            .args(["run", "pipelines/quick.toml", "--out"])
+            .arg(&out)
+            .args(sets.iter().flat_map(|s| ["--set", s.as_str()]))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let rows: Vec<CriticalSearchRow> =
+            table::read_rows(&table::table_path(&out, "critical_search")).unwrap();
+        let r = &rows[0];
+        let width = r.upper_basic_wind_speed_mps.unwrap() - r.lower_basic_wind_speed_mps.unwrap();
+        truck.gravity_moment = moment;
+        let hand = truck.critical_wind_mps(speed_mps, 1.0) / exposure_at_minimum_height();
+        let ub = r.critical_basic_wind_speed_mps.unwrap();
+        assert!(
+            (ub - hand).abs() <= width,
+            "{name}: {ub} m/s, by hand {hand} m/s"
+        );
+        found.push(ub);
+    }
+    // The rolled truck's weight lowers its critical wind.
+    assert!(found[1] - found[0] > 0.5, "{found:?}");
 }
 
 /// EN 1991-1-4 4.3.2 and Table 4.1, terrain category II (the pipeline's): the roughness factor

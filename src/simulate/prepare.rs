@@ -154,8 +154,9 @@ impl RunModel {
                 )
             })?;
         let truck = Truck::from_source(&config.vehicle.source())?;
-        let truck_model = TruckModel::new(&truck, sim.gravity_mps2)
-            .map_err(|e| config_error("vehicle.text", e.to_string()))?;
+        let truck_model =
+            TruckModel::with_gravity_moment(&truck, sim.gravity_mps2, sim.vehicle_gravity_moment)
+                .map_err(|e| config_error("vehicle.text", e.to_string()))?;
         let vehicle_speed_mps = units::kmh_to_mps(config.vehicle_speed_kmh);
         phases.bridge_setup += lap_s(&mut clock);
         let road = road_profile(config, &bridge, &truck_model);

@@ -371,6 +371,15 @@ pub struct SimulationSettings {
     /// long, s: a record of the bridge in the wind alone. Only with a parked vehicle.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub duration_s: Option<f64>,
+    /// The gravity moment of the rolled vehicle (its geometric stiffness, `vehicle::matrices`):
+    /// `false` drops it, a model linear about the upright vehicle. Left out of the canonical TOML
+    /// at its default (`true`), so that runs keep their ids.
+    #[serde(default = "yes", skip_serializing_if = "is_true")]
+    pub vehicle_gravity_moment: bool,
+}
+
+fn is_true(x: &bool) -> bool {
+    *x
 }
 
 fn is_zero(x: &f64) -> bool {
@@ -426,6 +435,7 @@ impl Default for SimulationSettings {
             log_epoch_utc: crate::log::LogEpoch::default(),
             spin_up_s: 0.0,
             duration_s: None,
+            vehicle_gravity_moment: true,
         }
     }
 }

@@ -213,6 +213,17 @@ impl TruckModel {
     /// [`crate::units::STANDARD_GRAVITY_MPS2`]). A truck whose springs cannot carry the gravity
     /// moment of its rolled body and axles (K not positive definite) is an error.
     pub fn new(truck: &Truck, gravity_mps2: f64) -> Result<TruckModel, UnstableTruck> {
+        TruckModel::with_gravity_moment(truck, gravity_mps2, true)
+    }
+
+    /// [`TruckModel::new`], with the gravity moment of the rolled truck (the geometric
+    /// stiffness of the module doc) or without it (`gravity_moment = false`: a linear model
+    /// about the upright truck, as a model without the P-delta term has it).
+    pub fn with_gravity_moment(
+        truck: &Truck,
+        gravity_mps2: f64,
+        gravity_moment: bool,
+    ) -> Result<TruckModel, UnstableTruck> {
         let g = &truck.geometry;
         let (b1, b2, h2, ra) = (
             g.half_track_m,
@@ -282,7 +293,11 @@ impl TruckModel {
         };
         let elastic_stiffness = assemble(|s| s.stiffness_npm);
         let damping = assemble(|s| s.damping_nspm);
-        let geometric = gravity_geometric_stiffness(truck, gravity_mps2);
+        let geometric = if gravity_moment {
+            gravity_geometric_stiffness(truck, gravity_mps2)
+        } else {
+            [[0.0; DOF_COUNT]; DOF_COUNT]
+        };
         let stiffness = Mat::from_fn(DOF_COUNT, DOF_COUNT, |r, c| {
             elastic_stiffness[(r, c)] + geometric[r][c]
         });
