@@ -54,6 +54,14 @@ fn paper_pipeline_end_to_end_and_read_with_duckdb() {
     );
     println!("{}", String::from_utf8_lossy(&py.stdout));
     assert!(dir.join("report/index.html").is_file());
+    // Fig. 15a is drawn from a run that exists: its [report] ltr_run (25 m/s, 100 km/h)
+    // overturned, so the windiest ok crossing at 100 km/h, said in the caption.
+    let notes = s["notes"].to_string();
+    assert!(!notes.contains("fig15a_ltr_along_deck: no data"), "{notes}");
+    assert!(
+        notes.contains("fig15a: no ok run at U_b = 25 m/s, V = 100 km/h"),
+        "{notes}"
+    );
     critical_winds_by_search_are_the_grids(&dir, &pipeline, &solver);
 }
 

@@ -29,19 +29,20 @@ pub mod chart;
 pub mod claims;
 pub mod comparison;
 mod safety;
+mod seat;
 mod sensitivity;
+mod slice;
 mod wind_management;
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
 use crate::progress::{Progress, Stage};
-use crate::table::{
-    self, ComfortRow, PeakEnvelopeRow, RunParameterRow, RunRow, SpectrumRow, ThirdOctaveRow,
-};
-use chart::{Chart, Series};
+use crate::table::{self, PeakEnvelopeRow, SpectrumRow, ThirdOctaveRow};
+use chart::Chart;
+use slice::{Figure, SliceRun, axis_title, line, load_slice, reference, wind_label};
 
 /// Why the report could not be drawn.
 #[derive(Debug, thiserror::Error)]
@@ -150,158 +151,6 @@ pub struct ReportSummary {
     pub notes: Vec<String>,
 }
 
-const WIND: &str = "basic_wind_speed_mps";
-const VEHICLE: &str = "vehicle_speed_kmh";
-
-/// One ok run of the slice.
-#[derive(Clone, Debug)]
-struct SliceRun {
-    run_id: String,
-    wind_mps: f64,
-    vehicle_kmh: f64,
-}
-
-struct Slice {
-    runs: Vec<SliceRun>,
-    winds: Vec<f64>,
-    vehicles: Vec<f64>,
-    vehicle: f64,
-    drawn_winds: Vec<f64>,
-}
-
-fn nearest(values: &[f64], x: f64) -> Option<f64> {
-    values
-        .iter()
-        .copied()
-        .min_by(|a, b| (a - x).abs().total_cmp(&(b - x).abs()))
-}
-
-fn wind_label(u: f64) -> String {
-    if u == 0.0 {
-        "no wind".into()
-    } else {
-        format!("U_b = {u} m/s")
-    }
-}
-
-impl Slice {
-    fn run(&self, wind: f64, vehicle: f64) -> Option<&SliceRun> {
-        self.runs
-            .iter()
-            .find(|r| r.wind_mps == wind && r.vehicle_kmh == vehicle)
-    }
-}
-
-fn load_slice(
-    dir: &Path,
-    axes: &[(String, Vec<String>)],
-    s: &ReportSettings,
-) -> Result<Slice, ReportError> {
-    let tables = dir.join("tables");
-    let runs: Vec<RunRow> = table::read_rows(&tables.join("runs.parquet"))?;
-    let ok: BTreeSet<&str> = runs
-        .iter()
-        .filter(|r| r.status == "ok")
-        .map(|r| r.run_id.as_str())
-        .collect();
-    let params: Vec<RunParameterRow> = table::read_rows(&tables.join("run_parameters.parquet"))?;
-    let mut by_run: BTreeMap<&str, BTreeMap<&str, &str>> = BTreeMap::new();
-    for p in &params {
-        by_run
-            .entry(p.run_id.as_str())
-            .or_default()
-            // The simulator writes strings as TOML (`"A"`), the plan as text (`A`).
-            .insert(p.parameter.as_str(), p.value.trim_matches('"'));
-    }
-    // The first value of every other axis.
-    let fixed: Vec<(&str, &str)> = axes
-        .iter()
-        .filter(|(k, v)| k != WIND && k != VEHICLE && !v.is_empty())
-        .map(|(k, v)| (k.as_str(), v[0].as_str()))
-        .collect();
-    let mut slice = Vec::new();
-    for (id, p) in &by_run {
-        if !ok.contains(id) || !fixed.iter().all(|(k, v)| p.get(k) == Some(v)) {
-            continue;
-        }
-        let num = |k: &str| p.get(k).and_then(|v| v.parse::<f64>().ok());
-        if let (Some(u), Some(v)) = (num(WIND), num(VEHICLE)) {
-            slice.push(SliceRun {
-                run_id: id.to_string(),
-                wind_mps: u,
-                vehicle_kmh: v,
-            });
-        }
-    }
-    let mut winds: Vec<f64> = slice.iter().map(|r| r.wind_mps).collect();
-    winds.sort_by(f64::total_cmp);
-    winds.dedup();
-    let mut vehicles: Vec<f64> = slice.iter().map(|r| r.vehicle_kmh).collect();
-    vehicles.sort_by(f64::total_cmp);
-    vehicles.dedup();
-    let vehicle = nearest(&vehicles, s.vehicle_speed_kmh).unwrap_or(s.vehicle_speed_kmh);
-    let windy: Vec<f64> = winds.iter().copied().filter(|u| *u > 0.0).collect();
-    let mut drawn: Vec<f64> = if s.basic_wind_speeds_mps.is_empty() {
-        let n = windy.len();
-        let k = n.min(5);
-        (0..k)
-            .map(|i| windy[if k == 1 { n - 1 } else { i * (n - 1) / (k - 1) }])
-            .collect()
-    } else {
-        s.basic_wind_speeds_mps
-            .iter()
-            .filter_map(|u| nearest(&windy, *u))
-            .collect()
-    };
-    if winds.first() == Some(&0.0) {
-        drawn.insert(0, 0.0);
-    }
-    drawn.sort_by(f64::total_cmp);
-    drawn.dedup();
-    Ok(Slice {
-        runs: slice,
-        winds,
-        vehicles,
-        vehicle,
-        drawn_winds: drawn,
-    })
-}
-
-struct Figure {
-    stem: String,
-    caption: String,
-    chart: Chart,
-}
-
-fn line(name: String, mut points: Vec<(f64, f64)>, sort: bool) -> Series {
-    if sort {
-        points.sort_by(|a, b| a.0.total_cmp(&b.0));
-    }
-    Series {
-        name,
-        points,
-        reference: false,
-        markers: false,
-    }
-}
-
-fn reference(name: String, points: Vec<(f64, f64)>) -> Series {
-    Series {
-        name,
-        points,
-        reference: true,
-        markers: false,
-    }
-}
-
-fn axis_title(axis: &str) -> &'static str {
-    if axis == "vertical" {
-        "vertical"
-    } else {
-        "lateral"
-    }
-}
-
 /// Draws the report of a sweep folder.
 pub fn report(
     dir: &Path,
@@ -383,53 +232,6 @@ pub fn report(
                 || (r.location == "seat" && all_ids.contains_key(r.run_id.as_str()))
         },
     )?;
-    let third_octave_chart = |location: &str, axis: &str, vehicle: f64, title: String| {
-        let ids: BTreeMap<&str, f64> = slice
-            .drawn_winds
-            .iter()
-            .filter_map(|u| slice.run(*u, vehicle).map(|r| (r.run_id.as_str(), *u)))
-            .collect();
-        let rows: Vec<&ThirdOctaveRow> = third
-            .iter()
-            .filter(|r| {
-                r.location == location && r.axis == axis && ids.contains_key(r.run_id.as_str())
-            })
-            .collect();
-        let first_curve = rows.iter().map(|r| r.limit_curve.clone()).next().flatten();
-        let mut series = Vec::new();
-        for u in &slice.drawn_winds {
-            let pts: Vec<(f64, f64)> = rows
-                .iter()
-                .filter(|r| ids.get(r.run_id.as_str()) == Some(u) && r.limit_curve == first_curve)
-                .map(|r| (r.band_center_hz, r.rms_mps2))
-                .collect();
-            let mut l = line(wind_label(*u), pts, true);
-            l.markers = true;
-            series.push(l);
-        }
-        let curves: BTreeSet<&str> = rows
-            .iter()
-            .filter_map(|r| r.limit_curve.as_deref())
-            .collect();
-        for c in curves {
-            let mut pts: Vec<(f64, f64)> = rows
-                .iter()
-                .filter(|r| r.limit_curve.as_deref() == Some(c))
-                .filter_map(|r| r.limit_mps2.map(|l| (r.band_center_hz, l)))
-                .collect();
-            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-            pts.dedup_by(|a, b| a.0 == b.0);
-            series.push(reference(c.to_string(), pts));
-        }
-        Chart {
-            title,
-            x_label: "one-third-octave band centre frequency (Hz)".into(),
-            y_label: format!("band rms {axis} acceleration (m/s2)"),
-            x_log: true,
-            y_log: true,
-            series,
-        }
-    };
     for (fig, axis) in [("fig09b", "vertical"), ("fig10b", "lateral")] {
         figures.push(Figure {
             stem: format!("{fig}_third_octave_{axis}_{cp}"),
@@ -438,10 +240,10 @@ pub fn report(
                 axis_title(axis),
                 if axis == "vertical" { "9b" } else { "10b" }
             ),
-            chart: third_octave_chart(
-                cp,
-                axis,
-                slice.vehicle,
+            chart: slice::third_octave_chart(
+                &third,
+                &slice,
+                (cp, axis, slice.vehicle),
                 format!("Third-octave rms, {axis}, at {cp}, {v_label}"),
             ),
         });
@@ -455,32 +257,6 @@ pub fn report(
                 && (r.location == cp || r.location == "seat")
                 && ids_at_v.contains_key(&r.run_id)
         })?;
-    let spectrum_chart = |location: &str, axis: &str, title: String| {
-        let series = slice
-            .drawn_winds
-            .iter()
-            .map(|u| {
-                let pts = spectra
-                    .iter()
-                    .filter(|r| {
-                        r.location == location
-                            && r.axis == axis
-                            && ids_at_v.get(&r.run_id) == Some(u)
-                    })
-                    .filter_map(|r| r.amplitude_mps2.map(|a| (r.frequency_hz, a)))
-                    .collect();
-                line(wind_label(*u), pts, true)
-            })
-            .collect();
-        Chart {
-            title,
-            x_label: "frequency (Hz)".into(),
-            y_label: format!("amplitude of the {axis} acceleration (m/s2)"),
-            x_log: false,
-            y_log: false,
-            series,
-        }
-    };
     for (fig, axis) in [("fig11a", "vertical"), ("fig11b", "lateral")] {
         figures.push(Figure {
             stem: format!("{fig}_spectrum_{axis}_{cp}"),
@@ -489,173 +265,23 @@ pub fn report(
                 axis_title(axis),
                 &fig[3..]
             ),
-            chart: spectrum_chart(cp, axis, format!("Deck acceleration spectrum, {axis}, at {cp}, {v_label}")),
-        });
-    }
-    progress.advance(Stage::Report, 2);
-
-    // Seat: peak and weighted rms against vehicle speed (figs. 12a-b, 13a-b), third-octave at
-    // the seat third-octave speeds (12c-d, 13c-d: the paper's 60 and 120 km/h).
-    let comfort: Vec<ComfortRow> =
-        table::read_rows_where(&tables.join("comfort.parquet"), |r: &ComfortRow| {
-            r.location == "seat" && all_ids.contains_key(r.run_id.as_str())
-        })?;
-    let mut seat_speeds: Vec<f64> = Vec::new();
-    for v in &s.seat_third_octave_speeds_kmh {
-        if let Some(n) = nearest(&slice.vehicles, *v)
-            && !seat_speeds.contains(&n)
-        {
-            seat_speeds.push(n);
-        }
-    }
-    for (fig, axis) in [("fig12", "vertical"), ("fig13", "lateral")] {
-        for (sub, what) in [("a", "peak"), ("b", "weighted_rms")] {
-            let series = slice
-                .drawn_winds
-                .iter()
-                .map(|u| {
-                    let pts = comfort
-                        .iter()
-                        .filter(|r| r.axis == axis)
-                        .filter_map(|r| {
-                            let run = all_ids.get(r.run_id.as_str())?;
-                            (run.wind_mps == *u).then(|| {
-                                let y = if what == "peak" {
-                                    r.unweighted_peak_mps2
-                                } else {
-                                    r.weighted_rms_mps2
-                                };
-                                (run.vehicle_kmh, y)
-                            })
-                        })
-                        .collect();
-                    let mut l = line(wind_label(*u), pts, true);
-                    l.markers = true;
-                    l
-                })
-                .collect();
-            let weighting = if axis == "vertical" { "Wk" } else { "Wd" };
-            let (title, y_label) = if what == "peak" {
-                (
-                    format!("Peak {axis} acceleration at the driver's seat"),
-                    format!("peak {axis} seat acceleration (m/s2)"),
-                )
-            } else {
-                (
-                    format!("{weighting}-weighted rms {axis} acceleration at the driver's seat"),
-                    format!(
-                        "weighted rms a_w{} (m/s2)",
-                        if axis == "vertical" { "k" } else { "d" }
-                    ),
-                )
-            };
-            figures.push(Figure {
-                stem: format!("{fig}{sub}_seat_{what}_{axis}"),
-                caption: format!(
-                    "{title} against the vehicle speed, per basic wind speed (paper fig. {}{sub}).",
-                    &fig[3..]
-                ),
-                chart: Chart {
-                    title,
-                    x_label: "vehicle speed (km/h)".into(),
-                    y_label,
-                    x_log: false,
-                    y_log: false,
-                    series,
-                },
-            });
-        }
-        for (sub, vehicle) in ["c", "d", "e", "f"]
-            .into_iter()
-            .zip(seat_speeds.iter().copied())
-        {
-            figures.push(Figure {
-                stem: format!("{fig}{sub}_seat_third_octave_{axis}_{vehicle}kmh"),
-                caption: format!(
-                    "One-third-octave rms of the {axis} seat acceleration at V = {vehicle} km/h against the ISO 2631 fatigue-decreased proficiency curve (paper fig. {}{sub}).",
-                    &fig[3..]
-                ),
-                chart: third_octave_chart(
-                    "seat",
-                    axis,
-                    vehicle,
-                    format!("Seat third-octave rms, {axis}, V = {vehicle} km/h"),
-                ),
-            });
-        }
-    }
-    progress.advance(Stage::Report, 8);
-    for (fig, axis) in [("fig14a", "vertical"), ("fig14b", "lateral")] {
-        figures.push(Figure {
-            stem: format!("{fig}_seat_spectrum_{axis}"),
-            caption: format!(
-                "Amplitude spectrum of the {axis} acceleration at the driver's seat, {v_label} (paper fig. {}).",
-                &fig[3..]
+            chart: slice::spectrum_chart(
+                &spectra,
+                &slice,
+                &ids_at_v,
+                (cp, axis),
+                format!("Deck acceleration spectrum, {axis}, at {cp}, {v_label}"),
             ),
-            chart: spectrum_chart("seat", axis, format!("Seat acceleration spectrum, {axis}, {v_label}")),
         });
     }
     progress.advance(Stage::Report, 2);
 
-    // Fig. 15a: LTR along the deck, from the chosen run's log.
-    let (ltr_u, ltr_v) = match &s.ltr_run {
-        Some(r) => (
-            nearest(&slice.winds, r.basic_wind_speed_mps).unwrap_or(r.basic_wind_speed_mps),
-            nearest(&slice.vehicles, r.vehicle_speed_kmh).unwrap_or(r.vehicle_speed_kmh),
-        ),
-        // The windiest crossing with a log (a truck that overturned left none).
-        None => {
-            let logged = slice
-                .winds
-                .iter()
-                .rev()
-                .find(|w| slice.run(**w, slice.vehicle).is_some());
-            let windiest = slice.winds.last();
-            (logged.or(windiest).copied().unwrap_or(0.0), slice.vehicle)
-        }
-    };
-    let ltr_series = match slice.run(ltr_u, ltr_v) {
-        Some(run) => match ltr_along_deck(&dir.join("logs").join(format!("{}.mcap", run.run_id))) {
-            Ok(mut s) => {
-                // The verge of overturning (paper fig. 15a): all the load on the leeward wheels.
-                let xs = s.iter().flat_map(|l| l.points.iter().map(|p| p.0));
-                let (x0, x1) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-                    (a.min(x), b.max(x))
-                });
-                if x0 < x1 {
-                    s.push(reference(
-                        "LTR = 1 (overturning)".into(),
-                        vec![(x0, 1.0), (x1, 1.0)],
-                    ));
-                }
-                s
-            }
-            Err(m) => {
-                notes.push(format!("fig15a: {m}"));
-                Vec::new()
-            }
-        },
-        None => {
-            notes.push(format!(
-                "fig15a: no ok run at U_b = {ltr_u} m/s, V = {ltr_v} km/h"
-            ));
-            Vec::new()
-        }
-    };
-    figures.push(Figure {
-        stem: "fig15a_ltr_along_deck".into(),
-        caption: format!(
-            "Load transfer ratio of each axle against the vehicle position, U_b = {ltr_u} m/s, V = {ltr_v} km/h (paper fig. 15a)."
-        ),
-        chart: Chart {
-            title: format!("LTR along the deck, U_b = {ltr_u} m/s, V = {ltr_v} km/h"),
-            x_label: "vehicle position x (m)".into(),
-            y_label: "LTR (-)".into(),
-            x_log: false,
-            y_log: false,
-            series: ltr_series,
-        },
-    });
+    for f in seat::figures(&tables, &slice, (&third, &spectra, &ids_at_v), s)? {
+        figures.push(f);
+    }
+    progress.advance(Stage::Report, 10);
+
+    figures.push(safety::ltr_figure(dir, &slice, s, &mut notes));
     progress.advance(Stage::Report, 1);
 
     // Figs. 15b-d: the critical wind curves (stated and raw criteria), fragility curves, the
@@ -778,39 +404,4 @@ fn index_html(figures: &[Figure], formats: &[String], intro: &str, claims: &str)
     h.push_str(claims);
     h.push_str("</body>\n</html>\n");
     h
-}
-
-/// The LTR of each axle against the vehicle position, from a log's tyre forces.
-fn ltr_along_deck(log: &Path) -> Result<Vec<Series>, String> {
-    let reader = crate::log::LogReader::open(log).map_err(|e| e.to_string())?;
-    let ex = crate::analysis::extract::from_wvbi_log(&reader, None).map_err(|e| e.to_string())?;
-    let tyres = ex.tyres.ok_or("the log has no tyre forces")?;
-    let path = ex.path.ok_or("the log has no vehicle position")?;
-    type Pair<'a> = (Option<&'a Vec<f64>>, Option<&'a Vec<f64>>);
-    let mut axles: BTreeMap<&str, Pair<'_>> = BTreeMap::new();
-    for (name, f) in tyres.wheels.iter().zip(&tyres.vertical_n) {
-        if let Some(a) = name.strip_suffix("_left") {
-            axles.entry(a).or_default().0 = Some(f);
-        } else if let Some(a) = name.strip_suffix("_right") {
-            axles.entry(a).or_default().1 = Some(f);
-        }
-    }
-    let mut out = Vec::new();
-    for (axle, (l, r)) in axles {
-        let (Some(l), Some(r)) = (l, r) else { continue };
-        let ltr = crate::signal::ltr_series(l, r).map_err(|e| e.to_string())?;
-        // At most ~2000 points: every k-th sample.
-        let step = (ltr.len() / 2000).max(1);
-        let pts: Vec<(f64, f64)> = ltr
-            .iter()
-            .enumerate()
-            .step_by(step)
-            .filter_map(|(k, v)| {
-                path.x_at(tyres.start_s + k as f64 / tyres.sample_rate_hz)
-                    .map(|x| (x, *v))
-            })
-            .collect();
-        out.push(line(format!("{axle} axle"), pts, false));
-    }
-    Ok(out)
 }

@@ -1,13 +1,15 @@
 //! The safety figures: the critical wind curve (fig. 15b) of the stated criterion with the raw
 //! one beside it, the fragility curves per vehicle speed (fitted lognormal CDFs with the observed
 //! fractions over seeds), and the probabilistic critical wind curve (the fragility curve's U_b at
-//! `analysis.safety.probability`) beside the single-seed curve.
+//! `analysis.safety.probability`) beside the single-seed curve; and the LTR along the deck
+//! (fig. 15a) from a run's log.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
 use super::chart::{Chart, Series};
-use super::{Figure, ReportError, line};
+use super::slice::{Figure, Slice, line, nearest, reference};
+use super::{ReportError, ReportSettings};
 use crate::table::{self, CriticalWindRow, FragilityRow, OverturningProbabilityRow};
 
 fn marked(mut s: Series) -> Series {
@@ -205,4 +207,123 @@ pub(super) fn figures(tables: &Path) -> Result<Vec<Figure>, ReportError> {
         },
     });
     Ok(figures)
+}
+
+/// Fig. 15a: the LTR of each axle against the vehicle position, from a run's log. The run:
+/// `[report] ltr_run` (the nearest swept speeds), else the windiest crossing at the report's
+/// vehicle speed; when that run has no log (its truck overturned), the windiest crossing at its
+/// vehicle speed that has one, the note and the caption saying so.
+pub(super) fn ltr_figure(
+    dir: &Path,
+    slice: &Slice,
+    s: &ReportSettings,
+    notes: &mut Vec<String>,
+) -> Figure {
+    // The wind asked for (the slice's winds are those of ok runs, of any vehicle speed).
+    let (asked_u, ltr_v) = match &s.ltr_run {
+        Some(r) => (
+            r.basic_wind_speed_mps,
+            nearest(&slice.vehicles, r.vehicle_speed_kmh).unwrap_or(r.vehicle_speed_kmh),
+        ),
+        None => (slice.winds.last().copied().unwrap_or(0.0), slice.vehicle),
+    };
+    // The windiest ok crossing at that speed at or below the asked wind (a truck that
+    // overturned left no log), else the calmest above it.
+    let at_v: Vec<f64> = (slice.winds.iter().copied())
+        .filter(|w| slice.run(*w, ltr_v).is_some())
+        .collect();
+    let logged = (at_v.iter().rev().find(|w| **w <= asked_u + 1e-9))
+        .or(at_v.first())
+        .copied();
+    let ltr_u = logged.unwrap_or(asked_u);
+    let mut caption_note = String::new();
+    if logged.is_some_and(|u| (u - asked_u).abs() > 1e-9) {
+        let m = format!(
+            "no ok run at U_b = {asked_u} m/s, V = {ltr_v} km/h (its truck overturned, or it failed): drawn at U_b = {ltr_u} m/s, the {} ok crossing at that speed",
+            if ltr_u < asked_u {
+                "windiest lower"
+            } else {
+                "calmest higher"
+            }
+        );
+        caption_note = format!(" {m}.");
+        notes.push(format!("fig15a: {m}"));
+    }
+    let ltr_series = match slice.run(ltr_u, ltr_v) {
+        Some(run) => match ltr_along_deck(&dir.join("logs").join(format!("{}.mcap", run.run_id))) {
+            Ok(mut s) => {
+                // The verge of overturning (paper fig. 15a): all the load on the leeward wheels.
+                let xs = s.iter().flat_map(|l| l.points.iter().map(|p| p.0));
+                let (x0, x1) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                    (a.min(x), b.max(x))
+                });
+                if x0 < x1 {
+                    s.push(reference(
+                        "LTR = 1 (overturning)".into(),
+                        vec![(x0, 1.0), (x1, 1.0)],
+                    ));
+                }
+                s
+            }
+            Err(m) => {
+                notes.push(format!("fig15a: {m}"));
+                Vec::new()
+            }
+        },
+        None => {
+            notes.push(format!(
+                "fig15a: no ok run at U_b = {ltr_u} m/s, V = {ltr_v} km/h"
+            ));
+            Vec::new()
+        }
+    };
+    Figure {
+        stem: "fig15a_ltr_along_deck".into(),
+        caption: format!(
+            "Load transfer ratio of each axle against the vehicle position, U_b = {ltr_u} m/s, V = {ltr_v} km/h (paper fig. 15a).{caption_note}"
+        ),
+        chart: Chart {
+            title: format!("LTR along the deck, U_b = {ltr_u} m/s, V = {ltr_v} km/h"),
+            x_label: "vehicle position x (m)".into(),
+            y_label: "LTR (-)".into(),
+            x_log: false,
+            y_log: false,
+            series: ltr_series,
+        },
+    }
+}
+
+/// The LTR of each axle against the vehicle position, from a log's tyre forces.
+fn ltr_along_deck(log: &Path) -> Result<Vec<Series>, String> {
+    let reader = crate::log::LogReader::open(log).map_err(|e| e.to_string())?;
+    let ex = crate::analysis::extract::from_wvbi_log(&reader, None).map_err(|e| e.to_string())?;
+    let tyres = ex.tyres.ok_or("the log has no tyre forces")?;
+    let path = ex.path.ok_or("the log has no vehicle position")?;
+    type Pair<'a> = (Option<&'a Vec<f64>>, Option<&'a Vec<f64>>);
+    let mut axles: BTreeMap<&str, Pair<'_>> = BTreeMap::new();
+    for (name, f) in tyres.wheels.iter().zip(&tyres.vertical_n) {
+        if let Some(a) = name.strip_suffix("_left") {
+            axles.entry(a).or_default().0 = Some(f);
+        } else if let Some(a) = name.strip_suffix("_right") {
+            axles.entry(a).or_default().1 = Some(f);
+        }
+    }
+    let mut out = Vec::new();
+    for (axle, (l, r)) in axles {
+        let (Some(l), Some(r)) = (l, r) else { continue };
+        let ltr = crate::signal::ltr_series(l, r).map_err(|e| e.to_string())?;
+        // At most ~2000 points: every k-th sample.
+        let step = (ltr.len() / 2000).max(1);
+        let pts: Vec<(f64, f64)> = ltr
+            .iter()
+            .enumerate()
+            .step_by(step)
+            .filter_map(|(k, v)| {
+                path.x_at(tyres.start_s + k as f64 / tyres.sample_rate_hz)
+                    .map(|x| (x, *v))
+            })
+            .collect();
+        out.push(line(format!("{axle} axle"), pts, false));
+    }
+    Ok(out)
 }
