@@ -15,22 +15,13 @@ fn paper_pipeline_end_to_end_and_read_with_duckdb() {
     let pipeline = format!("{}/pipelines/paper.toml", env!("CARGO_MANIFEST_DIR"));
     let solver = std::env::var("WVBI_PAPER_SOLVER").unwrap_or_else(|_| "modal".into());
     let t0 = Instant::now();
-    let out = Command::new(env!("CARGO_BIN_EXE_wvbi"))
-        .args(["run", &pipeline, "--json", "--jobs", "2", "--set"])
-        .arg(format!("simulation.solver={solver}"))
-        .arg("--out")
-        .arg(&dir)
-        .env_remove("SLURM_ARRAY_TASK_ID")
-        .env_remove("SLURM_ARRAY_TASK_COUNT")
-        .output()
-        .unwrap();
-    let wall = t0.elapsed().as_secs_f64();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let s = wvbi_run(
+        &pipeline,
+        &dir,
+        &[&format!("simulation.solver={solver}")],
+        false,
     );
-    let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let wall = t0.elapsed().as_secs_f64();
     // Every run is analysed, or its truck overturned (no log: it counts with LTR = 1).
     assert_eq!(s["failed"], 0, "{s}");
     let (ok, overturned) = (s["ok"].as_u64().unwrap(), s["overturned"].as_u64().unwrap());
@@ -71,33 +62,15 @@ fn paper_pipeline_end_to_end_and_read_with_duckdb() {
 /// most 60 runs for the 7 speeds (the grid: 357).
 fn critical_winds_by_search_are_the_grids(dir: &std::path::Path, pipeline: &str, solver: &str) {
     use wvbi::table::{self, CriticalSearchRow, CriticalWindRow};
-    let out = Command::new(env!("CARGO_BIN_EXE_wvbi"))
-        .args([
-            "run",
-            pipeline,
-            "--json",
-            "--jobs",
-            "2",
-            "--replace",
-            "--set",
-        ])
-        .arg(format!("simulation.solver={solver}"))
-        .args([
-            "--set",
+    let s = wvbi_run(
+        pipeline,
+        dir,
+        &[
+            &format!("simulation.solver={solver}"),
             "critical_search={ low_mps = 5.0, high_mps = 30.0 }",
-            "--out",
-        ])
-        .arg(dir)
-        .env_remove("SLURM_ARRAY_TASK_ID")
-        .env_remove("SLURM_ARRAY_TASK_COUNT")
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+        ],
+        true,
     );
-    let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(s["simulated"], 0, "the grid's runs are kept: {s}");
     let search: Vec<CriticalSearchRow> =
         table::read_rows(&table::table_path(dir, "critical_search")).unwrap();
@@ -139,19 +112,8 @@ fn sensitivity_study_end_to_end() {
     let dir = tmp.path().join("sensitivity");
     let pipeline = format!("{}/pipelines/sensitivity.toml", env!("CARGO_MANIFEST_DIR"));
     let t0 = Instant::now();
-    let out = Command::new(env!("CARGO_BIN_EXE_wvbi"))
-        .args(["run", &pipeline, "--json", "--jobs", "2", "--out"])
-        .arg(&dir)
-        .env_remove("SLURM_ARRAY_TASK_ID")
-        .env_remove("SLURM_ARRAY_TASK_COUNT")
-        .output()
-        .unwrap();
+    wvbi_run(&pipeline, &dir, &[], false);
     let wall = t0.elapsed().as_secs_f64();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let search: Vec<CriticalSearchRow> =
         table::read_rows(&table::table_path(&dir, "critical_search")).unwrap();
     let runs: i64 = search.iter().map(|r| r.n_runs).sum();
@@ -203,4 +165,30 @@ fn sensitivity_study_end_to_end() {
             assert_eq!(r.mu_star, Some(0.0), "{r:?}");
         }
     }
+}
+
+/// `wvbi run PIPELINE --json --jobs 2 --out DIR` with `--set` for each of `sets` (and
+/// `--replace`), outside any Slurm array; its JSON summary (a failure is the test's).
+fn wvbi_run(
+    pipeline: &str,
+    dir: &std::path::Path,
+    sets: &[&str],
+    replace: bool,
+) -> serde_json::Value {
+    let out = Command::new(env!("CARGO_BIN_EXE_wvbi"))
+        .args(["run", pipeline, "--json", "--jobs", "2"])
+        .args(replace.then_some("--replace"))
+        .args(sets.iter().flat_map(|s| ["--set", *s]))
+        .arg("--out")
+        .arg(dir)
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .env_remove("SLURM_ARRAY_TASK_COUNT")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
 }

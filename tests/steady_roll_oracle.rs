@@ -175,12 +175,11 @@ impl Truck {
     }
 }
 
-#[test]
-fn the_rolling_moments_elementary_effect_on_the_critical_wind_is_the_hand_balances() {
-    let truck = Truck::read(Path::new("data/vehicles/high_sided_truck.toml"));
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("oracle");
-    let sets = [
+/// Runs the quick pipeline into `out` at one vehicle speed in a steady crosswind on a smooth
+/// road (guided tyres), the whole truck's unfiltered LTR judged on the approach road, every
+/// configuration's critical wind root-searched to 0.01 m/s, with the settings `extra`.
+fn run_steady(out: &Path, extra: &[String]) {
+    let mut sets = vec![
         "sweep.basic_wind_speed_mps=[15.0]".to_string(),
         format!("sweep.vehicle_speed_kmh=[{VEHICLE_SPEED_KMH:.1}]"),
         "baseline.no_wind=false".into(),
@@ -190,22 +189,35 @@ fn the_rolling_moments_elementary_effect_on_the_critical_wind_is_the_hand_balanc
         "analysis.safety.axles=[\"vehicle\"]".into(),
         "analysis.safety.lowpass_hz=\"none\"".into(),
         "analysis.safety.zone={ from_m = -40.0, to_m = -10.0 }".into(),
-        "design.method=\"morris\"".into(),
-        "design.trajectories=3".into(),
-        format!("design.inputs=[\"{ROLL}\"]"),
-        format!(
-            "design.measure=[{{ name = \"critical\", measure = {{ table = \"critical_search\", column = \"critical_basic_wind_speed_mps\", where = {{ vehicle_speed_kmh = \"{VEHICLE_SPEED_KMH}\" }}, reduce = \"max\" }} }}]"
-        ),
         "critical_search={ low_mps = 5.0, high_mps = 50.0, tolerance_mps = 0.01, max_runs = 30 }"
             .into(),
     ];
+    sets.extend_from_slice(extra);
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_wvbi"))
         .args(["run", "pipelines/quick.toml", "--out"])
-        .arg(&out)
+        .arg(out)
         .args(sets.iter().flat_map(|s| ["--set", s.as_str()]))
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn the_rolling_moments_elementary_effect_on_the_critical_wind_is_the_hand_balances() {
+    let truck = Truck::read(Path::new("data/vehicles/high_sided_truck.toml"));
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("oracle");
+    run_steady(
+        &out,
+        &[
+            "design.method=\"morris\"".into(),
+            "design.trajectories=3".into(),
+            format!("design.inputs=[\"{ROLL}\"]"),
+            format!(
+                "design.measure=[{{ name = \"critical\", measure = {{ table = \"critical_search\", column = \"critical_basic_wind_speed_mps\", where = {{ vehicle_speed_kmh = \"{VEHICLE_SPEED_KMH}\" }}, reduce = \"max\" }} }}]"
+            ),
+        ],
+    );
     let outputs: Vec<DesignOutputRow> =
         table::read_rows(&table::table_path(&out, "design_outputs")).unwrap();
     let search: Vec<CriticalSearchRow> =
@@ -269,26 +281,13 @@ fn without_the_gravity_moment_the_critical_wind_is_the_balance_without_it() {
     let mut found = Vec::new();
     for (name, moment) in [("with", 1.0), ("without", 0.0)] {
         let out = dir.path().join(name);
-        let sets = [
-            "sweep.basic_wind_speed_mps=[15.0]".to_string(),
-            format!("sweep.vehicle_speed_kmh=[{VEHICLE_SPEED_KMH:.1}]"),
-            "baseline.no_wind=false".into(),
-            "wind.turbulent=false".into(),
-            "road.rough=false".into(),
-            "simulation.contact=\"guided\"".into(),
-            format!("simulation.vehicle_gravity_moment={}", moment == 1.0),
-            "analysis.safety.axles=[\"vehicle\"]".into(),
-            "analysis.safety.lowpass_hz=\"none\"".into(),
-            "analysis.safety.zone={ from_m = -40.0, to_m = -10.0 }".into(),
-            "critical_search={ low_mps = 5.0, high_mps = 50.0, tolerance_mps = 0.01, max_runs = 30 }".into(),
-        ];
-        let o = std::process::Command::new(env!("CARGO_BIN_EXE_wvbi"))
-            .args(["run", "pipelines/quick.toml", "--out"])
-            .arg(&out)
-            .args(sets.iter().flat_map(|s| ["--set", s.as_str()]))
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        run_steady(
+            &out,
+            &[format!(
+                "simulation.vehicle_gravity_moment={}",
+                moment == 1.0
+            )],
+        );
         let rows: Vec<CriticalSearchRow> =
             table::read_rows(&table::table_path(&out, "critical_search")).unwrap();
         let r = &rows[0];

@@ -75,18 +75,20 @@ pub fn check_only(plan: &SweepPlan, only: &[(String, String)]) -> Result<(), Pip
     )))
 }
 
-/// Whether `only` selects run `index`, its `--only` on the axis `except` left out (the critical
-/// search varies the basic wind speed: an `--only` on it narrows the grid, not the search).
-pub fn selects_except(
-    plan: &SweepPlan,
+/// Whether `only` selects a run (by plan index), its `--only` on the axis `except` left out
+/// (the critical search varies the basic wind speed: an `--only` on it narrows the grid, not
+/// the search).
+pub fn selects_except<'a>(
+    plan: &'a SweepPlan,
     only: &[(String, String)],
     except: &str,
-    index: usize,
-) -> bool {
+) -> impl Fn(usize) -> bool + 'a {
     let kept: Vec<(String, String)> = only.iter().filter(|(k, _)| k != except).cloned().collect();
     let accepted = accepted(plan, &kept);
-    let choice = plan.choice(index);
-    accepted.iter().all(|(a, ok)| ok[choice[*a]])
+    move |index| {
+        let choice = plan.choice(index);
+        accepted.iter().all(|(a, ok)| ok[choice[*a]])
+    }
 }
 
 /// The plan indices of the runs of `shard` that `only` selects, in plan order.

@@ -26,7 +26,7 @@ pub struct ModeTable {
     reference: NodeTranslations,
     /// Per reference mode (0-based), its target: (number from 1, target).
     target_of: Vec<Option<(usize, TargetMode)>>,
-    /// Rows by the sha256 of the bridge text (run id empty), or why there are none.
+    /// Rows by the sha256 of the bridge text (run id empty; none for a bridge without modes).
     computed: Mutex<HashMap<String, Arc<Vec<ModeRow>>>>,
 }
 

@@ -158,10 +158,11 @@ pub(crate) fn run_searches(
     let threshold = p.thresholds[0];
     let judge = judge_key(options, &spec.criterion, threshold);
     let key = search_key(&judge, spec);
+    let selected = crate::pipeline::plan::select::selects_except(plan, only, WIND_KEY);
     let todo: Vec<usize> = (templates(plan).into_iter().enumerate())
         .filter(|(g, _)| shard.owns(*g))
         .map(|(_, index)| index)
-        .filter(|&index| crate::pipeline::plan::select::selects_except(plan, only, WIND_KEY, index))
+        .filter(|&index| selected(index))
         .filter(|&index| !has_result(layout, &plan.run_id(index), &key))
         .collect();
     for dir in ["points", "logs"] {
