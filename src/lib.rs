@@ -6,6 +6,7 @@
 
 pub mod aero;
 pub mod analysis;
+pub mod climate;
 pub mod config;
 pub mod dynamics;
 pub mod excitation;
