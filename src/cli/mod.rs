@@ -28,6 +28,7 @@ mod run;
 mod simulate;
 mod verify;
 mod wind;
+mod year;
 
 #[derive(Debug, Parser)]
 #[command(
@@ -71,6 +72,11 @@ enum Command {
     Wind(wind::Args),
     /// Generate ISO 8608 road profiles for two wheel tracks.
     Road(road::Args),
+    /// The operator's year from a run folder's fragility curves (no simulation): hours a year
+    /// per restriction line and expected overturnings a year, with and without the plan.
+    Year(year::Args),
+    /// A sector Weibull wind climate fitted to a measured anemometer series (CSV).
+    ClimateFit(year::FitArgs),
 }
 
 /// Runs the CLI and maps errors to a one-paragraph message and a non-zero exit code. A reader
@@ -113,5 +119,7 @@ fn run(command: Command) -> anyhow::Result<ExitCode> {
         Command::Identify(args) => done(identify::run(args)),
         Command::Wind(args) => done(wind::run(args)),
         Command::Road(args) => done(road::run(args)),
+        Command::Year(args) => done(year::run(args)),
+        Command::ClimateFit(args) => done(year::fit(args)),
     }
 }

@@ -197,15 +197,19 @@ pub fn draw_curve(
     }
 }
 
-/// A realisation of a sector's Weibull: A and k from normals with their standard errors.
+/// Two standard normal deviates.
+pub fn standard_normal_pair(rng: &mut impl rand::Rng) -> (f64, f64) {
+    (standard_normal(rng), standard_normal(rng))
+}
+
+/// A realisation of a sector's Weibull: A and k at the standard deviates `(z1, z2)` of their
+/// standard errors, kept positive.
 pub fn draw_weibull(
     w: &Weibull,
     sd_scale_mps: f64,
     sd_shape: f64,
-    rng: &mut impl rand::Rng,
+    (z1, z2): (f64, f64),
 ) -> Weibull {
-    let z1 = standard_normal(rng);
-    let z2 = standard_normal(rng);
     Weibull {
         scale_mps: (w.scale_mps + sd_scale_mps * z1).max(MIN_DRAWN_FRACTION * w.scale_mps),
         shape: (w.shape + sd_shape * z2).max(MIN_DRAWN_FRACTION * w.shape),
@@ -263,7 +267,8 @@ mod tests {
         let p = band_probability(&smooth, &w, 0.0, f64::INFINITY);
         assert!((p / trap - 1.0).abs() < 1e-6, "{p} vs {trap}");
         // Bands add up.
-        let split = band_probability(&smooth, &w, 0.0, 9.0) + band_probability(&smooth, &w, 9.0, 1e9);
+        let split =
+            band_probability(&smooth, &w, 0.0, 9.0) + band_probability(&smooth, &w, 9.0, 1e9);
         assert!((split / p - 1.0).abs() < 1e-9);
         // Steps: exact.
         let steps = FailureCurve::Steps {

@@ -63,8 +63,24 @@ pub struct RawClimate {
     /// The share of calm time (no sector), so that the frequencies and it sum to 1.
     #[serde(default)]
     pub calm_frequency: f64,
+    /// How the sectors' standard errors are drawn for the intervals: `independent` (each
+    /// sector fitted on its own records, a fit's) or `common` (one assumption for every sector:
+    /// all sectors' A and k move together).
+    #[serde(default)]
+    pub sector_errors: SectorErrors,
     /// The sectors.
     pub sectors: Vec<RawSector>,
+}
+
+/// [`RawClimate::sector_errors`].
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum SectorErrors {
+    /// Each sector's errors drawn on their own.
+    #[default]
+    Independent,
+    /// One draw for every sector.
+    Common,
 }
 
 /// A file holding `[climate]`.
@@ -97,6 +113,8 @@ pub struct Climate {
     pub sectors: Vec<Sector>,
     /// The calm share.
     pub calm_frequency: f64,
+    /// How the standard errors are drawn.
+    pub sector_errors: SectorErrors,
     /// U_b per climate speed: a climate speed u is the basic wind speed u times this.
     pub basic_per_climate: f64,
 }
@@ -225,6 +243,7 @@ impl RawClimate {
         Ok(Climate {
             sectors,
             calm_frequency: self.calm_frequency,
+            sector_errors: self.sector_errors,
             basic_per_climate,
         })
     }
@@ -371,6 +390,7 @@ mod tests {
             ten_minute_factor: None,
             ten_minute_factor_source: None,
             calm_frequency: 0.0,
+            sector_errors: SectorErrors::Independent,
             sectors,
         }
     }
@@ -423,14 +443,83 @@ mod tests {
         assert_eq!(r.validate("climate").unwrap_err().0, "climate.height_m");
         let mut r = raw(vec![sector(0.0, 1.0)]);
         r.averaging_time_s = None;
-        assert_eq!(r.validate("climate").unwrap_err().0, "climate.averaging_time_s");
+        assert_eq!(
+            r.validate("climate").unwrap_err().0,
+            "climate.averaging_time_s"
+        );
         let mut r = raw(vec![sector(0.0, 1.0)]);
         r.averaging_time_s = Some(3600.0);
-        assert_eq!(r.validate("climate").unwrap_err().0, "climate.ten_minute_factor");
+        assert_eq!(
+            r.validate("climate").unwrap_err().0,
+            "climate.ten_minute_factor"
+        );
         // Within the tolerance is accepted.
         raw(vec![sector(0.0, 0.5), sector(180.0, 0.5 + 5e-7)])
             .validate("climate")
             .unwrap();
+    }
+
+    /// The closed form H(u) = 8760 sum_s f_s exp(-(u / A_s)^k_s) against synthetic years: each
+    /// hour's sector drawn by the frequencies (calms included), its speed from the sector's
+    /// Weibull by inversion, the hours above u counted; over 200 years the mean count is within
+    /// 4 standard errors of the years' own spread.
+    #[test]
+    fn hours_above_match_synthetic_years() {
+        use rand::RngExt;
+        let mut r = raw(vec![
+            RawSector {
+                scale_mps: 4.0,
+                shape: 1.8,
+                ..sector(90.0, 0.3)
+            },
+            RawSector {
+                scale_mps: 2.2,
+                shape: 1.3,
+                ..sector(270.0, 0.5)
+            },
+            RawSector {
+                scale_mps: 6.0,
+                shape: 2.4,
+                ..sector(180.0, 0.1)
+            },
+        ]);
+        r.calm_frequency = 0.1;
+        let c = r.validate("climate").unwrap();
+        let mut rng = crate::rng::stream(11, "synthetic-years");
+        let thresholds = [3.0, 6.0, 9.0];
+        let years = 200;
+        let mut counts = vec![Vec::new(); thresholds.len()];
+        for _ in 0..years {
+            let mut above = [0u32; 3];
+            for _ in 0..HOURS_PER_YEAR as usize {
+                let pick = rng.random::<f64>();
+                let mut acc = 0.0;
+                let Some(s) = c.sectors.iter().find(|s| {
+                    acc += s.frequency;
+                    pick < acc
+                }) else {
+                    continue; // calm
+                };
+                let u = c.basic_weibull(s).exceeded_with(1.0 - rng.random::<f64>());
+                for (a, t) in above.iter_mut().zip(thresholds) {
+                    *a += u32::from(u > t);
+                }
+            }
+            for (list, a) in counts.iter_mut().zip(above) {
+                list.push(a as f64);
+            }
+        }
+        for (list, t) in counts.iter().zip(thresholds) {
+            let n = list.len() as f64;
+            let mean = list.iter().sum::<f64>() / n;
+            let sd = (list.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+            let closed = c.hours_above(t);
+            assert!(
+                (mean - closed).abs() < 4.0 * sd / n.sqrt(),
+                "H({t}) = {closed} h, synthetic {mean} +- {}",
+                sd / n.sqrt()
+            );
+        }
     }
 
     /// A series drawn from a known two-sector climate is fitted back: frequencies within their
@@ -455,7 +544,9 @@ mod tests {
             series
                 .speed_mps
                 .push(w.exceeded_with(1.0 - rng.random::<f64>()));
-            series.direction_deg.push(d + 10.0 * (rng.random::<f64>() - 0.5));
+            series
+                .direction_deg
+                .push(d + 10.0 * (rng.random::<f64>() - 0.5));
         }
         let fit = fit_climate(&series, 12, 0.0, raw(Vec::new())).unwrap();
         let c = fit.validate("climate").unwrap();

@@ -68,7 +68,10 @@ fn shares_sum_to_one(field: String, shares: impl Iterator<Item = f64>) -> Result
     let mut sum = 0.0;
     for (i, s) in shares.enumerate() {
         if !(s.is_finite() && (0.0..=1.0).contains(&s)) {
-            return Err((format!("{field}[{i}]"), format!("{s}: expected a share in [0, 1]")));
+            return Err((
+                format!("{field}[{i}]"),
+                format!("{s}: expected a share in [0, 1]"),
+            ));
         }
         sum += s;
     }
@@ -94,7 +97,10 @@ impl Traffic {
         if self.hourly_profile.len() != 24 {
             return Err((
                 format!("{field}.hourly_profile"),
-                format!("{} values: expected 24, one per hour", self.hourly_profile.len()),
+                format!(
+                    "{} values: expected 24, one per hour",
+                    self.hourly_profile.len()
+                ),
             ));
         }
         shares_sum_to_one(
@@ -174,13 +180,22 @@ mod tests {
         traffic().validate("traffic").unwrap();
         let mut t = traffic();
         t.hourly_profile[3] = 0.5;
-        assert_eq!(t.validate("traffic").unwrap_err().0, "traffic.hourly_profile");
+        assert_eq!(
+            t.validate("traffic").unwrap_err().0,
+            "traffic.hourly_profile"
+        );
         let mut t = traffic();
         t.classes[0].split[0].share = 0.7;
-        assert_eq!(t.validate("traffic").unwrap_err().0, "traffic.classes[0].split");
+        assert_eq!(
+            t.validate("traffic").unwrap_err().0,
+            "traffic.classes[0].split"
+        );
         let mut t = traffic();
         t.classes[0].aadt = -1.0;
-        assert_eq!(t.validate("traffic").unwrap_err().0, "traffic.classes[0].aadt");
+        assert_eq!(
+            t.validate("traffic").unwrap_err().0,
+            "traffic.classes[0].aadt"
+        );
         let mut t = traffic();
         t.hourly_profile.pop();
         assert!(t.validate("traffic").unwrap_err().1.contains("expected 24"));

@@ -242,13 +242,20 @@ mod tests {
             Weibull::new(0.0, 1.3, "climate.sectors[2]").unwrap_err().0,
             "climate.sectors[2].scale_mps"
         );
-        assert_eq!(
-            Weibull::new(2.0, f64::NAN, "s").unwrap_err().0,
-            "s.shape"
-        );
+        assert_eq!(Weibull::new(2.0, f64::NAN, "s").unwrap_err().0, "s.shape");
         let e = fit_weibull(&[1.0, 0.0, 2.0], None, "speed_mps").unwrap_err();
         assert_eq!(e.0, "speed_mps[1]");
-        assert!(fit_weibull(&[1.0], None, "u").unwrap_err().1.contains("at least 2"));
-        assert!(fit_weibull(&[2.0; 5], None, "u").unwrap_err().1.contains("spread"));
+        assert!(
+            fit_weibull(&[1.0], None, "u")
+                .unwrap_err()
+                .1
+                .contains("at least 2")
+        );
+        assert!(
+            fit_weibull(&[2.0; 5], None, "u")
+                .unwrap_err()
+                .1
+                .contains("spread")
+        );
     }
 }

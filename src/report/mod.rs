@@ -18,7 +18,8 @@
 //! | `fig15c_fragility_curves` | probability of reaching the threshold against U_b per vehicle speed: observed fractions over seeds, fitted lognormal CDF | `overturning_probability`, `fragility` |
 //! | `fig15d_probabilistic_critical_wind` | the fragility curve's U_b at the chosen probability against vehicle speed, beside the single-seed curve | `critical_wind` |
 //!
-//! Pages beside the index when the folder has their tables: `wind_management.html`
+//! Pages beside the index when the folder has their tables: `year.html` ([`year`]: the
+//! operator's year), `wind_management.html`
 //! ([`wind_management`]) and `sensitivity.html` (the design's mu*-sigma and tornado charts per
 //! measure: `sensitivity`).
 //!
@@ -33,6 +34,7 @@ mod seat;
 mod sensitivity;
 mod slice;
 mod wind_management;
+pub mod year;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -332,6 +334,17 @@ pub fn report(
             format!(
                 "{plan_link}<p><a href=\"{}\">Sensitivity</a>: which declared input moves each measure of the design (mu*-sigma and tornado charts, the indices).</p>\n",
                 sensitivity::PAGE
+            )
+        }
+        None => plan_link,
+    };
+    // The operator's year, when the folder has its tables.
+    let plan_link = match year::page(&tables, &out, &s.formats)? {
+        Some(written) => {
+            files.extend(written);
+            format!(
+                "{plan_link}<p><a href=\"{}\">The operator's year</a>: hours a year per restriction line, expected overturnings per decade with and without the plan, and the curve a threshold is chosen on.</p>\n",
+                year::PAGE
             )
         }
         None => plan_link,

@@ -43,6 +43,7 @@
 //!   of 15, pyarrow / polars; load average 19 on 2 cores): before 32-365 / 9-23 ms, after 37-245 /
 //!   6-28 ms: no difference above the noise of the shared machine.
 
+mod annual;
 pub mod measure;
 mod parameters;
 mod read;
@@ -61,6 +62,7 @@ use parquet::arrow::ArrowWriter;
 use parquet::basic::{Compression, ZstdLevel};
 use parquet::file::properties::WriterProperties;
 
+pub use annual::{AnnualHoursRow, AnnualRiskRow};
 pub use parameters::{
     LEADING_PARAMETERS, PARAMETER_COLUMNS_KEY, ParameterBlock, ParameterColumn, ParameterValue,
 };
@@ -703,6 +705,9 @@ pub const WIND_MANAGEMENT_TABLES: [&str; 3] = [
     WindRestrictionRow::NAME,
 ];
 
+/// The tables `wvbi aggregate` (and `wvbi year`) writes only for a pipeline with `[year]`.
+pub const YEAR_TABLES: [&str; 2] = [AnnualRiskRow::NAME, AnnualHoursRow::NAME];
+
 /// The tables `wvbi aggregate` writes only for a pipeline with a `[design]` and measures.
 pub const DESIGN_TABLES: [&str; 2] = [SensitivityRow::NAME, DesignOutputRow::NAME];
 
@@ -739,5 +744,7 @@ pub fn all_tables() -> Vec<(&'static str, Vec<ColumnDef>)> {
         (SensitivityRow::NAME, SensitivityRow::columns()),
         (DesignOutputRow::NAME, DesignOutputRow::columns()),
         (CriticalSearchRow::NAME, CriticalSearchRow::columns()),
+        (AnnualRiskRow::NAME, AnnualRiskRow::columns()),
+        (AnnualHoursRow::NAME, AnnualHoursRow::columns()),
     ]
 }

@@ -52,6 +52,9 @@ pub struct PlanFile {
     /// The critical wind's root search (`spec::search`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub critical_search: Option<crate::pipeline::spec::search::RawSearch>,
+    /// The operator's year (`spec::year`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub year: Option<crate::pipeline::spec::year::YearPlan>,
 }
 
 /// One run of `plan.json` (its `typed_parameters` are summarised in [`PlanRuns`]).

@@ -52,6 +52,8 @@ struct Tail<'a> {
     design: Option<&'a crate::pipeline::spec::design::RawDesign>,
     #[serde(skip_serializing_if = "Option::is_none")]
     critical_search: Option<&'a crate::pipeline::spec::search::RawSearch>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    year: Option<&'a crate::pipeline::spec::year::YearPlan>,
 }
 
 /// The `plan.json` of a plan.
@@ -109,6 +111,7 @@ impl<'a, 'p> PlanJson<'a, 'p> {
             inputs: &p.declared_inputs,
             design: p.design.as_ref().map(|d| &d.spec),
             critical_search: p.critical_search.as_ref(),
+            year: p.year.as_ref(),
         })
         .expect("a plan tail serialises");
         let tail = tail

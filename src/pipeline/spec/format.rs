@@ -26,6 +26,7 @@ use crate::pipeline::spec::settings::{AnalysisSettings, BaselineSettings, Output
 use crate::pipeline::spec::sweep_axes::SweepAxes;
 use crate::pipeline::spec::uncertainty::DeclaredInput;
 use crate::pipeline::spec::wind_management::WindManagementPlan;
+use crate::pipeline::spec::year::{INPUT_CLIMATE, INPUT_TRAFFIC, YearContext, YearError, YearPlan};
 use crate::report::ReportSettings;
 use crate::simulate::{EmbeddedFile, RoadSettings, SimulationSettings, WindSettings};
 
@@ -69,6 +70,8 @@ struct RawPipeline {
     design: Option<RawDesign>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     critical_search: Option<RawSearch>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    year: Option<crate::pipeline::spec::year::RawYear>,
 }
 
 /// A validated pipeline.
@@ -126,6 +129,8 @@ pub struct Pipeline {
     pub design: Option<Design>,
     /// The root search of every configuration's critical wind (`[critical_search]`).
     pub critical_search: Option<RawSearch>,
+    /// The operator's year (`[year]`): the climate, the traffic and how they meet the study.
+    pub year: Option<crate::pipeline::spec::year::YearPlan>,
 }
 
 impl Pipeline {
@@ -224,6 +229,20 @@ impl Pipeline {
             inputs.push((INPUT_MODE_TARGETS.to_string(), targets.text));
             raw.analysis.modes.targets = Some(INPUT_MODE_TARGETS.to_string());
         }
+        let year = year_plan(
+            &mut raw,
+            &base,
+            &mut inputs,
+            &YearContext {
+                bridge: &bridge,
+                vehicles: &vehicles,
+                axes: &axes,
+                simulation: &simulation,
+                wind: &wind,
+                seed: 0,
+            },
+            &f,
+        )?;
         let effective_toml = toml::to_string(&raw).expect("a pipeline serialises (plain data)");
         let mut analysis = raw.analysis;
         analysis.safety.zone = crate::pipeline::spec::safety::resolve(
@@ -257,6 +276,7 @@ impl Pipeline {
             declared_inputs,
             design,
             critical_search: raw.critical_search,
+            year,
         })
     }
 
@@ -266,6 +286,48 @@ impl Pipeline {
             Some(d) => PathBuf::from(d),
             None => PathBuf::from("out").join(&self.name),
         }
+    }
+
+    /// A `[year]` from its own file (`wvbi year DIR --settings FILE`; paths relative to the
+    /// file) resolved against this pipeline: errors name the file, line and field.
+    pub fn year_from_file(&self, path: &Path) -> Result<YearPlan, PipelineError> {
+        #[derive(Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct YearDoc {
+            year: crate::pipeline::spec::year::RawYear,
+        }
+        let src = SourceFile::read(path)?;
+        let doc: YearDoc = src.parse()?;
+        let dir = path
+            .parent()
+            .map(Path::to_path_buf)
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or_else(|| PathBuf::from("."));
+        let base = Base::Dir(dir);
+        let read = |file: &str, field: &str| {
+            crate::pipeline::spec::inputs::embed(&base, file)
+                .map(|e| EmbeddedFile {
+                    file: crate::pipeline::spec::inputs::shown_path(&base, file),
+                    text: e.text,
+                })
+                .map_err(|m| src.error_at(field, m))
+        };
+        let climate = read(&doc.year.climate, "year.climate")?;
+        let traffic = read(&doc.year.traffic, "year.traffic")?;
+        let ctx = YearContext {
+            bridge: &self.bridge,
+            vehicles: &self.vehicles,
+            axes: &self.axes,
+            simulation: &self.simulation,
+            wind: &self.wind,
+            seed: self.seed,
+        };
+        crate::pipeline::spec::year::resolve(&doc.year, &climate, &traffic, &ctx).map_err(|e| {
+            match e {
+                YearError::Pipeline(field, m) => PipelineError::Config(src.error_at(field, m)),
+                YearError::File(c) => PipelineError::Config(c),
+            }
+        })
     }
 
     /// The number of runs the sweep has.
@@ -525,6 +587,44 @@ fn fleet_axis_into(raw: &mut RawPipeline, others: &mut Vec<Axis>, vehicles: &[Fl
                 .collect(),
         ),
     );
+}
+
+/// `[year]` resolved against the study (`spec::year`), its two files copied into the run
+/// folder's inputs and the effective pipeline pointed at the copies.
+fn year_plan(
+    raw: &mut RawPipeline,
+    base: &Base,
+    inputs: &mut Vec<(String, String)>,
+    ctx: &YearContext<'_>,
+    f: &Fields<'_>,
+) -> Result<Option<YearPlan>, PipelineError> {
+    let Some(y) = raw.year.as_mut() else {
+        return Ok(None);
+    };
+    let read = |file: &str, field: &str| {
+        crate::pipeline::spec::inputs::embed(base, file)
+            .map(|e| EmbeddedFile {
+                file: crate::pipeline::spec::inputs::shown_path(base, file),
+                text: e.text,
+            })
+            .map_err(|m| f.at(field, m))
+    };
+    let climate = read(&y.climate, "year.climate")?;
+    let traffic = read(&y.traffic, "year.traffic")?;
+    let ctx = YearContext {
+        seed: raw.seed,
+        ..*ctx
+    };
+    let plan =
+        crate::pipeline::spec::year::resolve(y, &climate, &traffic, &ctx).map_err(|e| match e {
+            YearError::Pipeline(field, m) => f.at(&field, m),
+            YearError::File(c) => PipelineError::Config(c),
+        })?;
+    inputs.push((INPUT_CLIMATE.to_string(), climate.text));
+    inputs.push((INPUT_TRAFFIC.to_string(), traffic.text));
+    y.climate = INPUT_CLIMATE.to_string();
+    y.traffic = INPUT_TRAFFIC.to_string();
+    Ok(Some(plan))
 }
 
 /// Every input file the plan uses, by its path in a run folder and its text: the bridge, the

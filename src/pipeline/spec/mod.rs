@@ -22,3 +22,4 @@ pub mod settings;
 pub mod sweep_axes;
 pub mod uncertainty;
 pub mod wind_management;
+pub mod year;

@@ -340,6 +340,18 @@ impl WindManagementPlan {
         }
     }
 
+    /// The basic wind speed at which the anemometer reads `reported_mps` (0 for 0): the inverse
+    /// of [`WindManagementPlan::reported_mps`].
+    pub fn basic_mps(&self, reported_mps: f64) -> Result<f64, String> {
+        if reported_mps == 0.0 {
+            return Ok(0.0);
+        }
+        let terrain: TerrainCategory = self.terrain.parse()?;
+        self.anemometer()
+            .basic_speed_mps(reported_mps, terrain, self.orography, &self.turbulence)
+            .map_err(|e| format!("an anemometer reading of {reported_mps} m/s: {e}"))
+    }
+
     /// The anemometer's reading at the basic wind speed `u_b_mps` (0 without wind).
     pub fn reported_mps(&self, u_b_mps: f64) -> Result<f64, String> {
         if u_b_mps == 0.0 {

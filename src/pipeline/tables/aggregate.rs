@@ -116,6 +116,18 @@ pub fn aggregate_into(
     tables.extend(crate::pipeline::tables::sensitivity::write_sensitivity(
         folder, tables_dir,
     )?);
+    if let Some(year) = &plan.year {
+        let src = crate::pipeline::tables::year::YearSources {
+            plan,
+            year,
+            tables_dir,
+        };
+        tables.extend(crate::pipeline::tables::year::write_year(
+            &src,
+            tables_dir,
+            folder.plan_sha256(),
+        )?);
+    }
     progress.advance(Stage::Aggregate, 1);
     progress.finish(Stage::Aggregate);
     seconds.insert("critical".to_string(), t.elapsed().as_secs_f64());
