@@ -67,7 +67,8 @@ fn code_and_documents_agree() {
 /// the safety criterion's columns, the lift-off columns, the probability tables, `paper_comparison` or the wind management plan's three tables.
 /// `identified_modes` and `stabilization` (`wvbi identify`), `inputs` (what a run folder's
 /// results stand on), `sensitivity` and `design_outputs` (a sampling design's measures), `critical_search`
-/// (the root-searched critical winds) and `modes` (each run's bridge modes) are new
+/// (the root-searched critical winds), `modes` (each run's bridge modes), `annual_risk` and
+/// `annual_hours` (the operator's year) are new
 /// tables in version 2: no existing file's columns changed.
 #[test]
 fn golden_columns_of_schema_version_2() {
@@ -156,6 +157,14 @@ fn golden_columns_of_schema_version_2() {
         (
             "critical_search",
             "group_json:string vehicle_speed_kmh:double seed:uint64 criterion:string threshold:double status:string critical_basic_wind_speed_mps:double? lower_basic_wind_speed_mps:double? upper_basic_wind_speed_mps:double? criterion_at_lower:double? criterion_at_upper:double? tolerance_mps:double n_runs:int64 points_json:string note:string",
+        ),
+        (
+            "annual_risk",
+            "group:string vehicle_class:string lane:string direction:string band:string line:int64? text:string from_wind_mps:double? to_wind_mps:double? from_basic_wind_speed_mps:double to_basic_wind_speed_mps:double? max_speed_kmh:double? closed:bool hours_per_year:double crossings_per_year:double crossings_diverted_per_year:double overturnings_unrestricted_per_year:double overturnings_unrestricted_lower:double overturnings_unrestricted_upper:double overturnings_restricted_per_year:double overturnings_restricted_lower:double overturnings_restricted_upper:double share_beyond_simulated:double skew_rule:string note:string?",
+        ),
+        (
+            "annual_hours",
+            "group:string classes:string wind_mps:double statistic:string basic_wind_speed_mps:double hours_above_per_year:double crossings_above_per_year:double overturnings_if_closed_above_per_year:double overturnings_lower:double overturnings_upper:double",
         ),
     ];
     let tables = table::all_tables();

@@ -18,6 +18,13 @@ pub const HOURS_PER_YEAR: f64 = 8760.0;
 /// How far the frequencies may sum away from 1.
 pub const FREQUENCY_SUM_TOLERANCE: f64 = 1e-6;
 
+/// A sum of shares as an error shows it: 8 decimals, trailing zeros dropped (0.9, not
+/// 0.8999999999999999).
+pub(crate) fn shown_sum(sum: f64) -> String {
+    let s = format!("{sum:.8}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
 /// One direction sector as written.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -235,8 +242,9 @@ impl RawClimate {
             return Err((
                 at("sectors"),
                 format!(
-                    "the sector frequencies and calm_frequency sum to {sum}: expected 1 (within \
-                     {FREQUENCY_SUM_TOLERANCE})"
+                    "the sector frequencies and calm_frequency sum to {}: expected 1 (within \
+                     {FREQUENCY_SUM_TOLERANCE})",
+                    shown_sum(sum)
                 ),
             ));
         }

@@ -78,7 +78,10 @@ fn shares_sum_to_one(field: String, shares: impl Iterator<Item = f64>) -> Result
     if (sum - 1.0).abs() > FREQUENCY_SUM_TOLERANCE {
         return Err((
             field,
-            format!("the shares sum to {sum}: expected 1 (within {FREQUENCY_SUM_TOLERANCE})"),
+            format!(
+                "the shares sum to {}: expected 1 (within {FREQUENCY_SUM_TOLERANCE})",
+                super::sectors::shown_sum(sum)
+            ),
         ));
     }
     Ok(())

@@ -355,13 +355,16 @@ struct Realisation {
     curves: Vec<FailureCurve>,
 }
 
+/// A group of `annual_hours`: its name, classes and thresholds as (reading, U_b).
+type HoursGroup = (String, Vec<String>, Vec<(f64, f64)>);
+
 /// The study's whole year, ready to be computed for any realisation.
 struct Year<'a> {
     climate: Climate,
     curves: Curves,
     exposures: Vec<Exposure>,
-    /// The groups of `annual_hours`: (name, classes, thresholds as (reading, U_b)).
-    groups: Vec<(String, Vec<String>, Vec<(f64, f64)>)>,
+    /// The groups of `annual_hours`.
+    groups: Vec<HoursGroup>,
     plan: &'a YearPlan,
     /// The highest simulated U_b, m/s.
     highest_basic_mps: f64,
@@ -513,7 +516,7 @@ fn build<'a>(
         (class.to_string(), vec![class.to_string()])
     };
     let mut exposures = Vec::new();
-    let mut groups: Vec<(String, Vec<String>, Vec<(f64, f64)>)> = Vec::new();
+    let mut groups: Vec<HoursGroup> = Vec::new();
     let highest_basic = highest_simulated_basic_mps(src.plan);
     let highest_reading = match wm {
         Some(wm) => wm.reported_mps(highest_basic)?,
