@@ -52,6 +52,38 @@ fn parse_integration(name: &str) -> PyResult<Integration> {
     }
 }
 
+/// Every value of an array argument that is not a record of samples (frequencies, positions)
+/// finite: a NaN or an infinity is named with its index instead of running through the result.
+fn check_finite_values(
+    name: &'static str,
+    values: &[f64],
+    expected: &'static str,
+) -> Result<(), signal::SignalError> {
+    match values.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(index) => Err(signal::SignalError::InvalidSample {
+            name,
+            index,
+            value: values[index],
+            expected,
+        }),
+    }
+}
+
+/// A scalar argument (a start time, a threshold) finite: NaN would otherwise run silently
+/// through every time or comparison it enters.
+fn check_finite_parameter(name: &'static str, value: f64) -> Result<f64, signal::SignalError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(signal::SignalError::InvalidParameter {
+            name,
+            value,
+            expected: "a finite number",
+        })
+    }
+}
+
 /// Weights a record with the chosen realisation (the record is checked finite first: the
 /// biquads would otherwise carry a NaN into every later sample).
 fn weighted(
@@ -72,7 +104,8 @@ fn weighted(
 }
 
 /// |W(f)|: the analytic magnitude of an ISO 2631-1 weighting ("Wk", "Wd", "Wc", "We", "Wb")
-/// at each frequency of `freq_hz` (Hz), ISO 2631-1 Annex A.
+/// at each frequency of `freq_hz` (Hz), ISO 2631-1 Annex A (|W(-f)| = |W(f)|, so a two-sided
+/// FFT grid is accepted). A NaN or infinite frequency is a `SignalError` naming its index.
 #[pyfunction]
 #[pyo3(signature = (weighting, freq_hz))]
 fn weighting_magnitude<'py>(
@@ -82,8 +115,11 @@ fn weighting_magnitude<'py>(
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let w = parse_weighting(weighting)?;
     let f = samples(freq_hz, "freq_hz")?;
+    let f = f.as_slice();
+    check_finite_values("freq_hz", f, "a finite frequency in Hz")
+        .map_err(|e| signal_error(py, &e))?;
     let params = w.params();
-    let out: Vec<f64> = f.as_slice().iter().map(|f| params.magnitude(*f)).collect();
+    let out: Vec<f64> = f.iter().map(|f| params.magnitude(*f)).collect();
     Ok(vector(py, out))
 }
 
@@ -363,6 +399,13 @@ impl ThirdOctaveBands {
         let out = match method {
             "fft" => py.detach(|| signal::band_rms_fft(x, sample_rate_hz, bands)),
             "filter_bank" => py.detach(|| {
+                if !(settle_s.is_finite() && settle_s >= 0.0) {
+                    return Err(signal::SignalError::InvalidParameter {
+                        name: "settle_s",
+                        value: settle_s,
+                        expected: "a finite number of seconds >= 0",
+                    });
+                }
                 signal::FilterBank::new(bands, sample_rate_hz, signal::DEFAULT_FILTER_BANK_ORDER)?
                     .band_rms(x, settle_s)
             }),
@@ -426,9 +469,12 @@ fn abs_max(
 ) -> PyResult<Peak> {
     let x = samples(x, "x")?;
     let x = x.as_slice();
-    py.detach(|| signal::abs_max(x, sample_rate_hz, start_time_s))
-        .map(Peak::from)
-        .map_err(|e| signal_error(py, &e))
+    py.detach(|| {
+        check_finite_parameter("start_time_s", start_time_s)?;
+        signal::abs_max(x, sample_rate_hz, start_time_s)
+    })
+    .map(Peak::from)
+    .map_err(|e| signal_error(py, &e))
 }
 
 /// The peak of each column of `frames` (2-D, one row per time step, one column per point: the
@@ -442,9 +488,12 @@ fn peak_envelope(
     start_time_s: f64,
 ) -> PyResult<Vec<Peak>> {
     let (_, points, values) = matrix(frames, "frames")?;
-    py.detach(|| signal::peak_envelope_frames(&values, points, sample_rate_hz, start_time_s))
-        .map(|peaks| peaks.into_iter().map(Peak::from).collect())
-        .map_err(|e| signal_error(py, &e))
+    py.detach(|| {
+        check_finite_parameter("start_time_s", start_time_s)?;
+        signal::peak_envelope_frames(&values, points, sample_rate_hz, start_time_s)
+    })
+    .map(|peaks| peaks.into_iter().map(Peak::from).collect())
+    .map_err(|e| signal_error(py, &e))
 }
 
 /// LTR = (F_L - F_R) / (F_L + F_R) sample by sample (paper eq. 15) from the summed leeward and
@@ -532,7 +581,14 @@ fn load_transfer(
     };
     let x_m = position.as_ref().map(|p| p.as_slice());
     let axles = py
-        .detach(|| signal::load_transfer(&list, sample_rate_hz, start_time_s, x_m, &options))
+        .detach(|| {
+            check_finite_parameter("start_time_s", start_time_s)?;
+            check_finite_parameter("lift_off_threshold_n", lift_off_threshold_n)?;
+            if let Some(x_m) = x_m {
+                check_finite_values("position_m", x_m, "a finite position in m")?;
+            }
+            signal::load_transfer(&list, sample_rate_hz, start_time_s, x_m, &options)
+        })
         .map_err(|e| signal_error(py, &e))?;
     let extreme = |e: signal::Extreme| (e.value, e.index, e.time_s, e.x_m);
     Ok(axles

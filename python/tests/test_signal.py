@@ -257,3 +257,62 @@ def test_bad_input_raises_clear_exceptions() -> None:
         ws.ThirdOctaveBands(10.0, 1.0)
     with pytest.raises(wvbi.SignalError, match="needs at least 1 samples, got 0"):
         ws.weighted_rms(np.zeros(0), 100.0)
+
+
+def test_weighting_magnitude_rejects_non_finite_frequencies() -> None:
+    # A NaN frequency used to come back as a NaN magnitude (and an infinite one as NaN too).
+    for bad in (np.nan, np.inf, -np.inf):
+        f = np.array([1.0, 4.0, bad])
+        with pytest.raises(wvbi.SignalError, match=r"freq_hz at sample 2 is (NaN|inf|-inf): "
+                           r"expected a finite frequency in Hz") as e:  # fmt: skip
+            ws.weighting_magnitude("Wk", f)
+        assert isinstance(e.value, ValueError)
+    # A two-sided grid (numpy.fft.fftfreq) is fine: |W(-f)| = |W(f)|.
+    f = np.fft.fftfreq(64, d=1.0 / 64.0)
+    np.testing.assert_array_equal(
+        ws.weighting_magnitude("Wd", f), ws.weighting_magnitude("Wd", np.abs(f))
+    )
+
+
+def test_non_finite_parameters_of_the_other_signal_functions() -> None:
+    # Each of these ran through with NaN: a NaN peak time, a NaN vehicle position at the LTR
+    # extremes, no lift-off ever detected (every comparison with a NaN threshold is false), a
+    # settling time taken as 0.
+    x = sine(2.0, 100.0, 4.0)
+    with pytest.raises(wvbi.SignalError, match=r"invalid start_time_s = NaN: expected a finite"):
+        ws.abs_max(x, 100.0, float("nan"))
+    with pytest.raises(wvbi.SignalError, match=r"invalid start_time_s = inf"):
+        ws.peak_envelope(np.ones((3, 2)), 100.0, float("inf"))
+    lee, wind = np.full(10, 4.0), np.full(10, 2.0)
+    wheels = [("l", "front", "leeward", lee), ("r", "front", "windward", wind)]
+    position = np.arange(10.0)
+    position[4] = np.nan
+    with pytest.raises(wvbi.SignalError, match=r"position_m at sample 4 is NaN"):
+        ws.load_transfer(wheels, 100.0, position_m=position)
+    with pytest.raises(wvbi.SignalError, match=r"invalid lift_off_threshold_n = NaN"):
+        ws.load_transfer(wheels, 100.0, lift_off_threshold_n=float("nan"))
+    with pytest.raises(wvbi.SignalError, match=r"invalid start_time_s = NaN"):
+        ws.load_transfer(wheels, 100.0, start_time_s=float("nan"))
+    bands = ws.ThirdOctaveBands(1.0, 10.0)
+    for settle in (float("nan"), -1.0):
+        with pytest.raises(wvbi.SignalError, match=r"invalid settle_s = (NaN|-1): expected a "
+                           r"finite number of seconds >= 0"):  # fmt: skip
+            bands.rms(x, 100.0, method="filter_bank", settle_s=settle)
+    # The functions that already refused NaN still do, naming the sample.
+    xn = x.copy()
+    xn[7] = np.nan
+    for call in (
+        lambda: ws.weight(xn, 100.0),
+        lambda: ws.comfort_metrics(xn, 100.0),
+        lambda: ws.running_rms(xn, 100.0),
+        lambda: ws.mtvv(xn, 100.0, 1.0, "linear"),
+        lambda: ws.vdv(xn, 100.0),
+        lambda: ws.crest_factor(xn),
+        lambda: ws.abs_max(xn, 100.0),
+        lambda: bands.rms(xn, 100.0),
+        lambda: bands.rms(xn, 100.0, method="filter_bank"),
+    ):
+        with pytest.raises(wvbi.SignalError, match=r"sample 7 is not finite \(NaN\)"):
+            call()
+    with pytest.raises(wvbi.SignalError, match=r"invalid integration time tau_s = NaN"):
+        ws.mtvv(x, 100.0, float("nan"))

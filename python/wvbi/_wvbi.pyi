@@ -196,7 +196,8 @@ def run(
 # --- signal -------------------------------------------------------------------------------------
 
 def weighting_magnitude(weighting: WeightingName, freq_hz: F64) -> F64:
-    """|W(f)| of an ISO 2631-1 weighting at each frequency (Hz), analytic (Annex A)."""
+    """|W(f)| of an ISO 2631-1 weighting at each frequency (Hz), analytic (Annex A);
+    |W(-f)| = |W(f)|. A NaN or infinite frequency raises SignalError naming its index."""
 
 def weight(
     x_mps2: F64,
@@ -294,7 +295,8 @@ class ThirdOctaveBands:
         method: Literal["fft", "filter_bank"] = "fft",
         settle_s: float = 0.0,
     ) -> F64:
-        """The rms of ``x`` in each band (FFT-bin summation, or order-4 Butterworth filters)."""
+        """The rms of ``x`` in each band (FFT-bin summation, or order-4 Butterworth filters
+        with the first ``settle_s`` seconds left out: finite and >= 0, else SignalError)."""
 
 @final
 class Peak:
@@ -304,7 +306,7 @@ class Peak:
     time_s: float
 
 def abs_max(x: F64, sample_rate_hz: float, start_time_s: float = 0.0) -> Peak:
-    """The first sample of largest |x|."""
+    """The first sample of largest |x| (a non-finite sample or start_time_s: SignalError)."""
 
 def peak_envelope(
     frames: npt.NDArray[np.float64], sample_rate_hz: float, start_time_s: float = 0.0
@@ -332,4 +334,5 @@ def load_transfer(
     lift_off_threshold_n: float = 0.0,
 ) -> list[AxleLtr]:
     """LTR per axle and for the whole vehicle (last, "vehicle"), with extremes and lift-offs;
-    ``wheels`` as (name, axle, side, vertical_n)."""
+    ``wheels`` as (name, axle, side, vertical_n). Forces, positions, start time and threshold
+    must be finite (SignalError naming the first that is not)."""

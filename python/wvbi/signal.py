@@ -2,8 +2,9 @@
 transfer ratio on numpy float64 arrays: the functions of the Rust crate's ``wvbi::signal``.
 
 Arrays are 1-D ``numpy.float64`` (contiguous ones are read without a copy); a sample rate is
-``sample_rate_hz``. Bad input raises :class:`wvbi.errors.SignalError` (a NaN names its sample),
-a wrong dtype or shape :class:`TypeError`.
+``sample_rate_hz``. Bad input raises :class:`wvbi.errors.SignalError` (a NaN or an infinity
+names its sample: in a record, a frequency array, a position array; or its parameter: a start
+time, a threshold, a settling time), a wrong dtype or shape :class:`TypeError`.
 
 Typical use::
 
