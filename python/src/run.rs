@@ -6,10 +6,12 @@
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
-use arrow_array::RecordBatchReader;
 use arrow_array::ffi_stream::FFI_ArrowArrayStream;
+use arrow_array::{Array, RecordBatch, RecordBatchReader};
+use arrow_data::ArrayData;
+use arrow_schema::{ArrowError, SchemaRef};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -28,15 +30,73 @@ fn pipeline_error(py: Python<'_>, error: &PipelineError) -> PyErr {
     }
 }
 
+/// Per record batch, per column, the addresses of the column's buffers: its validity bitmap
+/// first when it has one, then its data buffers, then its children's (the order of
+/// `pyarrow.Array.buffers()`).
+type BufferAddresses = Vec<Vec<Vec<usize>>>;
+
 /// One table of a run folder (`tables/<name>.parquet`).
-#[pyclass(frozen, get_all, module = "wvbi")]
+#[pyclass(frozen, module = "wvbi")]
 pub struct Table {
     /// The table's name (`comfort`, `safety`, ...; schemas/tables/<name>.md).
+    #[pyo3(get)]
     name: String,
     /// The Parquet file.
+    #[pyo3(get)]
     path: PathBuf,
     /// Its number of rows (from the file's metadata).
+    #[pyo3(get)]
     num_rows: i64,
+    /// The buffers the Parquet reader decoded for the last export, as they were decoded (see
+    /// `_exported_buffer_addresses`).
+    exported: Arc<Mutex<BufferAddresses>>,
+}
+
+fn buffer_addresses(data: &ArrayData, out: &mut Vec<usize>) {
+    if let Some(nulls) = data.nulls() {
+        out.push(nulls.buffer().as_ptr() as usize);
+    }
+    out.extend(data.buffers().iter().map(|b| b.as_ptr() as usize));
+    for child in data.child_data() {
+        buffer_addresses(child, out);
+    }
+}
+
+/// The Parquet reader with the addresses of every batch it decodes written down, before the
+/// batch goes into the Arrow C stream: what a consumer reads without a copy is at these.
+struct Recorded<R> {
+    inner: R,
+    seen: Arc<Mutex<BufferAddresses>>,
+}
+
+impl<R: RecordBatchReader> Iterator for Recorded<R> {
+    type Item = Result<RecordBatch, ArrowError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        let batch = self.inner.next();
+        if let Some(Ok(b)) = &batch {
+            let columns = b
+                .columns()
+                .iter()
+                .map(|c| {
+                    let mut out = Vec::new();
+                    buffer_addresses(&c.to_data(), &mut out);
+                    out
+                })
+                .collect();
+            self.seen
+                .lock()
+                .unwrap_or_else(|p| p.into_inner())
+                .push(columns);
+        }
+        batch
+    }
+}
+
+impl<R: RecordBatchReader> RecordBatchReader for Recorded<R> {
+    fn schema(&self) -> SchemaRef {
+        self.inner.schema()
+    }
 }
 
 fn open(path: &Path) -> Result<ParquetRecordBatchReaderBuilder<File>, String> {
@@ -62,11 +122,31 @@ impl Table {
                     .map_err(|e| format!("{}: {e}", self.path.display()))
             })
             .map_err(|m| wvbi_error(py, "TableError", &Message(m)))?;
-        let reader: Box<dyn RecordBatchReader + Send> = Box::new(reader);
+        self.exported
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .clear();
+        let reader: Box<dyn RecordBatchReader + Send> = Box::new(Recorded {
+            inner: reader,
+            seen: Arc::clone(&self.exported),
+        });
         let stream = FFI_ArrowArrayStream::new(reader);
         // The consumer moves the stream out of the capsule (its release set to null); the
         // capsule's destructor then drops an empty stream, or releases one never consumed.
         PyCapsule::new_with_value(py, stream, c"arrow_array_stream")
+    }
+
+    /// For checking that no copy is made (a debugging accessor): per record batch the Parquet
+    /// reader decoded for the last `__arrow_c_stream__` of this table, up to where the consumer
+    /// has read, per column, the addresses of the column's buffers as decoded (validity bitmap
+    /// first when present, then data buffers, then children: the order of
+    /// `pyarrow.Array.buffers()`). A consumer that reads them without a copy holds buffers at
+    /// these addresses.
+    fn _exported_buffer_addresses(&self) -> BufferAddresses {
+        self.exported
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .clone()
     }
 
     fn __len__(&self) -> usize {
@@ -210,6 +290,7 @@ fn tables(py: Python<'_>, dir: &Path) -> PyResult<BTreeMap<String, Py<Table>>> {
                     name,
                     path,
                     num_rows,
+                    exported: Arc::default(),
                 },
             )?,
         );

@@ -157,7 +157,14 @@ class Table:
     name: str
     path: os.PathLike[str]
     num_rows: int
-    def __arrow_c_stream__(self, requested_schema: object | None = None) -> object: ...
+    def __arrow_c_stream__(self, requested_schema: object | None = None) -> object:
+        """The Arrow C stream of the Parquet reader's record batches, decoded anew at each
+        call; a consumer (pyarrow, polars, DuckDB) takes their buffers without a copy."""
+    def _exported_buffer_addresses(self) -> list[list[list[int]]]:
+        """For checking that no copy is made: per record batch the Parquet reader decoded for
+        the last ``__arrow_c_stream__`` (up to where the consumer read), per column, its
+        buffers' addresses as decoded (validity bitmap first when present, then data buffers,
+        then children: the order of ``pyarrow.Array.buffers()``)."""
     def __len__(self) -> int: ...
 
 @final
