@@ -13,9 +13,9 @@ use arrow_array::{Array, RecordBatch, RecordBatchReader};
 use arrow_data::ArrayData;
 use arrow_schema::{ArrowError, SchemaRef};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyCapsule, PyDict};
+use pyo3::types::{PyBool, PyCapsule, PyDict, PyString};
 use wvbi::pipeline::{
     self, NoProgress, Override, Pipeline, PipelineError, Progress, RunOptions, Stage, Stages,
 };
@@ -159,16 +159,34 @@ impl Table {
 }
 
 /// Stage progress into a Python callable `callback(stage, done, total)`, called from the worker
-/// threads (each call takes the GIL). The first exception it raises is kept and raised when the
-/// sweep returns (the sweep itself goes on: a progress display must not stop a run).
+/// threads (each call takes the GIL), and `finish(stage)` when a stage is over if given (the
+/// tqdm bars close there). The first exception either raises is kept and raised when the sweep
+/// returns (the sweep itself goes on: a progress display must not stop a run).
 struct PyProgress {
     callback: Py<PyAny>,
+    finish: Option<Py<PyAny>>,
     /// (done, total) per stage.
     counts: Mutex<BTreeMap<&'static str, (u64, u64)>>,
     error: Mutex<Option<PyErr>>,
 }
 
 impl PyProgress {
+    fn new(callback: Py<PyAny>, finish: Option<Py<PyAny>>) -> Self {
+        PyProgress {
+            callback,
+            finish,
+            counts: Mutex::new(BTreeMap::new()),
+            error: Mutex::new(None),
+        }
+    }
+
+    fn keep(&self, result: PyResult<Py<PyAny>>) {
+        if let Err(e) = result {
+            let mut first = self.error.lock().unwrap_or_else(|p| p.into_inner());
+            first.get_or_insert(e);
+        }
+    }
+
     fn report(&self, stage: Stage, update: impl FnOnce(&mut (u64, u64))) {
         let (done, total) = {
             let mut counts = self.counts.lock().unwrap_or_else(|p| p.into_inner());
@@ -176,12 +194,7 @@ impl PyProgress {
             update(entry);
             *entry
         };
-        Python::attach(|py| {
-            if let Err(e) = self.callback.call1(py, (stage.name(), done, total)) {
-                let mut first = self.error.lock().unwrap_or_else(|p| p.into_inner());
-                first.get_or_insert(e);
-            }
-        });
+        Python::attach(|py| self.keep(self.callback.call1(py, (stage.name(), done, total))));
     }
 }
 
@@ -193,6 +206,61 @@ impl Progress for PyProgress {
     fn advance(&self, stage: Stage, n: u64) {
         self.report(stage, |c| c.0 += n);
     }
+
+    fn finish(&self, stage: Stage) {
+        if let Some(finish) = &self.finish {
+            Python::attach(|py| self.keep(finish.call1(py, (stage.name(),))));
+        }
+    }
+}
+
+/// The tqdm bars of `progress="tqdm"` (or True): `wvbi._progress.TqdmProgress`, which raises
+/// ImportError, saying how to install it, when tqdm is missing.
+struct Bars(Py<PyAny>);
+
+/// What `progress` asks for: nothing (None, False), a callable, or tqdm bars (True, "tqdm").
+fn progress_reporter(
+    py: Python<'_>,
+    progress: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Option<(PyProgress, Option<Bars>)>> {
+    let Some(progress) = progress else {
+        return Ok(None);
+    };
+    let tqdm = if let Ok(flag) = progress.cast::<PyBool>() {
+        flag.is_true()
+    } else if let Ok(name) = progress.cast::<PyString>() {
+        let name = name.to_cow()?;
+        if name != "tqdm" {
+            return Err(PyValueError::new_err(format!(
+                "progress: unknown `{name}` (expected \"tqdm\", True, or a callable \
+                 progress(stage, done, total))"
+            )));
+        }
+        true
+    } else if progress.is_callable() {
+        return Ok(Some((
+            PyProgress::new(progress.clone().unbind(), None),
+            None,
+        )));
+    } else {
+        let type_name = progress.get_type().name()?.to_string();
+        return Err(PyTypeError::new_err(format!(
+            "progress: expected a callable progress(stage, done, total), True or \"tqdm\", \
+             got {type_name}"
+        )));
+    };
+    if !tqdm {
+        return Ok(None);
+    }
+    let bars = py
+        .import("wvbi._progress")?
+        .getattr("TqdmProgress")?
+        .call0()?;
+    let finish = bars.getattr("finish")?.unbind();
+    Ok(Some((
+        PyProgress::new(bars.clone().unbind(), Some(finish)),
+        Some(Bars(bars.unbind())),
+    )))
 }
 
 /// A plain message as an error (for the exception classes).
@@ -302,9 +370,10 @@ fn tables(py: Python<'_>, dir: &Path) -> PyResult<BTreeMap<String, Py<Table>>> {
 /// when None) into `out` (default: the pipeline's own), like `wvbi run`: `set` overrides fields
 /// as `--set` does (`{"sweep.vehicle_speed_kmh": [80.0]}`), `jobs` worker threads (default: the
 /// machine's), `stages` a subset of "simulate,analyze,aggregate,report". A folder that holds the
-/// same plan resumes; `replace=True` removes another plan's files first. `progress`, if given,
-/// is called as `progress(stage, done, total)` from the worker threads as items finish (e.g. to
-/// drive a tqdm bar). Runs without the GIL; returns the folder with its tables.
+/// same plan resumes; `replace=True` removes another plan's files first. `progress` shows the
+/// stages' progress: `"tqdm"` or `True` draws a tqdm bar per stage (ImportError if tqdm is not
+/// installed), a callable is called as `progress(stage, done, total)` from the worker threads
+/// as items finish. Runs without the GIL; returns the folder with its tables.
 #[pyfunction]
 #[pyo3(signature = (pipeline = None, *, out = None, set = None, jobs = None, stages = None, replace = false, progress = None))]
 #[allow(clippy::too_many_arguments)] // a Python signature: keyword arguments with defaults
@@ -316,7 +385,7 @@ pub(crate) fn run(
     jobs: Option<usize>,
     stages: Option<&str>,
     replace: bool,
-    progress: Option<Py<PyAny>>,
+    progress: Option<Bound<'_, PyAny>>,
 ) -> PyResult<RunFolder> {
     let mut overrides = Vec::new();
     if let Some(set) = &set {
@@ -350,21 +419,23 @@ pub(crate) fn run(
         replace,
         ..RunOptions::default()
     };
-    let reporter = progress.map(|callback| PyProgress {
-        callback,
-        counts: Mutex::new(BTreeMap::new()),
-        error: Mutex::new(None),
+    // Before the sweep: a missing tqdm is refused before anything is written.
+    let (reporter, bars) = progress_reporter(py, progress.as_ref())?.unzip();
+    let summary = py.detach(|| match &reporter {
+        Some(r) => pipeline::run_sweep(&pipeline, &out, &options, r),
+        None => pipeline::run_sweep(&pipeline, &out, &options, &NoProgress),
     });
-    let summary = py
-        .detach(|| match &reporter {
-            Some(r) => pipeline::run_sweep(&pipeline, &out, &options, r),
-            None => pipeline::run_sweep(&pipeline, &out, &options, &NoProgress),
-        })
-        .map_err(|e| pipeline_error(py, &e))?;
+    // The bars are closed whatever the outcome (a failed sweep leaves none open).
+    let closed = match bars.flatten() {
+        Some(Bars(b)) => b.call_method0(py, "close").map(drop),
+        None => Ok(()),
+    };
+    let summary = summary.map_err(|e| pipeline_error(py, &e))?;
     if let Some(e) = reporter.and_then(|r| r.error.into_inner().unwrap_or_else(|p| p.into_inner()))
     {
         return Err(e);
     }
+    closed?;
     Ok(RunFolder {
         tables: tables(py, &out.join("tables"))?,
         path: out,

@@ -4,7 +4,9 @@ with the same --set, value for value, read through the Arrow PyCapsule interface
 
 from __future__ import annotations
 
+import re
 import subprocess
+import sys
 from pathlib import Path
 
 import pyarrow as pa
@@ -92,6 +94,50 @@ def test_progress_is_reported_per_stage(tmp_path: Path, root: Path) -> None:
             root / "pipelines/quick.toml", out=tmp_path / "q", set=SET, jobs=1,
             stages=STAGES, progress=broken,
         )  # fmt: skip
+
+
+def test_progress_tqdm_draws_one_bar_per_stage(
+    tmp_path: Path, root: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import tqdm  # noqa: F401  (in .ci/requirements.txt: this test must not be skipped in CI)
+
+    for i, progress in enumerate(("tqdm", True)):
+        folder = wvbi.run(
+            root / "pipelines/quick.toml", out=tmp_path / f"t{i}", set=SET, jobs=2,
+            stages=STAGES, progress=progress,
+        )  # fmt: skip
+        assert folder.ok == 1
+        err = capsys.readouterr().err
+        # tqdm's bars on stderr, each closed at its total: "simulate: 100%|#####| 1/1 [...]".
+        for stage in ("simulate", "analyze", "aggregate"):
+            done = re.findall(rf"{stage}: 100%\|[^|]*\| (\d+)/(\d+) ", err)
+            assert done and done[-1][0] == done[-1][1], (stage, err)
+        assert re.search(r"simulate: 100%\|[^|]*\| 1/1 ", err), err
+    # False is no progress at all.
+    wvbi.run(
+        root / "pipelines/quick.toml", out=tmp_path / "quiet", set=SET, jobs=1,
+        stages=STAGES, progress=False,
+    )  # fmt: skip
+    assert "simulate" not in capsys.readouterr().err
+
+
+def test_progress_tqdm_without_tqdm_is_a_clear_error(
+    tmp_path: Path, root: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # As if tqdm were not installed: importing it raises ImportError.
+    monkeypatch.setitem(sys.modules, "tqdm", None)
+    monkeypatch.setitem(sys.modules, "tqdm.auto", None)
+    for progress in ("tqdm", True):
+        with pytest.raises(ImportError, match=r"progress=\"tqdm\" needs the tqdm package "
+                           r"\(python3 -m pip install tqdm\)"):  # fmt: skip
+            wvbi.run(root / "pipelines/quick.toml", out=tmp_path / "n", set=SET, progress=progress)
+        # Refused before the sweep starts: no folder written.
+        assert not (tmp_path / "n").exists()
+    with pytest.raises(ValueError, match=r"progress: unknown `bars`"):
+        wvbi.run(root / "pipelines/quick.toml", out=tmp_path / "n", set=SET, progress="bars")
+    with pytest.raises(TypeError, match=r"progress: expected a callable .* got int"):
+        wvbi.run(root / "pipelines/quick.toml", out=tmp_path / "n", set=SET, progress=5)
+    assert not (tmp_path / "n").exists()
 
 
 def test_run_errors(tmp_path: Path, root: Path) -> None:

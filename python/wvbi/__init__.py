@@ -4,8 +4,9 @@
 - :func:`road_profile`: two ISO 8608 wheel-track profiles from a road configuration;
 - :func:`read_log`: a run log's channels as numpy arrays with their times and metadata;
 - :func:`modes`: the modes of a bridge file;
-- :func:`run`: a sweep pipeline into a folder, its tables as Arrow streams
-  (``pyarrow.table(folder["comfort"])``, ``polars.DataFrame(...)``);
+- :func:`run`: a sweep pipeline into a folder, its tables as Arrow streams read without a copy
+  (``pyarrow.table(folder["comfort"])``, ``polars.DataFrame(...)``); ``progress="tqdm"`` for
+  a bar per stage, or a callable ``progress(stage, done, total)``;
 - :mod:`wvbi.signal`: ISO 2631-1 weightings and comfort metrics, one-third-octave bands,
   peaks and the load transfer ratio on numpy arrays;
 - :mod:`wvbi.errors`: the exceptions, carrying wvbi's located messages.

@@ -194,11 +194,13 @@ def run(
     jobs: int | None = None,
     stages: str | None = None,
     replace: bool = False,
-    progress: Callable[[str, int, int], object] | None = None,
+    progress: Callable[[str, int, int], object] | Literal["tqdm"] | bool | None = None,
 ) -> RunFolder:
     """Runs a sweep pipeline into a folder like ``wvbi run`` (``set`` as ``--set``); the embedded
-    quick pipeline when ``pipeline`` is None; ``progress(stage, done, total)`` is called from the
-    worker threads as items finish."""
+    quick pipeline when ``pipeline`` is None. ``progress="tqdm"`` (or True) draws a tqdm bar
+    per stage (``tqdm.auto``: the widget in Jupyter), ImportError before the sweep starts if
+    tqdm is not installed; a callable ``progress(stage, done, total)`` is called from the
+    worker threads as items finish; None or False shows nothing."""
 
 # --- signal -------------------------------------------------------------------------------------
 
