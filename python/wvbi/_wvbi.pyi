@@ -157,7 +157,14 @@ class Table:
     name: str
     path: os.PathLike[str]
     num_rows: int
-    def __arrow_c_stream__(self, requested_schema: object | None = None) -> object: ...
+    def __arrow_c_stream__(self, requested_schema: object | None = None) -> object:
+        """The Arrow C stream of the Parquet reader's record batches, decoded anew at each
+        call; a consumer (pyarrow, polars, DuckDB) takes their buffers without a copy."""
+    def _exported_buffer_addresses(self) -> list[list[list[int]]]:
+        """For checking that no copy is made: per record batch the Parquet reader decoded for
+        the last ``__arrow_c_stream__`` (up to where the consumer read), per column, its
+        buffers' addresses as decoded (validity bitmap first when present, then data buffers,
+        then children: the order of ``pyarrow.Array.buffers()``)."""
     def __len__(self) -> int: ...
 
 @final
@@ -187,16 +194,19 @@ def run(
     jobs: int | None = None,
     stages: str | None = None,
     replace: bool = False,
-    progress: Callable[[str, int, int], object] | None = None,
+    progress: Callable[[str, int, int], object] | Literal["tqdm"] | bool | None = None,
 ) -> RunFolder:
     """Runs a sweep pipeline into a folder like ``wvbi run`` (``set`` as ``--set``); the embedded
-    quick pipeline when ``pipeline`` is None; ``progress(stage, done, total)`` is called from the
-    worker threads as items finish."""
+    quick pipeline when ``pipeline`` is None. ``progress="tqdm"`` (or True) draws a tqdm bar
+    per stage (``tqdm.auto``: the widget in Jupyter), ImportError before the sweep starts if
+    tqdm is not installed; a callable ``progress(stage, done, total)`` is called from the
+    worker threads as items finish; None or False shows nothing."""
 
 # --- signal -------------------------------------------------------------------------------------
 
 def weighting_magnitude(weighting: WeightingName, freq_hz: F64) -> F64:
-    """|W(f)| of an ISO 2631-1 weighting at each frequency (Hz), analytic (Annex A)."""
+    """|W(f)| of an ISO 2631-1 weighting at each frequency (Hz), analytic (Annex A);
+    |W(-f)| = |W(f)|. A NaN or infinite frequency raises SignalError naming its index."""
 
 def weight(
     x_mps2: F64,
@@ -294,7 +304,8 @@ class ThirdOctaveBands:
         method: Literal["fft", "filter_bank"] = "fft",
         settle_s: float = 0.0,
     ) -> F64:
-        """The rms of ``x`` in each band (FFT-bin summation, or order-4 Butterworth filters)."""
+        """The rms of ``x`` in each band (FFT-bin summation, or order-4 Butterworth filters
+        with the first ``settle_s`` seconds left out: finite and >= 0, else SignalError)."""
 
 @final
 class Peak:
@@ -304,7 +315,7 @@ class Peak:
     time_s: float
 
 def abs_max(x: F64, sample_rate_hz: float, start_time_s: float = 0.0) -> Peak:
-    """The first sample of largest |x|."""
+    """The first sample of largest |x| (a non-finite sample or start_time_s: SignalError)."""
 
 def peak_envelope(
     frames: npt.NDArray[np.float64], sample_rate_hz: float, start_time_s: float = 0.0
@@ -332,4 +343,5 @@ def load_transfer(
     lift_off_threshold_n: float = 0.0,
 ) -> list[AxleLtr]:
     """LTR per axle and for the whole vehicle (last, "vehicle"), with extremes and lift-offs;
-    ``wheels`` as (name, axle, side, vertical_n)."""
+    ``wheels`` as (name, axle, side, vertical_n). Forces, positions, start time and threshold
+    must be finite (SignalError naming the first that is not)."""
