@@ -394,8 +394,9 @@ fn check_tables(folder: &Path) {
         .args([
             "--optional",
             &format!(
-                "{},identified_modes,stabilization",
-                wvbi::table::WIND_MANAGEMENT_TABLES.join(",")
+                "{},{},identified_modes,stabilization",
+                wvbi::table::WIND_MANAGEMENT_TABLES.join(","),
+                wvbi::table::YEAR_TABLES.join(",")
             ),
         ]);
     if std::env::var_os("CI").is_some() {

@@ -348,12 +348,14 @@ fn every_reader_reads_every_table_with_the_documented_types() {
         "--expect-parameters".into(),
         "basic_wind_speed_mps,vehicle_speed_kmh,solver".into(),
         "--optional".into(),
-        // A design's and a search's tables are checked on a real study (tests/design_axis.rs).
+        // A design's and a search's tables are checked on a real study (tests/design_axis.rs),
+        // the year's on tests/operator_year.rs's.
         format!(
-            "{},{},{}",
+            "{},{},{},{}",
             wvbi::table::WIND_MANAGEMENT_TABLES.join(","),
             wvbi::table::DESIGN_TABLES.join(","),
-            wvbi::table::SEARCH_TABLES.join(",")
+            wvbi::table::SEARCH_TABLES.join(","),
+            wvbi::table::YEAR_TABLES.join(",")
         )
         .into(),
     ];

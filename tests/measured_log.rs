@@ -609,6 +609,7 @@ fn cli_analyze_writes_every_table() {
             || table::WIND_MANAGEMENT_TABLES.contains(&name)
             || table::DESIGN_TABLES.contains(&name)
             || table::SEARCH_TABLES.contains(&name)
+            || table::YEAR_TABLES.contains(&name)
         {
             continue;
         }

@@ -290,6 +290,29 @@ fn the_year_of_a_small_study_is_the_hand_integral_of_its_tables() {
     assert!(year.note.as_deref().unwrap_or("").contains("mirrored lane"));
     // The report has the page.
     assert!(out.join("report/year.html").exists());
+    // Every reader a dashboard uses opens the year's tables with the documented types.
+    let mut c = Command::new("python3");
+    c.arg(repo().join("tests/python/check_tables.py"))
+        .arg(&tables)
+        .arg(repo().join("schemas/tables"))
+        .args([
+            "--optional",
+            &format!(
+                "{},{},identified_modes,stabilization",
+                wvbi::table::DESIGN_TABLES.join(","),
+                wvbi::table::SEARCH_TABLES.join(",")
+            ),
+        ]);
+    if std::env::var_os("CI").is_some() {
+        c.arg("--require-all");
+    }
+    let o = c.output().unwrap();
+    assert!(
+        o.status.success(),
+        "check_tables.py:\n{}\n{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
 
     // From the folder, without simulating: the same tables.
     let again = dir.path().join("again");
