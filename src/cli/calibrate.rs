@@ -6,6 +6,7 @@ use anyhow::Context;
 use clap::Args as ClapArgs;
 use wvbi::config::SourceFile;
 use wvbi::model::calibrate::{self, Calibration, CalibrationParams, Pair, ParameterOutcome};
+use wvbi::model::identifiability::{Identifiability, identifiability, leave_one_out};
 
 /// Arguments of `wvbi calibrate`.
 #[derive(Debug, ClapArgs)]
@@ -28,6 +29,15 @@ pub struct Args {
     /// Print the result as JSON (parameters, before and after) instead of tables.
     #[arg(long)]
     pub json: bool,
+    /// Instead of calibrating: what the targets can tell about the parameters at the file's
+    /// values (the sensitivity matrix d ln f / d ln p with the modes paired by MAC, its
+    /// singular values and directions, the parameters' correlations).
+    #[arg(long)]
+    pub identifiability: bool,
+    /// Instead of calibrating: each target predicted by the file calibrated on the others
+    /// (out of sample; the modes paired by MAC with the file's).
+    #[arg(long)]
+    pub leave_one_out: bool,
 }
 
 fn print_pairs(title: &str, pairs: &[Pair]) -> std::io::Result<()> {
@@ -142,6 +152,67 @@ fn result_json(result: &Calibration) -> serde_json::Value {
     })
 }
 
+/// The step in ln p of the sensitivity's central differences.
+const IDENTIFIABILITY_STEP: f64 = 0.02;
+
+fn print_identifiability(id: &Identifiability) -> anyhow::Result<()> {
+    let short = |p: &str| {
+        p.rsplit_once("sections.")
+            .map_or(p.to_string(), |(_, s)| s.to_string())
+    };
+    outln!("sensitivity d ln f / d ln p at the file's values (modes paired by MAC):");
+    let mut head = format!("  {:<24}", "parameter");
+    for (t, f) in id.targets.iter().zip(&id.frequencies_hz) {
+        head.push_str(&format!(
+            " {:>12}",
+            format!("{} {f:.3}", &t.kind.as_str()[..1])
+        ));
+    }
+    outln!("{head}");
+    for (j, p) in id.parameters.iter().enumerate() {
+        let mut line = format!("  {:<24}", short(p));
+        for row in &id.sensitivity {
+            line.push_str(&format!(" {:>12.4}", row[j]));
+        }
+        outln!("{line}");
+    }
+    outln!(
+        "singular values and their directions in ln p (rank {} of {}):",
+        id.rank,
+        id.parameters.len()
+    );
+    for (k, (s, v)) in id.singular_values.iter().zip(&id.directions).enumerate() {
+        let mut loads: Vec<(f64, &String)> = v.iter().copied().zip(&id.parameters).collect();
+        loads.sort_by(|a, b| b.0.abs().total_cmp(&a.0.abs()));
+        let text: Vec<String> = loads
+            .iter()
+            .take(3)
+            .map(|(x, p)| format!("{x:+.2} {}", short(p)))
+            .collect();
+        let seen = if k < id.rank {
+            ""
+        } else {
+            "  NOT SEEN by the targets"
+        };
+        outln!("  {:>10.4e}  {}{seen}", s, text.join(", "));
+    }
+    outln!("correlations above 0.9 in magnitude (over the seen directions):");
+    for a in 0..id.parameters.len() {
+        for b in a + 1..id.parameters.len() {
+            let r = id.correlations[a][b];
+            if r.abs() > 0.9 {
+                outln!(
+                    "  {:+.3}  {} ~ {}",
+                    r,
+                    short(&id.parameters[a]),
+                    short(&id.parameters[b])
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Runs `wvbi calibrate`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let source = SourceFile::read(&args.bridge)?;
@@ -152,6 +223,35 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         max_evaluations: args.max_evaluations,
         ..CalibrationParams::default()
     };
+    if args.identifiability {
+        return print_identifiability(&identifiability(&source, &targets, IDENTIFIABILITY_STEP)?);
+    }
+    if args.leave_one_out {
+        outln!(
+            "  {:>4} {:<10} {:>10} {:>12} {:>8} {:>6} {:>9}",
+            "mode",
+            "kind",
+            "target_hz",
+            "predicted_hz",
+            "error_%",
+            "mac",
+            "at_bounds"
+        );
+        for (i, o) in leave_one_out(&source, &targets, params)?.iter().enumerate() {
+            outln!(
+                "  {:>4} {:<10} {:>10.4} {:>12} {:>8} {:>6} {:>9}",
+                i + 1,
+                o.target.kind.as_str(),
+                o.target.frequency_hz,
+                o.predicted_hz.map_or("-".into(), |f| format!("{f:.4}")),
+                o.relative_error()
+                    .map_or("-".into(), |e| format!("{:.2}", 100.0 * e)),
+                o.mac.map_or("-".into(), |m| format!("{m:.3}")),
+                o.at_bounds
+            );
+        }
+        return Ok(());
+    }
     let result = calibrate::calibrate(&source, &targets, params)?;
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&result_json(&result))?);

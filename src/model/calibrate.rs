@@ -20,6 +20,7 @@ use toml_edit::{DocumentMut, Value};
 use super::bridge::Bridge;
 use super::classify::{ModeKind, ModeSummary};
 use super::modal::{ModalParams, ModeRequest};
+use super::pairing::NodeTranslations;
 use crate::config::{ConfigError, FieldPath, SourceFile};
 
 /// A target mode.
@@ -233,8 +234,67 @@ pub fn pair(targets: &[TargetMode], computed: &[ModeSummary]) -> (Vec<Pair>, Vec
     (pairs, unpaired)
 }
 
-fn objective(targets: &[TargetMode], computed: &[ModeSummary]) -> f64 {
-    let (pairs, unpaired) = pair(targets, computed);
+/// A model's mode summaries with their node translations (for pairing by shape).
+struct Shaped {
+    summary: Vec<ModeSummary>,
+    shapes: NodeTranslations,
+}
+
+fn shaped(bridge: &Bridge, count: usize) -> Result<Shaped, super::modal::ModalError> {
+    let request = ModeRequest::Count(count.min(bridge.nodes.len() * 6));
+    let (model, modes, summary) = super::analyse_modes(bridge, request, ModalParams::default())?;
+    let shapes = NodeTranslations::new(bridge, &model, &modes);
+    Ok(Shaped { summary, shapes })
+}
+
+/// The least MAC at which a trial model's mode keeps a starting mode's target: low enough for
+/// shapes that change as the parameters move, the pairing one to one by descending MAC.
+const SHAPE_MIN_MAC: f64 = 0.5;
+
+/// Each target's partner among `trial`'s modes: the mode paired (one to one, by descending
+/// MAC) with the target's reference mode of the starting model (`references[k]`, an index into
+/// `start.summary`); and the trial modes no target took, but for the partners of the starting
+/// modes `unscored` (a target left out: neither scored nor a spurious mode).
+fn pair_by_shape(
+    targets: &[TargetMode],
+    (references, unscored): (&[Option<usize>], &[usize]),
+    trial: &Shaped,
+    start: &Shaped,
+) -> (Vec<Pair>, Vec<ModeSummary>) {
+    let partners = trial.shapes.pair_with(&start.shapes, SHAPE_MIN_MAC);
+    let mut used: Vec<bool> = (partners.iter())
+        .map(|p| p.is_some_and(|(j, _)| unscored.contains(&j)))
+        .collect();
+    let pairs = (targets.iter().zip(references))
+        .map(|(t, r)| {
+            let i = r.and_then(|r| partners.iter().position(|p| p.is_some_and(|(j, _)| j == r)));
+            if let Some(i) = i {
+                used[i] = true;
+            }
+            Pair {
+                target: t.clone(),
+                computed: i.map(|i| trial.summary[i].clone()),
+            }
+        })
+        .collect();
+    let unpaired = (trial.summary.iter().zip(&used))
+        .filter(|(_, u)| !**u)
+        .map(|(c, _)| c.clone())
+        .collect();
+    (pairs, unpaired)
+}
+
+/// The starting model's partner of each target (kind and order): the shapes the calibration
+/// follows.
+pub fn references(targets: &[TargetMode], start: &[ModeSummary]) -> Vec<Option<usize>> {
+    pair(targets, start)
+        .0
+        .iter()
+        .map(|p| (p.computed.as_ref()).and_then(|c| start.iter().position(|m| m.index == c.index)))
+        .collect()
+}
+
+fn objective(targets: &[TargetMode], (pairs, unpaired): (Vec<Pair>, Vec<ModeSummary>)) -> f64 {
     let top = targets.iter().map(|t| t.frequency_hz).fold(0.0, f64::max);
     let mut total: f64 = pairs
         .iter()
@@ -256,10 +316,37 @@ fn round_significant(x: f64, digits: i32) -> f64 {
     (x * scale).round() / scale
 }
 
-/// Runs the calibration of `source` against `targets`.
+/// How many modes a calibration against `n` targets computes.
+pub fn mode_count(n: usize) -> usize {
+    (3 * n).max(n + 12)
+}
+
+/// Runs the calibration of `source` against `targets`. Each target is paired with the
+/// starting model's mode of its kind and order, and every trial model's modes with those
+/// starting modes by MAC (one to one, by descending MAC), so a mode keeps its target when the
+/// parameters reorder the modes.
 pub fn calibrate(
     source: &SourceFile,
     targets: &[TargetMode],
+    params: CalibrationParams,
+) -> Result<Calibration, CalibrationError> {
+    let bridge = Bridge::from_source(source)?;
+    let count = mode_count(targets.len());
+    let start = shaped(&bridge, count)?;
+    check_targets_have_partners(targets, &start.summary)?;
+    let refs = references(targets, &start.summary);
+    calibrate_following(source, targets, (&refs, &[]), count, params)
+}
+
+/// As [`calibrate`], each target following the starting model's mode `references[k]` (an
+/// index into its lowest `count` modes; `None`: unpaired), the modes `unscored` neither scored
+/// nor penalised as spurious: a leave-one-out calibration keeps the full target set's pairing
+/// and leaves the left-out mode free.
+pub fn calibrate_following(
+    source: &SourceFile,
+    targets: &[TargetMode],
+    references: (&[Option<usize>], &[usize]),
+    count: usize,
     params: CalibrationParams,
 ) -> Result<Calibration, CalibrationError> {
     let bridge = Bridge::from_source(source)?;
@@ -303,7 +390,6 @@ pub fn calibrate(
         start.push(value);
         paths.push(path);
     }
-    let count = (3 * targets.len()).max(targets.len() + 12);
     let bounds: Vec<(f64, f64)> = bridge
         .calibration
         .iter()
@@ -322,28 +408,18 @@ pub fn calibrate(
         }
         doc.to_string()
     };
-    let summary_of = |text: String| -> Option<Vec<ModeSummary>> {
+    let summary_of = |text: String| -> Option<Shaped> {
         let b = Bridge::from_source(&SourceFile::from_text(source.path.clone(), text)).ok()?;
-        super::analyse_modes(
-            &b,
-            ModeRequest::Count(count.min(b.nodes.len() * 6)),
-            ModalParams::default(),
-        )
-        .ok()
-        .map(|(_, _, s)| s)
+        shaped(&b, count).ok()
     };
-    let before_modes = super::analyse_modes(
-        &bridge,
-        ModeRequest::Count(count.min(bridge.nodes.len() * 6)),
-        ModalParams::default(),
-    )?
-    .2;
-    check_targets_have_partners(targets, &before_modes)?;
+    let before = shaped(&bridge, count)?;
+    let score =
+        |trial: &Shaped| objective(targets, pair_by_shape(targets, references, trial, &before));
     let mut evaluations = 0;
     let mut eval = |u: &[f64]| -> f64 {
         evaluations += 1;
         let text = text_for(&to_values(u), &mut doc.clone());
-        summary_of(text).map_or(1e6, |s| objective(targets, &s))
+        summary_of(text).map_or(1e6, |s| score(&s))
     };
     let u0: Vec<f64> = start
         .iter()
@@ -383,10 +459,10 @@ pub fn calibrate(
                 at_bound: at_bound(*b, p.min(), p.max()),
             })
             .collect(),
-        objective_before: objective(targets, &before_modes),
-        objective_after: objective(targets, &after_modes),
-        before: pair(targets, &before_modes).0,
-        after: pair(targets, &after_modes).0,
+        objective_before: score(&before),
+        objective_after: score(&after_modes),
+        before: pair_by_shape(targets, references, &before, &before).0,
+        after: pair_by_shape(targets, references, &after_modes, &before).0,
         evaluations,
         calibrated_text,
     })

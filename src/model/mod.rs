@@ -100,6 +100,7 @@ pub mod element;
 pub mod export;
 pub mod field;
 pub mod geometry;
+pub mod identifiability;
 pub mod input;
 pub mod loads;
 pub mod modal;
