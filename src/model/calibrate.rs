@@ -3,8 +3,11 @@
 //! frequencies. The outcome reports every parameter against its nominal value and flags those
 //! that end at a bound (the data pull them past what the stated physics allows).
 //!
-//! Pairing: the k-th target of a kind is paired with the k-th computed mode of that kind (modes in
-//! ascending frequency). Objective: the sum of squared relative frequency errors of the pairs, plus
+//! Pairing: the k-th target of a kind is paired with the k-th mode of that kind of the starting
+//! model (modes in ascending frequency); every trial model's modes are paired with those starting
+//! modes by MAC (`pairing.rs`, one to one by descending MAC, at least 0.5), so a target follows its
+//! mode's shape when the parameters reorder the modes (a left-out target's mode, in
+//! `identifiability::leave_one_out`, is neither scored nor counted as spurious). Objective: the sum of squared relative frequency errors of the pairs, plus
 //! 1 for every target without a partner, plus, for every computed mode that is not paired but lies
 //! below the highest target, its squared relative distance below 1.05 times that target (so that
 //! modes of other kinds are pushed out of the band and the targets keep their order). The
