@@ -21,6 +21,15 @@ pub fn year_rows(
         dir: src.tables_dir.to_path_buf(),
         message: format!("the operator's year: {message}"),
     };
+    for name in [FragilityRow::NAME, OverturningProbabilityRow::NAME] {
+        let path = src.tables_dir.join(format!("{name}.parquet"));
+        if !path.exists() {
+            return Err(failed(format!(
+                "{} is missing: the year is computed from an aggregated study (`wvbi aggregate DIR`)",
+                path.display()
+            )));
+        }
+    }
     let threshold = src.plan.thresholds[0];
     let fragility: Vec<FragilityRow> = table::read_rows_where(
         &src.tables_dir.join("fragility.parquet"),
