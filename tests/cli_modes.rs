@@ -132,3 +132,23 @@ fn calibrate_refuses_a_file_without_parameters() {
     assert_ne!(code, 0);
     assert!(err.contains("no [calibration] parameters"), "{err}");
 }
+
+/// `--identifiability` on the shipped bridge: five of its six targets have a partner (the third
+/// lateral has none), so the nine parameters' sensitivity matrix has at most five seen
+/// directions and at least four the targets cannot see; every parameter is listed.
+#[test]
+fn calibrate_reports_what_the_targets_cannot_see() {
+    let (code, out, err) = wvbi(&[
+        "calibrate",
+        WILD,
+        "--targets",
+        "data/bridges/wild_bridge_modes.csv",
+        "--identifiability",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("rank 5 of 9"), "{out}");
+    assert_eq!(out.matches("NOT SEEN by the targets").count(), 4, "{out}");
+    for p in ["deck.second_moment_z_m4", "pier.second_moment_y_m4"] {
+        assert!(out.contains(p), "{out}");
+    }
+}
