@@ -21,13 +21,17 @@ pub const CLIMATE_STATUS_KEY: &str = "wvbi.year.climate";
 /// See [`CLIMATE_STATUS_KEY`].
 pub const TRAFFIC_STATUS_KEY: &str = "wvbi.year.traffic";
 
+/// A number for the page: 0, whole above 100, three decimals down to 0.01, else scientific
+/// (an event a millennium is 1e-3 a year, not 0.000).
 fn sig(x: f64) -> String {
     if x == 0.0 {
         "0".into()
     } else if x.abs() >= 100.0 {
         format!("{x:.0}")
-    } else {
+    } else if x.abs() >= 0.01 {
         format!("{x:.3}")
+    } else {
+        format!("{x:.2e}")
     }
 }
 
