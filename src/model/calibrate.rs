@@ -238,16 +238,29 @@ pub fn pair(targets: &[TargetMode], computed: &[ModeSummary]) -> (Vec<Pair>, Vec
 }
 
 /// A model's mode summaries with their node translations (for pairing by shape).
-struct Shaped {
-    summary: Vec<ModeSummary>,
-    shapes: NodeTranslations,
+pub(super) struct Shaped {
+    pub(super) summary: Vec<ModeSummary>,
+    pub(super) shapes: NodeTranslations,
 }
 
-fn shaped(bridge: &Bridge, count: usize) -> Result<Shaped, super::modal::ModalError> {
+/// The lowest `count` modes of `bridge` with their shapes.
+pub(super) fn shaped(bridge: &Bridge, count: usize) -> Result<Shaped, super::modal::ModalError> {
     let request = ModeRequest::Count(count.min(bridge.nodes.len() * 6));
     let (model, modes, summary) = super::analyse_modes(bridge, request, ModalParams::default())?;
     let shapes = NodeTranslations::new(bridge, &model, &modes);
     Ok(Shaped { summary, shapes })
+}
+
+/// The bridge file as an editable document (comments kept).
+pub(super) fn parse_doc(source: &SourceFile) -> Result<DocumentMut, CalibrationError> {
+    source.text.parse().map_err(|e: toml_edit::TomlError| {
+        CalibrationError::Config(ConfigError::Field {
+            path: source.path.clone(),
+            location: None,
+            field: String::new(),
+            message: e.to_string(),
+        })
+    })
 }
 
 /// The least MAC at which a trial model's mode keeps a starting mode's target: low enough for
@@ -356,16 +369,7 @@ pub fn calibrate_following(
     if bridge.calibration.is_empty() {
         return Err(CalibrationError::NoParameters);
     }
-    let mut doc: DocumentMut =
-        source
-            .text
-            .parse()
-            .map_err(|e: toml_edit::TomlError| ConfigError::Field {
-                path: source.path.clone(),
-                location: None,
-                field: String::new(),
-                message: e.to_string(),
-            })?;
+    let mut doc = parse_doc(source)?;
     let mut start = Vec::new();
     let mut paths = Vec::new();
     for p in &bridge.calibration {

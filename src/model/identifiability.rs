@@ -9,12 +9,11 @@
 //! is one no combination of the targets can separate. Pure numerics on the file's text.
 
 use nalgebra::{DMatrix, SymmetricEigen};
-use toml_edit::{DocumentMut, Value};
+use toml_edit::Value;
 
-use super::calibrate::{CalibrationError, TargetMode, pair};
-use super::pairing::NodeTranslations;
-use super::{Bridge, ModalParams, ModeRequest};
-use crate::config::{ConfigError, FieldPath, SourceFile};
+use super::Bridge;
+use super::calibrate::{CalibrationError, Shaped, TargetMode, pair, parse_doc, shaped};
+use crate::config::{FieldPath, SourceFile};
 
 /// A direction whose singular value is below this fraction of the largest is not seen.
 pub const UNSEEN_RATIO: f64 = 1e-3;
@@ -45,28 +44,10 @@ pub struct Identifiability {
     pub rank: usize,
 }
 
-fn parse_doc(source: &SourceFile) -> Result<DocumentMut, CalibrationError> {
-    source.text.parse().map_err(|e: toml_edit::TomlError| {
-        CalibrationError::Config(ConfigError::Field {
-            path: source.path.clone(),
-            location: None,
-            field: String::new(),
-            message: e.to_string(),
-        })
-    })
-}
-
-/// The modes' frequencies and translations of a bridge text.
-fn modes_of(
-    source: &SourceFile,
-    text: String,
-    count: usize,
-) -> Result<(Vec<super::ModeSummary>, NodeTranslations), CalibrationError> {
+/// The modes' frequencies and translations of a bridge text named as `source`.
+fn modes_of(source: &SourceFile, text: String, count: usize) -> Result<Shaped, CalibrationError> {
     let bridge = Bridge::from_source(&SourceFile::from_text(source.path.clone(), text))?;
-    let request = ModeRequest::Count(count.min(bridge.nodes.len() * 6));
-    let (model, modes, summary) = super::analyse_modes(&bridge, request, ModalParams::default())?;
-    let shapes = NodeTranslations::new(&bridge, &model, &modes);
-    Ok((summary, shapes))
+    Ok(shaped(&bridge, count)?)
 }
 
 /// The identifiability of `source`'s `[calibration]` parameters from `targets`, with central
@@ -98,7 +79,10 @@ pub fn identifiability(
         values.push(value);
     }
     let count = super::calibrate::mode_count(targets.len());
-    let (base, base_shapes) = modes_of(source, source.text.clone(), count)?;
+    let Shaped {
+        summary: base,
+        shapes: base_shapes,
+    } = modes_of(source, source.text.clone(), count)?;
     // The targets' partners at the file's values (kind and order, as the calibration pairs).
     let (pairs, _) = pair(targets, &base);
     let paired: Vec<(TargetMode, usize, f64)> = pairs
@@ -114,7 +98,7 @@ pub fn identifiability(
         paths[j]
             .set(&mut d, Value::from(values[j] * factor))
             .expect("every path was read above");
-        let (summary, shapes) = modes_of(source, d.to_string(), count)?;
+        let Shaped { summary, shapes } = modes_of(source, d.to_string(), count)?;
         let partners = shapes.pair_with(&base_shapes, MIN_MAC);
         Ok(paired
             .iter()
@@ -187,7 +171,10 @@ pub fn leave_one_out(
     params: super::calibrate::CalibrationParams,
 ) -> Result<Vec<LeftOut>, CalibrationError> {
     let count = super::calibrate::mode_count(targets.len());
-    let (base, base_shapes) = modes_of(source, source.text.clone(), count)?;
+    let Shaped {
+        summary: base,
+        shapes: base_shapes,
+    } = modes_of(source, source.text.clone(), count)?;
     let refs = super::calibrate::references(targets, &base);
     let mut out = Vec::new();
     for (k, target) in targets.iter().enumerate() {
@@ -209,7 +196,8 @@ pub fn leave_one_out(
             count,
             params,
         )?;
-        let (summary, shapes) = modes_of(source, calibrated.calibrated_text.clone(), count)?;
+        let Shaped { summary, shapes } =
+            modes_of(source, calibrated.calibrated_text.clone(), count)?;
         let best = (0..shapes.len())
             .map(|i| (i, shapes.mac(i, &base_shapes, partner)))
             .filter(|(_, m)| *m >= MIN_MAC)
@@ -359,8 +347,9 @@ mod tests {
             "  { path = \"materials.steel.elastic_modulus_pa\", nominal = 2.1e11 },\n",
             "",
         );
-        let (summary, _) =
-            modes_of(&SourceFile::from_text("t", truth.clone()), truth.clone(), 8).unwrap();
+        let summary = modes_of(&SourceFile::from_text("t", truth.clone()), truth.clone(), 8)
+            .unwrap()
+            .summary;
         let targets: Vec<TargetMode> = (summary.iter())
             .filter(|m| matches!(m.kind, ModeKind::Lateral | ModeKind::Vertical))
             .take(4)

@@ -367,6 +367,15 @@ pub fn report(
 pub const FIGURE_COUNT: u64 = 22;
 
 /// Writes an HTML page atomically; its path.
+/// The image format a page shows a figure in: PNG when it was drawn, else SVG.
+fn image_format(formats: &[String]) -> &'static str {
+    if formats.iter().any(|f| f == "png") {
+        "png"
+    } else {
+        "svg"
+    }
+}
+
 fn write_page(path: &Path, html: &str) -> Result<PathBuf, ReportError> {
     crate::config::write_atomic(path, html.as_bytes()).map_err(|source| ReportError::Io {
         path: path.to_path_buf(),
@@ -395,11 +404,10 @@ fn index_html(figures: &[Figure], formats: &[String], intro: &str, claims: &str)
         ));
     }
     h.push_str("<li><a href=\"#paper_comparison\">the paper, claim by claim</a></li>\n</ul>\n");
-    let png = formats.iter().any(|f| f == "png");
+    let img = image_format(formats);
     for f in figures {
         let stem = escape(&f.stem);
         h.push_str(&format!("<figure id=\"{stem}\">\n"));
-        let img = if png { "png" } else { "svg" };
         h.push_str(&format!(
             "<img src=\"{stem}.{img}\" alt=\"{}\">\n",
             escape(&f.chart.title)

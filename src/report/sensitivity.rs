@@ -142,11 +142,7 @@ pub(super) fn page(
             measures.push(&r.measure);
         }
     }
-    let img = if formats.iter().any(|f| f == "png") {
-        "png"
-    } else {
-        "svg"
-    };
+    let img = super::image_format(formats);
     let mut html = String::from(
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>Sensitivity</title>\n<style>body{font-family:sans-serif;max-width:1100px;margin:auto}img{max-width:100%;border:1px solid #ddd}table{border-collapse:collapse}td,th{border:1px solid #ddd;padding:4px;vertical-align:top}</style>\n</head>\n<body>\n<h1>Sensitivity: which input moves each measure</h1>\n<p><a href=\"index.html\">the report</a>. The design (<code>[design]</code>, pipelines/README.md) samples the declared inputs within their ranges (table <code>../tables/inputs.parquet</code>); each measure is taken once per design point (<code>../tables/design_outputs.parquet</code>) and weighed per input (<code>../tables/sensitivity.parquet</code>). Morris effects are changes of the measure per unit of the input's probability: mu* is the mean absolute change when the input moves across its whole declared range, sigma their spread (interactions, non-linearity); intervals are 95 % bootstrap.</p>\n",
     );

@@ -165,11 +165,7 @@ pub(super) fn page(
                 .collect(),
         };
         files.extend(chart.write(out, &stem, formats)?);
-        let img = if formats.iter().any(|f| f == "png") {
-            "png"
-        } else {
-            "svg"
-        };
+        let img = super::image_format(formats);
         html.push_str(&format!(
             "<figure id=\"{0}\"><img src=\"{0}.{img}\" alt=\"{1}\"><figcaption>{1}: the fraction of seeds overturning (markers) and the fitted lognormal curve (lines, at the simulated winds) against the anemometer wind, per speed limit, for the combination that reaches {p} first ({2}); the dashed line is the level.</figcaption></figure>\n",
             escape(&stem),

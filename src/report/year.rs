@@ -109,11 +109,7 @@ pub fn page(
             series,
         };
         files.extend(chart.write(out, &stem, formats)?);
-        let img = if formats.iter().any(|f| f == "png") {
-            "png"
-        } else {
-            "svg"
-        };
+        let img = super::image_format(formats);
         html.push_str(&format!(
             "<figure id=\"{0}\"><img src=\"{0}.{img}\" alt=\"{1}\"><figcaption>{1} ({2}): the expected overturnings per decade if the group is closed above the wind on the x axis and drives unrestricted below it, with its 95 % interval, and the hours a year the closure would last.</figcaption></figure>\n",
             escape(&stem),

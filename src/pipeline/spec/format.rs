@@ -137,12 +137,7 @@ impl Pipeline {
     /// Reads a pipeline file with overrides.
     pub fn read(path: &Path, overrides: &[Override]) -> Result<Pipeline, PipelineError> {
         let src = SourceFile::read(path)?;
-        let dir = path
-            .parent()
-            .map(Path::to_path_buf)
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or_else(|| PathBuf::from("."));
-        Pipeline::from_source(&src, Base::Dir(dir), overrides)
+        Pipeline::from_source(&src, base_of(path), overrides)
     }
 
     /// The embedded default pipeline (`pipelines/quick.toml`) with overrides.
@@ -229,6 +224,7 @@ impl Pipeline {
             inputs.push((INPUT_MODE_TARGETS.to_string(), targets.text));
             raw.analysis.modes.targets = Some(INPUT_MODE_TARGETS.to_string());
         }
+        let seed = raw.seed;
         let year = year_plan(
             &mut raw,
             &base,
@@ -239,7 +235,7 @@ impl Pipeline {
                 axes: &axes,
                 simulation: &simulation,
                 wind: &wind,
-                seed: 0,
+                seed,
             },
             &f,
         )?;
@@ -298,22 +294,6 @@ impl Pipeline {
         }
         let src = SourceFile::read(path)?;
         let doc: YearDoc = src.parse()?;
-        let dir = path
-            .parent()
-            .map(Path::to_path_buf)
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or_else(|| PathBuf::from("."));
-        let base = Base::Dir(dir);
-        let read = |file: &str, field: &str| {
-            crate::pipeline::spec::inputs::embed(&base, file)
-                .map(|e| EmbeddedFile {
-                    file: crate::pipeline::spec::inputs::shown_path(&base, file),
-                    text: e.text,
-                })
-                .map_err(|m| src.error_at(field, m))
-        };
-        let climate = read(&doc.year.climate, "year.climate")?;
-        let traffic = read(&doc.year.traffic, "year.traffic")?;
         let ctx = YearContext {
             bridge: &self.bridge,
             vehicles: &self.vehicles,
@@ -322,12 +302,8 @@ impl Pipeline {
             wind: &self.wind,
             seed: self.seed,
         };
-        crate::pipeline::spec::year::resolve(&doc.year, &climate, &traffic, &ctx).map_err(|e| {
-            match e {
-                YearError::Pipeline(field, m) => PipelineError::Config(src.error_at(field, m)),
-                YearError::File(c) => PipelineError::Config(c),
-            }
-        })
+        let at = |field: &str, m: String| PipelineError::Config(src.error_at(field, m));
+        Ok(read_year(&doc.year, &base_of(path), &ctx, &at)?.0)
     }
 
     /// The number of runs the sweep has.
@@ -589,6 +565,44 @@ fn fleet_axis_into(raw: &mut RawPipeline, others: &mut Vec<Axis>, vehicles: &[Fl
     );
 }
 
+/// The folder a file's relative paths are read from.
+fn base_of(path: &Path) -> Base {
+    let dir = path
+        .parent()
+        .map(Path::to_path_buf)
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or_else(|| PathBuf::from("."));
+    Base::Dir(dir)
+}
+
+/// The climate and traffic files of `raw` read from `base` and resolved against the study; a
+/// field of `[year]` is located by `at`, an error inside either file in that file.
+fn read_year(
+    raw: &crate::pipeline::spec::year::RawYear,
+    base: &Base,
+    ctx: &YearContext<'_>,
+    at: &dyn Fn(&str, String) -> PipelineError,
+) -> Result<(YearPlan, EmbeddedFile, EmbeddedFile), PipelineError> {
+    let read = |file: &str, field: &str| {
+        embed(base, file)
+            .map(|e| EmbeddedFile {
+                file: shown_path(base, file),
+                text: e.text,
+            })
+            .map_err(|m| at(field, m))
+    };
+    let climate = read(&raw.climate, "year.climate")?;
+    let traffic = read(&raw.traffic, "year.traffic")?;
+    let plan =
+        crate::pipeline::spec::year::resolve(raw, &climate, &traffic, ctx).map_err(
+            |e| match e {
+                YearError::Pipeline(field, m) => at(&field, m),
+                YearError::File(c) => PipelineError::Config(c),
+            },
+        )?;
+    Ok((plan, climate, traffic))
+}
+
 /// `[year]` resolved against the study (`spec::year`), its two files copied into the run
 /// folder's inputs and the effective pipeline pointed at the copies.
 fn year_plan(
@@ -601,25 +615,7 @@ fn year_plan(
     let Some(y) = raw.year.as_mut() else {
         return Ok(None);
     };
-    let read = |file: &str, field: &str| {
-        crate::pipeline::spec::inputs::embed(base, file)
-            .map(|e| EmbeddedFile {
-                file: crate::pipeline::spec::inputs::shown_path(base, file),
-                text: e.text,
-            })
-            .map_err(|m| f.at(field, m))
-    };
-    let climate = read(&y.climate, "year.climate")?;
-    let traffic = read(&y.traffic, "year.traffic")?;
-    let ctx = YearContext {
-        seed: raw.seed,
-        ..*ctx
-    };
-    let plan =
-        crate::pipeline::spec::year::resolve(y, &climate, &traffic, &ctx).map_err(|e| match e {
-            YearError::Pipeline(field, m) => f.at(&field, m),
-            YearError::File(c) => PipelineError::Config(c),
-        })?;
+    let (plan, climate, traffic) = read_year(y, base, ctx, &|field, m| f.at(field, m))?;
     inputs.push((INPUT_CLIMATE.to_string(), climate.text));
     inputs.push((INPUT_TRAFFIC.to_string(), traffic.text));
     y.climate = INPUT_CLIMATE.to_string();

@@ -6,7 +6,7 @@ use rayon::prelude::*;
 
 use super::bands::{Band, Regime};
 use super::compute::{Year, YearSources, build};
-use crate::climate::{FailureCurve, HOURS_PER_YEAR, interval_95};
+use crate::climate::{HOURS_PER_YEAR, interval_95};
 use crate::pipeline::error::PipelineError;
 use crate::table::{
     self, AnnualHoursRow, AnnualRiskRow, FragilityRow, OverturningProbabilityRow, Table,
@@ -69,7 +69,7 @@ pub(super) fn risk_rows(
     nominal: &[f64],
     interval: &dyn Fn(usize) -> (f64, f64),
 ) -> Vec<AnnualRiskRow> {
-    let highest = highest_simulated_basic_mps_of(year);
+    let highest = year.highest_basic_mps;
     let r0 = year.realisation(0);
     let mut rows = Vec::new();
     let mut i = 0;
@@ -140,15 +140,6 @@ pub(super) fn risk_rows(
         i += 2;
     }
     rows
-}
-
-pub(super) fn highest_simulated_basic_mps_of(year: &Year<'_>) -> f64 {
-    (year.curves.curves.iter())
-        .filter_map(|c| match c {
-            FailureCurve::Steps { winds_mps, .. } => winds_mps.last().copied(),
-            _ => None,
-        })
-        .fold(year.highest_basic_mps, f64::max)
 }
 
 pub(super) fn hours_rows(
