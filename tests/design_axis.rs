@@ -394,9 +394,10 @@ fn check_tables(folder: &Path) {
         .args([
             "--optional",
             &format!(
-                "{},{},identified_modes,stabilization",
+                "{},{},{},identified_modes,stabilization",
                 wvbi::table::WIND_MANAGEMENT_TABLES.join(","),
-                wvbi::table::YEAR_TABLES.join(",")
+                wvbi::table::YEAR_TABLES.join(","),
+                wvbi::table::LADDER_TABLES.join(",")
             ),
         ]);
     if std::env::var_os("CI").is_some() {

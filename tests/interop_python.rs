@@ -304,7 +304,12 @@ fn every_reader_reads_every_table_with_the_documented_types() {
     // The report stage's comparison with the paper, on these tables: evaluated claims (a bool)
     // and not evaluable ones (nulls).
     let claims = wvbi::report::comparison::shipped_claims().unwrap();
-    let comparison = wvbi::report::comparison::evaluate(&out, &claims).unwrap();
+    let comparison = wvbi::report::comparison::evaluate(
+        &out,
+        &claims,
+        &wvbi::report::comparison::On::model(&wvbi::report::ModelSpec::default()),
+    )
+    .unwrap();
     assert!(comparison.iter().any(|r| r.reproduced.is_some()));
     assert!(comparison.iter().any(|r| r.reproduced.is_none()));
     wvbi::table::write_table(&out, &comparison).unwrap();
@@ -351,11 +356,12 @@ fn every_reader_reads_every_table_with_the_documented_types() {
         // A design's and a search's tables are checked on a real study (tests/design_axis.rs),
         // the year's on tests/operator_year.rs's.
         format!(
-            "{},{},{},{}",
+            "{},{},{},{},{}",
             wvbi::table::WIND_MANAGEMENT_TABLES.join(","),
             wvbi::table::DESIGN_TABLES.join(","),
             wvbi::table::SEARCH_TABLES.join(","),
-            wvbi::table::YEAR_TABLES.join(",")
+            wvbi::table::YEAR_TABLES.join(","),
+            wvbi::table::LADDER_TABLES.join(",")
         )
         .into(),
     ];

@@ -610,6 +610,7 @@ fn cli_analyze_writes_every_table() {
             || table::DESIGN_TABLES.contains(&name)
             || table::SEARCH_TABLES.contains(&name)
             || table::YEAR_TABLES.contains(&name)
+            || table::LADDER_TABLES.contains(&name)
         {
             continue;
         }

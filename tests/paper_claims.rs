@@ -3,7 +3,8 @@
 //! claim's field, the value and what exists.
 
 use wvbi::config::SourceFile;
-use wvbi::report::claims::{ClaimsFile, Reduce};
+use wvbi::report::claims::{ClaimsFile, LadderRung, ModelSpec, Reduce};
+use wvbi::report::comparison::On;
 
 const CLAIMS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/paper/claims.toml");
 
@@ -193,6 +194,10 @@ fn safety(run: &str, axle: &str, ltr_max: f64, x_of_max_m: f64) -> SafetyRow {
         ltr_min: -0.1,
         time_of_max_s: 1.0,
         x_of_max_m: Some(x_of_max_m),
+        ltr_window_x_m: Some(x_of_max_m),
+        ltr_window_mean: Some(ltr_max),
+        ltr_high_from_m: None,
+        ltr_high_to_m: None,
         lift_off: false,
         lift_off_events: 0,
         first_lift_off_s: None,
@@ -296,7 +301,12 @@ fn assert_value(r: &PaperComparisonRow, want: f64, reproduced: bool) {
 #[test]
 fn the_shipped_claims_give_the_hand_values_on_a_synthetic_folder() {
     let dir = folder();
-    let rows = evaluate(dir.path(), &shipped_claims().unwrap()).unwrap();
+    let rows = evaluate(
+        dir.path(),
+        &shipped_claims().unwrap(),
+        &On::model(&ModelSpec::default()),
+    )
+    .unwrap();
     assert_eq!(rows.len(), shipped_claims().unwrap().claim.len());
     // 2.0 / 0.2 = 10: abs(10 / 10.5 - 1) = 0.048 <= 0.3 (the failed run's 100 and the other
     // points and axes left out).
@@ -452,7 +462,7 @@ fn means_alternatives_nulls_and_what_is_not_evaluable() {
     )
     .unwrap();
     let claims = ClaimsFile::from_source(&SourceFile::from_text("custom.toml", CUSTOM)).unwrap();
-    let rows = evaluate(dir.path(), &claims).unwrap();
+    let rows = evaluate(dir.path(), &claims, &On::model(&ModelSpec::default())).unwrap();
     // (0.4 + 0.62) / 2 = 0.51 at 100 km/h (r60 at 60 km/h left out): abs(0.51 / 0.5 - 1) = 0.02.
     assert_value(by_id(&rows, "band_mean"), 0.51, true);
     // max(0.9) with the null band left out: 0.9 < 1.
@@ -522,6 +532,103 @@ fn runs_on_a_table_without_run_id_and_above_with_a_reference_are_errors() {
     );
     assert!(
         e.contains("measure.nulls") && e.contains("reference"),
+        "{e}"
+    );
+}
+
+fn critical_of(group: &str, criterion: &str, speed: f64) -> CriticalWindRow {
+    CriticalWindRow {
+        group_json: group.into(),
+        criterion: criterion.into(),
+        ..critical("seed", Some(speed))
+    }
+}
+
+/// A claim with `criterion = "model"` is judged on the folder's model's criterion, and a ladder
+/// rung's claims on its own runs: aggregate rows through their `group_json`.
+#[test]
+fn claims_follow_the_model_criterion_and_the_ladder_rung() {
+    let dir = folder();
+    table::write_table(
+        dir.path(),
+        &[
+            critical_of(r#"{"ladder_rung":"0"}"#, "raw", 11.0),
+            critical_of(r#"{"ladder_rung":"0"}"#, "stated", 17.0),
+            critical_of(r#"{"ladder_rung":"1"}"#, "raw", 9.0),
+            critical_of(r#"{"ladder_rung":"1"}"#, "stated", 16.0),
+        ],
+    )
+    .unwrap();
+    let claims = shipped_claims().unwrap();
+    let id = "fig15b_no_restriction_below_15";
+    let model = |criterion: &str| ModelSpec {
+        name: "m".into(),
+        criterion: criterion.into(),
+        description: String::new(),
+    };
+    // Every rung: min over both rungs' rows of the model's criterion.
+    let raw = evaluate(dir.path(), &claims, &On::model(&model("raw"))).unwrap();
+    let r = by_id(&raw, id);
+    assert_value(r, 9.0, false);
+    assert_eq!(
+        (r.model.as_str(), r.criterion.as_deref()),
+        ("m", Some("raw"))
+    );
+    let stated = evaluate(dir.path(), &claims, &On::model(&model("stated"))).unwrap();
+    assert_value(by_id(&stated, id), 16.0, true);
+    // A claim naming no criterion has none in its row.
+    assert_eq!(by_id(&raw, "fig15a_rear_above_front").criterion, None);
+    let rung = |name: &str, criterion: &str, axis_value: i64| LadderRung {
+        name: name.into(),
+        setting: String::new(),
+        paper_value: String::new(),
+        wvbi_value: String::new(),
+        criterion: criterion.into(),
+        axis_value,
+        source: String::new(),
+    };
+    let rungs = [
+        rung("paper", "raw", 0),
+        rung("b", "raw", 1),
+        rung("c", "stated", 1),
+    ];
+    let rows = wvbi::report::comparison::ladder(dir.path(), &claims, &rungs).unwrap();
+    let on = |i: i64| {
+        rows.iter()
+            .find(|r| r.rung_index == i && r.claim_id == id)
+            .unwrap()
+    };
+    assert_eq!(on(0).value, Some(11.0));
+    assert_eq!(on(0).reproduced, Some(false));
+    assert_eq!(on(1).value, Some(9.0));
+    assert_eq!(on(2).value, Some(16.0));
+    assert_eq!(on(2).reproduced, Some(true));
+    assert!(
+        on(2).why.contains("groups with ladder_rung = 1"),
+        "{}",
+        on(2).why
+    );
+    assert_eq!(rows.len(), 3 * claims.claim.len());
+}
+
+#[test]
+fn a_claim_naming_a_criterion_its_table_lacks_or_an_unknown_one_is_an_error() {
+    let bad = |criterion: &str, table: &str, column: &str| {
+        let text = format!(
+            "[[claim]]\nid = \"x\"\nsource = \"s\"\nstatement = \"t\"\nmeasure = {{ table = \"{table}\", column = \"{column}\", reduce = \"max\" }}\naccept = {{ at_least = 1.0 }}\ncriterion = \"{criterion}\"\n"
+        );
+        ClaimsFile::from_source(&SourceFile::from_text("claims.toml", &text))
+            .unwrap_err()
+            .to_string()
+    };
+    let e = bad("filtered", "critical_wind", "critical_basic_wind_speed_mps");
+    assert!(
+        e.contains("claims.toml") && e.contains("claim[0].criterion") && e.contains("`filtered`"),
+        "{e}"
+    );
+    let e = bad("raw", "safety", "ltr_max");
+    assert!(
+        e.contains("claim[0].criterion") && e.contains("table `safety` has no `criterion` column"),
         "{e}"
     );
 }

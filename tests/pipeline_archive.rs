@@ -278,11 +278,12 @@ fn every_reader_opens_the_sweep_tables_with_their_parameter_columns() {
         .args([
             "--optional",
             &format!(
-                "{},{},{},{},identified_modes,stabilization",
+                "{},{},{},{},{},identified_modes,stabilization",
                 wvbi::table::WIND_MANAGEMENT_TABLES.join(","),
                 wvbi::table::DESIGN_TABLES.join(","),
                 wvbi::table::SEARCH_TABLES.join(","),
-                wvbi::table::YEAR_TABLES.join(",")
+                wvbi::table::YEAR_TABLES.join(","),
+                wvbi::table::LADDER_TABLES.join(",")
             ),
         ]);
     if std::env::var_os("CI").is_some() {

@@ -69,10 +69,13 @@ fn code_and_documents_agree() {
 /// results stand on), `sensitivity` and `design_outputs` (a sampling design's measures), `critical_search`
 /// (the root-searched critical winds), `modes` (each run's bridge modes), `annual_risk` and
 /// `annual_hours` (the operator's year) are new
-/// tables in version 2: no existing file's columns changed.
+/// tables in version 2: no existing file's columns changed. Version 3 added
+/// `paper_comparison.model` and `.criterion` (the model a claim was measured on, the criterion it
+/// was judged on), `safety`'s saturation-proof location of the largest LTR (`ltr_window_x_m`,
+/// `ltr_window_mean`, `ltr_high_from_m`, `ltr_high_to_m`) and the table `replication_ladder`.
 #[test]
-fn golden_columns_of_schema_version_2() {
-    assert_eq!(table::TABLE_SCHEMA_VERSION, "2");
+fn golden_columns_of_schema_version_3() {
+    assert_eq!(table::TABLE_SCHEMA_VERSION, "3");
     let golden: &[(&str, &str)] = &[
         (
             "runs",
@@ -100,7 +103,7 @@ fn golden_columns_of_schema_version_2() {
         ),
         (
             "safety",
-            "run_id:string axle:string ltr_max:double ltr_min:double time_of_max_s:double x_of_max_m:double? lift_off:bool lift_off_events:int64 first_lift_off_s:double? longest_lift_off_s:double? x_of_longest_lift_off_m:double? judged:bool criterion_ltr:double criterion_time_s:double criterion_x_m:double? criterion_lowpass_hz:double? criterion_min_duration_s:double criterion_zone:string criterion_zone_from_m:double? criterion_zone_to_m:double?",
+            "run_id:string axle:string ltr_max:double ltr_min:double time_of_max_s:double x_of_max_m:double? ltr_window_x_m:double? ltr_window_mean:double? ltr_high_from_m:double? ltr_high_to_m:double? lift_off:bool lift_off_events:int64 first_lift_off_s:double? longest_lift_off_s:double? x_of_longest_lift_off_m:double? judged:bool criterion_ltr:double criterion_time_s:double criterion_x_m:double? criterion_lowpass_hz:double? criterion_min_duration_s:double criterion_zone:string criterion_zone_from_m:double? criterion_zone_to_m:double?",
         ),
         (
             "modes",
@@ -120,7 +123,11 @@ fn golden_columns_of_schema_version_2() {
         ),
         (
             "paper_comparison",
-            "claim_id:string source:string statement:string paper_value:double? wvbi_value:double? tolerance:string status:string reproduced:bool? measure_value:double? reference_value:double? n_values:int64 why:string",
+            "model:string claim_id:string source:string statement:string paper_value:double? wvbi_value:double? tolerance:string status:string reproduced:bool? measure_value:double? reference_value:double? n_values:int64 criterion:string? why:string",
+        ),
+        (
+            "replication_ladder",
+            "rung_index:int64 rung:string setting:string paper_setting:string wvbi_setting:string criterion:string ladder_rung:int64 claim_id:string status:string value:double? reproduced:bool? why:string",
         ),
         (
             "wind_management",
@@ -327,6 +334,10 @@ fn parts_carry_the_parameter_block_and_provenance() {
         ltr_min: -0.1,
         time_of_max_s: 1.0,
         x_of_max_m: None,
+        ltr_window_x_m: None,
+        ltr_window_mean: None,
+        ltr_high_from_m: None,
+        ltr_high_to_m: None,
         lift_off: false,
         lift_off_events: 0,
         first_lift_off_s: None,

@@ -421,6 +421,9 @@ pub fn safety_rows(
                     best
                 }
             });
+            let location = x_m
+                .as_deref()
+                .and_then(|x| signal::path_location(&a.ltr, x, signal::LOCATION_WINDOW_M));
             let (level, at) = signal::held_abs_max(&s.ltr, &mask, hold)
                 .expect("a window fits: checked against the longest stay in the zone");
             Ok(SafetyRow {
@@ -430,6 +433,10 @@ pub fn safety_rows(
                 ltr_min: a.min.value,
                 time_of_max_s: worst.time_s,
                 x_of_max_m: worst.x_m,
+                ltr_window_x_m: location.map(|l| l.window_centre_m),
+                ltr_window_mean: location.map(|l| l.window_mean),
+                ltr_high_from_m: location.map(|l| l.high_from_m),
+                ltr_high_to_m: location.map(|l| l.high_to_m),
                 lift_off: !a.lift_offs.is_empty(),
                 lift_off_events: a.lift_offs.len() as i64,
                 first_lift_off_s: first,

@@ -410,7 +410,12 @@ pub fn report(
 ) -> Result<crate::report::ReportSummary, PipelineError> {
     let plan = folder.plan();
     progress.start(Stage::Report, crate::report::FIGURE_COUNT, 0);
-    let r = crate::report::report(folder.dir(), &plan.axes, &plan.report, progress)?;
+    let model = plan.model.clone().unwrap_or_default();
+    let study = crate::report::Study {
+        model: &model,
+        ladder: &plan.ladder,
+    };
+    let r = crate::report::report(folder.dir(), &plan.axes, &plan.report, &study, progress)?;
     progress.finish(Stage::Report);
     Ok(r)
 }

@@ -6,7 +6,7 @@
 //! index.html section) is `report/comparison.rs`. The file's tolerances are pre-registered (see
 //! its header).
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::config::{ConfigError, SourceFile};
 pub use crate::table::measure::{Measure, Nulls, Reduce};
@@ -38,6 +38,91 @@ pub struct Claim {
     /// What a measure that finds no row in a table the folder has means.
     #[serde(default)]
     pub absent: Absent,
+    /// The overturning criterion the claim is judged on, for a measure of a table with a
+    /// `criterion` column (`critical_wind`, `fragility`, ...): `raw` (eq. 15, the max |LTR|),
+    /// `stated` (`[analysis.safety]`) or `model` (the folder's model's, [`ModelSpec`]).
+    pub criterion: Option<String>,
+}
+
+/// The criteria a claim may name.
+pub const CRITERIA: [&str; 3] = ["raw", "stated", "model"];
+
+/// The model a folder's runs were simulated with, as its pipeline states it (`[model]`): a
+/// name for the comparison's rows and the overturning criterion its claims are judged on.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSpec {
+    /// `paper` (the paper's model as it describes it), `engineering` (wvbi's), ...
+    pub name: String,
+    /// `raw` (the paper's eq. 15: the LTR of the unfiltered tyre loads, whole path) or `stated`
+    /// (`[analysis.safety]`).
+    #[serde(default = "default_criterion")]
+    pub criterion: String,
+    /// One line on what it is.
+    #[serde(default)]
+    pub description: String,
+}
+
+fn default_criterion() -> String {
+    "stated".into()
+}
+
+impl Default for ModelSpec {
+    /// A pipeline that states no model: wvbi's defaults, judged on the stated criterion.
+    fn default() -> Self {
+        ModelSpec {
+            name: "wvbi".into(),
+            criterion: default_criterion(),
+            description: String::new(),
+        }
+    }
+}
+
+impl ModelSpec {
+    /// The field (under `model`) and what is wrong.
+    pub fn check(&self) -> Result<(), (String, String)> {
+        if self.name.trim().is_empty() {
+            return Err(("model.name".into(), "expected a non-empty name".into()));
+        }
+        if !["raw", "stated"].contains(&self.criterion.as_str()) {
+            return Err((
+                "model.criterion".into(),
+                format!("`{}`: expected `raw` or `stated`", self.criterion),
+            ));
+        }
+        Ok(())
+    }
+
+    /// A claim's criterion on this model (`model` resolved).
+    pub fn criterion_of<'a>(&'a self, claimed: &'a str) -> &'a str {
+        if claimed == "model" {
+            &self.criterion
+        } else {
+            claimed
+        }
+    }
+}
+
+/// The sweep axis of a replication ladder: its value is the rung's run configuration.
+pub const LADDER_KEY: &str = "ladder_rung";
+
+/// One rung of a replication ladder (`[ladder]`, `pipeline::spec::ladder`): the model with every
+/// difference up to this one switched from the paper's to wvbi's.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+pub struct LadderRung {
+    /// The difference's name (rung 0: the base model's name).
+    pub name: String,
+    /// The setting it switches (a sweep key, or `criterion`; rung 0: empty).
+    pub setting: String,
+    /// Its value in the paper's model and in wvbi's, as text.
+    pub paper_value: String,
+    pub wvbi_value: String,
+    /// The criterion the claims are judged on at this rung.
+    pub criterion: String,
+    /// The `ladder_rung` value whose runs this rung's claims are measured on.
+    pub axis_value: i64,
+    /// Where the paper's value comes from (its line numbers), and wvbi's.
+    pub source: String,
 }
 
 /// What a claim whose measure finds no row (its table present) is.
@@ -94,9 +179,55 @@ impl ClaimsFile {
                 check_measure(source, &tables, &at("reference"), r)?;
             }
             check_accept(source, &at("accept"), claim)?;
+            if let Some(c) = &claim.criterion {
+                check_criterion(source, &tables, &at("criterion"), c, claim)?;
+            }
         }
         Ok(file)
     }
+}
+
+/// A claim's criterion: a known one, and a measure (and reference) that can be judged on it.
+fn check_criterion(
+    source: &SourceFile,
+    tables: &Tables,
+    at: &str,
+    criterion: &str,
+    claim: &Claim,
+) -> Result<(), ConfigError> {
+    if !CRITERIA.contains(&criterion) {
+        return Err(source.error_at(
+            at,
+            format!(
+                "`{criterion}`: expected one of {} (the folder's criteria, or its model's)",
+                CRITERIA.join(", ")
+            ),
+        ));
+    }
+    for m in std::iter::once(&claim.measure).chain(&claim.reference) {
+        let has = tables
+            .iter()
+            .any(|(name, cols)| *name == m.table && cols.iter().any(|c| c.name == "criterion"));
+        if !has {
+            return Err(source.error_at(
+                at,
+                format!(
+                    "`{criterion}`: table `{}` has no `criterion` column, so its rows cannot be judged on a criterion",
+                    m.table
+                ),
+            ));
+        }
+        if m.filter.contains_key("criterion") {
+            return Err(source.error_at(
+                at,
+                format!(
+                    "`{criterion}` and a `where.criterion` filter on `{}`: give one",
+                    m.table
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn check_accept(source: &SourceFile, at: &str, claim: &Claim) -> Result<(), ConfigError> {

@@ -12,10 +12,10 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use super::claims::{Absent, Accept, Claim, ClaimsFile};
+use super::claims::{Absent, Accept, Claim, ClaimsFile, LADDER_KEY, LadderRung, ModelSpec};
 use crate::config::{ConfigError, SourceFile};
-use crate::table::measure::{MeasureReader, num};
-use crate::table::{self, PaperComparisonRow, TableError};
+use crate::table::measure::{Measure, MeasureReader, num};
+use crate::table::{self, PaperComparisonRow, ReplicationLadderRow, TableError};
 
 /// The shipped claims file, embedded (the report works anywhere).
 pub const SHIPPED_CLAIMS: &str = include_str!("../../data/paper/claims.toml");
@@ -83,8 +83,9 @@ fn judge(claim: &Claim, value: f64) -> (bool, String) {
     (false, "no acceptance rule".into())
 }
 
-fn row(claim: &Claim) -> PaperComparisonRow {
+fn row(claim: &Claim, on: &On<'_>) -> PaperComparisonRow {
     PaperComparisonRow {
+        model: on.model.to_string(),
         claim_id: claim.id.clone(),
         source: claim.source.clone(),
         statement: claim.statement.clone(),
@@ -96,21 +97,58 @@ fn row(claim: &Claim) -> PaperComparisonRow {
         measure_value: None,
         reference_value: None,
         n_values: 0,
+        criterion: claim.criterion.as_ref().map(|_| on.criterion.to_string()),
         why: String::new(),
+    }
+}
+
+/// What the claims are measured on: a model's name and criterion, and the runs of a ladder
+/// rung (empty: every run).
+pub struct On<'a> {
+    pub model: &'a str,
+    /// The criterion a claim naming `model` is judged on.
+    pub criterion: &'a str,
+    /// Run parameters every measure is narrowed to (`ladder_rung`).
+    pub runs: BTreeMap<String, f64>,
+}
+
+impl<'a> On<'a> {
+    /// Every run of a folder of `model`.
+    pub fn model(model: &'a ModelSpec) -> On<'a> {
+        On {
+            model: &model.name,
+            criterion: &model.criterion,
+            runs: BTreeMap::new(),
+        }
+    }
+
+    /// A measure of `claim` narrowed to these runs and judged on the claim's criterion.
+    fn narrow(&self, claim: &Claim, m: &Measure) -> Measure {
+        let mut m = m.clone();
+        m.runs.extend(self.runs.clone());
+        if let Some(c) = &claim.criterion {
+            let c = if c == "model" { self.criterion } else { c };
+            m.filter.insert("criterion".into(), c.to_string());
+        }
+        m
     }
 }
 
 /// Every claim of `claims` measured on the tables of run folder `dir` (`dir/tables`), in the
 /// file's order. A table that exists but cannot be read is an error; a missing one makes its
 /// claims not evaluable.
-pub fn evaluate(dir: &Path, claims: &ClaimsFile) -> Result<Vec<PaperComparisonRow>, TableError> {
+pub fn evaluate(
+    dir: &Path,
+    claims: &ClaimsFile,
+    on: &On<'_>,
+) -> Result<Vec<PaperComparisonRow>, TableError> {
     let mut folder = MeasureReader::new(&dir.join("tables"));
     let mut out = Vec::new();
     for claim in &claims.claim {
-        let mut r = row(claim);
-        let measure = folder.measure(&claim.measure)?;
+        let mut r = row(claim, on);
+        let measure = folder.measure(&on.narrow(claim, &claim.measure))?;
         let reference = match &claim.reference {
-            Some(m) => Some(folder.measure(m)?),
+            Some(m) => Some(folder.measure(&on.narrow(claim, m))?),
             None => None,
         };
         let m = match measure {
@@ -160,6 +198,40 @@ pub fn evaluate(dir: &Path, claims: &ClaimsFile) -> Result<Vec<PaperComparisonRo
         r.status = if ok { "reproduced" } else { "not_reproduced" }.into();
         r.why = why;
         out.push(r);
+    }
+    Ok(out)
+}
+
+/// Every claim on every rung of a ladder (`rungs` in order, rung 0 the base model): the rung's
+/// runs (`ladder_rung` = its axis value) judged on its criterion.
+pub fn ladder(
+    dir: &Path,
+    claims: &ClaimsFile,
+    rungs: &[LadderRung],
+) -> Result<Vec<ReplicationLadderRow>, TableError> {
+    let mut out = Vec::new();
+    for (i, rung) in rungs.iter().enumerate() {
+        let on = On {
+            model: &rung.name,
+            criterion: &rung.criterion,
+            runs: [(LADDER_KEY.to_string(), rung.axis_value as f64)].into(),
+        };
+        for r in evaluate(dir, claims, &on)? {
+            out.push(ReplicationLadderRow {
+                rung_index: i as i64,
+                rung: rung.name.clone(),
+                setting: rung.setting.clone(),
+                paper_setting: rung.paper_value.clone(),
+                wvbi_setting: rung.wvbi_value.clone(),
+                criterion: rung.criterion.clone(),
+                ladder_rung: rung.axis_value,
+                claim_id: r.claim_id,
+                status: r.status,
+                value: r.wvbi_value,
+                reproduced: r.reproduced,
+                why: r.why,
+            });
+        }
     }
     Ok(out)
 }

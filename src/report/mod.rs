@@ -29,6 +29,7 @@
 pub mod chart;
 pub mod claims;
 pub mod comparison;
+mod ladder;
 mod safety;
 mod seat;
 mod sensitivity;
@@ -44,6 +45,7 @@ use serde::{Deserialize, Serialize};
 use crate::progress::{Progress, Stage};
 use crate::table::{self, PeakEnvelopeRow, SpectrumRow, ThirdOctaveRow};
 use chart::Chart;
+pub use claims::{LADDER_KEY, LadderRung, ModelSpec};
 use slice::{Figure, SliceRun, axis_title, line, load_slice, reference, wind_label};
 
 /// Why the report could not be drawn.
@@ -153,11 +155,19 @@ pub struct ReportSummary {
     pub notes: Vec<String>,
 }
 
+/// What a folder's runs model: its pipeline's `[model]` and its replication ladder's rungs
+/// (empty without `[ladder]`).
+pub struct Study<'a> {
+    pub model: &'a ModelSpec,
+    pub ladder: &'a [LadderRung],
+}
+
 /// Draws the report of a sweep folder.
 pub fn report(
     dir: &Path,
     axes: &[(String, Vec<String>)],
     s: &ReportSettings,
+    study: &Study<'_>,
     progress: &dyn Progress,
 ) -> Result<ReportSummary, ReportError> {
     let tables = dir.join("tables");
@@ -302,11 +312,19 @@ pub fn report(
     for f in &figures {
         if f.chart.series.iter().all(|s| s.points.is_empty()) {
             notes.push(format!("{}: no data in the tables for this figure", f.stem));
+        } else {
+            for series in f.chart.series.iter().filter(|s| s.points.is_empty()) {
+                notes.push(format!(
+                    "{}: the curve `{}` has no data in the tables",
+                    f.stem, series.name
+                ));
+            }
         }
         files.extend(f.chart.write(&out, &f.stem, &s.formats)?);
     }
     // The paper, claim by claim: table `paper_comparison` and a section of the index.
-    let claims = comparison::evaluate(dir, &comparison::shipped_claims()?)?;
+    let shipped = comparison::shipped_claims()?;
+    let claims = comparison::evaluate(dir, &shipped, &comparison::On::model(study.model))?;
     let ctx = table::FileContext {
         provenance: comparison::provenance(dir),
         ..table::FileContext::none()
@@ -316,16 +334,28 @@ pub fn report(
     notes.push(format!(
         "paper_comparison: {yes} claims reproduced, {no} not reproduced, {na} not evaluable"
     ));
+    // The replication ladder, when the folder's pipeline has one.
+    let plan_link = if study.ladder.is_empty() {
+        String::new()
+    } else {
+        let rows = comparison::ladder(dir, &shipped, study.ladder)?;
+        table::write_table_with(dir, &rows, &ctx)?;
+        files.push(ladder::page(&out, study.ladder, &rows)?);
+        format!(
+            "<p><a href=\"{}\">The replication ladder</a>: every claim from the paper's model to wvbi's, one modelling difference at a time.</p>\n",
+            ladder::PAGE
+        )
+    };
     // The wind management plan's page, when the folder has its tables.
     let plan_link = match wind_management::page(&tables, &out, &s.formats)? {
         Some(written) => {
             files.extend(written);
             format!(
-                "<p><a href=\"{}\">The wind management plan</a>: the restriction table, one figure per class, comfort at the plan's winds.</p>\n",
+                "{plan_link}<p><a href=\"{}\">The wind management plan</a>: the restriction table, one figure per class, comfort at the plan's winds.</p>\n",
                 wind_management::PAGE
             )
         }
-        None => String::new(),
+        None => plan_link,
     };
     // The sensitivity page, when the folder has a design's tables.
     let plan_link = match sensitivity::page(&tables, &out, &s.formats)? {

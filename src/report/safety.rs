@@ -163,14 +163,21 @@ pub(super) fn figures(tables: &Path) -> Result<Vec<Figure>, ReportError> {
         .map(|r| r.statistic.clone())
         .find(|s| s.starts_with("fragility_p"));
     let mut series = Vec::new();
+    let mut fitted = false;
     if let Some(stat) = &statistic {
         for criterion in ["stated", "raw"] {
+            let points = curve(criterion, &|r| &r.statistic == stat);
+            // No finite fit at any speed (one seed, or separated outcomes): no curve to draw.
+            if points.is_empty() {
+                continue;
+            }
+            fitted = true;
             let s = line(
                 format!(
                     "{criterion}: fragility curve at {}",
                     &stat["fragility_".len()..]
                 ),
-                curve(criterion, &|r| &r.statistic == stat),
+                points,
                 true,
             );
             series.push(marked(if criterion == "raw" {
@@ -193,9 +200,14 @@ pub(super) fn figures(tables: &Path) -> Result<Vec<Figure>, ReportError> {
     figures.push(Figure {
         stem: "fig15d_probabilistic_critical_wind".into(),
         caption: format!(
-            "Probabilistic critical wind curve: the basic wind speed at which the fitted fragility curve reaches the chosen probability ({}), stated criterion and, dashed, raw; beside it the single-seed curve of seed {}.",
+            "Probabilistic critical wind curve: the basic wind speed at which the fitted fragility curve reaches the chosen probability ({}), stated criterion and, dashed, raw; beside it the single-seed curve of seed {}.{}",
             statistic.as_deref().unwrap_or("none"),
-            first_seed.map_or("-".to_string(), |s| s.to_string())
+            first_seed.map_or("-".to_string(), |s| s.to_string()),
+            if fitted {
+                ""
+            } else {
+                " No fragility curve has a finite fit at any vehicle speed (one seed, or outcomes separated by the wind speed: table fragility), so only the single-seed curve is drawn."
+            }
         ),
         chart: Chart {
             title: "Probabilistic critical wind curve".into(),

@@ -323,6 +323,88 @@ pub fn held_abs_max(x: &[f64], include: &[bool], min_samples: usize) -> Option<(
     best
 }
 
+/// The length of path over which `path_location` averages |LTR|, m: about one truck length
+/// (the 8 m wheelbase plus its overhangs), long enough that a saturated LTR (unilateral contact:
+/// |LTR| = 1 from the first lift-off on) still has one window of highest mean.
+pub const LOCATION_WINDOW_M: f64 = 20.0;
+
+/// The fraction of max |LTR| that bounds the high stretch of [`path_location`].
+pub const HIGH_FRACTION: f64 = 0.9;
+
+/// Where along the path an LTR series is largest, in two ways that survive saturation (a
+/// unilateral contact keeps |LTR| at 1 from the first lift-off, so the x of the maximum is only
+/// where it first touches 1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PathLocation {
+    /// The centre (mean x of its samples) of the `window_m` of path with the highest mean |LTR|, m.
+    pub window_centre_m: f64,
+    /// That highest mean |LTR|.
+    pub window_mean: f64,
+    /// The longest stretch of consecutive samples with |LTR| >= `HIGH_FRACTION` max |LTR|:
+    /// its first and last x, m (in the order the vehicle meets them).
+    pub high_from_m: f64,
+    pub high_to_m: f64,
+}
+
+/// [`PathLocation`] of `ltr` sampled at path positions `x_m` (monotone: a vehicle moving one way;
+/// `None` when it is not, when the lengths differ or when the series is empty). The window holds
+/// the samples within `window_m` of its first (two pointers, O(n)); a window cut short by the
+/// path's end counts only when it is the first (a path shorter than the window is one window).
+pub fn path_location(ltr: &[f64], x_m: &[f64], window_m: f64) -> Option<PathLocation> {
+    let n = ltr.len();
+    if n == 0 || x_m.len() != n || window_m.is_nan() || window_m <= 0.0 {
+        return None;
+    }
+    let rising = x_m.windows(2).all(|w| w[1] >= w[0]);
+    let falling = x_m.windows(2).all(|w| w[1] <= w[0]);
+    if !(rising || falling) {
+        return None;
+    }
+    let abs: Vec<f64> = ltr.iter().map(|v| v.abs()).collect();
+    // Windows [i, j): j the first sample at least window_m from sample i; those running past the
+    // path's end are kept only when no full window exists.
+    let (mut best, mut sum, mut j) = (None::<(f64, usize, usize)>, 0.0, 0);
+    for i in 0..n {
+        while j < n && (x_m[j] - x_m[i]).abs() < window_m {
+            sum += abs[j];
+            j += 1;
+        }
+        let full = j < n || i == 0;
+        if full {
+            let mean = sum / (j - i) as f64;
+            // Later windows must beat the best by more than the running sum's rounding, so that
+            // equal windows (a saturated stretch) keep the first.
+            if best.is_none_or(|(b, _, _)| mean > b + 1e-12 * b.abs().max(1.0)) {
+                best = Some((mean, i, j));
+            }
+        }
+        sum -= abs[i];
+    }
+    let (window_mean, i, j) = best.expect("the first window always counts");
+    let window_centre_m = x_m[i..j].iter().sum::<f64>() / (j - i) as f64;
+    let peak = abs.iter().copied().fold(0.0, f64::max);
+    let (mut run, mut longest) = (None::<usize>, (0, 0));
+    for k in 0..=n {
+        let high = abs.get(k).is_some_and(|a| *a >= HIGH_FRACTION * peak);
+        match (high, run) {
+            (true, None) => run = Some(k),
+            (false, Some(s)) => {
+                if k - s > longest.1 - longest.0 {
+                    longest = (s, k);
+                }
+                run = None;
+            }
+            _ => {}
+        }
+    }
+    Some(PathLocation {
+        window_centre_m,
+        window_mean,
+        high_from_m: x_m[longest.0],
+        high_to_m: x_m[longest.1 - 1],
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -349,5 +431,35 @@ mod tests {
         assert_eq!(hold_samples(0.0, 250.0), 1);
         assert_eq!(hold_samples(0.1, 250.0), 25);
         assert_eq!(hold_samples(0.101, 250.0), 26);
+    }
+
+    #[test]
+    fn path_location_by_hand() {
+        // x = 0, 1, ..., 99 m; |LTR| a bump 0.5 at 20-29 m, then saturated at 1 from 60 m on,
+        // with a dip to 0.95 at 70 m, and a lone 1.0 spike at 10 m.
+        let x: Vec<f64> = (0..100).map(f64::from).collect();
+        let mut ltr = vec![0.1; 100];
+        ltr[20..30].fill(0.5);
+        ltr[60..].fill(-1.0);
+        ltr[70] = -0.95;
+        ltr[10] = 1.0;
+        let l = path_location(&ltr, &x, 10.0).unwrap();
+        // The first 10 m window all at 1: samples 60-69 (a later one ties, the first is kept).
+        assert!((l.window_mean - 1.0).abs() < 1e-12);
+        assert!((l.window_centre_m - 64.5).abs() < 1e-12);
+        // The longest stretch at >= 0.9: 60-99 (the dip 0.95 stays above 0.9); not the spike.
+        assert_eq!((l.high_from_m, l.high_to_m), (60.0, 99.0));
+        // The x of the maximum (the spike at 10 m) says nothing of this.
+        // Reversed travel (a westbound vehicle): the same stretch, met from its far end.
+        let xr: Vec<f64> = x.iter().rev().copied().collect();
+        let lr: Vec<f64> = ltr.iter().rev().copied().collect();
+        let r = path_location(&lr, &xr, 10.0).unwrap();
+        assert_eq!((r.high_from_m, r.high_to_m), (99.0, 60.0));
+        assert!((r.window_mean - 1.0).abs() < 1e-12);
+        // A path shorter than the window is one window; a path that turns back is refused.
+        let short = path_location(&ltr[..5], &x[..5], 10.0).unwrap();
+        assert!((short.window_centre_m - 2.0).abs() < 1e-12);
+        assert!(path_location(&[0.1, 0.2, 0.3], &[0.0, 1.0, 0.5], 10.0).is_none());
+        assert!(path_location(&[], &[], 10.0).is_none());
     }
 }

@@ -153,8 +153,8 @@ pub use error::{SignalError, check_finite};
 pub use limits::{LimitComparison, LimitCurve, LimitError, PeakLimits, Status, compare_with_limit};
 pub use lowpass::{lowpass_gain, lowpass_zero_phase};
 pub use ltr::{
-    AxleLtr, Extreme, LiftOff, LtrOptions, Side, Wheel, held_abs_max, hold_samples, lift_offs,
-    load_transfer, ltr_series,
+    AxleLtr, Extreme, HIGH_FRACTION, LOCATION_WINDOW_M, LiftOff, LtrOptions, PathLocation, Side,
+    Wheel, held_abs_max, hold_samples, lift_offs, load_transfer, ltr_series, path_location,
 };
 pub use metrics::{
     COMFORT_THRESHOLDS_MPS2, ComfortClass, ComfortMetrics, ComfortOptions, Integration,

@@ -8,7 +8,8 @@
 //! 1e-9 relative, text exactly), the measured column's values reduced by max, min or mean; a
 //! null is left out, or with `nulls = "above"` counts as +infinity (a censored value above the
 //! sweep). A table without `run_id` (an aggregate such as `critical_wind`) is measured over all
-//! its rows.
+//! its rows, or with `runs` over the rows whose `group_json` holds those parameters (a
+//! replication ladder's `ladder_rung`).
 //!
 //! [`MeasureReader::measure_by`] measures once per value of a run parameter (a design's
 //! `design_point`): per-run tables by their runs' parameter, aggregate tables by the parameter's
@@ -147,12 +148,14 @@ pub fn check_measure(
         }
     }
     if let Some(name) = m.runs.keys().next()
-        && !columns.iter().any(|c| c.name == "run_id")
+        && !columns
+            .iter()
+            .any(|c| c.name == "run_id" || c.name == "group_json")
     {
         return Err(source.error_at(
             format!("{at}.runs.{name}"),
             format!(
-                "table `{}` has no `run_id` column: run parameters select runs of a per-run table",
+                "table `{}` has neither a `run_id` nor a `group_json` column: run parameters select the runs of a per-run table or the groups of an aggregate one",
                 m.table
             ),
         ));
@@ -365,10 +368,23 @@ impl MeasureReader {
             _ => None,
         };
         let (mut values, mut owners, mut skipped) = (Vec::new(), Vec::new(), 0);
+        // An aggregate table's rows by their group's parameters (a group without the parameter
+        // is not selected).
+        let in_group = |i: usize| {
+            per_run
+                || m.runs.iter().all(|(name, want)| {
+                    owner(i)
+                        .and_then(|g| group_value(g, name))
+                        .is_some_and(|v| close(v, *want))
+                })
+        };
         for (i, measured) in columns[0].iter().enumerate() {
             if let Some((ids, _)) = &runs
                 && !owner(i).is_some_and(|id| ids.contains(id))
             {
+                continue;
+            }
+            if !in_group(i) {
                 continue;
             }
             let keep = filters
@@ -392,6 +408,12 @@ impl MeasureReader {
         let mut parts: Vec<String> = m.filter.iter().map(|(k, v)| format!("{k} = {v}")).collect();
         if let Some((_, text)) = &runs {
             parts.push(text.clone());
+        } else {
+            parts.extend(
+                m.runs
+                    .iter()
+                    .map(|(k, v)| format!("groups with {k} = {}", num(*v))),
+            );
         }
         Ok(Ok(Selection {
             values,

@@ -44,6 +44,7 @@
 //!   6-28 ms: no difference above the noise of the shared machine.
 
 mod annual;
+mod comparison;
 pub mod measure;
 mod parameters;
 mod read;
@@ -63,6 +64,7 @@ use parquet::basic::{Compression, ZstdLevel};
 use parquet::file::properties::WriterProperties;
 
 pub use annual::{AnnualHoursRow, AnnualRiskRow};
+pub use comparison::{PaperComparisonRow, ReplicationLadderRow};
 pub use parameters::{
     LEADING_PARAMETERS, PARAMETER_COLUMNS_KEY, ParameterBlock, ParameterColumn, ParameterValue,
 };
@@ -71,14 +73,13 @@ pub use read::{
 };
 pub use rows::{
     ComfortRow, CriticalSearchRow, CriticalWindRow, DesignOutputRow, FragilityRow,
-    IdentifiedModeRow, InputRow, ModeRow, OverturningProbabilityRow, PaperComparisonRow,
-    PeakEnvelopeRow, RunParameterRow, RunRow, SafetyRow, SensitivityRow, SpectrumRow,
-    StabilizationRow, ThirdOctaveRow, WindManagementPointRow, WindManagementRow,
-    WindRestrictionRow,
+    IdentifiedModeRow, InputRow, ModeRow, OverturningProbabilityRow, PeakEnvelopeRow,
+    RunParameterRow, RunRow, SafetyRow, SensitivityRow, SpectrumRow, StabilizationRow,
+    ThirdOctaveRow, WindManagementPointRow, WindManagementRow, WindRestrictionRow,
 };
 
 /// The table schema version: bumped when a column is added, removed, renamed or retyped.
-pub const TABLE_SCHEMA_VERSION: &str = "2";
+pub const TABLE_SCHEMA_VERSION: &str = "3";
 
 /// Why a table could not be written or read.
 #[derive(Debug, thiserror::Error)]
@@ -708,6 +709,9 @@ pub const WIND_MANAGEMENT_TABLES: [&str; 3] = [
 /// The tables `wvbi aggregate` (and `wvbi year`) writes only for a pipeline with `[year]`.
 pub const YEAR_TABLES: [&str; 2] = [AnnualRiskRow::NAME, AnnualHoursRow::NAME];
 
+/// The table `wvbi report` writes only for a pipeline with `[ladder]`.
+pub const LADDER_TABLES: [&str; 1] = [ReplicationLadderRow::NAME];
+
 /// The tables `wvbi aggregate` writes only for a pipeline with a `[design]` and measures.
 pub const DESIGN_TABLES: [&str; 2] = [SensitivityRow::NAME, DesignOutputRow::NAME];
 
@@ -732,6 +736,7 @@ pub fn all_tables() -> Vec<(&'static str, Vec<ColumnDef>)> {
         ),
         (FragilityRow::NAME, FragilityRow::columns()),
         (PaperComparisonRow::NAME, PaperComparisonRow::columns()),
+        (ReplicationLadderRow::NAME, ReplicationLadderRow::columns()),
         (WindManagementRow::NAME, WindManagementRow::columns()),
         (
             WindManagementPointRow::NAME,

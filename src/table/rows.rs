@@ -174,8 +174,16 @@ table! {
         ltr_min: f64,
         /// Time of the largest abs(LTR), s.
         time_of_max_s: f64,
-        /// Vehicle position at that time, m (null without `/vehicle/position`).
+        /// Vehicle position at that time, m (null without `/vehicle/position`). Once LTR saturates (unilateral contact: abs(LTR) = 1 from a lift-off on) this is where it first touches 1; the next four columns locate the largest LTR in ways that survive saturation.
         x_of_max_m: Option<f64>,
+        /// The centre of the 20 m of path (`signal::LOCATION_WINDOW_M`) with the highest mean abs(LTR), m (null without `/vehicle/position`).
+        ltr_window_x_m: Option<f64>,
+        /// That highest mean abs(LTR) over 20 m of path.
+        ltr_window_mean: Option<f64>,
+        /// The longest stretch of path where abs(LTR) stays at or above 0.9 of its maximum: its first x, m, in the order the vehicle meets it.
+        ltr_high_from_m: Option<f64>,
+        /// That stretch's last x, m.
+        ltr_high_to_m: Option<f64>,
         /// Whether a wheel lifted off (a vertical force <= 0).
         lift_off: bool,
         /// Number of lift-off events.
@@ -491,37 +499,6 @@ table! {
         governing: String,
         /// The line as an operator reads it.
         text: String,
-    }
-}
-
-table! {
-    /// `paper_comparison`: the paper's quantitative claims (`data/paper/claims.toml`), each
-    /// measured on the sweep's tables and judged with its pre-registered tolerance.
-    PaperComparisonRow, "paper_comparison", parameters: false, {
-        /// The claim's id.
-        claim_id: String,
-        /// The paper's figure or table.
-        source: String,
-        /// The paper's words.
-        statement: String,
-        /// The paper's number (null for a qualitative claim).
-        paper_value: Option<f64>,
-        /// wvbi's value: the measure, or measure / reference (null when not evaluable, or when every selected value is a censored null counted as above the sweep).
-        wvbi_value: Option<f64>,
-        /// The acceptance rule: `relative r` (abs(wvbi / paper - 1) <= r), `within [lo, hi]` or `at least v`.
-        tolerance: String,
-        /// `reproduced`, `not_reproduced` or `not_evaluable`.
-        status: String,
-        /// Whether the claim is reproduced (null when not evaluable).
-        reproduced: Option<bool>,
-        /// The measure alone (before the division by the reference; null when not evaluable or censored above the sweep).
-        measure_value: Option<f64>,
-        /// The reference, when the claim has one.
-        reference_value: Option<f64>,
-        /// Table values the measure reduced.
-        n_values: i64,
-        /// What was compared (tables, selections, reductions), or why the claim is not evaluable.
-        why: String,
     }
 }
 

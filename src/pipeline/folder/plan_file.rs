@@ -55,6 +55,12 @@ pub struct PlanFile {
     /// The operator's year (`spec::year`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub year: Option<crate::pipeline::spec::year::YearPlan>,
+    /// The model the runs are (`[model]`; absent: wvbi's defaults).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<crate::report::ModelSpec>,
+    /// The replication ladder's rungs (`spec::ladder`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub ladder: Vec<crate::report::LadderRung>,
 }
 
 /// One run of `plan.json` (its `typed_parameters` are summarised in [`PlanRuns`]).

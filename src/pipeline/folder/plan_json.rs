@@ -54,6 +54,10 @@ struct Tail<'a> {
     critical_search: Option<&'a crate::pipeline::spec::search::RawSearch>,
     #[serde(skip_serializing_if = "Option::is_none")]
     year: Option<&'a crate::pipeline::spec::year::YearPlan>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    model: Option<&'a crate::report::ModelSpec>,
+    #[serde(skip_serializing_if = "<[_]>::is_empty")]
+    ladder: &'a [crate::report::LadderRung],
 }
 
 /// The `plan.json` of a plan.
@@ -112,6 +116,8 @@ impl<'a, 'p> PlanJson<'a, 'p> {
             design: p.design.as_ref().map(|d| &d.spec),
             critical_search: p.critical_search.as_ref(),
             year: p.year.as_ref(),
+            model: p.model.as_ref(),
+            ladder: &p.ladder,
         })
         .expect("a plan tail serialises");
         let tail = tail

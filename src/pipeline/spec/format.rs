@@ -21,6 +21,7 @@ use crate::pipeline::spec::fleet::{FLEET_KEY, FleetVehicle, LANE_KEY};
 use crate::pipeline::spec::inputs::limit_curve_texts;
 use crate::pipeline::spec::inputs::{Base, embed, shown_path};
 use crate::pipeline::spec::keys::{Axis, SEED_KEY, VEHICLE_KEY, WIND_KEY, section_table};
+use crate::pipeline::spec::ladder::RawLadder;
 use crate::pipeline::spec::search::RawSearch;
 use crate::pipeline::spec::settings::{AnalysisSettings, BaselineSettings, OutputSettings};
 use crate::pipeline::spec::sweep_axes::SweepAxes;
@@ -28,6 +29,7 @@ use crate::pipeline::spec::uncertainty::DeclaredInput;
 use crate::pipeline::spec::wind_management::WindManagementPlan;
 use crate::pipeline::spec::year::{INPUT_CLIMATE, INPUT_TRAFFIC, YearContext, YearError, YearPlan};
 use crate::report::ReportSettings;
+use crate::report::{LadderRung, ModelSpec};
 use crate::simulate::{EmbeddedFile, RoadSettings, SimulationSettings, WindSettings};
 
 /// The default pipeline (`wvbi run` without a file).
@@ -72,6 +74,10 @@ struct RawPipeline {
     critical_search: Option<RawSearch>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     year: Option<crate::pipeline::spec::year::RawYear>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    model: Option<ModelSpec>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    ladder: Option<RawLadder>,
 }
 
 /// A validated pipeline.
@@ -131,6 +137,11 @@ pub struct Pipeline {
     pub critical_search: Option<RawSearch>,
     /// The operator's year (`[year]`): the climate, the traffic and how they meet the study.
     pub year: Option<crate::pipeline::spec::year::YearPlan>,
+    /// The model the runs are (`[model]`; wvbi's defaults when it states none).
+    pub model: Option<ModelSpec>,
+    /// The replication ladder's rungs (`[ladder]`, rung 0 the base model; empty without it),
+    /// whose runs are the axis `ladder_rung`.
+    pub ladder: Vec<LadderRung>,
 }
 
 impl Pipeline {
@@ -179,6 +190,24 @@ impl Pipeline {
             thresholds,
         } = sweep(&mut raw, &bridge, &bridge_shown, &vehicles, fleet_axis, &f)?;
         let mut axes = axes;
+        if let Some(m) = &raw.model {
+            m.check().map_err(|(field, m)| f.at(&field, m))?;
+        }
+        let ladder = match &raw.ladder {
+            None => Vec::new(),
+            Some(l) => {
+                let ctx = LadderContext {
+                    sweep: &raw.sweep,
+                    tables: [&wind, &road, &simulation],
+                    files: &sweep_files(&bridge, &bridge_shown, &vehicles),
+                    f: &f,
+                };
+                let (rungs, axis) =
+                    ladder_axis(l, raw.model.clone().unwrap_or_default(), &axes, &ctx)?;
+                axes.insert(0, axis);
+                rungs
+            }
+        };
         let mut declared_inputs = declared_inputs(
             &raw.uncertainty,
             (&bridge, &bridge_shown),
@@ -273,6 +302,8 @@ impl Pipeline {
             design,
             critical_search: raw.critical_search,
             year,
+            model: raw.model,
+            ladder,
         })
     }
 
@@ -498,13 +529,7 @@ fn sweep(
         &raw.sweep,
         (raw.analysis.ltr_threshold, raw.baseline.no_wind),
         [&wind, &road, &simulation],
-        &crate::pipeline::spec::sweep_axes::Files {
-            bridge: (bridge, bridge_shown),
-            vehicles: vehicles
-                .iter()
-                .map(|v| (&v.file, v.shown.clone()))
-                .collect(),
-        },
+        &sweep_files(bridge, bridge_shown, vehicles),
         f,
     )?;
     crate::pipeline::spec::fleet::check_lanes(
@@ -537,6 +562,67 @@ fn sweep(
         axes,
         thresholds,
     })
+}
+
+/// The files a `bridge.` or `vehicle.` sweep key reaches into.
+fn sweep_files<'a>(
+    bridge: &'a EmbeddedFile,
+    bridge_shown: &'a str,
+    vehicles: &'a [FleetVehicle],
+) -> crate::pipeline::spec::sweep_axes::Files<'a> {
+    crate::pipeline::spec::sweep_axes::Files {
+        bridge: (bridge, bridge_shown),
+        vehicles: vehicles
+            .iter()
+            .map(|v| (&v.file, v.shown.clone()))
+            .collect(),
+    }
+}
+
+/// What a ladder rung's key is checked against: the sweep's own rules.
+struct LadderContext<'a> {
+    sweep: &'a toml::Table,
+    tables: [&'a toml::Table; 3],
+    files: &'a crate::pipeline::spec::sweep_axes::Files<'a>,
+    f: &'a Fields<'a>,
+}
+
+/// `[ladder]` resolved: each rung's key checked as a sweep axis of its two values would be.
+fn ladder_axis(
+    raw: &RawLadder,
+    model: ModelSpec,
+    axes: &[Axis],
+    ctx: &LadderContext<'_>,
+) -> Result<(Vec<LadderRung>, Axis), PipelineError> {
+    let swept: Vec<&str> = axes.iter().flat_map(|a| a.keys()).collect();
+    let check = |key: &str, [paper, wvbi]: [&toml::Value; 2]| {
+        let mut sweep = toml::Table::new();
+        for k in [WIND_KEY, VEHICLE_KEY] {
+            if let Some(v) = ctx.sweep.get(k) {
+                sweep.insert(k.into(), v.clone());
+            }
+        }
+        sweep.insert(
+            key.into(),
+            toml::Value::Array(vec![paper.clone(), wvbi.clone()]),
+        );
+        let parsed = crate::pipeline::spec::sweep_axes::parse(
+            &sweep,
+            (1.0, false),
+            ctx.tables,
+            ctx.files,
+            ctx.f,
+        )
+        .map_err(|e| e.to_string())?;
+        match parsed.others.into_iter().find(|a| a.key == key) {
+            Some(a) if a.values.len() == 2 => Ok([a.values[0].clone(), a.values[1].clone()]),
+            _ => Err(format!(
+                "not a key a rung can switch (a setting of [wind], [road], [simulation] or a bridge or vehicle file value; not `{WIND_KEY}`, `{VEHICLE_KEY}`, `{SEED_KEY}` or the LTR threshold)"
+            )),
+        }
+    };
+    crate::pipeline::spec::ladder::resolve(raw, &model, &swept, &check)
+        .map_err(|(field, m)| ctx.f.at(&field, m))
 }
 
 /// The fleet as an axis (the vehicles' class labels, in the key order of the other axes), and

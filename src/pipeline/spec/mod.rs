@@ -16,6 +16,7 @@ pub mod fleet;
 pub mod format;
 pub mod inputs;
 pub mod keys;
+pub mod ladder;
 pub mod safety;
 pub mod search;
 pub mod settings;
