@@ -377,3 +377,94 @@ fn safety_settings_resolve_and_bad_ones_are_named() {
         "{e}"
     );
 }
+
+/// The replication ladder plans its rungs as one axis: rung 0 is the paper's model (each run
+/// the configuration `paper.toml` plans at the same speeds: the same seed, files and settings;
+/// only the parameters that name them differ), each next value switches one more key.
+#[test]
+fn the_ladder_starts_at_the_paper_model_and_switches_one_key_per_rung() {
+    let ladder = read("ladder.toml", &[]).unwrap();
+    let plan = pipeline::plan(&ladder).unwrap();
+    assert_eq!(plan.runs.len(), 5 * (26 * 3 + 3));
+    assert_eq!(ladder.ladder.len(), 6);
+    let paper = pipeline::plan(&read("paper.toml", &[]).unwrap()).unwrap();
+    let rung = |r: &pipeline::PlannedRun| r.parameter_texts()["ladder_rung"].clone();
+    let rung0: Vec<_> = plan.runs.iter().filter(|r| rung(r) == "0").collect();
+    assert_eq!(rung0.len(), 81);
+    for r in &rung0 {
+        let a = &r.config;
+        let b = &paper
+            .runs
+            .iter()
+            .find(|p| {
+                p.config.basic_wind_speed_mps == a.basic_wind_speed_mps
+                    && p.config.vehicle_speed_kmh == a.vehicle_speed_kmh
+            })
+            .unwrap()
+            .config;
+        assert_eq!(a.seed, b.seed);
+        assert_eq!(a.bridge.text, b.bridge.text);
+        assert_eq!(a.vehicle.text, b.vehicle.text);
+        assert_eq!(a.wind, b.wind);
+        assert_eq!(a.road, b.road);
+        assert_eq!(a.simulation, b.simulation);
+    }
+    // Rung 4 (unilateral contact) against rung 3 at one wind and speed: the contact alone.
+    let at = |k: &str| {
+        plan.runs
+            .iter()
+            .find(|r| {
+                rung(r) == k
+                    && r.config.basic_wind_speed_mps == 20.0
+                    && r.config.vehicle_speed_kmh == 60.0
+            })
+            .unwrap()
+    };
+    let (three, four) = (at("3"), at("4"));
+    let (p3, p4) = (three.parameter_texts(), four.parameter_texts());
+    let differ: Vec<&String> = p4
+        .iter()
+        .filter(|(k, v)| p3.get(*k) != Some(v))
+        .map(|(k, _)| k)
+        .collect();
+    assert_eq!(differ, ["ladder_rung", "simulation.contact"]);
+}
+
+#[test]
+fn a_ladder_rung_whose_setting_does_not_exist_names_its_field() {
+    let text = std::fs::read_to_string(repo().join("pipelines/ladder.toml")).unwrap();
+    let e = err(from_text(
+        &text.replace(
+            "key = \"simulation.contact\"",
+            "key = \"simulation.contacts\"",
+        ),
+        &[],
+    ));
+    assert!(
+        e.contains("t.toml")
+            && e.contains("ladder.rung[3].key")
+            && e.contains("simulation.contacts"),
+        "{e}"
+    );
+    let e = err(from_text(
+        &text.replace("wvbi = \"unilateral\"", "wvbi = \"sticky\""),
+        &[],
+    ));
+    assert!(
+        e.contains("ladder.rung[3].key") && e.contains("sticky"),
+        "{e}"
+    );
+    let e = err(from_text(
+        &text,
+        &["sweep.\"simulation.contact\"=[\"guided\"]"],
+    ));
+    assert!(e.contains("also a [sweep] axis"), "{e}");
+    let e = err(from_text(
+        &text.replace("criterion = \"stated\"", "criterion = \"eq15\""),
+        &[],
+    ));
+    assert!(
+        e.contains("ladder.rung[4].criterion") && e.contains("`eq15`"),
+        "{e}"
+    );
+}

@@ -45,15 +45,121 @@ fn paper_pipeline_end_to_end_and_read_with_duckdb() {
     );
     println!("{}", String::from_utf8_lossy(&py.stdout));
     assert!(dir.join("report/index.html").is_file());
-    // Fig. 15a is drawn from a run that exists: its [report] ltr_run (25 m/s, 100 km/h)
-    // overturned, so the windiest ok crossing at 100 km/h, said in the caption.
-    let notes = s["notes"].to_string();
-    assert!(!notes.contains("fig15a_ltr_along_deck: no data"), "{notes}");
+    // The paper's model (guided contact) crosses at every wind: every curve of every figure is
+    // drawn, and every claim is measured on model `paper`.
+    assert_eq!(overturned, 0, "{s}");
+    every_curve_drawn(&s);
+    let paper = comparison(&dir);
+    assert!(paper.iter().all(|r| r.model == "paper"));
     assert!(
-        notes.contains("fig15a: no ok run at U_b = 25 m/s, V = 100 km/h"),
+        paper.iter().all(|r| r.status != "not_evaluable"),
+        "{paper:?}"
+    );
+    let fig15b = paper
+        .iter()
+        .find(|r| r.claim_id == "fig15b_no_restriction_below_15");
+    assert_eq!(fig15b.unwrap().criterion.as_deref(), Some("raw"));
+    critical_winds_by_search_are_the_grids(&dir, &pipeline, &solver);
+    ladder_starts_at_the_paper_model(&paper);
+}
+
+/// The ladder (pipelines/ladder.toml) end to end: every claim on every rung, and its rung 0 is
+/// the paper's model: the same runs (the same seed, files and settings: the same physics),
+/// so each claim measured on runs both grids have equals the paper pipeline's value.
+fn ladder_starts_at_the_paper_model(paper: &[wvbi::table::PaperComparisonRow]) {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("ladder");
+    let pipeline = format!("{}/pipelines/ladder.toml", env!("CARGO_MANIFEST_DIR"));
+    let t0 = Instant::now();
+    let s = wvbi_run(&pipeline, &dir, &[], false);
+    println!(
+        "ladder pipeline: {} runs in {:.1} s wall",
+        s["ok"].as_u64().unwrap() + s["overturned"].as_u64().unwrap(),
+        t0.elapsed().as_secs_f64()
+    );
+    assert_eq!(s["failed"], 0, "{s}");
+    let rows: Vec<wvbi::table::ReplicationLadderRow> =
+        wvbi::table::read_rows(&dir.join("tables/replication_ladder.parquet")).unwrap();
+    let claims = paper.len();
+    assert_eq!(rows.len(), 6 * claims);
+    assert!(dir.join("report/ladder.html").is_file());
+    for p in paper.iter().filter(|p| {
+        // Claims on the three speeds and the integer winds of both grids.
+        !p.claim_id.starts_with("fig15b") && !p.claim_id.starts_with("fig12")
+    }) {
+        let r = rows
+            .iter()
+            .find(|r| r.rung_index == 0 && r.claim_id == p.claim_id)
+            .unwrap();
+        assert_eq!(
+            (r.value, r.reproduced),
+            (p.wvbi_value, p.reproduced),
+            "{}: ladder rung 0 {} against the paper pipeline's {}",
+            p.claim_id,
+            r.why,
+            p.why
+        );
+    }
+    for r in &rows {
+        println!(
+            "ladder {} {:<28} {:<48} {:>10} {}",
+            r.rung_index,
+            r.rung,
+            r.claim_id,
+            r.value.map_or("-".to_string(), |v| format!("{v:.4}")),
+            r.status
+        );
+    }
+}
+
+/// wvbi's engineering model (pipelines/engineering.toml) end to end: its report draws every
+/// curve of every figure it shows, and its claims are measured on model `engineering` with the
+/// stated criterion.
+#[test]
+#[ignore = "the engineering sweep: minutes; run with --ignored"]
+fn engineering_pipeline_end_to_end() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("engineering");
+    let pipeline = format!("{}/pipelines/engineering.toml", env!("CARGO_MANIFEST_DIR"));
+    let t0 = Instant::now();
+    let s = wvbi_run(&pipeline, &dir, &[], false);
+    let (ok, overturned) = (s["ok"].as_u64().unwrap(), s["overturned"].as_u64().unwrap());
+    println!(
+        "engineering pipeline: 567 runs ({ok} ok, {overturned} overturned) in {:.1} s wall; stages {}",
+        t0.elapsed().as_secs_f64(),
+        s["seconds"]
+    );
+    assert_eq!(s["failed"], 0, "{s}");
+    assert_eq!(ok + overturned, 567, "{s}");
+    every_curve_drawn(&s);
+    let rows = comparison(&dir);
+    assert!(rows.iter().all(|r| r.model == "engineering"));
+    let fig15b = rows
+        .iter()
+        .find(|r| r.claim_id == "fig15b_no_restriction_below_15");
+    assert_eq!(fig15b.unwrap().criterion.as_deref(), Some("stated"));
+    for r in &rows {
+        println!(
+            "engineering {:<48} {:>10} {} {}",
+            r.claim_id,
+            r.wvbi_value.map_or("-".to_string(), |v| format!("{v:.4}")),
+            r.status,
+            r.why
+        );
+    }
+}
+
+/// No figure of the report lacks a curve (`wvbi run`'s notes name any that does).
+fn every_curve_drawn(summary: &serde_json::Value) {
+    let notes = summary["notes"].to_string();
+    assert!(
+        !notes.contains("has no data") && !notes.contains("no data in the tables"),
         "{notes}"
     );
-    critical_winds_by_search_are_the_grids(&dir, &pipeline, &solver);
+}
+
+fn comparison(dir: &std::path::Path) -> Vec<wvbi::table::PaperComparisonRow> {
+    wvbi::table::read_rows(&dir.join("tables/paper_comparison.parquet")).unwrap()
 }
 
 /// The paper's critical wind curve by root search (issue 26 part 5) on the folder of the grid:
