@@ -255,6 +255,15 @@ impl Bridge {
             .unwrap_or_default();
 
         let ground = site_ground(raw.site.as_ref(), &nodes, deck.as_ref(), &err)?;
+        if let Some(facts) = &raw.site_facts {
+            let model = super::site_facts::Measured {
+                nodes: &nodes,
+                deck: deck.as_ref(),
+                ground: &ground,
+                arch: raw.arch_bridge.as_ref(),
+            };
+            super::site_facts::check(facts, &model, &err)?;
+        }
         Ok(Bridge {
             ground,
             name: raw.name.clone(),

@@ -48,6 +48,21 @@ pub enum CalibrationError {
     Parameter { path: String, message: String },
     #[error("modal analysis of the starting model failed")]
     Modal(#[from] super::modal::ModalError),
+    /// A bound the site rules out: at that value the model breaks a `[site_facts]` fact.
+    #[error(
+        "{}: {field}: value {value} (`{path}` at this bound) breaks what is known of the site: {fact}: expected bounds inside the site's facts",
+        file.display()
+    )]
+    SiteBound {
+        file: std::path::PathBuf,
+        /// `calibration.parameters[k].min_ratio` or `.max_ratio`.
+        field: String,
+        path: String,
+        /// The parameter's value at that bound.
+        value: f64,
+        /// The fact and what the model gives there.
+        fact: String,
+    },
 }
 
 /// Search settings.
@@ -354,6 +369,40 @@ pub fn calibrate(
     calibrate_following(source, targets, (&refs, &[]), count, params)
 }
 
+/// Every calibration parameter at each of its bounds (the others at the file's values) against
+/// the file's `[site_facts]`: a bound at which the model breaks a fact is an error naming the
+/// bound's field, its value and the fact (`site_facts`).
+pub fn check_bounds_against_site(
+    source: &SourceFile,
+    bridge: &Bridge,
+    doc: &DocumentMut,
+    paths: &[FieldPath],
+) -> Result<(), CalibrationError> {
+    if !doc.contains_key("site_facts") {
+        return Ok(());
+    }
+    for (k, (p, path)) in bridge.calibration.iter().zip(paths).enumerate() {
+        for (bound, value) in [("min_ratio", p.min()), ("max_ratio", p.max())] {
+            let mut trial = doc.clone();
+            path.set(&mut trial, Value::from(value))
+                .expect("every path was read by the caller");
+            let text = SourceFile::from_text(source.path.clone(), trial.to_string());
+            if let Err(ConfigError::Field { field, message, .. }) = Bridge::from_source(&text)
+                && field.starts_with("site_facts")
+            {
+                return Err(CalibrationError::SiteBound {
+                    file: source.path.clone(),
+                    field: format!("calibration.parameters[{k}].{bound}"),
+                    path: p.path.clone(),
+                    value,
+                    fact: format!("{field}: {message}"),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
 /// As [`calibrate`], each target following the starting model's mode `references[k]` (an
 /// index into its lowest `count` modes; `None`: unpaired), the modes `unscored` neither scored
 /// nor penalised as spurious: a leave-one-out calibration keeps the full target set's pairing
@@ -397,6 +446,7 @@ pub fn calibrate_following(
         start.push(value);
         paths.push(path);
     }
+    check_bounds_against_site(source, &bridge, &doc, &paths)?;
     let bounds: Vec<(f64, f64)> = bridge
         .calibration
         .iter()

@@ -48,6 +48,10 @@ pub struct RawBridge {
     /// Where the bridge stands (the wind's height datum).
     #[serde(default)]
     pub site: Option<RawSite>,
+    /// What is known of the site, which the model must agree with (`super::site_facts`; runs
+    /// do not read it).
+    #[serde(default)]
+    pub site_facts: Option<super::site_facts::RawSiteFacts>,
     /// Aerodynamic data per wind-loading class (`[aerodynamics.deck]`), for the sections whose
     /// `aero_class` names it.
     #[serde(default)]

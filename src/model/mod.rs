@@ -107,6 +107,7 @@ pub mod modal;
 pub mod pairing;
 pub mod parts;
 pub mod site;
+pub mod site_facts;
 pub mod wind_points;
 
 pub use assembly::{FeModel, assemble};

@@ -160,17 +160,25 @@ fn scaled(value: &toml_edit::Value, factor: f64) -> Result<toml_edit::Value, Str
 /// The top-level table of a data file that a run does not read: the study's declarations.
 pub const DECLARATIONS_TABLE: &str = "uncertainty";
 
-/// The text a run embeds of a data file: the file without its `[uncertainty]` declarations,
-/// which describe the study, not the run (so editing them moves no run id), byte for byte the
-/// rest of the file.
+/// The top-level tables a run does not read: the declarations and what is known of the site
+/// (`[site_facts]`, checked when the file is read whole, and by `wvbi calibrate`).
+pub const STUDY_TABLES: [&str; 2] = [DECLARATIONS_TABLE, "site_facts"];
+
+/// The text a run embeds of a data file: the file without its `[uncertainty]` declarations and
+/// `[site_facts]`, which describe the study, not the run (so editing them moves no run id), byte
+/// for byte the rest of the file.
 pub fn run_text(text: &str) -> String {
-    if !text.contains(DECLARATIONS_TABLE) {
+    if !STUDY_TABLES.iter().any(|t| text.contains(t)) {
         return text.to_string();
     }
     let Ok(mut doc) = text.parse::<DocumentMut>() else {
         return text.to_string();
     };
-    if doc.remove(DECLARATIONS_TABLE).is_none() {
+    let removed = STUDY_TABLES
+        .iter()
+        .filter(|t| doc.remove(t).is_some())
+        .count();
+    if removed == 0 {
         return text.to_string();
     }
     doc.to_string()
