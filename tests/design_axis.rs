@@ -446,3 +446,100 @@ fn the_shipped_sensitivity_study_weighs_the_papers_assumptions() {
     assert_eq!(names.len(), 5, "{names:?}");
     assert!(names.contains(&"first_lateral_frequency"), "{names:?}");
 }
+
+/// A design measure may be a paper claim (issue 25 part 4): the claims file's own measure and
+/// reference at each point (here the C1 peak at 5 m/s over the no-wind one), judged with the
+/// claim's rule; recomputed here from the `peak_envelope` and `run_parameters` tables.
+#[test]
+fn a_claim_as_a_design_measure_is_its_ratio_judged_at_every_point() {
+    use wvbi::table::{self, DesignOutputRow, PeakEnvelopeRow, RunParameterRow};
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("study");
+    let design = [
+        "sweep.basic_wind_speed_mps=[5.0]",
+        "sweep.vehicle_speed_kmh=[100.0]",
+        "baseline.no_wind=true",
+        "design.method=\"morris\"",
+        "design.trajectories=2",
+        "design.inputs=[\"vehicle.body.mass_kg\", \"bridge.aerodynamics.deck.drag\"]",
+        "design.measure=[{ name = \"close\", claim = \"fig09a_c1_peak_5_close_to_no_wind\" }, { name = \"l1\", claim = \"table2_mode1_lateral\" }]",
+    ];
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_wvbi"))
+        .args(["run", "pipelines/quick.toml", "--out"])
+        .arg(&out)
+        .args(design.iter().flat_map(|s| ["--set", s]))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let outputs: Vec<DesignOutputRow> =
+        table::read_rows(&table::table_path(&out, "design_outputs")).unwrap();
+    let peaks: Vec<PeakEnvelopeRow> =
+        table::read_rows(&table::table_path(&out, "peak_envelope")).unwrap();
+    let params: Vec<RunParameterRow> =
+        table::read_rows(&table::table_path(&out, "run_parameters")).unwrap();
+    let param = |run: &str, name: &str| {
+        params
+            .iter()
+            .find(|p| p.run_id == run && p.parameter == name)
+            .and_then(|p| p.value_number)
+            .unwrap()
+    };
+    let c1_peak = |point: f64, wind: f64| {
+        peaks
+            .iter()
+            .filter(|r| {
+                (r.location.as_str(), r.point_label.as_str(), r.axis.as_str())
+                    == ("C1", "C1", "vertical")
+                    && param(&r.run_id, "design_point") == point
+                    && param(&r.run_id, "basic_wind_speed_mps") == wind
+            })
+            .map(|r| r.peak_mps2)
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let close: Vec<&DesignOutputRow> = outputs.iter().filter(|r| r.measure == "close").collect();
+    assert_eq!(close.len(), 6);
+    for r in &close {
+        let want = c1_peak(r.design_point as f64, 5.0) / c1_peak(r.design_point as f64, 0.0);
+        let got = r.value.unwrap();
+        assert!((got - want).abs() <= 1e-12 * want, "{got} {want}");
+        assert_eq!(
+            r.claim_id.as_deref(),
+            Some("fig09a_c1_peak_5_close_to_no_wind")
+        );
+        // The claim's rule: within 20 % of 1.
+        assert_eq!(r.reproduced, Some((want - 1.0).abs() <= 0.2), "{r:?}");
+    }
+    // Table 2's L1 (0.874 Hz +- 5 %): the model's 1.059 Hz at every point (mass and drag move
+    // no frequency), never reproduced.
+    for r in outputs.iter().filter(|r| r.measure == "l1") {
+        assert!((r.value.unwrap() - 1.059).abs() < 1e-3, "{r:?}");
+        assert_eq!(r.reproduced, Some(false));
+    }
+    let page = std::fs::read_to_string(out.join("report/sensitivity.html")).unwrap();
+    assert!(
+        page.contains("Claim <code>table2_mode1_lateral</code></b>: over 6 design points")
+            && page.contains("no point inside the declared ranges reproduces it"),
+        "{page}"
+    );
+    // A claim that does not exist, and a claim beside a measure, name their field.
+    let e = error_text(&[
+        "design.method=\"morris\"",
+        "design.trajectories=2",
+        "design.inputs=[\"vehicle.body.mass_kg\"]",
+        "design.measure=[{ name = \"x\", claim = \"fig99\" }]",
+    ]);
+    assert!(
+        e.contains("design.measure[0].claim") && e.contains("`fig99` is not a claim"),
+        "{e}"
+    );
+    let e = error_text(&[
+        "design.method=\"morris\"",
+        "design.trajectories=2",
+        "design.inputs=[\"vehicle.body.mass_kg\"]",
+        "design.measure=[{ name = \"x\", claim = \"table2_mode1_lateral\", measure = { table = \"modes\", column = \"frequency_hz\", reduce = \"min\" } }]",
+    ]);
+    assert!(
+        e.contains("design.measure[0].claim") && e.contains("give one"),
+        "{e}"
+    );
+}

@@ -298,3 +298,46 @@ fn wvbi_run(
     );
     serde_json::from_slice(&out.stdout).unwrap()
 }
+
+/// The explanations (pipelines/explain.toml): every unreproduced claim of the paper's model as a
+/// design measure over the declared inputs, measured at every Morris point and weighed.
+#[test]
+#[ignore = "the explanations study: about 2 minutes on 2 cores; run with --ignored"]
+fn explain_study_end_to_end() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("explain");
+    let pipeline = format!("{}/pipelines/explain.toml", env!("CARGO_MANIFEST_DIR"));
+    let t0 = Instant::now();
+    let s = wvbi_run(&pipeline, &dir, &[], false);
+    println!(
+        "explain study: {} runs in {:.1} s wall",
+        s["ok"].as_u64().unwrap() + s["overturned"].as_u64().unwrap(),
+        t0.elapsed().as_secs_f64()
+    );
+    assert_eq!(s["failed"], 0, "{s}");
+    let outputs: Vec<wvbi::table::DesignOutputRow> =
+        wvbi::table::read_rows(&dir.join("tables/design_outputs.parquet")).unwrap();
+    let page = std::fs::read_to_string(dir.join("report/sensitivity.html")).unwrap();
+    let mut claims: Vec<&str> = Vec::new();
+    for o in &outputs {
+        let id = o.claim_id.as_deref().expect("every measure is a claim");
+        if !claims.contains(&id) {
+            claims.push(id);
+        }
+    }
+    assert_eq!(claims.len(), 6);
+    for id in claims {
+        let of: Vec<_> = outputs
+            .iter()
+            .filter(|o| o.claim_id.as_deref() == Some(id))
+            .collect();
+        assert!(
+            of.iter()
+                .all(|o| o.value.is_some() && o.reproduced.is_some()),
+            "{id}"
+        );
+        let yes = of.iter().filter(|o| o.reproduced == Some(true)).count();
+        assert!(page.contains(&format!("Claim <code>{id}</code>")), "{id}");
+        println!("explain {id}: reproduced at {yes} of {} points", of.len());
+    }
+}

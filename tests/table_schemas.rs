@@ -72,7 +72,8 @@ fn code_and_documents_agree() {
 /// tables in version 2: no existing file's columns changed. Version 3 added
 /// `paper_comparison.model` and `.criterion` (the model a claim was measured on, the criterion it
 /// was judged on), `safety`'s saturation-proof location of the largest LTR (`ltr_window_x_m`,
-/// `ltr_window_mean`, `ltr_high_from_m`, `ltr_high_to_m`) and the table `replication_ladder`.
+/// `ltr_window_mean`, `ltr_high_from_m`, `ltr_high_to_m`), `design_outputs.claim_id` and `.reproduced`
+/// (a design measure that is a claim) and the table `replication_ladder`.
 #[test]
 fn golden_columns_of_schema_version_3() {
     assert_eq!(table::TABLE_SCHEMA_VERSION, "3");
@@ -159,7 +160,7 @@ fn golden_columns_of_schema_version_3() {
         ),
         (
             "design_outputs",
-            "measure:string design_point:int64 value:double? inputs_json:string note:string",
+            "measure:string design_point:int64 value:double? inputs_json:string claim_id:string? reproduced:bool? note:string",
         ),
         (
             "critical_search",

@@ -37,8 +37,8 @@ pub fn tolerance_text(a: &Accept) -> String {
     }
 }
 
-/// Whether `value` passes the rule, with the comparison as text.
-fn judge(claim: &Claim, value: f64) -> (bool, String) {
+/// Whether `value` passes the claim's rule, with the comparison as text.
+pub fn judge(claim: &Claim, value: f64) -> (bool, String) {
     let a = &claim.accept;
     if let (Some(r), Some(p)) = (a.relative, claim.paper_value) {
         if !value.is_finite() {

@@ -11,7 +11,59 @@ use std::path::{Path, PathBuf};
 
 use super::chart::{Chart, Series};
 use super::{ReportError, escape};
-use crate::table::{self, SensitivityRow};
+use crate::table::{self, DesignOutputRow, SensitivityRow};
+
+/// For a measure that is a paper claim (`[[design.measure]] claim`): the range its value takes
+/// over the design's points, how many reproduce the claim by its rule, and the inputs that move
+/// it most (mu*): the claim's explanation, measured.
+fn claim_paragraph(outputs: &[DesignOutputRow], measure: &str, rows: &[&SensitivityRow]) -> String {
+    let of: Vec<&DesignOutputRow> = outputs.iter().filter(|o| o.measure == measure).collect();
+    let Some(claim) = of.iter().find_map(|o| o.claim_id.as_deref()) else {
+        return String::new();
+    };
+    let values: Vec<f64> = of.iter().filter_map(|o| o.value).collect();
+    let (lo, hi) = values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(*v), b.max(*v))
+        });
+    let yes: Vec<i64> = (of.iter())
+        .filter(|o| o.reproduced == Some(true))
+        .map(|o| o.design_point)
+        .collect();
+    let mut ranked: Vec<&&SensitivityRow> = rows.iter().filter(|r| r.mu_star.is_some()).collect();
+    ranked.sort_by(|a, b| {
+        b.mu_star
+            .unwrap_or(0.0)
+            .total_cmp(&a.mu_star.unwrap_or(0.0))
+    });
+    let top: Vec<String> = (ranked.iter().take(3))
+        .map(|r| format!("{} (mu* {})", escape(&r.input), num(r.mu_star)))
+        .collect();
+    let reproduced = if yes.is_empty() {
+        "no point inside the declared ranges reproduces it".to_string()
+    } else {
+        let shown: Vec<String> = yes.iter().take(8).map(i64::to_string).collect();
+        format!(
+            "{} reproduce it (design points {}{}; their inputs are in design_outputs: a combination to report, not a default)",
+            yes.len(),
+            shown.join(", "),
+            if yes.len() > 8 { ", ..." } else { "" }
+        )
+    };
+    format!(
+        "<p><b>Claim <code>{}</code></b>: over {} design points its value spans {} to {}; {reproduced}. The inputs that move it most: {}.</p>\n",
+        escape(claim),
+        values.len(),
+        num(Some(lo)),
+        num(Some(hi)),
+        if top.is_empty() {
+            "none".to_string()
+        } else {
+            top.join(", ")
+        }
+    )
+}
 
 /// The page's file name.
 pub const PAGE: &str = "sensitivity.html";
@@ -136,6 +188,15 @@ pub(super) fn page(
         return Ok(None);
     }
     let rows: Vec<SensitivityRow> = table::read_rows(&path)?;
+    let outputs_path = tables.join(format!(
+        "{}.parquet",
+        <DesignOutputRow as table::Table>::NAME
+    ));
+    let outputs: Vec<DesignOutputRow> = if outputs_path.exists() {
+        table::read_rows(&outputs_path)?
+    } else {
+        Vec::new()
+    };
     let mut measures: Vec<&str> = Vec::new();
     for r in &rows {
         if !measures.contains(&r.measure.as_str()) {
@@ -157,6 +218,7 @@ pub(super) fn page(
         if let Some(note) = notes.first() {
             html.push_str(&format!("<p>No indices: {}</p>\n", escape(note)));
         }
+        html.push_str(&claim_paragraph(&outputs, measure, &of));
         let (first, second) = charts(measure, &of);
         for (chart, kind, caption) in [
             (

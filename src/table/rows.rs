@@ -653,6 +653,10 @@ table! {
         value: Option<f64>,
         /// The point's input values: a JSON object {input: value}.
         inputs_json: String,
+        /// The claim of `data/paper/claims.toml` the measure is (`[[design.measure]] claim`), else null.
+        claim_id: Option<String>,
+        /// Whether the claim is reproduced at this point, by its pre-registered rule (null: no claim, or no value).
+        reproduced: Option<bool>,
         /// How the value was measured, or why it is null.
         note: String,
     }

@@ -90,8 +90,26 @@ pub struct RawDesign {
 pub struct NamedMeasure {
     /// The name in the `sensitivity` table.
     pub name: String,
-    /// What is measured.
-    pub measure: Measure,
+    /// What is measured (given, or the claim's: filled in when the pipeline is read).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measure: Option<Measure>,
+    /// When present, the value is measure / reference at each point (a claim's ratio).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference: Option<Measure>,
+    /// A claim of `data/paper/claims.toml` by id: its measure and reference, and each point's
+    /// value judged with its rule (`design_outputs.reproduced`): what the declared inputs do to
+    /// a claim, and whether any point inside their ranges reproduces it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub claim: Option<String>,
+}
+
+impl NamedMeasure {
+    /// The measure (every measure has one once the pipeline is read).
+    pub fn measure(&self) -> &Measure {
+        self.measure
+            .as_ref()
+            .expect("a design measure is resolved when the pipeline is read")
+    }
 }
 
 /// The default Morris grid.

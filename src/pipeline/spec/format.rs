@@ -216,8 +216,9 @@ impl Pipeline {
             &axes,
             &f,
         )?;
+        let model = raw.model.clone().unwrap_or_default();
         let design = (raw.design.as_ref())
-            .map(|d| design_axis(d, raw.seed, &mut declared_inputs, &mut axes, &f))
+            .map(|d| design_axis(d, (raw.seed, &model), &mut declared_inputs, &mut axes, &f))
             .transpose()?;
         let seed_from = seed_from(raw.seed_from.as_ref(), &axes, &f)?;
         if let Some(s) = &raw.critical_search {
@@ -381,21 +382,32 @@ fn declared_inputs(
 /// axes outermost), its inputs marked swept; its measures checked against the tables.
 fn design_axis(
     raw: &RawDesign,
-    pipeline_seed: u64,
+    (pipeline_seed, model): (u64, &ModelSpec),
     declared: &mut [DeclaredInput],
     axes: &mut Vec<Axis>,
     f: &Fields<'_>,
 ) -> Result<Design, PipelineError> {
-    let design = crate::pipeline::spec::design::resolve(raw, pipeline_seed, declared, axes)
+    let mut raw = raw.clone();
+    for (i, m) in raw.measures.iter_mut().enumerate() {
+        claim_measure(m, model, &format!("design.measure[{i}]"), f)?;
+    }
+    let design = crate::pipeline::spec::design::resolve(&raw, pipeline_seed, declared, axes)
         .map_err(|(field, m)| f.at(&field, m))?;
     let tables = crate::table::all_tables();
     for (i, m) in design.spec.measures.iter().enumerate() {
-        crate::table::measure::check_measure(
-            f.src,
-            &tables,
-            &format!("design.measure[{i}].measure"),
-            &m.measure,
-        )?;
+        for (name, measure) in [
+            ("measure", Some(m.measure())),
+            ("reference", m.reference.as_ref()),
+        ] {
+            if let Some(measure) = measure {
+                crate::table::measure::check_measure(
+                    f.src,
+                    &tables,
+                    &format!("design.measure[{i}].{name}"),
+                    measure,
+                )?;
+            }
+        }
     }
     for d in declared.iter_mut() {
         if design.inputs.iter().any(|i| i.key == d.key) {
@@ -408,6 +420,53 @@ fn design_axis(
         .expect("the seed axis is always there");
     axes.insert(at, design.axis());
     Ok(design)
+}
+
+/// A design measure's `claim`: the claim's measure and reference (its criterion the model's
+/// where it names `model`), or the measure as given; exactly one of the two.
+fn claim_measure(
+    m: &mut crate::pipeline::spec::design::NamedMeasure,
+    model: &ModelSpec,
+    at: &str,
+    f: &Fields<'_>,
+) -> Result<(), PipelineError> {
+    let Some(id) = &m.claim else {
+        if m.measure.is_none() {
+            return Err(f.at(at, "expected `measure` or `claim`".into()));
+        }
+        return Ok(());
+    };
+    if m.measure.is_some() || m.reference.is_some() {
+        return Err(f.at(
+            &format!("{at}.claim"),
+            format!("`{id}` with a `measure` or `reference`: a claim brings its own; give one"),
+        ));
+    }
+    let claims = crate::report::comparison::shipped_claims()?;
+    let Some(c) = claims.claim.iter().find(|c| &c.id == id) else {
+        let ids: Vec<&str> = claims.claim.iter().map(|c| c.id.as_str()).collect();
+        return Err(f.at(
+            &format!("{at}.claim"),
+            format!(
+                "`{id}` is not a claim of {}: expected one of {}",
+                crate::report::comparison::SHIPPED_CLAIMS_PATH,
+                ids.join(", ")
+            ),
+        ));
+    };
+    let judged = |measure: &crate::table::measure::Measure| {
+        let mut measure = measure.clone();
+        if let Some(criterion) = &c.criterion {
+            measure.filter.insert(
+                "criterion".into(),
+                model.criterion_of(criterion).to_string(),
+            );
+        }
+        measure
+    };
+    m.measure = Some(judged(&c.measure));
+    m.reference = c.reference.as_ref().map(judged);
+    Ok(())
 }
 
 /// Finite and positive.

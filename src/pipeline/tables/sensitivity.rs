@@ -39,14 +39,21 @@ pub(crate) fn write_sensitivity(
         .map_err(|(field, m)| PipelineError::Plan(format!("plan.json: {field}: {m}")))?;
     let mut reader = MeasureReader::new(tables_dir);
     let (mut indices, mut outputs) = (Vec::new(), Vec::new());
+    let claims = crate::report::comparison::shipped_claims()?;
     for m in &spec.measures {
         let (values, notes) = measure_points(&mut reader, m, &design)?;
+        let claim = (m.claim.as_ref()).and_then(|id| claims.claim.iter().find(|c| &c.id == id));
         for (j, (value, note)) in values.iter().zip(notes).enumerate() {
+            let value = value.is_finite().then_some(*value);
             outputs.push(DesignOutputRow {
                 measure: m.name.clone(),
                 design_point: j as i64,
-                value: value.is_finite().then_some(*value),
+                value,
                 inputs_json: inputs_json(&design, j),
+                claim_id: claim.map(|c| c.id.clone()),
+                reproduced: claim
+                    .zip(value)
+                    .map(|(c, v)| crate::report::comparison::judge(c, v).0),
                 note,
             });
         }
@@ -70,10 +77,33 @@ fn measure_points(
     m: &NamedMeasure,
     design: &Design,
 ) -> Result<(Vec<f64>, Vec<String>), PipelineError> {
+    let (mut values, mut notes) = by_point(reader, m.measure(), design)?;
+    if let Some(reference) = &m.reference {
+        let (below, texts) = by_point(reader, reference, design)?;
+        for j in 0..design.len() {
+            if values[j].is_finite() {
+                values[j] = if below[j].is_finite() && below[j] != 0.0 {
+                    values[j] / below[j]
+                } else {
+                    f64::NAN
+                };
+                notes[j] = format!("{}; divided by the reference: {}", notes[j], texts[j]);
+            }
+        }
+    }
+    Ok((values, notes))
+}
+
+/// One measure at every design point (NaN where none), with how each was measured.
+fn by_point(
+    reader: &mut MeasureReader,
+    measure: &crate::table::measure::Measure,
+    design: &Design,
+) -> Result<(Vec<f64>, Vec<String>), PipelineError> {
     let n = design.len();
     let mut values = vec![f64::NAN; n];
     let mut notes = vec![String::new(); n];
-    match reader.measure_by(&m.measure, DESIGN_KEY)? {
+    match reader.measure_by(measure, DESIGN_KEY)? {
         Err(why) => notes.iter_mut().for_each(|note| note.clone_from(&why)),
         Ok(points) => {
             let by_point: BTreeMap<usize, _> = (points.into_iter())
