@@ -225,3 +225,37 @@ fn cli_identify_reports_a_short_record_as_an_error() {
     );
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
+
+#[test]
+fn a_sensor_without_a_position_is_an_error_naming_the_map_field() {
+    use wvbi::analysis::model_match::{self, ModelMatchError};
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("chain.mcap");
+    write_log(&log, &good_channels(700.0));
+    let m = map("/deck/accel");
+    let identified = identify_log(&log, Some(&m), &options()).unwrap();
+    let source = SourceFile::read(Path::new("data/bridges/wild_bridge.toml")).unwrap();
+    let bridge = wvbi::model::Bridge::from_source(&source).unwrap();
+    let record = (
+        "chain.mcap",
+        &identified.channels[..],
+        &identified.origins[..],
+    );
+    let e = model_match::sensors(record, &bridge, "wild_bridge.toml", Some(&m)).unwrap_err();
+    match &e {
+        ModelMatchError::NoPosition {
+            file,
+            field,
+            channel,
+            ..
+        } => {
+            assert_eq!(
+                (file.as_str(), field.as_str()),
+                ("map.toml", "signal[0].x_m")
+            );
+            assert_eq!(channel, "mass_1 vertical");
+        }
+        other => panic!("{other}"),
+    }
+    eprintln!("{e}");
+}

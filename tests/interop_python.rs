@@ -384,13 +384,14 @@ fn write_identification_tables(out: &std::path::Path) {
     let log = IdentifiedLog {
         record: "chain".into(),
         log_path: "chain.mcap".into(),
+        origins: Vec::new(),
         channels: names,
         duration_s: record.duration_s(),
         sample_rate_hz: record.sample_rate_hz(),
         decimation: 1,
         identification: wvbi::oma::identify(&record, &params).unwrap(),
     };
-    let (modes, poles) = (mode_rows(&log), stabilization_rows(&log));
+    let (modes, poles) = (mode_rows(&log, None), stabilization_rows(&log));
     // Rows, and nulls in the nullable columns (the first order has no previous one).
     assert!(!modes.is_empty() && poles.iter().any(|p| p.frequency_change.is_none()));
     wvbi::table::write_table(out, &modes).unwrap();

@@ -136,7 +136,7 @@ fn golden_columns_of_schema_version_2() {
         ),
         (
             "identified_modes",
-            "record:string log_path:string duration_s:double sample_rate_hz:double mode:int64 frequency_hz:double frequency_sd_hz:double damping_ratio:double damping_ratio_sd:double poles:int64 lowest_order:int64 mpc:double fdd_frequency_hz:double? fdd_mac:double? channel:string shape:double shape_imag:double",
+            "record:string log_path:string duration_s:double sample_rate_hz:double mode:int64 frequency_hz:double frequency_sd_hz:double damping_ratio:double damping_ratio_sd:double poles:int64 lowest_order:int64 mpc:double fdd_frequency_hz:double? fdd_mac:double? model_mode:int64? model_kind:string? model_frequency_hz:double? model_damping_ratio:double? model_mac:double? channel:string shape:double shape_imag:double model_shape:double?",
         ),
         (
             "stabilization",

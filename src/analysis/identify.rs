@@ -18,6 +18,7 @@ use crate::table::{IdentifiedModeRow, StabilizationRow};
 use super::AnalysisError;
 use super::extract::{self, Signal};
 use super::map::{Axis, ChannelMap, Kind};
+use super::model_match::{ChannelOrigin, ModelComparison};
 
 /// What an identification of one log needs.
 #[derive(Clone, Debug, PartialEq)]
@@ -100,6 +101,8 @@ pub struct IdentifiedLog {
     pub log_path: String,
     /// The channel names, in the order of the shapes' entries.
     pub channels: Vec<String>,
+    /// Where each channel was measured, as the log (or its map) says, in the same order.
+    pub origins: Vec<ChannelOrigin>,
     /// The record's duration, s.
     pub duration_s: f64,
     /// The rate identified at, Hz.
@@ -108,6 +111,16 @@ pub struct IdentifiedLog {
     pub decimation: usize,
     /// The modes, diagram and spectra.
     pub identification: Identification,
+}
+
+/// Where the signal of `s` was measured, as the log says.
+fn origin(s: &Signal) -> ChannelOrigin {
+    ChannelOrigin {
+        location: s.location.clone(),
+        axis: s.axis,
+        label: s.point.as_ref().map(|p| p.label.clone()),
+        x_m: s.point.as_ref().and_then(|p| p.x_m),
+    }
 }
 
 /// The channel name of a deck signal: its point's label (a wvbi log) or location (a map), and
@@ -172,6 +185,7 @@ pub fn identify_log(
         record,
         log_path: path.display().to_string(),
         channels: names,
+        origins: signals.iter().map(|s| origin(s)).collect(),
         duration_s: record_data.duration_s(),
         sample_rate_hz: record_data.sample_rate_hz(),
         decimation,
@@ -273,11 +287,16 @@ fn decimate(
     Ok((decimated, factor))
 }
 
-/// The `identified_modes` rows of an identification (one per mode and channel).
-pub fn mode_rows(log: &IdentifiedLog) -> Vec<IdentifiedModeRow> {
+/// The `identified_modes` rows of an identification (one per mode and channel), with each
+/// mode's partner among `model` modes when a bridge was given (`model_match`).
+pub fn mode_rows(log: &IdentifiedLog, model: Option<&ModelComparison>) -> Vec<IdentifiedModeRow> {
     let mut rows = Vec::new();
     for (k, m) in log.identification.modes.iter().enumerate() {
-        for (channel, value) in log.channels.iter().zip(&m.ssi.shape) {
+        let partner = model.and_then(|c| {
+            let p = c.partners[k].as_ref()?;
+            Some((&c.modes[p.index], p))
+        });
+        for (c, (channel, value)) in log.channels.iter().zip(&m.ssi.shape).enumerate() {
             rows.push(IdentifiedModeRow {
                 record: log.record.clone(),
                 log_path: log.log_path.clone(),
@@ -293,9 +312,15 @@ pub fn mode_rows(log: &IdentifiedLog) -> Vec<IdentifiedModeRow> {
                 mpc: m.ssi.mpc,
                 fdd_frequency_hz: m.fdd.as_ref().map(|p| p.frequency_hz),
                 fdd_mac: m.fdd.as_ref().map(|p| p.mac),
+                model_mode: partner.map(|(mm, _)| mm.mode as i64),
+                model_kind: partner.map(|(mm, _)| mm.kind.as_str().to_string()),
+                model_frequency_hz: partner.map(|(mm, _)| mm.frequency_hz),
+                model_damping_ratio: partner.map(|(mm, _)| mm.damping_ratio),
+                model_mac: partner.map(|(_, p)| p.mac),
                 channel: channel.clone(),
                 shape: value.re,
                 shape_imag: value.im,
+                model_shape: partner.map(|(_, p)| p.shape[c]),
             });
         }
     }

@@ -13,6 +13,7 @@
 //! time_field = "header.stamp"  # optional; default: the message log time
 //! time_unit = "s"            # optional, for a numeric time field: s, ms, us, ns (default s)
 //! x_m = 77.0                 # optional: position along the deck (deck signals)
+//! offset_m = 5.5             # optional: offset across the deck from its axis, m (+y; default 0)
 //! ```
 //!
 //! A time field may be a number (in `time_unit`) or a ROS time (`{sec, nanosec}` or
@@ -109,6 +110,7 @@ struct RawSignal {
     time_field: Option<String>,
     time_unit: Option<String>,
     x_m: Option<f64>,
+    offset_m: Option<f64>,
 }
 
 /// One mapped signal, validated.
@@ -140,6 +142,8 @@ pub struct MappedSignal {
     pub time_to_s: f64,
     /// Position along the deck, m.
     pub x_m: Option<f64>,
+    /// Offset across the deck from its axis, m (+y).
+    pub offset_m: Option<f64>,
 }
 
 /// A validated channel map.
@@ -207,6 +211,12 @@ impl ChannelMap {
                     "time_unit needs a time_field (the log time is always ns)",
                 ));
             }
+            for (name, value) in [("x_m", s.x_m), ("offset_m", s.offset_m)] {
+                if let Some(v) = value.filter(|v| !v.is_finite()) {
+                    let message = format!("{name} = {v}: expected a finite position, m");
+                    return Err(src.error_at(at(name), message));
+                }
+            }
             if s.location.trim().is_empty() {
                 return Err(src.error_at(at("location"), "the location name is empty"));
             }
@@ -224,6 +234,7 @@ impl ChannelMap {
                 time_field: s.time_field,
                 time_to_s,
                 x_m: s.x_m,
+                offset_m: s.offset_m,
             });
         }
         for (i, a) in signals.iter().enumerate() {

@@ -4,6 +4,8 @@
 //! - [`map`]: the channel map for logs wvbi did not write.
 //! - [`metrics`]: signals to rows, through `crate::signal` (weightings, bands, spectra, limits).
 //! - [`identify`]: a log's deck signals to its modes (`crate::oma`) and their rows (`wvbi identify`).
+//! - [`model_match`]: the bridge model's modes at the record's sensors and each identified mode's
+//!   partner by MAC (`wvbi identify --bridge`).
 //!
 //! One log's failure never stops the others: [`analyze_logs`] gives every log a `runs` row, `ok`,
 //! `partial` or `failed` with its error. `partial`: the rows were computed but cover less than the
@@ -44,6 +46,7 @@ pub mod identify;
 pub mod limits;
 pub mod map;
 pub mod metrics;
+pub mod model_match;
 pub mod safety;
 
 use std::path::{Path, PathBuf};

@@ -6,8 +6,11 @@ use anyhow::Context;
 use clap::Args as ClapArgs;
 
 use wvbi::analysis::ChannelMap;
-use wvbi::analysis::identify::{self, IdentifyOptions};
+use wvbi::analysis::identify::{self, IdentifiedLog, IdentifyOptions};
 use wvbi::analysis::map::Axis;
+use wvbi::analysis::model_match::{self, ModelComparison};
+use wvbi::config::SourceFile;
+use wvbi::model::Bridge;
 use wvbi::oma::OmaParams;
 use wvbi::table;
 
@@ -36,6 +39,13 @@ pub struct Args {
     /// SSI block rows (default: lags spanning 2.5 periods of the lowest frequency).
     #[arg(long)]
     pub block_rows: Option<usize>,
+    /// A bridge file: each identified mode is paired with the model mode of the highest MAC at
+    /// the sensors (columns model_* of identified_modes).
+    #[arg(long)]
+    pub bridge: Option<std::path::PathBuf>,
+    /// How many of the model's lowest modes the identified ones are compared with.
+    #[arg(long, default_value_t = 20)]
+    pub model_modes: usize,
     /// The deck axes used.
     #[arg(long, value_delimiter = ',', default_value = "vertical,lateral")]
     pub axes: Vec<String>,
@@ -68,11 +78,25 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .iter()
         .map(|a| axis(a))
         .collect::<Result<_, _>>()?;
+    let bridge = match &args.bridge {
+        Some(p) => Some((
+            Bridge::from_source(&SourceFile::read(p)?)?,
+            p.display().to_string(),
+        )),
+        None => None,
+    };
     let mut modes = Vec::new();
     let mut poles = Vec::new();
     for path in &args.logs {
         let log = identify::identify_log(path, map.as_ref(), &options)
             .with_context(|| "cannot identify the modes".to_string())?;
+        let model = match &bridge {
+            Some((b, name)) => Some(
+                compare(&log, b, name, map.as_ref(), args.model_modes)
+                    .with_context(|| format!("cannot compare {} with {name}", log.log_path))?,
+            ),
+            None => None,
+        };
         outln!(
             "{} ({}): {} channels, {:.0} s at {} Hz (decimated by {}), {} block rows, {} modes",
             log.record,
@@ -102,7 +126,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 fdd_mac
             );
         }
-        modes.extend(identify::mode_rows(&log));
+        if let Some(c) = &model {
+            print_comparison(&log, c)?;
+        }
+        modes.extend(identify::mode_rows(&log, model.as_ref()));
         poles.extend(identify::stabilization_rows(&log));
     }
     let written = [
@@ -112,6 +139,45 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for path in written {
         let path = path.with_context(|| format!("cannot write under {}", args.out.display()))?;
         eprintln!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+/// The model's modes at the log's sensors and each identified mode's partner.
+fn compare(
+    log: &IdentifiedLog,
+    bridge: &Bridge,
+    name: &str,
+    map: Option<&ChannelMap>,
+    count: usize,
+) -> anyhow::Result<ModelComparison> {
+    let record = (log.log_path.as_str(), &log.channels[..], &log.origins[..]);
+    let sensors = model_match::sensors(record, bridge, name, map)?;
+    let modes = model_match::model_modes_at(bridge, name, &sensors, count)?;
+    let partners = (log.identification.modes.iter())
+        .map(|m| model_match::best_partner(&m.ssi.shape, &modes))
+        .collect();
+    Ok(ModelComparison { modes, partners })
+}
+
+fn print_comparison(log: &IdentifiedLog, c: &ModelComparison) -> anyhow::Result<()> {
+    outln!("  mode  model  kind        model_hz  error_%  damping  model_damping  error_%  mac");
+    for (k, (m, p)) in log.identification.modes.iter().zip(&c.partners).enumerate() {
+        let Some(p) = p else { continue };
+        let mm = &c.modes[p.index];
+        let (f, z) = (m.ssi.frequency_hz, m.ssi.damping_ratio);
+        outln!(
+            "  {:>4}  {:>5}  {:<10}  {:>8.4}  {:>7.3}  {:.4}   {:.4}        {:>7.1}  {:.3}",
+            k + 1,
+            mm.mode,
+            mm.kind.as_str(),
+            mm.frequency_hz,
+            100.0 * (f - mm.frequency_hz) / mm.frequency_hz,
+            z,
+            mm.damping_ratio,
+            100.0 * (z - mm.damping_ratio) / mm.damping_ratio,
+            p.mac
+        );
     }
     Ok(())
 }

@@ -557,12 +557,24 @@ table! {
         fdd_frequency_hz: Option<f64>,
         /// MAC of the FDD shape (first singular vector at the peak) with the SSI shape.
         fdd_mac: Option<f64>,
+        /// The bridge model's mode of the highest MAC with this one (`--bridge`), 1 for its lowest; null without a bridge.
+        model_mode: Option<i64>,
+        /// Its kind (lateral, vertical, torsional, longitudinal, mixed).
+        model_kind: Option<String>,
+        /// Its natural frequency, Hz.
+        model_frequency_hz: Option<f64>,
+        /// The bridge's Rayleigh damping ratio at its frequency.
+        model_damping_ratio: Option<f64>,
+        /// MAC of the identified shape with the model's at the sensors.
+        model_mac: Option<f64>,
         /// The channel (sensor).
         channel: String,
         /// The shape at the channel: real part, scaled so that the largest entry is 1.
         shape: f64,
         /// The shape's imaginary part (near 0 for a classically damped structure).
         shape_imag: f64,
+        /// The model mode's shape at the channel, scaled to the identified shape's real part (least squares).
+        model_shape: Option<f64>,
     }
 }
 

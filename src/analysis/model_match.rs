@@ -1,0 +1,321 @@
+//! `wvbi identify --bridge`: the bridge model's modes at a record's sensors, and each
+//! identified mode's partner among them by MAC.
+//!
+//! A sensor is a deck-surface point (x along the deck, offset across) and a direction. Its
+//! model shape is the same row over the reduced DOFs that the simulator records the point's
+//! acceleration with (`simulate::contact::DeckLine::points`: u_z + theta_x e vertically, u_y
+//! laterally), applied to each mode's vector; the modes are the modal solver's
+//! (`model::analyse_modes`, as `wvbi modes`). Positions come from the record: a wvbi log's
+//! channels carry x (its control points' offsets are the bridge file's `[deck] control_points`,
+//! its sidewalk points' the `[deck] sidewalk_offset_m`), a channel map's deck signals give
+//! `x_m` and `offset_m`. Each identified mode is paired with the model mode of the highest MAC
+//! (ties: the lower mode); its damping is compared with the model's Rayleigh ratio at the
+//! model frequency.
+
+use crate::model::{self, Bridge, ModalError, ModalParams, ModeKind, ModeRequest};
+use faer::c64;
+
+use crate::oma;
+use crate::simulate::contact::DeckLine;
+
+use super::map::{Axis, ChannelMap};
+
+/// Where a channel's signal was measured, as the log says (positions across the deck are the
+/// bridge file's or the map's: [`sensors`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChannelOrigin {
+    /// The signal's location: `sidewalk`, a control point's name, a map's location.
+    pub location: String,
+    /// The direction.
+    pub axis: Axis,
+    /// The point's label in its channel (a sidewalk node's id, a control point's name).
+    pub label: Option<String>,
+    /// x along the deck, m, when the log gives it.
+    pub x_m: Option<f64>,
+}
+
+/// The bridge model's modes at a record's sensors and each identified mode's partner.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelComparison {
+    /// The model's lowest modes at the sensors.
+    pub modes: Vec<ModelMode>,
+    /// Per identified mode, its partner among `modes`.
+    pub partners: Vec<Option<ModelPartner>>,
+}
+
+/// A sensor on the deck: where it sits and what it measures.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sensor {
+    /// The channel name (as in the identified shapes).
+    pub channel: String,
+    /// Position along the deck, m.
+    pub x_m: f64,
+    /// Offset across the deck from its axis, m (+y).
+    pub offset_m: f64,
+    /// The direction measured (vertical or lateral).
+    pub axis: Axis,
+}
+
+/// A model mode at the sensors.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelMode {
+    /// Its number, 1 for the lowest frequency.
+    pub mode: usize,
+    pub frequency_hz: f64,
+    pub kind: ModeKind,
+    /// The bridge's Rayleigh damping ratio at its frequency.
+    pub damping_ratio: f64,
+    /// The shape at each sensor (in the sensors' order), largest entry 1.
+    pub shape: Vec<f64>,
+}
+
+/// An identified mode's partner.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelPartner {
+    /// Index into the model modes.
+    pub index: usize,
+    /// MAC of the identified (complex) shape with the model shape.
+    pub mac: f64,
+    /// The model shape scaled to the identified shape's real part (least squares).
+    pub shape: Vec<f64>,
+}
+
+/// Why the model's modes could not be taken at the sensors.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelMatchError {
+    /// The bridge has no usable deck line.
+    #[error("{bridge}: {message}")]
+    Deck { bridge: String, message: String },
+    /// A sensor off the deck.
+    #[error(
+        "sensor `{channel}`: x = {x_m} m lies off the deck of {bridge} (expected {from_m} to {to_m} m)"
+    )]
+    OffDeck {
+        bridge: String,
+        channel: String,
+        x_m: f64,
+        from_m: f64,
+        to_m: f64,
+    },
+    /// A direction the deck rows do not model.
+    #[error(
+        "sensor `{channel}`: the {axis} direction is not modelled at deck points (expected vertical or lateral)"
+    )]
+    Axis { channel: String, axis: &'static str },
+    /// A channel whose position is not known.
+    #[error("{file}: {field}: sensor `{channel}` has no position: {expected}")]
+    NoPosition {
+        file: String,
+        field: String,
+        channel: String,
+        expected: String,
+    },
+    /// The modal solver failed.
+    #[error("{bridge}: modal analysis")]
+    Modal {
+        bridge: String,
+        #[source]
+        source: ModalError,
+    },
+}
+
+/// The sensors of an identified record (its path, channel names and their origins): each channel's x from the log (or the map's `x_m`),
+/// its offset across from the bridge file (a control point's `offset_m`, the sidewalk line's
+/// `sidewalk_offset_m`) or the map's `offset_m` (0, the deck axis, when left out).
+pub fn sensors(
+    (log_path, channels, origins): (&str, &[String], &[ChannelOrigin]),
+    bridge: &Bridge,
+    bridge_name: &str,
+    map: Option<&ChannelMap>,
+) -> Result<Vec<Sensor>, ModelMatchError> {
+    let no_position =
+        |file: &str, field: String, channel: &str, expected: &str| ModelMatchError::NoPosition {
+            file: file.to_string(),
+            field,
+            channel: channel.to_string(),
+            expected: expected.to_string(),
+        };
+    let deck = bridge.deck.as_ref();
+    let mut out = Vec::with_capacity(channels.len());
+    for (channel, origin) in channels.iter().zip(origins) {
+        let (x_m, offset_m) = if let Some(map) = map {
+            let file = map.path.display().to_string();
+            let s = (map.signals.iter())
+                .find(|s| s.location == origin.location && s.axis == origin.axis)
+                .expect("the record's channels come from the map's signals");
+            let x_m = s.x_m.ok_or_else(|| {
+                let field = format!("signal[{}].x_m", s.index);
+                no_position(&file, field, channel, "x_m, m along the deck")
+            })?;
+            (x_m, s.offset_m.unwrap_or(0.0))
+        } else {
+            let x_m = origin.x_m.ok_or_else(|| {
+                let field = format!("channel `{}` metadata x_m", origin.location);
+                no_position(log_path, field, channel, "x of every deck point")
+            })?;
+            let label = origin.label.as_deref().unwrap_or(&origin.location);
+            let offset_m = if origin.location == "sidewalk" {
+                deck.and_then(|d| d.sidewalk_offset_m)
+            } else {
+                (deck.into_iter().flat_map(|d| &d.control_points))
+                    .find(|c| c.name == label)
+                    .map(|c| c.offset_m)
+            };
+            let field = if origin.location == "sidewalk" {
+                "deck.sidewalk_offset_m".to_string()
+            } else {
+                format!("deck.control_points (name = \"{label}\")")
+            };
+            let offset_m = offset_m.ok_or_else(|| {
+                no_position(
+                    bridge_name,
+                    field,
+                    channel,
+                    "the point's offset across the deck",
+                )
+            })?;
+            (x_m, offset_m)
+        };
+        out.push(Sensor {
+            channel: channel.clone(),
+            x_m,
+            offset_m,
+            axis: origin.axis,
+        });
+    }
+    Ok(out)
+}
+
+/// The lowest `count` modes of `bridge` (named `bridge_name` in errors) at `sensors`.
+pub fn model_modes_at(
+    bridge: &Bridge,
+    bridge_name: &str,
+    sensors: &[Sensor],
+    count: usize,
+) -> Result<Vec<ModelMode>, ModelMatchError> {
+    let deck = DeckLine::new(bridge).map_err(|message| ModelMatchError::Deck {
+        bridge: bridge_name.to_string(),
+        message,
+    })?;
+    let request = ModeRequest::Count(count.min(bridge.nodes.len() * 6));
+    let (fe, modes, summary) = model::analyse_modes(bridge, request, ModalParams::default())
+        .map_err(|source| ModelMatchError::Modal {
+            bridge: bridge_name.to_string(),
+            source,
+        })?;
+    let (from_m, to_m) = deck.x_range_m();
+    let mut rows = Vec::with_capacity(sensors.len());
+    for s in sensors {
+        let point = deck.points(bridge, &fe, s.x_m, &[s.offset_m]);
+        let Some(mut point) = point else {
+            return Err(ModelMatchError::OffDeck {
+                bridge: bridge_name.to_string(),
+                channel: s.channel.clone(),
+                x_m: s.x_m,
+                from_m,
+                to_m,
+            });
+        };
+        let p = point.remove(0);
+        rows.push(match s.axis {
+            Axis::Vertical => p.vertical,
+            Axis::Lateral => p.lateral,
+            Axis::Longitudinal => {
+                return Err(ModelMatchError::Axis {
+                    channel: s.channel.clone(),
+                    axis: s.axis.name(),
+                });
+            }
+        });
+    }
+    let out = summary
+        .iter()
+        .enumerate()
+        .map(|(j, m)| {
+            let col = modes.shapes.col(j);
+            let vector: Vec<f64> = (0..col.nrows()).map(|i| col[i]).collect();
+            let mut shape: Vec<f64> = rows.iter().map(|r| model::field::dot(r, &vector)).collect();
+            scale_to_largest(&mut shape);
+            ModelMode {
+                mode: j + 1,
+                frequency_hz: m.frequency_hz,
+                kind: m.kind,
+                damping_ratio: bridge.damping.ratio_at(m.frequency_hz),
+                shape,
+            }
+        })
+        .collect();
+    Ok(out)
+}
+
+/// Scales `shape` so that its largest entry (in magnitude) is 1 (a zero shape stays zero).
+fn scale_to_largest(shape: &mut [f64]) {
+    let largest = shape
+        .iter()
+        .fold(0.0, |a: f64, &v| if v.abs() > a.abs() { v } else { a });
+    if largest != 0.0 {
+        shape.iter_mut().for_each(|v| *v /= largest);
+    }
+}
+
+/// The model mode of the highest MAC with `identified` (ties: the lower mode), or `None` when
+/// there are no model modes.
+pub fn best_partner(identified: &[c64], model_modes: &[ModelMode]) -> Option<ModelPartner> {
+    let mut best: Option<(usize, f64)> = None;
+    for (j, m) in model_modes.iter().enumerate() {
+        let mac = oma::mac_real(identified, &m.shape);
+        if best.is_none_or(|(_, b)| mac > b) {
+            best = Some((j, mac));
+        }
+    }
+    let (index, mac) = best?;
+    let model = &model_modes[index].shape;
+    let (cross, norm) = identified
+        .iter()
+        .zip(model)
+        .fold((0.0, 0.0), |(c, n), (a, b)| (c + a.re * b, n + b * b));
+    let scale = if norm > 0.0 { cross / norm } else { 0.0 };
+    Some(ModelPartner {
+        index,
+        mac,
+        shape: model.iter().map(|v| v * scale).collect(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn mode(shape: &[f64]) -> ModelMode {
+        ModelMode {
+            mode: 1,
+            frequency_hz: 1.0,
+            kind: ModeKind::Vertical,
+            damping_ratio: 0.01,
+            shape: shape.to_vec(),
+        }
+    }
+
+    #[test]
+    fn the_partner_is_the_highest_mac_scaled_to_the_identified_shape() {
+        let modes = [mode(&[1.0, 1.0, 1.0]), mode(&[1.0, 0.0, -1.0])];
+        let identified = [
+            c64::new(-0.5, 0.01),
+            c64::new(0.0, 0.0),
+            c64::new(0.5, -0.01),
+        ];
+        let p = best_partner(&identified, &modes).unwrap();
+        assert_eq!(p.index, 1);
+        assert!((p.mac - 1.0).abs() < 1e-3, "{}", p.mac);
+        // Least squares: s = (-0.5 - 0.5) / 2 = -0.5.
+        assert_eq!(p.shape, vec![-0.5, 0.0, 0.5]);
+        assert_eq!(best_partner(&identified, &[]), None);
+    }
+
+    #[test]
+    fn scaling_keeps_the_sign_of_the_largest_entry() {
+        let mut s = [0.5, -2.0, 1.0];
+        scale_to_largest(&mut s);
+        assert_eq!(s, [-0.25, 1.0, -0.5]);
+    }
+}
