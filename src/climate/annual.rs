@@ -166,7 +166,7 @@ pub struct CurveUncertainty {
 }
 
 /// A standard normal deviate by inversion (portable: only the stream's uniform draws).
-fn standard_normal(rng: &mut impl rand::Rng) -> f64 {
+pub fn standard_normal(rng: &mut impl rand::Rng) -> f64 {
     let u: f64 = rng.random::<f64>();
     normal_quantile(u.clamp(1e-300, 1.0 - 1e-16))
 }

@@ -549,12 +549,32 @@ fn initial_vehicle_state(
     }
 }
 
+/// The random stream of the accelerometer noise (`[simulation] sensor_noise`).
+const SENSOR_NOISE_STREAM: &str = "sensor noise";
+
+/// Adds Gaussian white noise of standard deviation `fraction` times each series' RMS to every
+/// series of `groups`, from the stream (`seed`, [`SENSOR_NOISE_STREAM`]): the groups in order,
+/// each series in order, its samples in time order. Nothing when `fraction` is 0.
+fn add_sensor_noise(seed: u64, fraction: f64, groups: [&mut Vec<Vec<f64>>; 2]) {
+    if fraction == 0.0 {
+        return;
+    }
+    let mut rng = crate::rng::stream(seed, SENSOR_NOISE_STREAM);
+    for series in groups.into_iter().flatten() {
+        let n = series.len().max(1) as f64;
+        let rms = (series.iter().map(|v| v * v).sum::<f64>() / n).sqrt();
+        for v in series.iter_mut() {
+            *v += fraction * rms * crate::climate::annual::standard_normal(&mut rng);
+        }
+    }
+}
+
 /// Writes the log of a run: `rec` at the integration rate and the sidewalk at the log rate
 /// already ([`Outputs::sidewalk_at_log_rate`]).
 fn write_log(
     config: &RunConfig,
     run: &RunModel,
-    (rec, sidewalk_logged): (&Records, Vec<Vec<f64>>),
+    (rec, mut sidewalk_logged): (&Records, Vec<Vec<f64>>),
     decimator: &Decimator,
     solver: &str,
     path: &Path,
@@ -603,6 +623,13 @@ fn write_log(
         .collect();
     let control_labels: Vec<String> = deck.control_points.iter().map(|c| c.name.clone()).collect();
     let control_x: Vec<f64> = deck.control_points.iter().map(|c| c.x_m).collect();
+    let mut control_logged = down(&rec.control_acceleration);
+    let noise = config.simulation.sensor_noise;
+    add_sensor_noise(
+        config.seed,
+        noise,
+        [&mut sidewalk_logged, &mut control_logged],
+    );
     let mut channels: Vec<(crate::log::ChannelId, Vec<Vec<f64>>)> = Vec::new();
     let mut add = |spec: ChannelSpec, data: Vec<Vec<f64>>| -> Result<(), SimulateError> {
         let id = log.add_channel(spec).map_err(log_error)?;
@@ -622,7 +649,7 @@ fn write_log(
                 control_labels.clone(),
             )
             .with_x_m(control_x.clone()),
-            down(&rec.control_acceleration),
+            control_logged,
         )?;
         add(
             ChannelSpec::reserved(Reserved::ControlDisplacement, log_rate, control_labels)

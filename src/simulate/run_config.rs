@@ -376,6 +376,12 @@ pub struct SimulationSettings {
     /// at its default (`true`), so that runs keep their ids.
     #[serde(default = "yes", skip_serializing_if = "is_true")]
     pub vehicle_gravity_moment: bool,
+    /// Accelerometer noise on the logged deck accelerations (sidewalk and control points), a
+    /// fraction of each series' RMS over the record: Gaussian white noise added after the
+    /// decimation to the log rate (`run::add_sensor_noise`). 0 (the default: the exact
+    /// response) is left out of the canonical TOML, so that runs keep their ids.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub sensor_noise: f64,
 }
 
 fn is_true(x: &bool) -> bool {
@@ -436,6 +442,7 @@ impl Default for SimulationSettings {
             spin_up_s: 0.0,
             duration_s: None,
             vehicle_gravity_moment: true,
+            sensor_noise: 0.0,
         }
     }
 }
@@ -494,6 +501,15 @@ impl SimulationSettings {
             return Err(SettingsProblem {
                 field: "duration_s",
                 message: format!("{d}: expected a positive duration, s"),
+            });
+        }
+        if !(0.0..1.0).contains(&self.sensor_noise) {
+            return Err(SettingsProblem {
+                field: "sensor_noise",
+                message: format!(
+                    "{}: expected a fraction of the signal's RMS in [0, 1)",
+                    self.sensor_noise
+                ),
             });
         }
         Ok(())

@@ -1,0 +1,139 @@
+//! The simulated monitoring campaign (`pipelines/monitoring.toml`: the Wild Bridge in the
+//! turbulent wind alone, 600 s, 2 % accelerometer noise) identified by `wvbi identify --bridge`
+//! from the log the simulator wrote, against the bridge model (issue 27 part 4).
+//!
+//! The oracles are not the identification's: the model's frequencies from the modal solver
+//! (`wvbi modes`, checked against closed forms in tests/fe_oracles.rs), the damping from the
+//! Rayleigh closed form zeta = alpha / (2 omega) + beta omega / 2 with the bridge's coefficients,
+//! and the model's shape at the sidewalk sensors from the node translations of the deck path
+//! nodes they sit on (vertical u_z + theta_x e at the sidewalk offset e, lateral u_y), not from
+//! the deck-line rows `--bridge` uses. Bounds (the issue's): the first six modes' frequencies
+//! within 1 %, damping within 30 %, MAC at least 0.95.
+//!
+//! What the model leaves out and the record has: the aeroelastic forces of the 15 m/s wind
+//! (stiffness and damping of their own), the HHT-alpha scheme's period error at dt = 2 ms
+//! (below 0.02 % at 4 Hz) and its algorithmic damping.
+
+use std::path::Path;
+use std::process::Command;
+
+use wvbi::config::SourceFile;
+use wvbi::model::{self, Bridge, ModalParams, ModeRequest};
+use wvbi::table::{self, IdentifiedModeRow};
+
+fn wvbi(args: &[&str]) -> String {
+    let o = Command::new(env!("CARGO_BIN_EXE_wvbi"))
+        .args(args)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+    eprintln!("{stdout}{}", String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success(), "wvbi {args:?}");
+    stdout
+}
+
+/// The model's shape of mode `k` at the sidewalk channels `channels` (`sidewalk[<node id>]
+/// vertical|lateral`), from the node translations.
+fn node_shape(bridge: &Bridge, nodes: &[[f64; 6]], channels: &[&str]) -> Vec<f64> {
+    let e = bridge.deck.as_ref().unwrap().sidewalk_offset_m.unwrap();
+    channels
+        .iter()
+        .map(|c| {
+            let (point, axis) = c.split_once(' ').unwrap();
+            let id = point
+                .strip_prefix("sidewalk[")
+                .unwrap()
+                .trim_end_matches(']');
+            let n = bridge.nodes.iter().position(|n| n.id == id).unwrap();
+            let u = nodes[n];
+            match axis {
+                "vertical" => u[2] + u[3] * e,
+                "lateral" => u[1],
+                other => panic!("axis {other}"),
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn the_monitoring_campaign_identifies_the_wild_bridge_model_modes() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    let id = dir.path().join("identify");
+    wvbi(&[
+        "run",
+        "pipelines/monitoring.toml",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    let logs: Vec<_> = std::fs::read_dir(run.join("logs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(logs.len(), 1);
+    let bridge_path = "data/bridges/wild_bridge.toml";
+    wvbi(&[
+        "identify",
+        logs[0].to_str().unwrap(),
+        "--out",
+        id.to_str().unwrap(),
+        "--min-frequency-hz",
+        "0.9",
+        "--max-frequency-hz",
+        "4.5",
+        "--bridge",
+        bridge_path,
+    ]);
+    let rows: Vec<IdentifiedModeRow> =
+        table::read_rows(&table::table_path(&id, "identified_modes")).unwrap();
+
+    let bridge = Bridge::from_source(&SourceFile::read(Path::new(bridge_path)).unwrap()).unwrap();
+    let (fe, modes, _) =
+        model::analyse_modes(&bridge, ModeRequest::Count(6), ModalParams::default()).unwrap();
+    let nodes = model::export::node_shapes(&fe, &modes);
+    let (alpha, beta) = (
+        bridge.damping.mass_coefficient_per_s,
+        bridge.damping.stiffness_coefficient_s,
+    );
+    let identified = rows.iter().map(|r| r.mode).max().unwrap();
+    for (k, f_model) in modes.frequencies_hz().iter().enumerate() {
+        let omega = std::f64::consts::TAU * f_model;
+        let zeta_model = alpha / (2.0 * omega) + beta * omega / 2.0;
+        // The identified mode of the highest MAC over the sidewalk channels.
+        let (mut best, mut best_mac) = (0, -1.0);
+        for m in 1..=identified {
+            let mode: Vec<&IdentifiedModeRow> = (rows.iter())
+                .filter(|r| r.mode == m && r.channel.starts_with("sidewalk["))
+                .collect();
+            let channels: Vec<&str> = mode.iter().map(|r| r.channel.as_str()).collect();
+            let shape: Vec<faer::c64> = (mode.iter())
+                .map(|r| faer::c64::new(r.shape, r.shape_imag))
+                .collect();
+            let mac = wvbi::oma::mac_real(&shape, &node_shape(&bridge, &nodes[k], &channels));
+            if mac > best_mac {
+                (best, best_mac) = (m, mac);
+            }
+        }
+        let r = rows.iter().find(|r| r.mode == best).unwrap();
+        let f_err = r.frequency_hz / f_model - 1.0;
+        let z_err = r.damping_ratio / zeta_model - 1.0;
+        eprintln!(
+            "model mode {}: {f_model:.4} Hz, zeta {zeta_model:.4}; identified mode {best}: {:.4} Hz ({:+.3} %), zeta {:.4} ({:+.1} %), MAC {best_mac:.4} (table: model mode {:?}, MAC {:.4})",
+            k + 1,
+            r.frequency_hz,
+            100.0 * f_err,
+            r.damping_ratio,
+            100.0 * z_err,
+            r.model_mode,
+            r.model_mac.unwrap_or(f64::NAN),
+        );
+        assert!(f_err.abs() < 0.01, "mode {}: frequency", k + 1);
+        assert!(z_err.abs() < 0.30, "mode {}: damping", k + 1);
+        assert!(best_mac >= 0.95, "mode {}: MAC", k + 1);
+        // `--bridge` paired it with the same model mode, at the model's frequency and damping.
+        assert_eq!(r.model_mode, Some(k as i64 + 1));
+        assert!((r.model_frequency_hz.unwrap() / f_model - 1.0).abs() < 1e-9);
+        assert!((r.model_damping_ratio.unwrap() / zeta_model - 1.0).abs() < 1e-9);
+        assert!(r.model_mac.unwrap() >= 0.95);
+    }
+}
