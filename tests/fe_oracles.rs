@@ -409,6 +409,7 @@ fn calibrate_recovers_two_perturbed_parameters() {
             frequency_hz: m.frequency_hz,
             kind: m.kind,
             location: None,
+            weight: 1.0,
         })
         .collect();
     assert_eq!(targets.len(), 4);

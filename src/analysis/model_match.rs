@@ -12,7 +12,9 @@
 //! (ties: the lower mode); its damping is compared with the model's Rayleigh ratio at the
 //! model frequency.
 
+use crate::model::calibrate::{self, TargetMode};
 use crate::model::{self, Bridge, ModalError, ModalParams, ModeKind, ModeRequest};
+use crate::table::IdentifiedModeRow;
 use faer::c64;
 
 use crate::oma;
@@ -109,6 +111,14 @@ pub enum ModelMatchError {
         field: String,
         channel: String,
         expected: String,
+    },
+    /// An `identified_modes` table that cannot be a calibration's targets.
+    #[error("{file}: record `{record}` mode {mode}: {message}")]
+    Identified {
+        file: String,
+        record: String,
+        mode: i64,
+        message: String,
     },
     /// The modal solver failed.
     #[error("{bridge}: modal analysis")]
@@ -282,6 +292,103 @@ pub fn best_partner(identified: &[c64], model_modes: &[ModelMode]) -> Option<Mod
     })
 }
 
+/// The least MAC with its model mode at which an identified mode becomes a calibration target.
+pub const MIN_TARGET_MAC: f64 = 0.9;
+
+/// An `identified_modes` table as a calibration's targets.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IdentifiedTargets {
+    /// One per identified mode kept, weighted by its uncertainty.
+    pub targets: Vec<TargetMode>,
+    /// Each target's model mode (index into the starting model's modes, ascending frequency).
+    pub references: Vec<Option<usize>>,
+    /// The modes left out, and why.
+    pub skipped: Vec<String>,
+}
+
+/// The identified modes of `rows` (read from `file`, written by `wvbi identify --bridge` with
+/// the bridge whose lowest modes' frequencies are `start_hz`) as targets: each mode at its
+/// frequency, following its best-MAC model mode, of that mode's kind, weighted by its
+/// frequency's spread (`calibrate::weights_from_spreads`). A mode whose MAC is below
+/// [`MIN_TARGET_MAC`], or whose model mode another mode of the record matches better, is left
+/// out. A table compared with another bridge (its model frequencies not `start_hz`) is an
+/// error.
+pub fn calibration_targets(
+    rows: &[IdentifiedModeRow],
+    file: &str,
+    start_hz: &[f64],
+) -> Result<IdentifiedTargets, ModelMatchError> {
+    let mut modes: Vec<&IdentifiedModeRow> = Vec::new();
+    for r in rows {
+        if !modes
+            .iter()
+            .any(|m| m.record == r.record && m.mode == r.mode)
+        {
+            modes.push(r);
+        }
+    }
+    let err = |r: &IdentifiedModeRow, message: String| ModelMatchError::Identified {
+        file: file.to_string(),
+        record: r.record.clone(),
+        mode: r.mode,
+        message,
+    };
+    let mut kept: Vec<(&IdentifiedModeRow, usize, f64)> = Vec::new();
+    let mut skipped = Vec::new();
+    for r in &modes {
+        let (Some(model), Some(f_model), Some(mac)) =
+            (r.model_mode, r.model_frequency_hz, r.model_mac)
+        else {
+            let message = "no model mode: identify with --bridge BRIDGE.toml first".to_string();
+            return Err(err(r, message));
+        };
+        let index = (model - 1) as usize;
+        let f_start = start_hz.get(index).copied().unwrap_or(f64::NAN);
+        let same = (f_model / f_start - 1.0).abs() < 1e-6; // false for NaN too
+        if !same {
+            let message = format!(
+                "compared with model mode {model} at {f_model} Hz, but this bridge's mode {model} is at {f_start} Hz: identify with --bridge naming this bridge file"
+            );
+            return Err(err(r, message));
+        }
+        let rival = (modes.iter()).find(|o| {
+            o.record == r.record && o.model_mode == r.model_mode && o.model_mac > r.model_mac
+        });
+        if mac < MIN_TARGET_MAC {
+            skipped.push(format!(
+                "record `{}` mode {}: MAC {mac:.3} with model mode {model}, below {MIN_TARGET_MAC}",
+                r.record, r.mode
+            ));
+        } else if let Some(o) = rival {
+            skipped.push(format!(
+                "record `{}` mode {}: model mode {model} matches mode {} better",
+                r.record, r.mode, o.mode
+            ));
+        } else {
+            kept.push((r, index, r.frequency_sd_hz / r.frequency_hz));
+        }
+    }
+    let spreads: Vec<f64> = kept.iter().map(|k| k.2).collect();
+    let weights = calibrate::weights_from_spreads(&spreads);
+    let targets = (kept.iter().zip(weights))
+        .map(|((r, _, _), weight)| TargetMode {
+            frequency_hz: r.frequency_hz,
+            kind: r
+                .model_kind
+                .as_deref()
+                .and_then(ModeKind::parse)
+                .unwrap_or(ModeKind::Mixed),
+            location: Some(format!("{file}: record {} mode {}", r.record, r.mode)),
+            weight,
+        })
+        .collect();
+    Ok(IdentifiedTargets {
+        targets,
+        references: kept.iter().map(|k| Some(k.1)).collect(),
+        skipped,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -310,6 +417,63 @@ mod tests {
         // Least squares: s = (-0.5 - 0.5) / 2 = -0.5.
         assert_eq!(p.shape, vec![-0.5, 0.0, 0.5]);
         assert_eq!(best_partner(&identified, &[]), None);
+    }
+
+    fn row(mode: i64, model: i64, f_model_hz: f64, mac: f64) -> IdentifiedModeRow {
+        IdentifiedModeRow {
+            record: "r".into(),
+            log_path: "r.mcap".into(),
+            duration_s: 600.0,
+            sample_rate_hz: 12.5,
+            mode,
+            frequency_hz: 1.0 + mode as f64,
+            frequency_sd_hz: 0.0,
+            damping_ratio: 0.01,
+            damping_ratio_sd: 0.0,
+            poles: 20,
+            lowest_order: 4,
+            mpc: 1.0,
+            fdd_frequency_hz: None,
+            fdd_mac: None,
+            model_mode: Some(model),
+            model_kind: Some("vertical".into()),
+            model_frequency_hz: Some(f_model_hz),
+            model_damping_ratio: Some(0.01),
+            model_mac: Some(mac),
+            channel: "C1 vertical".into(),
+            shape: 1.0,
+            shape_imag: 0.0,
+            model_shape: Some(1.0),
+        }
+    }
+
+    #[test]
+    fn identified_modes_become_targets_following_their_model_modes() {
+        let start_hz = [2.0, 3.0, 4.0];
+        // Mode 1 -> model 1; mode 2 -> model 3 at a low MAC; modes 3 and 4 -> model 2, 4 better.
+        let rows = [
+            row(1, 1, 2.0, 0.99),
+            row(1, 1, 2.0, 0.99),
+            row(2, 3, 4.0, 0.6),
+            row(3, 2, 3.0, 0.95),
+            row(4, 2, 3.0, 0.97),
+        ];
+        let t = calibration_targets(&rows, "t.parquet", &start_hz).unwrap();
+        assert_eq!(t.references, vec![Some(0), Some(1)]);
+        let f: Vec<f64> = t.targets.iter().map(|t| t.frequency_hz).collect();
+        assert_eq!(f, vec![2.0, 5.0]);
+        assert_eq!(t.targets[1].kind, ModeKind::Vertical);
+        assert_eq!(t.skipped.len(), 2, "{:?}", t.skipped);
+        // Compared with another bridge: an error naming the mode.
+        let e = calibration_targets(&rows[..1], "t.parquet", &[2.1]).unwrap_err();
+        assert!(
+            matches!(e, ModelMatchError::Identified { mode: 1, .. }),
+            "{e}"
+        );
+        // Without --bridge: an error.
+        let mut bare = row(1, 1, 2.0, 0.99);
+        bare.model_mode = None;
+        assert!(calibration_targets(&[bare], "t.parquet", &start_hz).is_err());
     }
 
     #[test]

@@ -4,9 +4,12 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::Args as ClapArgs;
+use wvbi::analysis::model_match;
 use wvbi::config::SourceFile;
 use wvbi::model::calibrate::{self, Calibration, CalibrationParams, Pair, ParameterOutcome};
 use wvbi::model::identifiability::{Identifiability, identifiability, leave_one_out};
+use wvbi::model::{self, Bridge, ModeRequest};
+use wvbi::table::IdentifiedModeRow;
 
 /// Arguments of `wvbi calibrate`.
 #[derive(Debug, ClapArgs)]
@@ -14,8 +17,17 @@ pub struct Args {
     /// The bridge description (TOML) with a [calibration] section.
     pub bridge: PathBuf,
     /// Target modes: CSV with columns frequency_hz and kind (e.g. data/bridges/wild_bridge_modes.csv).
+    #[arg(
+        long,
+        required_unless_present = "identified",
+        conflicts_with = "identified"
+    )]
+    pub targets: Option<PathBuf>,
+    /// Target modes identified from records: an identified_modes table written by
+    /// `wvbi identify --bridge` with this bridge file, each mode following its best-MAC model
+    /// mode, weighted by its uncertainty.
     #[arg(long)]
-    pub targets: PathBuf,
+    pub identified: Option<PathBuf>,
     /// Write the calibrated bridge file here (comments kept). Refused when a parameter ends at a
     /// bound, unless --accept-bounds is given.
     #[arg(long)]
@@ -216,13 +228,24 @@ fn print_identifiability(id: &Identifiability) -> anyhow::Result<()> {
 /// Runs `wvbi calibrate`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let source = SourceFile::read(&args.bridge)?;
-    let targets_text = std::fs::read_to_string(&args.targets)
-        .with_context(|| format!("cannot read {}", args.targets.display()))?;
-    let targets = calibrate::parse_targets(&args.targets.display().to_string(), &targets_text)?;
     let params = CalibrationParams {
         max_evaluations: args.max_evaluations,
         ..CalibrationParams::default()
     };
+    let Some(targets_path) = &args.targets else {
+        if args.identifiability || args.leave_one_out {
+            anyhow::bail!("--identifiability and --leave-one-out take --targets, not --identified");
+        }
+        let identified = args
+            .identified
+            .as_ref()
+            .expect("clap: --targets or --identified");
+        let result = calibrate_identified(&source, identified, params)?;
+        return report(&args, &result);
+    };
+    let targets_text = std::fs::read_to_string(targets_path)
+        .with_context(|| format!("cannot read {}", targets_path.display()))?;
+    let targets = calibrate::parse_targets(&targets_path.display().to_string(), &targets_text)?;
     if args.identifiability {
         return print_identifiability(&identifiability(&source, &targets, IDENTIFIABILITY_STEP)?);
     }
@@ -253,8 +276,46 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         return Ok(());
     }
     let result = calibrate::calibrate(&source, &targets, params)?;
+    report(&args, &result)
+}
+
+/// The calibration against an identified_modes table.
+fn calibrate_identified(
+    source: &SourceFile,
+    path: &std::path::Path,
+    params: CalibrationParams,
+) -> anyhow::Result<Calibration> {
+    let rows: Vec<IdentifiedModeRow> = wvbi::table::read_rows(path)?;
+    let bridge = Bridge::from_source(source)?;
+    let highest = rows.iter().filter_map(|r| r.model_mode).max().unwrap_or(1) as usize;
+    let (_, modes, _) =
+        model::analyse_modes(&bridge, ModeRequest::Count(highest), Default::default())?;
+    let file = path.display().to_string();
+    let found = model_match::calibration_targets(&rows, &file, &modes.frequencies_hz())?;
+    for line in &found.skipped {
+        eprintln!("warning: not a target: {line}");
+    }
+    if found.targets.is_empty() {
+        anyhow::bail!(
+            "{file}: no identified mode pairs with a model mode at MAC >= {}",
+            model_match::MIN_TARGET_MAC
+        );
+    }
+    let count = calibrate::mode_count(found.targets.len()).max(highest);
+    let references = (&found.references[..], &[][..]);
+    Ok(calibrate::calibrate_following(
+        source,
+        &found.targets,
+        references,
+        count,
+        params,
+    )?)
+}
+
+/// Prints (or writes) a calibration's outcome.
+fn report(args: &Args, result: &Calibration) -> anyhow::Result<()> {
     if args.json {
-        outln!("{}", serde_json::to_string_pretty(&result_json(&result))?);
+        outln!("{}", serde_json::to_string_pretty(&result_json(result))?);
     } else {
         print_pairs("before:", &result.before)?;
         print_pairs("after:", &result.after)?;

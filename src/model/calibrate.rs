@@ -7,7 +7,10 @@
 //! model (modes in ascending frequency); every trial model's modes are paired with those starting
 //! modes by MAC (`pairing.rs`, one to one by descending MAC, at least 0.5), so a target follows its
 //! mode's shape when the parameters reorder the modes (a left-out target's mode, in
-//! `identifiability::leave_one_out`, is neither scored nor counted as spurious). Objective: the sum of squared relative frequency errors of the pairs, plus
+//! `identifiability::leave_one_out`, is neither scored nor counted as spurious). Identified modes
+//! (`wvbi calibrate --identified`) come already paired by MAC at the sensors with the starting
+//! model's modes (`analysis::model_match`) and follow those ([`calibrate_following`]), weighted
+//! by their uncertainty ([`weights_from_spreads`]). Objective: the sum of the weighted squared relative frequency errors of the pairs, plus
 //! 1 for every target without a partner, plus, for every computed mode that is not paired but lies
 //! below the highest target, its squared relative distance below 1.05 times that target (so that
 //! modes of other kinds are pushed out of the band and the targets keep their order). The
@@ -33,6 +36,25 @@ pub struct TargetMode {
     pub kind: ModeKind,
     /// Where it was read, `file:line` (`None` for targets built in code).
     pub location: Option<String>,
+    /// Its weight in the objective: 1 for a typed target; an identified mode's from its
+    /// uncertainty ([`weights_from_spreads`]).
+    pub weight: f64,
+}
+
+/// The least relative uncertainty of an identified frequency in the weights: the spread over
+/// model orders underestimates it (oma.md section 6: between records the frequency of a
+/// 300-2400 s record scatters by 0.06-0.2 %).
+pub const MIN_RELATIVE_SD: f64 = 1e-3;
+
+/// The weights of identified targets of relative uncertainties `relative_sd` (sd / f): 1 /
+/// max(sd, [`MIN_RELATIVE_SD`])^2, normalised to a mean of 1 (so that an unpaired target costs
+/// about what a typed one does).
+pub fn weights_from_spreads(relative_sd: &[f64]) -> Vec<f64> {
+    let raw: Vec<f64> = (relative_sd.iter())
+        .map(|s| 1.0 / s.max(MIN_RELATIVE_SD).powi(2))
+        .collect();
+    let mean = raw.iter().sum::<f64>() / raw.len().max(1) as f64;
+    raw.iter().map(|w| w / mean).collect()
 }
 
 /// Why calibration failed.
@@ -201,6 +223,7 @@ pub fn parse_targets(name: &str, text: &str) -> Result<Vec<TargetMode>, Calibrat
             frequency_hz: f,
             kind,
             location: Some(format!("{name}:{}", i + 1)),
+            weight: 1.0,
         });
     }
     if targets.is_empty() {
@@ -314,7 +337,7 @@ fn objective(targets: &[TargetMode], (pairs, unpaired): (Vec<Pair>, Vec<ModeSumm
     let top = targets.iter().map(|t| t.frequency_hz).fold(0.0, f64::max);
     let mut total: f64 = pairs
         .iter()
-        .map(|p| p.relative_error().map_or(1.0, |e| e * e))
+        .map(|p| p.target.weight * p.relative_error().map_or(1.0, |e| e * e))
         .sum();
     for c in unpaired {
         if c.frequency_hz < 1.05 * top {
@@ -588,4 +611,18 @@ fn nelder_mead(
         .min_by(|a, b| values[*a].total_cmp(&values[*b]))
         .unwrap_or(0);
     (simplex[best].clone(), values[best])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn weights_are_inverse_variances_floored_and_of_mean_one() {
+        // sd 0.002 and 0.004 (above the 0.001 floor): raw 1/4e-6 and 1/16e-6, ratio 4.
+        let w = weights_from_spreads(&[0.002, 0.004]);
+        assert!((w[0] / w[1] - 4.0).abs() < 1e-12 && (w[0] + w[1] - 2.0).abs() < 1e-12);
+        // Below the floor, the floor.
+        assert_eq!(weights_from_spreads(&[1e-6, 1e-3]), vec![1.0, 1.0]);
+    }
 }

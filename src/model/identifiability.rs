@@ -308,6 +308,7 @@ mod tests {
             frequency_hz: f,
             kind,
             location: None,
+            weight: 1.0,
         };
         let targets = [
             t(1.0, ModeKind::Lateral),
@@ -357,6 +358,7 @@ mod tests {
                 frequency_hz: m.frequency_hz,
                 kind: m.kind,
                 location: None,
+                weight: 1.0,
             })
             .collect();
         let perturbed = truth

@@ -1,0 +1,98 @@
+//! The closed loop of issue 27: perturb one bridge parameter by 20 %, simulate the monitoring
+//! campaign (`pipelines/monitoring.toml`) on the perturbed bridge, identify its modes against
+//! the unperturbed file (`wvbi identify --bridge`), calibrate the unperturbed file against them
+//! (`wvbi calibrate --identified`): the parameter comes back within 5 % of its perturbed value.
+//!
+//! The parameter: the deck's lateral second moment (`sections.deck.second_moment_z_m4`, which
+//! moves the lateral modes 1 and 3 by 2.7 and 5.5 %), the only one the copy of the bridge file
+//! declares in `[calibration]` (the shipped file declares nine, more than the five or six
+//! identified modes can separate: `wvbi calibrate --identifiability`). The truth is the
+//! simulated bridge's value; nothing of the identification or the calibration is an input.
+
+use std::process::Command;
+
+const PARAMETER: &str = "sections.deck.second_moment_z_m4";
+const FACTOR: f64 = 1.2;
+
+fn wvbi(args: &[&str]) -> String {
+    let o = Command::new(env!("CARGO_BIN_EXE_wvbi"))
+        .args(args)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+    eprintln!("{stdout}{}", String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success(), "wvbi {args:?}");
+    stdout
+}
+
+/// The shipped bridge file with `[calibration]` declaring only `PARAMETER`.
+fn one_parameter_bridge() -> String {
+    let text = std::fs::read_to_string("data/bridges/wild_bridge.toml").unwrap();
+    let start = text.find("[calibration]\nparameters = [").unwrap();
+    let end = start + text[start..].find("\n]\n").unwrap() + 3;
+    let line = (text[start..end].lines())
+        .find(|l| l.contains(&format!("path = \"{PARAMETER}\"")))
+        .unwrap();
+    format!(
+        "{}[calibration]\nparameters = [\n{line}\n]\n{}",
+        &text[..start],
+        &text[end..]
+    )
+}
+
+#[test]
+fn a_perturbed_deck_stiffness_comes_back_from_the_monitoring_campaign() {
+    let dir = tempfile::tempdir().unwrap();
+    let bridge = dir.path().join("bridge.toml");
+    std::fs::write(&bridge, one_parameter_bridge()).unwrap();
+    let run = dir.path().join("run");
+    let axis = format!("sweep.\"bridge.{PARAMETER}:scale\"=[{FACTOR:.1}]");
+    wvbi(&[
+        "run",
+        "pipelines/monitoring.toml",
+        "--out",
+        run.to_str().unwrap(),
+        "--set",
+        &axis,
+    ]);
+    let log = std::fs::read_dir(run.join("logs"))
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let id = dir.path().join("identify");
+    wvbi(&[
+        "identify",
+        log.to_str().unwrap(),
+        "--out",
+        id.to_str().unwrap(),
+        "--min-frequency-hz",
+        "0.9",
+        "--max-frequency-hz",
+        "4.5",
+        "--bridge",
+        bridge.to_str().unwrap(),
+    ]);
+    let table = id.join("tables").join("identified_modes.parquet");
+    let json = wvbi(&[
+        "calibrate",
+        bridge.to_str().unwrap(),
+        "--identified",
+        table.to_str().unwrap(),
+        "--json",
+    ]);
+    let result: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let p = &result["parameters"][0];
+    assert_eq!(p["path"], PARAMETER);
+    let start = p["start"].as_f64().unwrap();
+    let calibrated = p["calibrated"].as_f64().unwrap();
+    let truth = FACTOR * start;
+    let error = calibrated / truth - 1.0;
+    eprintln!(
+        "{PARAMETER}: file {start}, simulated {truth}, calibrated {calibrated} ({:+.2} %)",
+        100.0 * error
+    );
+    assert!(error.abs() < 0.05);
+    assert!(p["at_bound"].is_null());
+}
