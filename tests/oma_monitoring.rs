@@ -10,6 +10,9 @@
 //! the deck-line rows `--bridge` uses. Bounds (the issue's): the first six modes' frequencies
 //! within 1 %, damping within 30 %, MAC at least 0.95.
 //!
+//! The figures `wvbi identify` writes (`DIR/report/*.svg`) are checked for what they must hold:
+//! every physical pole drawn, each mode's figure naming its model partner.
+//!
 //! What the model leaves out and the record has: the aeroelastic forces of the 15 m/s wind
 //! (stiffness and damping of their own), the HHT-alpha scheme's period error at dt = 2 ms
 //! (below 0.02 % at 4 Hz) and its algorithmic damping.
@@ -19,7 +22,7 @@ use std::process::Command;
 
 use wvbi::config::SourceFile;
 use wvbi::model::{self, Bridge, ModalParams, ModeRequest};
-use wvbi::table::{self, IdentifiedModeRow};
+use wvbi::table::{self, IdentifiedModeRow, StabilizationRow};
 
 fn wvbi(args: &[&str]) -> String {
     let o = Command::new(env!("CARGO_BIN_EXE_wvbi"))
@@ -55,6 +58,25 @@ fn node_shape(bridge: &Bridge, nodes: &[[f64; 6]], channels: &[&str]) -> Vec<f64
         .collect()
 }
 
+/// The figures: the stabilization diagram draws one circle per physical pole of the
+/// `stabilization` table; one shape figure per identified mode, naming its model partner.
+fn check_figures(id: &Path, rows: &[IdentifiedModeRow]) {
+    let record = &rows[0].record;
+    let report = id.join("report");
+    let svg = std::fs::read_to_string(report.join(format!("{record}_stabilization.svg"))).unwrap();
+    let poles: Vec<StabilizationRow> =
+        table::read_rows(&table::table_path(id, "stabilization")).unwrap();
+    let physical = poles.iter().filter(|p| p.physical).count();
+    assert_eq!(svg.matches("<circle").count(), physical);
+    assert!(svg.contains("model order") && svg.contains("s1, (m/s2)^2/Hz"));
+    for m in 1..=rows.iter().map(|r| r.mode).max().unwrap() {
+        let svg = std::fs::read_to_string(report.join(format!("{record}_mode_{m}.svg"))).unwrap();
+        let r = rows.iter().find(|r| r.mode == m).unwrap();
+        let partner = format!("vs model mode {} at", r.model_mode.unwrap());
+        assert!(svg.contains(&partner), "mode {m}");
+    }
+}
+
 #[test]
 fn the_monitoring_campaign_identifies_the_wild_bridge_model_modes() {
     let dir = tempfile::tempdir().unwrap();
@@ -86,6 +108,7 @@ fn the_monitoring_campaign_identifies_the_wild_bridge_model_modes() {
     ]);
     let rows: Vec<IdentifiedModeRow> =
         table::read_rows(&table::table_path(&id, "identified_modes")).unwrap();
+    check_figures(&id, &rows);
 
     let bridge = Bridge::from_source(&SourceFile::read(Path::new(bridge_path)).unwrap()).unwrap();
     let (fe, modes, _) =

@@ -8,7 +8,7 @@ use clap::Args as ClapArgs;
 use wvbi::analysis::ChannelMap;
 use wvbi::analysis::identify::{self, IdentifiedLog, IdentifyOptions};
 use wvbi::analysis::map::Axis;
-use wvbi::analysis::model_match::{self, ModelComparison};
+use wvbi::analysis::model_match::{self, ModelComparison, Sensor};
 use wvbi::config::SourceFile;
 use wvbi::model::Bridge;
 use wvbi::oma::OmaParams;
@@ -20,7 +20,8 @@ pub struct Args {
     /// MCAP logs (wvbi's own, or any through --map); each is identified on its own.
     #[arg(required = true)]
     pub logs: Vec<std::path::PathBuf>,
-    /// Output folder: the tables go to DIR/tables/{identified_modes,stabilization}.parquet.
+    /// Output folder: the tables go to DIR/tables/{identified_modes,stabilization}.parquet, the
+    /// figures (SVG) to DIR/report/: RECORD_stabilization.svg, with --bridge RECORD_mode_K.svg.
     #[arg(long)]
     pub out: std::path::PathBuf,
     /// Channel map (TOML) for logs wvbi did not write; its `kind = "deck"` signals are used.
@@ -97,6 +98,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             ),
             None => None,
         };
+        let figures = model.as_ref().map(|(c, s)| (c, &s[..]));
+        for path in wvbi::report::identify::write_figures(&args.out.join("report"), &log, figures)?
+        {
+            eprintln!("wrote {}", path.display());
+        }
+        let model = model.map(|(c, _)| c);
         outln!(
             "{} ({}): {} channels, {:.0} s at {} Hz (decimated by {}), {} block rows, {} modes",
             log.record,
@@ -150,14 +157,14 @@ fn compare(
     name: &str,
     map: Option<&ChannelMap>,
     count: usize,
-) -> anyhow::Result<ModelComparison> {
+) -> anyhow::Result<(ModelComparison, Vec<Sensor>)> {
     let record = (log.log_path.as_str(), &log.channels[..], &log.origins[..]);
     let sensors = model_match::sensors(record, bridge, name, map)?;
     let modes = model_match::model_modes_at(bridge, name, &sensors, count)?;
     let partners = (log.identification.modes.iter())
         .map(|m| model_match::best_partner(&m.ssi.shape, &modes))
         .collect();
-    Ok(ModelComparison { modes, partners })
+    Ok((ModelComparison { modes, partners }, sensors))
 }
 
 fn print_comparison(log: &IdentifiedLog, c: &ModelComparison) -> anyhow::Result<()> {

@@ -20,9 +20,9 @@ use super::ReportError;
 
 /// The font every label uses (registered once as `sans-serif`).
 const FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
-const FAMILY: &str = "sans-serif";
+pub(super) const FAMILY: &str = "sans-serif";
 
-fn register_font() {
+pub(super) fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // The embedded file is a valid TrueType font; a failure would be a build defect, and
@@ -61,8 +61,8 @@ pub struct Chart {
     pub series: Vec<Series>,
 }
 
-const WIDTH: u32 = 1200;
-const HEIGHT: u32 = 640;
+pub(super) const WIDTH: u32 = 1200;
+pub(super) const HEIGHT: u32 = 640;
 /// The legend panel right of the plot, px.
 const LEGEND_WIDTH: u32 = 250;
 /// Headroom above the data (and room below it unless the axis starts at 0), as a share of the
@@ -71,7 +71,7 @@ const HEADROOM: f64 = 0.08;
 /// Legend text wraps at this many characters.
 const LEGEND_CHARS: usize = 28;
 
-const COLORS: [RGBColor; 8] = [
+pub(super) const COLORS: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -340,7 +340,7 @@ fn wrap(text: &str, width: usize) -> Vec<String> {
 }
 
 /// A short tick label: plain decimals from 1e-3 to 1e5, else `1e-7`.
-fn tick_label(v: f64) -> String {
+pub(super) fn tick_label(v: f64) -> String {
     let a = v.abs();
     if v == 0.0 {
         "0".into()

@@ -29,6 +29,7 @@
 pub mod chart;
 pub mod claims;
 pub mod comparison;
+pub mod identify;
 mod safety;
 mod seat;
 mod sensitivity;

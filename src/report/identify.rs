@@ -1,0 +1,198 @@
+//! `wvbi identify`'s figures (SVG), into `DIR/report/`: per record the stabilization diagram
+//! over the first singular value spectrum (`<record>_stabilization.svg`: every physical pole of
+//! every model order, the stable ones filled, and s1 of the FDD cross-spectral matrix on a log
+//! axis on the right), and with `--bridge` each identified mode's shape along the deck beside
+//! its best-MAC model mode's (`<record>_mode_<k>.svg`, one line per direction, the model's
+//! dashed). Same input, same bytes.
+
+use std::path::{Path, PathBuf};
+
+use plotters::prelude::*;
+
+use super::ReportError;
+use super::chart::{COLORS, Chart, FAMILY, HEIGHT, Series, WIDTH, register_font, tick_label};
+use crate::analysis::identify::IdentifiedLog;
+use crate::analysis::map::Axis;
+use crate::analysis::model_match::{ModelComparison, Sensor};
+
+/// Writes the figures of `log` (and of its comparison with the model at `sensors`) into `dir`;
+/// returns the files written.
+pub fn write_figures(
+    dir: &Path,
+    log: &IdentifiedLog,
+    model: Option<(&ModelComparison, &[Sensor])>,
+) -> Result<Vec<PathBuf>, ReportError> {
+    std::fs::create_dir_all(dir).map_err(|source| ReportError::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let stem = format!("{}_stabilization", log.record);
+    let svg = stabilization_svg(log).map_err(|m| ReportError::draw(&stem, m))?;
+    let path = dir.join(format!("{stem}.svg"));
+    crate::config::write_atomic(&path, svg.as_bytes()).map_err(|source| ReportError::Io {
+        path: path.clone(),
+        source,
+    })?;
+    let mut out = vec![path];
+    if let Some((comparison, sensors)) = model {
+        for k in 0..log.identification.modes.len() {
+            let chart = shape_chart(log, k, comparison, sensors);
+            let svg = ["svg".to_string()];
+            out.extend(chart.write(dir, &format!("{}_mode_{}", log.record, k + 1), &svg)?);
+        }
+    }
+    Ok(out)
+}
+
+/// The stabilization diagram over s1, as SVG text.
+fn stabilization_svg(log: &IdentifiedLog) -> Result<String, String> {
+    register_font();
+    let id = &log.identification;
+    let f_max_hz = 0.5 * log.sample_rate_hz;
+    let order_max = id.orders.iter().copied().max().unwrap_or(2) as f64 + 2.0;
+    let spectrum: Vec<(f64, f64)> = (id.spectrum.frequency_hz.iter())
+        .zip(&id.spectrum.singular_values)
+        .filter_map(|(f, s)| s.first().map(|s1| (*f, *s1)))
+        .filter(|(f, s1)| *f > 0.0 && *s1 > 0.0)
+        .collect();
+    let (lo, hi) = spectrum
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(lo, hi), (_, s)| {
+            (lo.min(*s), hi.max(*s))
+        });
+    let (lo, hi) = if lo < hi {
+        (lo / 2.0, hi * 2.0)
+    } else {
+        (1e-12, 1.0)
+    };
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, (WIDTH, HEIGHT)).into_drawing_area();
+        let e = |e: DrawingAreaErrorKind<std::io::Error>| e.to_string();
+        root.fill(&WHITE).map_err(e)?;
+        let title = format!(
+            "{}: stabilization diagram over the first singular value",
+            log.record
+        );
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, (FAMILY, 22).into_font())
+            .margin(16)
+            .x_label_area_size(48)
+            .y_label_area_size(72)
+            .right_y_label_area_size(90)
+            .build_cartesian_2d(0.0..f_max_hz, 0.0..order_max)
+            .map_err(e)?
+            .set_secondary_coord(0.0..f_max_hz, (lo..hi).log_scale());
+        let tick = |v: &f64| tick_label(*v);
+        chart
+            .configure_mesh()
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
+            .x_desc("frequency, Hz")
+            .y_desc("model order")
+            .label_style((FAMILY, 14).into_font())
+            .axis_desc_style((FAMILY, 16).into_font())
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(e)?;
+        chart
+            .configure_secondary_axes()
+            .y_label_formatter(&tick)
+            .y_desc("s1, (m/s2)^2/Hz")
+            .label_style((FAMILY, 14).into_font())
+            .axis_desc_style((FAMILY, 16).into_font())
+            .draw()
+            .map_err(e)?;
+        let line = ShapeStyle::from(&BLACK).stroke_width(1);
+        chart
+            .draw_secondary_series(LineSeries::new(spectrum, line))
+            .map_err(e)?;
+        let poles = id.diagram.iter().flatten().filter(|p| p.physical);
+        let (stable, other): (Vec<_>, Vec<_>) = poles.partition(|p| p.stable);
+        let at = |p: &&crate::oma::MarkedPole| (p.pole.frequency_hz, p.pole.order as f64);
+        let grey = RGBColor(170, 170, 170);
+        chart
+            .draw_series(
+                other
+                    .iter()
+                    .map(|p| Circle::new(at(p), 2, grey.stroke_width(1))),
+            )
+            .map_err(e)?;
+        chart
+            .draw_series(
+                stable
+                    .iter()
+                    .map(|p| Circle::new(at(p), 3, COLORS[0].filled())),
+            )
+            .map_err(e)?;
+        root.present().map_err(e)?;
+    }
+    Ok(text)
+}
+
+/// Mode `k`'s identified shape along the deck beside its model partner's.
+fn shape_chart(
+    log: &IdentifiedLog,
+    k: usize,
+    comparison: &ModelComparison,
+    sensors: &[Sensor],
+) -> Chart {
+    let mode = &log.identification.modes[k];
+    let partner = comparison.partners[k].as_ref();
+    let mut series = Vec::new();
+    for axis in [Axis::Vertical, Axis::Lateral] {
+        let mut identified: Vec<(f64, f64)> = Vec::new();
+        let mut model: Vec<(f64, f64)> = Vec::new();
+        for (c, s) in sensors.iter().enumerate().filter(|(_, s)| s.axis == axis) {
+            identified.push((s.x_m, mode.ssi.shape[c].re));
+            if let Some(p) = partner {
+                model.push((s.x_m, p.shape[c]));
+            }
+        }
+        identified.sort_by(|a, b| a.0.total_cmp(&b.0));
+        model.sort_by(|a, b| a.0.total_cmp(&b.0));
+        if identified.is_empty() {
+            continue;
+        }
+        series.push(Series {
+            name: format!("identified, {}", axis.name()),
+            points: identified,
+            reference: false,
+            markers: true,
+        });
+        if let Some(p) = partner {
+            let m = &comparison.modes[p.index];
+            series.push(Series {
+                name: format!(
+                    "model mode {} ({}), {}",
+                    m.mode,
+                    m.kind.as_str(),
+                    axis.name()
+                ),
+                points: model,
+                reference: true,
+                markers: false,
+            });
+        }
+    }
+    let against = partner.map_or(String::new(), |p| {
+        let m = &comparison.modes[p.index];
+        format!(
+            " vs model mode {} at {:.4} Hz, MAC {:.3}",
+            m.mode, m.frequency_hz, p.mac
+        )
+    });
+    Chart {
+        title: format!(
+            "{} mode {}: {:.4} Hz{against}",
+            log.record,
+            k + 1,
+            mode.ssi.frequency_hz
+        ),
+        x_label: "x along the deck, m".into(),
+        y_label: "shape (real part; largest entry 1)".into(),
+        x_log: false,
+        y_log: false,
+        series,
+    }
+}
