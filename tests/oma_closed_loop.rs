@@ -9,21 +9,11 @@
 //! identified modes can separate: `wvbi calibrate --identifiability`). The truth is the
 //! simulated bridge's value; nothing of the identification or the calibration is an input.
 
-use std::process::Command;
+mod monitoring_campaign;
+use monitoring_campaign::wvbi;
 
 const PARAMETER: &str = "sections.deck.second_moment_z_m4";
 const FACTOR: f64 = 1.2;
-
-fn wvbi(args: &[&str]) -> String {
-    let o = Command::new(env!("CARGO_BIN_EXE_wvbi"))
-        .args(args)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
-    eprintln!("{stdout}{}", String::from_utf8_lossy(&o.stderr));
-    assert!(o.status.success(), "wvbi {args:?}");
-    stdout
-}
 
 /// The shipped bridge file with `[calibration]` declaring only `PARAMETER`.
 fn one_parameter_bridge() -> String {
@@ -47,33 +37,9 @@ fn a_perturbed_deck_stiffness_comes_back_from_the_monitoring_campaign() {
     std::fs::write(&bridge, one_parameter_bridge()).unwrap();
     let run = dir.path().join("run");
     let axis = format!("sweep.\"bridge.{PARAMETER}:scale\"=[{FACTOR:.1}]");
-    wvbi(&[
-        "run",
-        "pipelines/monitoring.toml",
-        "--out",
-        run.to_str().unwrap(),
-        "--set",
-        &axis,
-    ]);
-    let log = std::fs::read_dir(run.join("logs"))
-        .unwrap()
-        .next()
-        .unwrap()
-        .unwrap()
-        .path();
+    let log = monitoring_campaign::simulate(&run, &[&axis]);
     let id = dir.path().join("identify");
-    wvbi(&[
-        "identify",
-        log.to_str().unwrap(),
-        "--out",
-        id.to_str().unwrap(),
-        "--min-frequency-hz",
-        "0.9",
-        "--max-frequency-hz",
-        "4.5",
-        "--bridge",
-        bridge.to_str().unwrap(),
-    ]);
+    monitoring_campaign::identify(&log, &id, &bridge);
     let table = id.join("tables").join("identified_modes.parquet");
     let json = wvbi(&[
         "calibrate",

@@ -18,22 +18,12 @@
 //! (below 0.02 % at 4 Hz) and its algorithmic damping.
 
 use std::path::Path;
-use std::process::Command;
 
 use wvbi::config::SourceFile;
 use wvbi::model::{self, Bridge, ModalParams, ModeRequest};
 use wvbi::table::{self, IdentifiedModeRow, StabilizationRow};
 
-fn wvbi(args: &[&str]) -> String {
-    let o = Command::new(env!("CARGO_BIN_EXE_wvbi"))
-        .args(args)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
-    eprintln!("{stdout}{}", String::from_utf8_lossy(&o.stderr));
-    assert!(o.status.success(), "wvbi {args:?}");
-    stdout
-}
+mod monitoring_campaign;
 
 /// The model's shape of mode `k` at the sidewalk channels `channels` (`sidewalk[<node id>]
 /// vertical|lateral`), from the node translations.
@@ -82,30 +72,9 @@ fn the_monitoring_campaign_identifies_the_wild_bridge_model_modes() {
     let dir = tempfile::tempdir().unwrap();
     let run = dir.path().join("run");
     let id = dir.path().join("identify");
-    wvbi(&[
-        "run",
-        "pipelines/monitoring.toml",
-        "--out",
-        run.to_str().unwrap(),
-    ]);
-    let logs: Vec<_> = std::fs::read_dir(run.join("logs"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
-    assert_eq!(logs.len(), 1);
+    let log = monitoring_campaign::simulate(&run, &[]);
     let bridge_path = "data/bridges/wild_bridge.toml";
-    wvbi(&[
-        "identify",
-        logs[0].to_str().unwrap(),
-        "--out",
-        id.to_str().unwrap(),
-        "--min-frequency-hz",
-        "0.9",
-        "--max-frequency-hz",
-        "4.5",
-        "--bridge",
-        bridge_path,
-    ]);
+    monitoring_campaign::identify(&log, &id, Path::new(bridge_path));
     let rows: Vec<IdentifiedModeRow> =
         table::read_rows(&table::table_path(&id, "identified_modes")).unwrap();
     check_figures(&id, &rows);

@@ -722,6 +722,28 @@ mod tests {
 
     use super::*;
 
+    /// The added noise has the stated share of each series' RMS (a sine of RMS 1 and one of RMS
+    /// 3: sampling error of the sd 1 / sqrt(2 N) = 0.16 %), and none at 0.
+    #[test]
+    fn sensor_noise_is_the_stated_fraction_of_each_series_rms() {
+        let n = 200_000;
+        let sine = |a: f64| -> Vec<f64> { (0..n).map(|i| a * (0.01 * i as f64).sin()).collect() };
+        let exact = vec![sine(2f64.sqrt()), sine(3.0 * 2f64.sqrt())];
+        let (mut noisy, mut none) = (exact.clone(), vec![]);
+        add_sensor_noise(7, 0.02, [&mut noisy, &mut none]);
+        for (k, rms) in [1.0, 3.0].into_iter().enumerate() {
+            let d: Vec<f64> = noisy[k].iter().zip(&exact[k]).map(|(a, b)| a - b).collect();
+            let sd = (d.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
+            assert!(
+                (sd / (0.02 * rms) - 1.0).abs() < 0.01,
+                "series {k}: sd {sd}"
+            );
+        }
+        let mut same = exact.clone();
+        add_sensor_noise(7, 0.0, [&mut same, &mut none]);
+        assert_eq!(same, exact);
+    }
+
     fn matrix(entries: &[(usize, usize, f64)]) -> SparseMatrix {
         let triplets: Vec<_> = entries
             .iter()
