@@ -16,6 +16,13 @@
 //! What the model leaves out and the record has: the aeroelastic forces of the 15 m/s wind
 //! (stiffness and damping of their own), the HHT-alpha scheme's period error at dt = 2 ms
 //! (below 0.02 % at 4 Hz) and its algorithmic damping.
+//!
+//! The pipeline's seed 0 is the test; the same campaign over seeds 1-8 (measured by hand, not a
+//! test): every frequency within 0.35 % in all nine records, but 3 of the 54 mode checks miss a
+//! bound: damping +38 % (seed 3, mode 6) and +57 % (seed 7, mode 4), and mode 3's MAC with C1
+//! among the sensors 0.943 (seed 1). Mode 4's damping is high in 8 of 9 records (+2 to +57 %,
+//! median +16 %): the wind's aerodynamic damping of a vertical mode, which the Rayleigh ratio
+//! of the model leaves out.
 
 use std::path::Path;
 
@@ -67,6 +74,40 @@ fn check_figures(id: &Path, rows: &[IdentifiedModeRow]) {
     }
 }
 
+/// The log's control point C1 missing from the bridge file: an error naming the file, the
+/// field and the point, no tables.
+fn a_sensor_the_bridge_lacks_is_an_error(log: &Path, dir: &Path) {
+    let text = std::fs::read_to_string("data/bridges/wild_bridge.toml").unwrap();
+    let renamed = text.replace("{ name = \"C1\", x_m = 78.5", "{ name = \"C9\", x_m = 78.5");
+    assert_ne!(renamed, text);
+    let bridge = dir.join("renamed.toml");
+    std::fs::write(&bridge, renamed).unwrap();
+    let out = dir.join("refused");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_wvbi"))
+        .args([
+            "identify",
+            log.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .args([
+            "--min-frequency-hz",
+            "0.9",
+            "--max-frequency-hz",
+            "4.5",
+            "--bridge",
+        ])
+        .arg(&bridge)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    let field =
+        "renamed.toml: deck.control_points (name = \"C1\"): sensor `C1 vertical` has no position";
+    assert!(stderr.contains(field), "{stderr}");
+    assert!(!out.join("tables").exists() && !stderr.contains("panicked"));
+}
+
 #[test]
 fn the_monitoring_campaign_identifies_the_wild_bridge_model_modes() {
     let dir = tempfile::tempdir().unwrap();
@@ -78,6 +119,7 @@ fn the_monitoring_campaign_identifies_the_wild_bridge_model_modes() {
     let rows: Vec<IdentifiedModeRow> =
         table::read_rows(&table::table_path(&id, "identified_modes")).unwrap();
     check_figures(&id, &rows);
+    a_sensor_the_bridge_lacks_is_an_error(&log, dir.path());
 
     let bridge = Bridge::from_source(&SourceFile::read(Path::new(bridge_path)).unwrap()).unwrap();
     let (fe, modes, _) =
