@@ -17,12 +17,12 @@
 //! (stiffness and damping of their own), the HHT-alpha scheme's period error at dt = 2 ms
 //! (below 0.02 % at 4 Hz) and its algorithmic damping.
 //!
-//! The pipeline's seed 0 is the test; the same campaign over seeds 1-8 (measured by hand, not a
-//! test): every frequency within 0.35 % in all nine records, but 3 of the 54 mode checks miss a
+//! The pipeline's seed 0 is the test; the same campaign over seeds 1-9 (measured by hand, not a
+//! test): every frequency within 0.35 % in all ten records, but 3 of the 60 mode checks miss a
 //! bound: damping +38 % (seed 3, mode 6) and +57 % (seed 7, mode 4), and mode 3's MAC with C1
-//! among the sensors 0.943 (seed 1). Mode 4's damping is high in 8 of 9 records (+2 to +57 %,
-//! median +16 %): the wind's aerodynamic damping of a vertical mode, which the Rayleigh ratio
-//! of the model leaves out.
+//! among the sensors 0.943 (seed 1). Mode 4's damping is above the model's in 9 of the 10
+//! records (median +15 %): the wind's aerodynamic damping of a vertical mode, which the
+//! Rayleigh ratio of the model leaves out.
 
 use std::path::Path;
 
