@@ -21,8 +21,11 @@
 //! test): every frequency within 0.35 % in all ten records, but 3 of the 60 mode checks miss a
 //! bound: damping +38 % (seed 3, mode 6) and +57 % (seed 7, mode 4), and mode 3's MAC with C1
 //! among the sensors 0.943 (seed 1). Mode 4's damping is above the model's in 9 of the 10
-//! records (median +15 %): the wind's aerodynamic damping of a vertical mode, which the
-//! Rayleigh ratio of the model leaves out.
+//! records (median +15 %). At U_b = 5 m/s the same seeds 0-4 give mode 4 +12, +9, -1, +21, -2 %
+//! (at 15 m/s +17, +15, +5, +26, +2 %): about 4 points are the wind's aerodynamic damping,
+//! which the model's Rayleigh ratio leaves out; the rest, like seed 3's mode 6 (+39 % at 5 m/s
+//! as well), follows the realisation (the same wind phases at both speeds): the scatter of a
+//! 600 s record, larger than the 1 / sqrt(zeta omega T) floor of oma.md (8 % for mode 6).
 
 use std::path::Path;
 
