@@ -549,12 +549,32 @@ fn initial_vehicle_state(
     }
 }
 
+/// The random stream of the accelerometer noise (`[simulation] sensor_noise`).
+const SENSOR_NOISE_STREAM: &str = "sensor noise";
+
+/// Adds Gaussian white noise of standard deviation `fraction` times each series' RMS to every
+/// series of `groups`, from the stream (`seed`, [`SENSOR_NOISE_STREAM`]): the groups in order,
+/// each series in order, its samples in time order. Nothing when `fraction` is 0.
+fn add_sensor_noise(seed: u64, fraction: f64, groups: [&mut Vec<Vec<f64>>; 2]) {
+    if fraction == 0.0 {
+        return;
+    }
+    let mut rng = crate::rng::stream(seed, SENSOR_NOISE_STREAM);
+    for series in groups.into_iter().flatten() {
+        let n = series.len().max(1) as f64;
+        let rms = (series.iter().map(|v| v * v).sum::<f64>() / n).sqrt();
+        for v in series.iter_mut() {
+            *v += fraction * rms * crate::climate::annual::standard_normal(&mut rng);
+        }
+    }
+}
+
 /// Writes the log of a run: `rec` at the integration rate and the sidewalk at the log rate
 /// already ([`Outputs::sidewalk_at_log_rate`]).
 fn write_log(
     config: &RunConfig,
     run: &RunModel,
-    (rec, sidewalk_logged): (&Records, Vec<Vec<f64>>),
+    (rec, mut sidewalk_logged): (&Records, Vec<Vec<f64>>),
     decimator: &Decimator,
     solver: &str,
     path: &Path,
@@ -603,6 +623,13 @@ fn write_log(
         .collect();
     let control_labels: Vec<String> = deck.control_points.iter().map(|c| c.name.clone()).collect();
     let control_x: Vec<f64> = deck.control_points.iter().map(|c| c.x_m).collect();
+    let mut control_logged = down(&rec.control_acceleration);
+    let noise = config.simulation.sensor_noise;
+    add_sensor_noise(
+        config.seed,
+        noise,
+        [&mut sidewalk_logged, &mut control_logged],
+    );
     let mut channels: Vec<(crate::log::ChannelId, Vec<Vec<f64>>)> = Vec::new();
     let mut add = |spec: ChannelSpec, data: Vec<Vec<f64>>| -> Result<(), SimulateError> {
         let id = log.add_channel(spec).map_err(log_error)?;
@@ -622,7 +649,7 @@ fn write_log(
                 control_labels.clone(),
             )
             .with_x_m(control_x.clone()),
-            down(&rec.control_acceleration),
+            control_logged,
         )?;
         add(
             ChannelSpec::reserved(Reserved::ControlDisplacement, log_rate, control_labels)
@@ -694,6 +721,28 @@ mod tests {
     use faer::sparse::Triplet;
 
     use super::*;
+
+    /// The added noise has the stated share of each series' RMS (a sine of RMS 1 and one of RMS
+    /// 3: sampling error of the sd 1 / sqrt(2 N) = 0.16 %), and none at 0.
+    #[test]
+    fn sensor_noise_is_the_stated_fraction_of_each_series_rms() {
+        let n = 200_000;
+        let sine = |a: f64| -> Vec<f64> { (0..n).map(|i| a * (0.01 * i as f64).sin()).collect() };
+        let exact = vec![sine(2f64.sqrt()), sine(3.0 * 2f64.sqrt())];
+        let (mut noisy, mut none) = (exact.clone(), vec![]);
+        add_sensor_noise(7, 0.02, [&mut noisy, &mut none]);
+        for (k, rms) in [1.0, 3.0].into_iter().enumerate() {
+            let d: Vec<f64> = noisy[k].iter().zip(&exact[k]).map(|(a, b)| a - b).collect();
+            let sd = (d.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
+            assert!(
+                (sd / (0.02 * rms) - 1.0).abs() < 0.01,
+                "series {k}: sd {sd}"
+            );
+        }
+        let mut same = exact.clone();
+        add_sensor_noise(7, 0.0, [&mut same, &mut none]);
+        assert_eq!(same, exact);
+    }
 
     fn matrix(entries: &[(usize, usize, f64)]) -> SparseMatrix {
         let triplets: Vec<_> = entries
