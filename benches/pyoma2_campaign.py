@@ -1,0 +1,131 @@
+"""Issue 27 part 5 on the Wild Bridge: wvbi's identification against pyOMA-2 (1.4.3) on the
+simulated monitoring campaign's record (pipelines/monitoring.toml: 600 s of the bridge in
+turbulent wind at U_b = 15 m/s, 38 deck accelerometer channels at 50 Hz, 2 % sensor noise),
+side by side, with the wall-time ratio.
+
+Run (from the repository root, after a release build, the Python bindings installed and
+`pip install pyOMA-2==1.4.3`):
+    python3 benches/pyoma2_campaign.py [--wvbi PATH] [--repeats 3]
+
+- The record: `wvbi run pipelines/monitoring.toml` (once; not timed).
+- wvbi: `wvbi identify LOG --out DIR --min-frequency-hz 0.9 --max-frequency-hz 4.5 --bridge
+  data/bridges/wild_bridge.toml` as a whole process (reading the log, decimation by 4 to 12.5 Hz,
+  SSI-COV with its block rows, the diagram, automatic selection, FDD, the MAC against the model,
+  writing the tables and SVG figures), the median wall time of `--repeats` runs.
+- pyoma2, in this process on the same 38 channels (read with wvbi.read_log, the order of
+  identified_modes' channels), decimated the same way (scipy.signal.decimate, q = 4, FIR
+  zero-phase), SingleSetup at 12.5 Hz, SSI(method="cov", br = wvbi's block rows, ordmax = 60,
+  step = 2) and FDD (512-sample segments, as wvbi's Welch), run, the automatic "Reynders"
+  clustering (0.9-4.5 Hz), and mpe at wvbi's frequencies for SSI and FDD (an operator picking
+  the diagram's columns): wvbi's whole sequence; the wall time around those calls (decimation
+  and reading are not counted for pyoma2).
+Printed: per mode the model's frequency, wvbi's (with its spread) and pyoma2's, both damping
+ratios with the model's Rayleigh value, the MAC between wvbi's and pyoma2's shapes; and the
+ratio pyoma2 / wvbi of the wall times.
+
+Measured 2026-12-24 (2 cores, a CI run sharing them; seed 0's record, 7501 samples x 38
+channels after decimation, 18 block rows): the same six modes, frequencies within 5e-4
+relative of each other (mode 4: 3.0376 against 3.0391 Hz, inside wvbi's spread of 0.0017 Hz),
+damping ratios within 0.0003, MAC between the two tools' shapes >= 0.998. pyoma2's automatic
+clustering found one mode (3.923 Hz), wvbi's selection all six. Wall time: wvbi 1.02 s for the
+whole process, pyoma2 4.61 s for SSI, FDD, clustering and picking: 4.5x, short of the issue's
+20x (on the chain records of benches/pyoma2_compare.py, 1200 s at 20 Hz with 32 block rows:
+44.7x). pyoma2's SSI and picking alone took 0.96 s against wvbi's whole 0.65 s in a first,
+quieter run: on a decimated record with few block rows the SVD is small and wvbi's fixed costs
+(reading and decimating 38 channels, FDD, the model's modes for --bridge, the SVG figures)
+dominate; they are what to profile next.
+"""
+
+import argparse
+import glob
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+
+def wvbi_identify(wvbi, log, out):
+    t0 = time.perf_counter()
+    p = subprocess.run(
+        [wvbi, "identify", log, "--out", out, "--min-frequency-hz", "0.9", "--max-frequency-hz", "4.5",
+         "--bridge", "data/bridges/wild_bridge.toml"],
+        capture_output=True, text=True)
+    seconds = time.perf_counter() - t0
+    if p.returncode != 0:
+        sys.exit(p.stderr)
+    return p.stdout + p.stderr, seconds
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    target = os.environ.get("CARGO_TARGET_DIR", "target")
+    ap.add_argument("--wvbi", default=os.path.join(target, "release", "wvbi"))
+    ap.add_argument("--repeats", type=int, default=3)
+    args = ap.parse_args()
+    import pyarrow.parquet as pq
+    import scipy.signal
+    import wvbi
+    from pyoma2.algorithms import FDD, SSI
+    from pyoma2.algorithms.data.run_params import Clustering
+    from pyoma2.setup.single import SingleSetup
+
+    with tempfile.TemporaryDirectory() as d:
+        subprocess.run([args.wvbi, "run", "pipelines/monitoring.toml", "--out", os.path.join(d, "run"),
+                        "--quiet"], check=True)
+        log = glob.glob(os.path.join(d, "run", "logs", "*.mcap"))[0]
+        times = []
+        for k in range(args.repeats):
+            text, seconds = wvbi_identify(args.wvbi, log, os.path.join(d, f"id{k}"))
+            times.append(seconds)
+        t_ours = float(np.median(times))
+        block_rows = int(text.split(" block rows")[0].split()[-1])
+        modes = pq.read_table(os.path.join(d, "id0", "tables", "identified_modes.parquet")).to_pandas()
+        channels = list(dict.fromkeys(modes["channel"]))
+        rec = wvbi.read_log(log)
+        series = []
+        for ch in channels:
+            name, axis = ch.rsplit(" ", 1)
+            if name.startswith("sidewalk["):
+                c, label = rec.channels["/bridge/sidewalk/acceleration"], name[len("sidewalk["):-1]
+            else:
+                c, label = rec.channels["/bridge/control/acceleration"], name
+            series.append(np.asarray(c.fields[axis])[:, list(c.labels).index(label)])
+        data = np.column_stack(series)
+        rate = rec.channels["/bridge/control/acceleration"].sample_rate_hz
+        data = scipy.signal.decimate(data, 4, ftype="fir", axis=0, zero_phase=True)
+        per_mode = modes.groupby("mode").first().sort_index()
+        t0 = time.perf_counter()
+        ss = SingleSetup(data, fs=rate / 4)
+        ssi = SSI(name="cov", method="cov", br=block_rows, ordmax=60, step=2)
+        fdd = FDD(name="fdd", nxseg=512, method_SD="per", pov=0.5)
+        ss.add_algorithms(ssi, fdd)
+        ss.run_all()
+        ssi.add_clustering(Clustering(name="rey", quick="Reynders", freqlim=(0.9, 4.5)))
+        ssi.run_all_clustering()
+        ss.mpe("cov", sel_freq=list(per_mode["frequency_hz"]), order_in="find_min")
+        ss.mpe("fdd", sel_freq=list(per_mode["frequency_hz"]), DF=0.05)
+        t_theirs = time.perf_counter() - t0
+        auto = np.sort(np.atleast_1d(np.asarray(ssi.result.clustering_results["rey"].Fn, dtype=float)))
+        f_p, z_p, phi_p = np.asarray(ssi.result.Fn), np.asarray(ssi.result.Xi), np.asarray(ssi.result.Phi)
+    print(f"record: {data.shape[0]} samples x {data.shape[1]} channels at {rate / 4} Hz (decimated by 4), "
+          f"block rows {block_rows}")
+    print("mode  kind       f_model  f_wvbi (sd)        f_pyoma2  df/f      | zeta_model  zeta_wvbi (sd)    "
+          "zeta_pyoma2 | MAC wvbi-pyoma2")
+    for j, (m, r) in enumerate(per_mode.iterrows()):
+        shape = modes[modes["mode"] == m]["shape"].to_numpy()
+        phi = np.real(phi_p[:, j])
+        mac = abs(shape @ phi) ** 2 / ((shape @ shape) * (phi @ phi))
+        print(f"{m:>4}  {r['model_kind']:<9}  {r['model_frequency_hz']:7.4f}  {r['frequency_hz']:7.4f} "
+              f"({r['frequency_sd_hz']:.4f})  {f_p[j]:8.4f}  {f_p[j] / r['frequency_hz'] - 1:+.2e} | "
+              f"{r['model_damping_ratio']:10.4f}  {r['damping_ratio']:.4f} ({r['damping_ratio_sd']:.4f})   "
+              f"{z_p[j]:11.4f} | {mac:.4f}")
+    print(f"pyoma2's automatic clustering found {len(auto)} modes: {np.round(auto, 4).tolist()}")
+    print(f"\nwall time: wvbi {t_ours:.2f} s (whole process, median of {args.repeats}), "
+          f"pyoma2 {t_theirs:.2f} s; ratio pyoma2 / wvbi {t_theirs / t_ours:.1f}x")
+
+
+if __name__ == "__main__":
+    main()
