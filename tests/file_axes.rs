@@ -157,13 +157,24 @@ fn a_pipeline_that_sweeps_no_file_value_embeds_the_files_unchanged() {
     for text in [&p.bridge.text, &p.vehicles[0].file.text] {
         assert!(text.contains("\n[uncertainty]\n"));
     }
-    // The same values but the declarations, and (the shipped files declare last) the same
-    // bytes up to them.
+    // The same values but the study's tables (`[uncertainty]`, `[site_facts]`), and the same
+    // bytes otherwise: the embedded lines are the file's, in order (only lines left out, and
+    // with the same values only the study's tables and comments), up to the declarations
+    // (which the shipped files put last).
     let check = |embedded: &str, file: &str| {
         let mut whole: toml::Table = toml::from_str(file).unwrap();
-        whole.remove("uncertainty");
+        for t in wvbi::pipeline::spec::file_values::STUDY_TABLES {
+            whole.remove(t);
+        }
         assert_eq!(toml::from_str::<toml::Table>(embedded).unwrap(), whole);
-        assert!(file.starts_with(embedded), "{embedded}");
+        let declarations = file.find("\n[uncertainty]\n").unwrap();
+        let mut lines = file[..declarations].lines();
+        for line in embedded.trim_end().lines() {
+            assert!(
+                lines.any(|l| l == line),
+                "`{line}` is not the file's next line"
+            );
+        }
     };
     for r in plan(&p).unwrap().runs {
         check(&r.config.bridge.text, &p.bridge.text);
