@@ -9,7 +9,10 @@ use wvbi::pipeline::{Override, Pipeline, PipelineError, plan};
 use wvbi::table::{ColumnType, ParameterBlock, ParameterValue};
 
 /// sha256 of each shipped pipeline's run ids in plan order (one per line), pinned with the code
-/// before issue 13 part 2: the fleet, lane and direction settings must not move them.
+/// before issue 13 part 2: the fleet, lane and direction settings must not move them. `paper`
+/// re-pinned on 2026-12-24, deliberately: pipelines/paper.toml became the paper's model (guided
+/// contact, the wind at the vehicle point, the field at 0.002 s; issue 25 part 1), so its runs
+/// are other runs; quick and monte_carlo keep the pins of issue 13.
 const SHIPPED_RUN_IDS: [(&str, usize, &str); 3] = [
     (
         "quick",
@@ -19,7 +22,7 @@ const SHIPPED_RUN_IDS: [(&str, usize, &str); 3] = [
     (
         "paper",
         364,
-        "25c353fb5aa5447f71e5d404cbb37ae4e5796d6c5106b0177607c685aa2f2a1f",
+        "b662510f70989071c2e6d62f81fdbeed1ab1b2ece07d9fd1b6fbfae6ffdc99e2",
     ),
     (
         "monte_carlo",

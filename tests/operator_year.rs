@@ -298,9 +298,10 @@ fn the_year_of_a_small_study_is_the_hand_integral_of_its_tables() {
         .args([
             "--optional",
             &format!(
-                "{},{},identified_modes,stabilization",
+                "{},{},{},identified_modes,stabilization",
                 wvbi::table::DESIGN_TABLES.join(","),
-                wvbi::table::SEARCH_TABLES.join(",")
+                wvbi::table::SEARCH_TABLES.join(","),
+                wvbi::table::LADDER_TABLES.join(",")
             ),
         ]);
     if std::env::var_os("CI").is_some() {

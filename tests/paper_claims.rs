@@ -518,12 +518,15 @@ fn means_alternatives_nulls_and_what_is_not_evaluable() {
 
 #[test]
 fn runs_on_a_table_without_run_id_and_above_with_a_reference_are_errors() {
+    // An aggregate table selects by run parameters through its `group_json`; a table with
+    // neither that nor `run_id` cannot.
     let e = error_with(
-        "where = { statistic = \"seed\", axle = \"any\" }, reduce",
-        "where = { statistic = \"seed\", axle = \"any\" }, runs = { vehicle_speed_kmh = 60.0 }, reduce",
+        "table = \"critical_wind\", column = \"critical_basic_wind_speed_mps\", where = { statistic = \"seed\" }, reduce",
+        "table = \"annual_hours\", column = \"hours_above_per_year\", runs = { vehicle_speed_kmh = 60.0 }, reduce",
     );
     assert!(
-        e.contains("runs.vehicle_speed_kmh") && e.contains("no `run_id` column"),
+        e.contains("runs.vehicle_speed_kmh")
+            && e.contains("neither a `run_id` nor a `group_json` column"),
         "{e}"
     );
     let e = error_with(

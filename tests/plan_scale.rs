@@ -81,6 +81,8 @@ struct WholePlanFile {
     runs: Vec<WholeRun>,
     #[serde(skip_serializing_if = "Vec::is_empty")]
     inputs: Vec<wvbi::pipeline::spec::uncertainty::DeclaredInput>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    model: Option<wvbi::report::ModelSpec>,
 }
 
 #[derive(Serialize)]
@@ -126,6 +128,7 @@ fn streamed_plan_json_has_the_whole_files_bytes() {
                 })
                 .collect(),
             inputs: p.declared_inputs.clone(),
+            model: p.model.clone(),
         };
         let expected = serde_json::to_string_pretty(&whole).unwrap();
         let sweep = SweepPlan::new(&p).unwrap();

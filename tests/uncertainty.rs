@@ -86,10 +86,17 @@ fn the_runs_embed_the_files_without_the_declarations_and_keep_their_ids() {
     let run = plan(&p).unwrap().runs.remove(0);
     assert!(!run.config.bridge.text.contains("[uncertainty]"));
     assert!(!run.config.vehicle.text.contains("[uncertainty]"));
-    // ... byte for byte the rest of the file.
+    assert!(!run.config.bridge.text.contains("[site_facts]"));
+    // ... byte for byte the rest of the file: the text before the site's facts (with their
+    // comment) and between them and the declarations.
     let full = &p.bridge.text;
+    let facts = full.find("# What is known of the site").unwrap();
+    let after_facts = facts + full[facts..].find("\n\n").unwrap() + 2;
     let cut = full.find("\n# What the assumed values stand on").unwrap();
-    assert_eq!(run.config.bridge.text, full[..cut]);
+    assert_eq!(
+        run.config.bridge.text,
+        format!("{}{}", &full[..facts], &full[after_facts..cut])
+    );
     // The folder's copy keeps them (its pipeline.toml plans the same inputs).
     let (_, copy) = p
         .inputs

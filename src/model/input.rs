@@ -51,7 +51,7 @@ pub struct RawBridge {
     /// What is known of the site, which the model must agree with (`super::site_facts`; runs
     /// do not read it).
     #[serde(default)]
-    pub site_facts: Option<super::site_facts::RawSiteFacts>,
+    pub site_facts: Option<RawSiteFacts>,
     /// Aerodynamic data per wind-loading class (`[aerodynamics.deck]`), for the sections whose
     /// `aero_class` names it.
     #[serde(default)]
@@ -422,4 +422,29 @@ pub struct RawCalibrationParameter {
     /// How the nominal value is derived (informative).
     #[serde(default)]
     pub source: Option<String>,
+}
+
+/// One fact: a value, the tolerance its source allows, and the source.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RawFact {
+    pub value: f64,
+    pub tolerance: f64,
+    #[serde(default)]
+    pub source: String,
+}
+
+/// `[site_facts]`: each fact optional (checked in `super::site_facts`).
+#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RawSiteFacts {
+    /// The deck's length between its ends (the deck path's x range), m.
+    pub total_length_m: Option<RawFact>,
+    /// The arch span between springings (`[arch_bridge] arch_span_m`), m.
+    pub arch_span_m: Option<RawFact>,
+    /// The deck's greatest height above the ground beneath it (`[site]`), m.
+    pub deck_above_valley_floor_m: Option<RawFact>,
+    /// Every approach pier's base (the deck axis minus its height) above the ground at its x:
+    /// the one farthest from the fact's value is judged, m.
+    pub pier_base_above_ground_m: Option<RawFact>,
 }

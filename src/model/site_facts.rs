@@ -16,37 +16,10 @@
 //! Runs do not read the facts: the text a run embeds leaves the section out, as it does
 //! `[uncertainty]` (`pipeline::spec::file_values::run_text`), so stating a fact moves no run id.
 
-use serde::{Deserialize, Serialize};
-
-use super::input::RawArchBridge;
+use super::input::{RawArchBridge, RawFact, RawSiteFacts};
 use super::parts::{Deck, Node};
 use super::site::Ground;
 use crate::config::ConfigError;
-
-/// One fact: a value, the tolerance its source allows, and the source.
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct RawFact {
-    pub value: f64,
-    pub tolerance: f64,
-    #[serde(default)]
-    pub source: String,
-}
-
-/// `[site_facts]`: each fact optional.
-#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct RawSiteFacts {
-    /// The deck's length between its ends (the deck path's x range), m.
-    pub total_length_m: Option<RawFact>,
-    /// The arch span between springings (`[arch_bridge] arch_span_m`), m.
-    pub arch_span_m: Option<RawFact>,
-    /// The deck's greatest height above the ground beneath it (`[site]`), m.
-    pub deck_above_valley_floor_m: Option<RawFact>,
-    /// Every approach pier's base (the deck axis minus its height) above the ground at its x:
-    /// the one farthest from the fact's value is judged, m.
-    pub pier_base_above_ground_m: Option<RawFact>,
-}
 
 /// The model's geometry that the facts are measured on.
 pub(super) struct Measured<'a> {
