@@ -289,13 +289,7 @@ fn a_morris_study_weighs_its_inputs() {
         "critical_search={ low_mps = 5.0, high_mps = 40.0 }",
         &measures,
     ];
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_wvbi"))
-        .args(["run", "pipelines/quick.toml", "--out"])
-        .arg(&out)
-        .args(design.iter().flat_map(|s| ["--set", s]))
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    run_quick(&out, &design);
     let rows: Vec<SensitivityRow> =
         table::read_rows(&table::table_path(&out, "sensitivity")).unwrap();
     let outputs: Vec<DesignOutputRow> =
@@ -370,6 +364,18 @@ fn a_morris_study_weighs_its_inputs() {
             "{r:?}"
         );
     }
+}
+
+/// `wvbi run pipelines/quick.toml --out OUT` with `--set` for each of `sets`; a failure is the
+/// test's.
+fn run_quick(out: &Path, sets: &[&str]) {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_wvbi"))
+        .args(["run", "pipelines/quick.toml", "--out"])
+        .arg(out)
+        .args(sets.iter().flat_map(|s| ["--set", *s]))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
 
 /// tests/python/check_tables.py on a run folder (skipped without pyarrow, outside CI).
@@ -464,13 +470,7 @@ fn a_claim_as_a_design_measure_is_its_ratio_judged_at_every_point() {
         "design.inputs=[\"vehicle.body.mass_kg\", \"bridge.aerodynamics.deck.drag\"]",
         "design.measure=[{ name = \"close\", claim = \"fig09a_c1_peak_5_close_to_no_wind\" }, { name = \"l1\", claim = \"table2_mode1_lateral\" }]",
     ];
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_wvbi"))
-        .args(["run", "pipelines/quick.toml", "--out"])
-        .arg(&out)
-        .args(design.iter().flat_map(|s| ["--set", s]))
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    run_quick(&out, &design);
     let outputs: Vec<DesignOutputRow> =
         table::read_rows(&table::table_path(&out, "design_outputs")).unwrap();
     let peaks: Vec<PeakEnvelopeRow> =

@@ -44,6 +44,19 @@ pub struct Claim {
     pub criterion: Option<String>,
 }
 
+impl Claim {
+    /// `m` (the claim's measure or reference) judged on the claim's criterion, `model` resolved
+    /// to `model_criterion`: a `criterion` filter on the table's rows.
+    pub fn judged(&self, m: &Measure, model_criterion: &str) -> Measure {
+        let mut m = m.clone();
+        if let Some(c) = &self.criterion {
+            let c = if c == "model" { model_criterion } else { c };
+            m.filter.insert("criterion".into(), c.to_string());
+        }
+        m
+    }
+}
+
 /// The criteria a claim may name.
 pub const CRITERIA: [&str; 3] = ["raw", "stated", "model"];
 
@@ -91,15 +104,6 @@ impl ModelSpec {
             ));
         }
         Ok(())
-    }
-
-    /// A claim's criterion on this model (`model` resolved).
-    pub fn criterion_of<'a>(&'a self, claimed: &'a str) -> &'a str {
-        if claimed == "model" {
-            &self.criterion
-        } else {
-            claimed
-        }
     }
 }
 

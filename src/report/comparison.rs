@@ -124,12 +124,8 @@ impl<'a> On<'a> {
 
     /// A measure of `claim` narrowed to these runs and judged on the claim's criterion.
     fn narrow(&self, claim: &Claim, m: &Measure) -> Measure {
-        let mut m = m.clone();
+        let mut m = claim.judged(m, self.criterion);
         m.runs.extend(self.runs.clone());
-        if let Some(c) = &claim.criterion {
-            let c = if c == "model" { self.criterion } else { c };
-            m.filter.insert("criterion".into(), c.to_string());
-        }
         m
     }
 }

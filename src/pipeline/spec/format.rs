@@ -454,18 +454,8 @@ fn claim_measure(
             ),
         ));
     };
-    let judged = |measure: &crate::table::measure::Measure| {
-        let mut measure = measure.clone();
-        if let Some(criterion) = &c.criterion {
-            measure.filter.insert(
-                "criterion".into(),
-                model.criterion_of(criterion).to_string(),
-            );
-        }
-        measure
-    };
-    m.measure = Some(judged(&c.measure));
-    m.reference = c.reference.as_ref().map(judged);
+    m.measure = Some(c.judged(&c.measure, &model.criterion));
+    m.reference = c.reference.as_ref().map(|r| c.judged(r, &model.criterion));
     Ok(())
 }
 
