@@ -436,7 +436,7 @@ fn the_shipped_sensitivity_study_weighs_the_papers_assumptions() {
         "wind.turbulence.length_scale_u_m",
         "wind.coherence.u:scale",
         "bridge.damping.target_ratios[0][0]",
-        "bridge.arch_bridge.pier_heights_m:scale",
+        "bridge.arch_bridge.pier_heights_m[0,1,4,5]:scale",
         "road.spectrum.g_d_n0_m3",
     ] {
         assert!(keys.contains(&wanted), "{wanted} not in {keys:?}");

@@ -262,7 +262,7 @@ fn sensitivity_study_end_to_end() {
         .iter()
         .filter(|r| r.measure == "first_lateral_frequency")
     {
-        if r.input == "bridge.arch_bridge.pier_heights_m:scale" {
+        if r.input == "bridge.arch_bridge.pier_heights_m[0,1,4,5]:scale" {
             assert!(
                 r.mu.unwrap() < 0.0 && r.mu == r.mu_star.map(|m| -m),
                 "{r:?}"

@@ -40,20 +40,22 @@ fn a_model_that_breaks_a_fact_is_an_error_naming_it() {
     let lower = text
         .replace("pier_height_m = 25.0 ", "pier_height_m = 15.0 ")
         .replace("[0.0, 23.0]", "[0.0, 13.0]")
-        .replace("[157.0, 23.0]", "[157.0, 13.0]")
-        .replace("[14.5, 18.0]", "[14.5, 8.0]")
-        .replace("[142.5, 18.0]", "[142.5, 8.0]")
-        .replace("[29.0, 13.0]", "[29.0, 3.0]")
-        .replace("[128.0, 13.0]", "[128.0, 3.0]")
-        .replace("[43.5, 7.0]", "[43.5, -3.0]")
-        .replace("[113.5, 7.0]", "[113.5, -3.0]");
+        .replace("[157.0, 23.0]", "[157.0, 13.0]");
     let e = read(&lower).unwrap_err().to_string();
     assert!(
         e.contains("site_facts.deck_above_valley_floor_m") && e.contains("is 30 m"),
         "{e}"
     );
-    // A pier 4 m shorter than its slope allows: its base 4 m above the ground.
-    let e = read(&text.replace(
+    // Over an explicit profile (no footings: the ground does not follow the piers), a pier 4 m
+    // shorter than its slope allows: its base 4 m above the ground.
+    let explicit = text
+        .replace(
+            "ground_profile = [[0.0, 23.0], [78.5, -15.0], [157.0, 23.0]]",
+            "ground_profile = [\n  [0.0, 23.0], [14.5, 18.0], [29.0, 13.0], [43.5, 7.0], [78.5, -15.0],\n  [113.5, 7.0], [128.0, 13.0], [142.5, 18.0], [157.0, 23.0],\n]",
+        )
+        .replace("pier_footings_m = [0.0, 0.0, 2.0, 2.0, 0.0, 0.0]\n", "");
+    assert_eq!(read(&explicit).unwrap().ground, read(&text).unwrap().ground);
+    let e = read(&explicit.replace(
         "pier_heights_m = [7.0, 12.0, 16.0, 16.0, 12.0, 7.0]",
         "pier_heights_m = [7.0, 8.0, 16.0, 16.0, 12.0, 7.0]",
     ))
@@ -67,10 +69,61 @@ fn a_model_that_breaks_a_fact_is_an_error_naming_it() {
     );
 }
 
+/// With `[site] pier_footings_m` the valley follows the pier heights: a shorter pier raises the
+/// ground under it by as much, so every site fact still holds; a springing pier moved without
+/// its arch leaves the arch springing off the ground, which the site rules out.
+#[test]
+fn the_valley_follows_the_pier_heights() {
+    let text = shipped();
+    let shorter = text.replace(
+        "pier_heights_m = [7.0, 12.0, 16.0, 16.0, 12.0, 7.0]",
+        "pier_heights_m = [7.0, 8.0, 16.0, 16.0, 12.0, 7.0]",
+    );
+    let (a, b) = (read(&text).unwrap(), read(&shorter).unwrap());
+    assert_eq!(a.ground.z_at_m(29.0), 13.0);
+    assert_eq!(b.ground.z_at_m(29.0), 17.0, "the ground under the 8 m pier");
+    assert_eq!(b.ground.z_at_m(128.0), 13.0, "the other side unchanged");
+    assert_eq!(
+        b.ground.z_at_m(78.5),
+        -15.0,
+        "the valley floor is the site's"
+    );
+    let e = read(&text.replace(
+        "pier_heights_m = [7.0, 12.0, 16.0, 16.0, 12.0, 7.0]",
+        "pier_heights_m = [7.0, 12.0, 19.0, 16.0, 12.0, 7.0]",
+    ))
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("site_facts.springing_above_ground_m")
+            && e.contains("x = 43.5 m")
+            && e.contains("is 3 m"),
+        "{e}"
+    );
+    // A profile point at a pier, or footings without piers, are errors naming the field.
+    let e = read(&text.replace("[78.5, -15.0]", "[29.0, 13.0], [78.5, -15.0]"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("site.ground_profile[1]") && e.contains("where pier 1 stands"),
+        "{e}"
+    );
+    let e = read(&text.replace(
+        "pier_footings_m = [0.0, 0.0, 2.0, 2.0, 0.0, 0.0]",
+        "pier_footings_m = [0.0, 0.0, 2.0, 2.0, 0.0]",
+    ))
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("site.pier_footings_m") && e.contains("has 5 values"),
+        "{e}"
+    );
+}
+
 #[test]
 fn a_calibration_bound_the_site_rules_out_is_an_error_naming_its_field_and_value() {
-    // The springing piers' height as a parameter: at 0.8 x 16 m their bases stand 5.2 m above
-    // the springing slope.
+    // The springing piers' height as a parameter: at 0.8 x 16 m the ground under them (their
+    // base less the 2 m block) is 3.2 m above the arch springing.
     let text = shipped().replace(
         "[calibration]\nparameters = [\n",
         "[calibration]\nparameters = [\n  { path = \"arch_bridge.pier_heights_m[2]\", nominal = 16.0, min_ratio = 0.8, max_ratio = 1.1, source = \"test\" },\n",
@@ -86,17 +139,17 @@ fn a_calibration_bound_the_site_rules_out_is_an_error_naming_its_field_and_value
     };
     assert_eq!(field, "calibration.parameters[0].min_ratio");
     assert!((value - 12.8).abs() < 1e-9, "{value}");
-    assert!(fact.contains("pier_base_above_ground_m"), "{fact}");
+    assert!(fact.contains("springing_above_ground_m"), "{fact}");
     let shown = e.to_string();
     assert!(
         shown.contains("wild.toml") && shown.contains("value 12.8"),
         "{shown}"
     );
-    // Bounds inside the facts: at 0.98 x 16 = 15.68 m the base stands 2.32 m above the slope
-    // (within 2.5), at 1.1 x 16 = 17.6 m 0.4 m above.
+    // Bounds inside the facts: from 0.98 x 16 = 15.68 m (the springing 0.32 m below the ground,
+    // within 0.5) to 1.02 x 16 = 16.32 m.
     let ok = shipped().replace(
         "[calibration]\nparameters = [\n",
-        "[calibration]\nparameters = [\n  { path = \"arch_bridge.pier_heights_m[2]\", nominal = 16.0, min_ratio = 0.98, max_ratio = 1.1, source = \"test\" },\n",
+        "[calibration]\nparameters = [\n  { path = \"arch_bridge.pier_heights_m[2]\", nominal = 16.0, min_ratio = 0.98, max_ratio = 1.02, source = \"test\" },\n",
     );
     let bridge = read(&ok).unwrap();
     let doc: toml_edit::DocumentMut = ok.parse().unwrap();

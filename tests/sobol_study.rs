@@ -11,7 +11,7 @@ use std::path::Path;
 
 use wvbi::table::{self, DesignOutputRow, SensitivityRow};
 
-const PIERS: &str = "bridge.arch_bridge.pier_heights_m:scale";
+const PIERS: &str = "bridge.arch_bridge.pier_heights_m[0,1,4,5]:scale";
 const MASS: &str = "vehicle.body.mass_kg";
 
 #[test]

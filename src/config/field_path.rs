@@ -3,6 +3,9 @@
 //! [`toml_edit`] document, which keeps every comment and the file's layout. The error messages
 //! locate a file's fields by the same paths ([`super::SourceFile::locate`]), the calibration
 //! sets its parameters by them, and a sweep varies any value of a bridge or vehicle file by them.
+//! An index may list several elements (`arch_bridge.pier_heights_m[0,1,4,5]`): the path then
+//! selects each of them ([`FieldPath::expand`]), and setting it sets every one, so one sweep
+//! axis or declared input can move a group of values together.
 
 use std::fmt;
 
@@ -15,6 +18,9 @@ pub enum Segment {
     Key(String),
     /// An array index, from 0.
     Index(usize),
+    /// Several array indices (`[0,1,4,5]`: at least two, distinct, increasing): a selection of
+    /// elements, each set alike; it holds no single item to read.
+    Indices(Vec<usize>),
 }
 
 /// A parsed field path: keys separated by dots, each followed by any number of `[index]`.
@@ -40,19 +46,32 @@ impl FieldPath {
             }
             segments.push(Segment::Key(key.to_string()));
             while !rest.is_empty() {
-                let index = rest
+                let bad = || {
+                    format!(
+                        "`{text}`: `{part}` has a bad index (expected `[0]`, `[1]`, ..., or a list of increasing indices `[0,1,4]`)"
+                    )
+                };
+                let (inside, after) = rest
                     .strip_prefix('[')
                     .and_then(|r| r.split_once(']'))
-                    .and_then(|(i, r)| {
-                        rest = r;
+                    .ok_or_else(bad)?;
+                rest = after;
+                let indices = inside
+                    .split(',')
+                    .map(|i| {
                         (!i.is_empty() && i.bytes().all(|b| b.is_ascii_digit()))
-                            .then(|| i.parse().ok())
+                            .then(|| i.parse::<usize>().ok())
                             .flatten()
                     })
-                    .ok_or_else(|| {
-                        format!("`{text}`: `{part}` has a bad index (expected `[0]`, `[1]`, ...)")
-                    })?;
-                segments.push(Segment::Index(index));
+                    .collect::<Option<Vec<usize>>>()
+                    .ok_or_else(bad)?;
+                match indices.as_slice() {
+                    [i] => segments.push(Segment::Index(*i)),
+                    many if many.windows(2).all(|w| w[0] < w[1]) => {
+                        segments.push(Segment::Indices(indices))
+                    }
+                    _ => return Err(bad()),
+                }
             }
         }
         Ok(FieldPath { segments })
@@ -63,13 +82,52 @@ impl FieldPath {
         &self.segments
     }
 
-    /// The item at this path of a document, if there is one.
+    /// Whether the path selects several elements (an index list).
+    pub fn is_selection(&self) -> bool {
+        self.segments
+            .iter()
+            .any(|s| matches!(s, Segment::Indices(_)))
+    }
+
+    /// The single-element paths a selection stands for, in order (the path itself when it
+    /// lists no indices).
+    pub fn expand(&self) -> Vec<FieldPath> {
+        let mut paths = vec![Vec::new()];
+        for s in &self.segments {
+            paths = match s {
+                Segment::Indices(list) => paths
+                    .iter()
+                    .flat_map(|p: &Vec<Segment>| {
+                        list.iter().map(move |i| {
+                            let mut p = p.clone();
+                            p.push(Segment::Index(*i));
+                            p
+                        })
+                    })
+                    .collect(),
+                one => paths
+                    .into_iter()
+                    .map(|mut p| {
+                        p.push(one.clone());
+                        p
+                    })
+                    .collect(),
+            };
+        }
+        paths
+            .into_iter()
+            .map(|segments| FieldPath { segments })
+            .collect()
+    }
+
+    /// The item at this path of a document, if there is one (a selection has none).
     pub fn get<'d>(&self, doc: &'d DocumentMut) -> Option<&'d Item> {
         self.segments
             .iter()
             .try_fold(doc.as_item(), |item, s| match s {
                 Segment::Key(k) => item.get(k.as_str()),
                 Segment::Index(i) => item.get(*i),
+                Segment::Indices(_) => None,
             })
     }
 
@@ -79,6 +137,7 @@ impl FieldPath {
             .try_fold(doc.as_item_mut(), |item, s| match s {
                 Segment::Key(k) => item.get_mut(k.as_str()),
                 Segment::Index(i) => item.get_mut(*i),
+                Segment::Indices(_) => None,
             })
     }
 
@@ -94,6 +153,12 @@ impl FieldPath {
     /// key of a table that does (a field the file leaves at its default). A float field given an
     /// integer gets the float (`2` into `drag = 1.3` writes `2.0`).
     pub fn set(&self, doc: &mut DocumentMut, value: Value) -> Result<(), String> {
+        if self.is_selection() {
+            return self
+                .expand()
+                .iter()
+                .try_for_each(|p| p.set(doc, value.clone()));
+        }
         // `get` first: toml_edit's `get_mut` inserts an empty item for a missing key.
         if self.get(doc).is_some() {
             let slot = self.get_mut(doc).expect("the item is there");
@@ -138,6 +203,10 @@ impl fmt::Display for FieldPath {
                 Segment::Key(k) if i == 0 => write!(f, "{k}")?,
                 Segment::Key(k) => write!(f, ".{k}")?,
                 Segment::Index(n) => write!(f, "[{n}]")?,
+                Segment::Indices(list) => {
+                    let list: Vec<String> = list.iter().map(usize::to_string).collect();
+                    write!(f, "[{}]", list.join(","))?
+                }
             }
         }
         Ok(())
@@ -189,6 +258,7 @@ height_m = 7.0
             "deck.points[0].x_m",
             "deck.pairs[1][0]",
             "piers[0].height_m",
+            "deck.pairs[0,1][0]",
         ] {
             assert_eq!(FieldPath::parse(p).unwrap().to_string(), p);
         }
@@ -199,6 +269,9 @@ height_m = 7.0
             "deck.pairs[",
             "deck.pairs[x]",
             "deck.pairs[]",
+            "deck.pairs[1,0]",
+            "deck.pairs[1,1]",
+            "deck.pairs[0,]",
             "a b",
         ] {
             assert!(FieldPath::parse(bad).is_err(), "{bad}");
@@ -242,5 +315,24 @@ height_m = 7.0
         assert!(e.contains("names no field"), "{e}");
         let e = set(&mut d, "deck", toml::Value::Float(1.0)).unwrap_err();
         assert!(e.contains("is a table"), "{e}");
+    }
+
+    #[test]
+    fn an_index_list_selects_and_sets_each_element() {
+        let mut d = doc();
+        let p = FieldPath::parse("deck.pairs[0,1][0]").unwrap();
+        assert!(p.is_selection());
+        let each: Vec<String> = p.expand().iter().map(|p| p.to_string()).collect();
+        assert_eq!(each, ["deck.pairs[0][0]", "deck.pairs[1][0]"]);
+        assert_eq!(p.number(&d), None, "a selection holds no single number");
+        p.set(&mut d, edit_value(&toml::Value::Float(0.02)))
+            .unwrap();
+        let text = d.to_string();
+        assert!(text.contains("[[0.02, 0.874], [0.02, 4.607]]"), "{text}");
+        let e = FieldPath::parse("deck.pairs[0,5]")
+            .unwrap()
+            .set(&mut d, edit_value(&toml::Value::Float(1.0)))
+            .unwrap_err();
+        assert!(e.contains("past the end of `deck.pairs`"), "{e}");
     }
 }

@@ -254,7 +254,13 @@ impl Bridge {
             .transpose()?
             .unwrap_or_default();
 
-        let ground = site_ground(raw.site.as_ref(), &nodes, deck.as_ref(), &err)?;
+        let ground = site_ground(
+            raw.site.as_ref(),
+            raw.arch_bridge.as_ref(),
+            &nodes,
+            deck.as_ref(),
+            &err,
+        )?;
         if let Some(facts) = &raw.site_facts {
             let model = super::site_facts::Measured {
                 nodes: &nodes,

@@ -100,6 +100,12 @@ pub struct RawSite {
     /// them; it must cover the deck and lie below it.
     #[serde(default)]
     pub ground_profile: Option<Vec<[f64; 2]>>,
+    /// With a profile and `[arch_bridge]` piers: each pier's base height above the ground under
+    /// it, m (0 for a pier on the ground, a springing block's height), one per pier. The ground
+    /// then passes through each pier's base less its footing, a point of the profile, so a
+    /// change of a pier's height moves the valley with it (the profile lists the other points).
+    #[serde(default)]
+    pub pier_footings_m: Option<Vec<f64>>,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -447,4 +453,9 @@ pub struct RawSiteFacts {
     /// Every approach pier's base (the deck axis minus its height) above the ground at its x:
     /// the one farthest from the fact's value is judged, m.
     pub pier_base_above_ground_m: Option<RawFact>,
+    /// Each arch springing (`[arch_bridge]`: the deck axis less `deck_height_above_springing_m`,
+    /// at the centre -/+ half the span) above the ground at its x: the one farther from the
+    /// fact's value is judged, m.
+    #[serde(default)]
+    pub springing_above_ground_m: Option<RawFact>,
 }

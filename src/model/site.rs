@@ -6,7 +6,7 @@
 
 use serde::Serialize;
 
-use super::input::RawSite;
+use super::input::{RawArchBridge, RawSite};
 use super::parts::{Deck, Node};
 use crate::config::ConfigError;
 
@@ -65,9 +65,11 @@ impl Ground {
 
 /// Validates `[site]` against the nodes and the deck path (a small, separate step of
 /// `Bridge::from_raw`): a profile has at least two finite points, x strictly increasing, covers
-/// the deck path and lies below every deck point (nodes and the deck line between them).
+/// the deck path and lies below every deck point (nodes and the deck line between them). With
+/// `pier_footings_m`, the profile gains a point under each of the arch bridge's piers.
 pub(super) fn site_ground(
     site: Option<&RawSite>,
+    arch: Option<&RawArchBridge>,
     nodes: &[Node],
     deck: Option<&Deck>,
     err: &impl Fn(&str, String) -> ConfigError,
@@ -93,6 +95,14 @@ pub(super) fn site_ground(
         }
         (None, Some(p)) => p,
     };
+    if site.ground_z_m.is_some() && site.pier_footings_m.is_some() {
+        return Err(err(
+            "site.pier_footings_m",
+            "a flat ground (ground_z_m) cannot pass through the pier bases: expected a \
+             ground_profile"
+                .into(),
+        ));
+    }
     let at = |i: usize| format!("site.ground_profile[{i}]");
     if points.len() < 2 {
         return Err(err(
@@ -119,6 +129,8 @@ pub(super) fn site_ground(
             ));
         }
     }
+    let (points, names) = with_pier_points(points, site.pier_footings_m.as_deref(), arch, err)?;
+    let at = |i: usize| names[i].clone();
     let ground = Ground::Profile {
         points_m: points.clone(),
     };
@@ -176,7 +188,7 @@ pub(super) fn site_ground(
         above(n.x_m, n.z_m, format!("deck node `{}`", n.id))?;
     }
     // Profile vertices between two deck nodes, against the deck line there.
-    for p in points {
+    for p in &points {
         let k = path.partition_point(|n| n.x_m <= p[0]);
         if k == 0 || k == path.len() {
             continue;
@@ -190,4 +202,69 @@ pub(super) fn site_ground(
         )?;
     }
     Ok(ground)
+}
+
+/// The profile's points with a point under each pier at its base less its footing (x order),
+/// and each point's field path for errors.
+fn with_pier_points(
+    profile: &[[f64; 2]],
+    footings: Option<&[f64]>,
+    arch: Option<&RawArchBridge>,
+    err: &impl Fn(&str, String) -> ConfigError,
+) -> Result<(Vec<[f64; 2]>, Vec<String>), ConfigError> {
+    let mut points: Vec<([f64; 2], String)> = profile
+        .iter()
+        .enumerate()
+        .map(|(i, p)| (*p, format!("site.ground_profile[{i}]")))
+        .collect();
+    if let Some(footings) = footings {
+        let field = "site.pier_footings_m";
+        let Some(arch) = arch else {
+            return Err(err(
+                field,
+                "the ground passes through the piers of [arch_bridge], which the file does not \
+                 have: expected no pier_footings_m"
+                    .into(),
+            ));
+        };
+        let n = arch.pier_positions_m.len();
+        if footings.len() != n {
+            return Err(err(
+                field,
+                format!(
+                    "has {} values but arch_bridge.pier_positions_m has {n}: give one footing \
+                     per pier",
+                    footings.len()
+                ),
+            ));
+        }
+        for (k, (&x, &f)) in arch.pier_positions_m.iter().zip(footings).enumerate() {
+            let at = format!("{field}[{k}]");
+            if !(f.is_finite() && f >= 0.0) {
+                return Err(err(
+                    &at,
+                    format!(
+                        "value {f}: expected a height >= 0 m of the pier's base above the ground"
+                    ),
+                ));
+            }
+            if let Some((_, name)) = points.iter().find(|(p, _)| p[0] == x) {
+                return Err(err(
+                    name,
+                    format!(
+                        "a point at x = {x} m, where pier {k} stands: with pier_footings_m the \
+                         ground there is the pier's base less its footing; expected no profile \
+                         point at a pier"
+                    ),
+                ));
+            }
+            let height = arch
+                .pier_heights_m
+                .as_ref()
+                .map_or(arch.pier_height_m, |h| h[k]);
+            points.push(([x, arch.pier_height_m - height - f], at));
+        }
+        points.sort_by(|a, b| a.0[0].total_cmp(&b.0[0]));
+    }
+    Ok(points.into_iter().unzip())
 }

@@ -11,6 +11,7 @@
 //! arch_span_m = { value = 70.0, tolerance = 0.5, source = "reference sheet" }
 //! deck_above_valley_floor_m = { value = 40.0, tolerance = 5.0, source = "'about 40 m'" }
 //! pier_base_above_ground_m = { value = 0.0, tolerance = 2.5, source = "ASSUMED: on the ground or a block" }
+//! springing_above_ground_m = { value = 0.0, tolerance = 0.5, source = "ASSUMED: the arch springs at grade" }
 //! ```
 //!
 //! Runs do not read the facts: the text a run embeds leaves the section out, as it does
@@ -56,6 +57,21 @@ impl Measured<'_> {
                 .iter()
                 .zip(heights)
                 .map(|(&x, h)| (x, self.ground.height_m(x, a.pier_height_m - h)))
+                .collect(),
+        )
+    }
+}
+
+impl Measured<'_> {
+    /// (x, height above the ground) of the arch's two springings.
+    fn springings(&self) -> Option<Vec<(f64, f64)>> {
+        let a = self.arch?;
+        let centre = a.deck_length_m / 2.0;
+        let z = a.pier_height_m - a.deck_height_above_springing_m;
+        Some(
+            [centre - a.arch_span_m / 2.0, centre + a.arch_span_m / 2.0]
+                .into_iter()
+                .map(|x| (x, self.ground.height_m(x, z)))
                 .collect(),
         )
     }
@@ -137,6 +153,17 @@ pub(super) fn check(
             None => "approach pier ([arch_bridge])".into(),
         };
         judge("pier_base_above_ground_m", f, worst.map(|w| w.1), what)?;
+    }
+    if let Some(f) = &facts.springing_above_ground_m {
+        let worst = model.springings().and_then(|b| {
+            b.into_iter()
+                .max_by(|a, b| (a.1 - f.value).abs().total_cmp(&(b.1 - f.value).abs()))
+        });
+        let what = match worst {
+            Some((x, _)) => format!("arch springing at x = {x} m: its height above the ground"),
+            None => "arch ([arch_bridge])".into(),
+        };
+        judge("springing_above_ground_m", f, worst.map(|w| w.1), what)?;
     }
     Ok(())
 }

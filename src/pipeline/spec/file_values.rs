@@ -4,7 +4,9 @@
 //! file's text (its comments kept) and the file validated whole, as the run will read it
 //! (`Bridge::from_source`, `Truck::from_source`). A key ending in `:scale`
 //! (`vehicle.aerodynamics.coefficients.roll:scale`) multiplies every number at the path (a
-//! value, or an array's every element) by the axis value: one factor for a whole curve.
+//! value, or an array's every element) by the axis value: one factor for a whole curve. A path
+//! may select several elements (`arch_bridge.pier_heights_m[0,1,4,5]:scale`): each is set or
+//! scaled alike.
 //!
 //! A `vehicle.` key applies to every vehicle of the fleet. The run's `run.toml` embeds the texts
 //! so set: a run whose values are the file's is not the same text, but a pipeline that sweeps no
@@ -127,6 +129,12 @@ fn scale(doc: &mut DocumentMut, path: &FieldPath, factor: &toml::Value) -> Resul
     if !(factor.is_finite() && factor > 0.0) {
         return Err(format!("scale {factor}: expected a finite factor > 0"));
     }
+    if path.is_selection() {
+        return path
+            .expand()
+            .iter()
+            .try_for_each(|p| self::scale(doc, p, &toml::Value::Float(factor)));
+    }
     let Some(value) = path.get(doc).and_then(|i| i.as_value()) else {
         return Err(format!(
             "`{path}` holds no value in the file to scale (a number or an array of numbers)"
@@ -216,6 +224,18 @@ mod tests {
         assert!(FileKey::parse("road.spectrum.class").is_none());
         assert!(FileKey::parse("vehicle").is_none());
         assert!(FileKey::parse("bridge.sections..deck").unwrap().is_err());
+    }
+
+    #[test]
+    fn a_scale_of_a_selection_multiplies_only_the_listed_elements() {
+        let k = key("bridge.arch_bridge.pier_heights_m[0,1,4,5]:scale");
+        assert_eq!(k.path.to_string(), "arch_bridge.pier_heights_m[0,1,4,5]");
+        let text = "[arch_bridge]\npier_heights_m = [7.0, 12.0, 16.0, 16.0, 12.0, 7.0] # ASSUMED\n";
+        let out = apply(text, &[(&k, &toml::Value::Float(1.5))]).unwrap();
+        assert_eq!(
+            out,
+            "[arch_bridge]\npier_heights_m = [10.5, 18.0, 16.0, 16.0, 18.0, 10.5] # ASSUMED\n"
+        );
     }
 
     #[test]
