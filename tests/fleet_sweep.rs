@@ -17,17 +17,17 @@ const SHIPPED_RUN_IDS: [(&str, usize, &str); 3] = [
     (
         "quick",
         8,
-        "e7d4aecb5c4282339461d9646a300a21116fe834bfa7e89589f00b0090bb4762",
+        "6a2eee2ee4383d0c9c96f0a4c32a760749c3d0d416aa3d6d5aa186f349b1bbbe",
     ),
     (
         "paper",
         364,
-        "b662510f70989071c2e6d62f81fdbeed1ab1b2ece07d9fd1b6fbfae6ffdc99e2",
+        "c4e31b1cb4b76f269012b9b6bf0fbc74b3ef6f40fc0e7e1dbf3602563874f767",
     ),
     (
         "monte_carlo",
         960,
-        "4125df7da95b7b7e0a251a7c7b375e902fd6f39c180a64012e0d5cc5495d19e9",
+        "a3ba6f54889043afd4b75b94347a5df85c86322d121696565b80b64397e41a35",
     ),
 ];
 

@@ -191,8 +191,8 @@ fn wild_ground_z_m(x: f64) -> f64 {
     za + (zb - za) * (x - xa) / (xb - xa)
 }
 
-#[test]
-fn wild_bridge_arch_span_deck_is_windier_than_the_approach_spans() {
+/// The Wild Bridge's run model at U_b = 20 m/s with `wind` settings.
+fn wild_run(wind: wvbi::simulate::WindSettings) -> wvbi::simulate::prepare::RunModel {
     use wvbi::simulate::{EmbeddedFile, RunConfig, prepare::RunModel};
     let vehicle = concat!(
         env!("CARGO_MANIFEST_DIR"),
@@ -211,11 +211,39 @@ fn wild_bridge_arch_span_deck_is_windier_than_the_approach_spans() {
             file: vehicle.into(),
             text: std::fs::read_to_string(vehicle).unwrap(),
         },
-        wind: Default::default(),
+        wind,
         road: Default::default(),
         simulation: Default::default(),
     };
-    let run = RunModel::new(&config).unwrap_or_else(|e| panic!("{e}"));
+    RunModel::new(&config).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// `[wind] exposure = "valley_floor"`: every point's height is its z above the valley floor
+/// (z = -15 m, the profile's lowest point), by hand, whatever the slope beneath it; the deck
+/// 40 m up everywhere, so its abutment points take U(40 m), not U(z_min).
+#[test]
+fn the_valley_floor_exposure_measures_every_height_from_the_floor() {
+    let run = wild_run(wvbi::simulate::WindSettings {
+        exposure: wvbi::simulate::Exposure::ValleyFloor,
+        ..Default::default()
+    });
+    let wind = run.wind.as_ref().unwrap();
+    for (i, p) in wind.points.iter().enumerate() {
+        let h = p.z_m + 15.0;
+        assert!((p.height_m - h).abs() < 1e-9, "{p:?}: height by hand {h}");
+        let u = 0.19 * (h.max(2.0) / 0.05).ln() * 20.0;
+        let got = wind.field.mean_speed_mps[i];
+        assert!((got - u).abs() < 1e-9 * u, "{p:?}: U = {got}, by hand {u}");
+    }
+    for x in [-20.0, 177.0] {
+        let end = wind.deck_line.mean_speed_mps(&wind.field, x);
+        assert!((end - 25.4013).abs() < 1e-3, "platform at x = {x}: {end}");
+    }
+}
+
+#[test]
+fn wild_bridge_arch_span_deck_is_windier_than_the_approach_spans() {
+    let run = wild_run(Default::default());
     let wind = run.wind.as_ref().unwrap();
     let mut arch = Vec::new();
     let mut approach = Vec::new();

@@ -162,8 +162,8 @@ pub mod run_config;
 use std::path::Path;
 
 pub use run_config::{
-    ContactModel, Direction, EmbeddedFile, RoadSettings, RunConfig, SimulationSettings, Solver,
-    WindSettings,
+    ContactModel, Direction, EmbeddedFile, Exposure, RoadSettings, RunConfig, SimulationSettings,
+    Solver, WindSettings,
 };
 
 use crate::config::ConfigError;

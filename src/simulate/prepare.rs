@@ -348,8 +348,9 @@ fn run_wind(
 ) -> Result<RunWind, SimulateError> {
     let mut clock = Instant::now();
     let w = &config.wind;
+    let ground = w.exposure.ground(&bridge.ground);
     let points = bridge.wind_points_with(
-        &bridge.ground,
+        &ground,
         WindResolution {
             deck_spacing_m: w.deck_spacing_m,
             structure_spacing_m: Some(w.structure_spacing_m),
@@ -359,7 +360,7 @@ fn run_wind(
         w,
         config.seed,
         config.basic_wind_speed_mps,
-        field_points(&points, &bridge.ground),
+        field_points(&points, &ground),
     )?;
     let axis = w.mean_wind_axis();
     wind_config.spec.coherence.mean_wind_axis = axis;

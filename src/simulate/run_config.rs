@@ -97,6 +97,41 @@ pub struct WindSettings {
         skip_serializing_if = "is_normal_direction"
     )]
     pub direction_deg: f64,
+    /// The ground the mean wind's heights are measured from ([`Exposure`]); left out of the
+    /// canonical TOML at the default `terrain`, so that runs keep their ids.
+    #[serde(default, skip_serializing_if = "Exposure::is_terrain")]
+    pub exposure: Exposure,
+}
+
+/// The ground each wind point's height (and so its mean speed, turbulence intensity and
+/// spectra, EN 1991-1-4) is measured from.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Exposure {
+    /// The bridge file's `[site]` ground under each point (a valley profile: the deck near an
+    /// abutment stands a few metres above its slope).
+    #[default]
+    Terrain,
+    /// A flat ground at the site's lowest point (`Ground::datum_z_m`, the valley floor): every
+    /// point's height above the valley floor, one ground for the whole bridge, as a study that
+    /// describes no terrain takes it.
+    ValleyFloor,
+}
+
+impl Exposure {
+    fn is_terrain(&self) -> bool {
+        *self == Exposure::Terrain
+    }
+
+    /// The ground the wind's heights are measured from, over the bridge's `site` ground.
+    pub fn ground(self, site: &crate::model::site::Ground) -> crate::model::site::Ground {
+        match self {
+            Exposure::Terrain => site.clone(),
+            Exposure::ValleyFloor => crate::model::site::Ground::Flat {
+                z_m: site.datum_z_m(),
+            },
+        }
+    }
 }
 
 /// The default mean wind direction: normal to the deck.
@@ -189,6 +224,7 @@ impl Default for WindSettings {
             air_density_kgpm3: default_air_density(),
             turbulent: true,
             direction_deg: NORMAL_WIND_DIRECTION_DEG,
+            exposure: Exposure::Terrain,
         }
     }
 }
