@@ -1,6 +1,7 @@
 //! Twin-column piers of `[arch_bridge]` (`pier_column_spacing_m`): the generated geometry, and a
 //! pier's two columns with the deck node as a portal frame against the hand formulas (sway of
-//! two fixed-base columns whose tops turn together, torsion from their axial stiffness).
+//! two fixed-base columns whose tops turn together, torsion from their axial stiffness). And a
+//! pier on a foundation spring (`pier_foundation`): a cantilever on a rocking, swaying base.
 
 use wvbi::config::SourceFile;
 use wvbi::model::bridge::MemberGroup;
@@ -187,6 +188,37 @@ fn twin_column_portal_matches_the_hand_stiffness() {
     );
     let vertical = deck_response(&b, 2);
     assert_close("u_z / F_z", vertical[2], 1.0 / (2.0 * k_axial));
+}
+
+/// A single stem on `[arch_bridge.pier_foundation]` (sway K_y, heave K_z, rocking K_rx about the
+/// bridge axis; the other DOFs nearly rigid) instead of a fixed base: the top's flexibility is
+/// the cantilever's plus the base's, by hand: u_y / F_y = h^3 / (3 EI) + h^2 / K_rx + 1 / K_y,
+/// u_z / F_z = h / (EA) + 1 / K_z; the base node carries the spring and no fixed support.
+#[test]
+fn a_pier_on_a_foundation_spring_sways_and_rocks_on_it() {
+    let (k_y, k_z, k_rx, rigid) = (1e7, 4e8, 5e8, 1e16);
+    let text = format!(
+        "{}\n[arch_bridge.pier_foundation]\ntranslational_npm = [{rigid:e}, {k_y:e}, {k_z:e}]\nrotational_nmprad = [{k_rx:e}, {rigid:e}, {rigid:e}]\n",
+        small_bridge(None, "[10.0]")
+    );
+    let (b, fixed) = (
+        bridge(&text).unwrap(),
+        bridge(&small_bridge(None, "[10.0]")).unwrap(),
+    );
+    let base = b.nodes.iter().position(|n| n.id == "pier0_0").unwrap();
+    assert!(b.fixed[base].iter().all(|f| !f), "the base is not fixed");
+    let spring = b.springs.iter().find(|s| s.node == base).unwrap();
+    assert_eq!(spring.to_node, None);
+    assert_eq!(b.springs.len(), fixed.springs.len() + 1);
+    let h = PIER_HEIGHT;
+    let lateral = deck_response(&b, 1);
+    assert_close(
+        "u_y / F_y",
+        lateral[1],
+        h.powi(3) / (3.0 * E_PIER * I_LAT) + h * h / k_rx + 1.0 / k_y,
+    );
+    let vertical = deck_response(&b, 2);
+    assert_close("u_z / F_z", vertical[2], h / (E_PIER * A_PIER) + 1.0 / k_z);
 }
 
 /// The single stem under the same load: a cantilever whose top turns with the deck (the deck's

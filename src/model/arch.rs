@@ -3,7 +3,8 @@
 //! Geometry (x along the deck from the west abutment, y across, z up; z = 0 is the datum
 //! `pier_height_m` below the deck axis): a deck spine at z = `pier_height_m` from x = 0 to
 //! `deck_length_m`; approach piers (one straight stem each from its base at z = `pier_height_m` -
-//! its own height up to the deck, its nodes evenly spaced on that axis, fixed at the base, sharing
+//! its own height up to the deck, its nodes evenly spaced on that axis, fixed at the base (or on
+//! `pier_foundation`'s spring to the ground: a footing's sway, heave and rocking), sharing
 //! its top node with the deck: the deck is fixed to the piers; or, with `pier_column_spacing_m`,
 //! two such columns at y = -/+ spacing / 2 whose tops are tied to the deck node by a rigid link); two arch ribs at y = -/+ `rib_spacing_m / 2`, each a polygon of `arch_segments` straight
 //! bars whose vertices lie on a parabola of the given span and rise, centred on the deck, fixed at
@@ -119,7 +120,7 @@ pub fn expand(raw: &mut RawBridge) -> Result<(), ExpandError> {
             });
         }
     }
-    // Piers: fixed base; one stem sharing its top node with the deck, or twin columns at
+    // Piers: fixed base (or a foundation spring); one stem sharing its top node with the deck, or twin columns at
     // y = -/+ spacing / 2 whose tops are tied to the deck node by a rigid link.
     let pier_elements = arch.pier_elements.max(1) as usize;
     for (p, x) in arch.pier_positions_m.iter().enumerate() {
@@ -140,10 +141,20 @@ pub fn expand(raw: &mut RawBridge) -> Result<(), ExpandError> {
         for (stem, y) in stems {
             let mut previous = format!("{stem}_0");
             node(&mut nodes, previous.clone(), *x, y, base_z);
-            supports.push(RawSupport {
-                node: previous.clone(),
-                fixed: vec!["all".to_string()],
-            });
+            match &arch.pier_foundation {
+                None => supports.push(RawSupport {
+                    node: previous.clone(),
+                    fixed: vec!["all".to_string()],
+                }),
+                Some(spec) => springs.push(RawSpring {
+                    node: previous.clone(),
+                    to_node: None,
+                    translational_npm: spec.translational_npm,
+                    rotational_nmprad: spec.rotational_nmprad,
+                    bearing: spec.bearing.clone(),
+                    count: spec.count,
+                }),
+            }
             for j in 1..=pier_elements {
                 let id = if j == pier_elements && !twin {
                     deck.clone()

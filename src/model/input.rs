@@ -365,6 +365,11 @@ pub struct RawArchBridge {
     /// Fix the deck's torsion at the abutments (two bearings side by side resist it).
     #[serde(default = "yes")]
     pub abutment_torsion_fixed: bool,
+    /// Each pier stem's foundation: a spring from its base node to the ground (stiffness per
+    /// global DOF: sway, heave and rocking of a footing on soil) instead of a fixed base. Default:
+    /// fixed.
+    #[serde(default)]
+    pub pier_foundation: Option<RawSpringSpec>,
 }
 
 fn two() -> u32 {
