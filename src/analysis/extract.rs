@@ -285,14 +285,34 @@ const ANALYSED: [Reserved; 5] = [
     Reserved::VehiclePosition,
 ];
 
+/// The reserved channels of a wvbi log that hold its deck accelerometers.
+const DECK: [Reserved; 2] = [
+    Reserved::SidewalkAcceleration,
+    Reserved::ControlAcceleration,
+];
+
 /// Signals of a wvbi log: the sidewalk (deck, envelope), the control points (deck), the seat
 /// (seat), the tyre forces and the vehicle path, whichever the log has.
 pub fn from_wvbi_log(
     reader: &LogReader,
     target_hz: Option<f64>,
 ) -> Result<Extracted, AnalysisError> {
-    let present: Vec<Reserved> = ANALYSED
-        .into_iter()
+    reserved_of_wvbi_log(reader, target_hz, &ANALYSED)
+}
+
+/// The deck signals of a wvbi log alone (the sidewalk and the control points, whichever the
+/// log has), as [`from_wvbi_log`] gives them, without reading its other channels.
+pub fn deck_of_wvbi_log(reader: &LogReader) -> Result<Extracted, AnalysisError> {
+    reserved_of_wvbi_log(reader, None, &DECK)
+}
+
+/// The signals of the reserved channels `wanted` that the log has.
+fn reserved_of_wvbi_log(
+    reader: &LogReader,
+    target_hz: Option<f64>,
+    wanted: &[Reserved],
+) -> Result<Extracted, AnalysisError> {
+    let present: Vec<Reserved> = (wanted.iter().copied())
         .filter(|r| reader.channel(r.topic()).is_some())
         .collect();
     let topics: Vec<&str> = present.iter().map(|r| r.topic()).collect();

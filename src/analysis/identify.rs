@@ -10,6 +10,8 @@
 
 use std::path::Path;
 
+use rayon::prelude::*;
+
 use crate::log::LogReader;
 use crate::oma::{self, Identification, OmaError, OmaParams, Record};
 use crate::signal::{Decimator, DecimatorOptions};
@@ -147,7 +149,7 @@ pub fn identify_log(
     let reader = LogReader::open(path).map_err(|e| log_err(e.into()))?;
     let extracted = match map {
         Some(m) => extract::from_map(&reader, m),
-        None => extract::from_wvbi_log(&reader, None),
+        None => extract::deck_of_wvbi_log(&reader),
     }
     .map_err(log_err)?;
     let record = match reader.run_record() {
@@ -270,9 +272,7 @@ fn decimate(
     })?;
     let fs = d.output_rate_hz();
     let edge = (d.edge_s() * fs).ceil() as usize;
-    let columns = record
-        .samples()
-        .iter()
+    let columns = (record.samples().par_iter())
         .map(|c| {
             let y = d.decimate(c);
             let stop = y.len().saturating_sub(edge);

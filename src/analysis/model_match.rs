@@ -196,27 +196,64 @@ pub fn sensors(
     Ok(out)
 }
 
-/// The lowest `count` modes of `bridge` (named `bridge_name` in errors) at `sensors`.
-pub fn model_modes_at(
-    bridge: &Bridge,
-    bridge_name: &str,
-    sensors: &[Sensor],
-    count: usize,
-) -> Result<Vec<ModelMode>, ModelMatchError> {
-    let deck = DeckLine::new(bridge).map_err(|message| ModelMatchError::Deck {
-        bridge: bridge_name.to_string(),
-        message,
-    })?;
-    let request = ModeRequest::Count(count.min(bridge.nodes.len() * 6));
-    let (fe, modes, summary) = model::analyse_modes(bridge, request, ModalParams::default())
-        .map_err(|source| ModelMatchError::Modal {
+/// The lowest modes of a bridge, solved once, to be taken at any record's sensors
+/// ([`BridgeModes::at`]).
+pub struct BridgeModes<'a> {
+    bridge: &'a Bridge,
+    name: String,
+    deck: DeckLine,
+    fe: model::FeModel,
+    modes: model::Modes,
+    summary: Vec<model::ModeSummary>,
+}
+
+impl<'a> BridgeModes<'a> {
+    /// The lowest `count` modes of `bridge` (named `bridge_name` in errors).
+    pub fn solve(
+        bridge: &'a Bridge,
+        bridge_name: &str,
+        count: usize,
+    ) -> Result<BridgeModes<'a>, ModelMatchError> {
+        let deck = DeckLine::new(bridge).map_err(|message| ModelMatchError::Deck {
             bridge: bridge_name.to_string(),
-            source,
+            message,
         })?;
+        let request = ModeRequest::Count(count.min(bridge.nodes.len() * 6));
+        let (fe, modes, summary) = model::analyse_modes(bridge, request, ModalParams::default())
+            .map_err(|source| ModelMatchError::Modal {
+                bridge: bridge_name.to_string(),
+                source,
+            })?;
+        Ok(BridgeModes {
+            bridge,
+            name: bridge_name.to_string(),
+            deck,
+            fe,
+            modes,
+            summary,
+        })
+    }
+
+    /// The modes at `sensors`.
+    pub fn at(&self, sensors: &[Sensor]) -> Result<Vec<ModelMode>, ModelMatchError> {
+        shapes_at(self, sensors)
+    }
+}
+
+fn shapes_at(solved: &BridgeModes, sensors: &[Sensor]) -> Result<Vec<ModelMode>, ModelMatchError> {
+    let BridgeModes {
+        bridge,
+        name: bridge_name,
+        deck,
+        fe,
+        modes,
+        summary,
+    } = solved;
+    let bridge: &Bridge = bridge;
     let (from_m, to_m) = deck.x_range_m();
     let mut rows = Vec::with_capacity(sensors.len());
     for s in sensors {
-        let point = deck.points(bridge, &fe, s.x_m, &[s.offset_m]);
+        let point = deck.points(bridge, fe, s.x_m, &[s.offset_m]);
         let Some(mut point) = point else {
             return Err(ModelMatchError::OffDeck {
                 bridge: bridge_name.to_string(),

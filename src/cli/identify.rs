@@ -86,17 +86,36 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         )),
         None => None,
     };
+    // The model's modes do not depend on the logs: solved beside the identifications.
+    let (solved, identified) = rayon::join(
+        || {
+            (bridge.as_ref())
+                .map(|(b, name)| model_match::BridgeModes::solve(b, name, args.model_modes))
+                .transpose()
+        },
+        || {
+            (args.logs.iter())
+                .map(|path| identify::identify_log(path, map.as_ref(), &options))
+                .collect::<Vec<_>>()
+        },
+    );
+    let mut identified = identified.into_iter();
+    let first = identified.next().expect("clap requires a log");
+    let first = first.with_context(|| "cannot identify the modes".to_string())?;
+    let solved = solved.with_context(|| {
+        let name = bridge.as_ref().map_or("", |(_, n)| n.as_str());
+        format!("cannot compare {} with {name}", first.log_path)
+    })?;
     let mut modes = Vec::new();
     let mut poles = Vec::new();
-    for path in &args.logs {
-        let log = identify::identify_log(path, map.as_ref(), &options)
-            .with_context(|| "cannot identify the modes".to_string())?;
-        let model = match &bridge {
-            Some((b, name)) => Some(
-                compare(&log, b, name, map.as_ref(), args.model_modes)
+    for log in std::iter::once(Ok(first)).chain(identified) {
+        let log = log.with_context(|| "cannot identify the modes".to_string())?;
+        let model = match (&bridge, &solved) {
+            (Some((b, name)), Some(solved)) => Some(
+                compare(&log, b, name, solved, map.as_ref())
                     .with_context(|| format!("cannot compare {} with {name}", log.log_path))?,
             ),
-            None => None,
+            _ => None,
         };
         let figures = model.as_ref().map(|(c, s)| (c, &s[..]));
         for path in wvbi::report::identify::write_figures(&args.out.join("report"), &log, figures)?
@@ -155,12 +174,12 @@ fn compare(
     log: &IdentifiedLog,
     bridge: &Bridge,
     name: &str,
+    solved: &model_match::BridgeModes,
     map: Option<&ChannelMap>,
-    count: usize,
 ) -> anyhow::Result<(ModelComparison, Vec<Sensor>)> {
     let record = (log.log_path.as_str(), &log.channels[..], &log.origins[..]);
     let sensors = model_match::sensors(record, bridge, name, map)?;
-    let modes = model_match::model_modes_at(bridge, name, &sensors, count)?;
+    let modes = solved.at(&sensors)?;
     let partners = (log.identification.modes.iter())
         .map(|m| model_match::best_partner(&m.ssi.shape, &modes))
         .collect();

@@ -5,6 +5,7 @@
 //! the SSI modes: the peak of s_1 within a window around each SSI frequency.
 
 use faer::{Mat, c64};
+use rayon::prelude::*;
 
 use crate::signal::real_fft;
 
@@ -86,45 +87,58 @@ pub fn fdd(record: &Record, segment_len: usize) -> Result<FddSpectrum, OmaError>
     let hop = segment_len / 2;
     let segments = (record.len() - segment_len) / hop + 1;
     let lines = segment_len / 2 + 1;
-    // g[line][a * l + b] = sum over segments of X_a X_b^*.
-    let mut g = vec![vec![c64::new(0.0, 0.0); l * l]; lines];
-    let mut spectra = vec![Vec::new(); l];
-    let mut buf = vec![0.0; segment_len];
-    for s in 0..segments {
-        for (spectrum, y) in spectra.iter_mut().zip(record.samples()) {
-            let seg = &y[s * hop..s * hop + segment_len];
-            for ((b, x), w) in buf.iter_mut().zip(seg).zip(&window) {
-                *b = x * w;
-            }
-            *spectrum = real_fft(&buf);
-        }
-        for (k, gk) in g.iter_mut().enumerate() {
-            for a in 0..l {
-                for b in 0..=a {
-                    gk[a * l + b] += spectra[a][k] * spectra[b][k].conj();
-                }
-            }
-        }
-    }
+    // spectra[s][a]: the windowed segment s of channel a, transformed.
+    let spectra: Vec<Vec<Vec<c64>>> = (0..segments)
+        .into_par_iter()
+        .map(|s| {
+            let mut buf = vec![0.0; segment_len];
+            (record.samples().iter())
+                .map(|y| {
+                    let seg = &y[s * hop..s * hop + segment_len];
+                    for ((b, x), w) in buf.iter_mut().zip(seg).zip(&window) {
+                        *b = x * w;
+                    }
+                    real_fft(&buf)
+                })
+                .collect()
+        })
+        .collect();
     let fs = record.sample_rate_hz();
     // One-sided density: 2 / (fs sum w^2 segments), 1 at DC and Nyquist.
     let scale = 1.0 / (fs * sum_w2 * segments as f64);
+    // Each line on its own (G = sum over segments, in order, of X_a X_b^*; then its
+    // decomposition): the same bits in any schedule.
+    let decomposed = (0..lines)
+        .into_par_iter()
+        .map(|k| {
+            let mut gk = vec![c64::new(0.0, 0.0); l * l];
+            for segment in &spectra {
+                for a in 0..l {
+                    for b in 0..=a {
+                        gk[a * l + b] += segment[a][k] * segment[b][k].conj();
+                    }
+                }
+            }
+            let factor = if k == 0 || k == lines - 1 { 1.0 } else { 2.0 };
+            let m = Mat::from_fn(l, l, |a, b| {
+                if a >= b {
+                    gk[a * l + b] * (factor * scale)
+                } else {
+                    gk[b * l + a].conj() * (factor * scale)
+                }
+            });
+            let (values, vectors) = hermitian_eigen(m.as_ref(), "the CSD matrix's decomposition")?;
+            let values: Vec<f64> = values.iter().map(|v| v.max(0.0)).collect();
+            let first = normalise_to_largest(&(0..l).map(|a| vectors[(a, 0)]).collect::<Vec<_>>());
+            Ok((values, first))
+        })
+        .collect::<Vec<Result<_, OmaError>>>();
     let mut singular_values = Vec::with_capacity(lines);
     let mut first_vector = Vec::with_capacity(lines);
-    for (k, gk) in g.iter().enumerate() {
-        let factor = if k == 0 || k == lines - 1 { 1.0 } else { 2.0 };
-        let m = Mat::from_fn(l, l, |a, b| {
-            if a >= b {
-                gk[a * l + b] * (factor * scale)
-            } else {
-                gk[b * l + a].conj() * (factor * scale)
-            }
-        });
-        let (values, vectors) = hermitian_eigen(m.as_ref(), "the CSD matrix's decomposition")?;
-        singular_values.push(values.iter().map(|v| v.max(0.0)).collect());
-        first_vector.push(normalise_to_largest(
-            &(0..l).map(|a| vectors[(a, 0)]).collect::<Vec<_>>(),
-        ));
+    for d in decomposed {
+        let (values, first) = d?;
+        singular_values.push(values);
+        first_vector.push(first);
     }
     let df_hz = fs / segment_len as f64;
     Ok(FddSpectrum {

@@ -1,7 +1,10 @@
 //! Operational modal analysis: a structure's modes (frequency, damping, shape) from its ambient
 //! response alone. Pure numerics on a [`Record`] of named accelerometer channels: no IO, no log
 //! or table types; typed errors ([`OmaError`]) that name the channel; the same bits on every
-//! machine (every factorisation sequential, `dense.rs`).
+//! machine (every factorisation sequential, `dense.rs`). The independent pieces run on the
+//! rayon pool, each computed whole by one thread: SSI beside FDD, the correlation lags, the model
+//! orders, the FDD segments and lines, the channels' checks; so the bits do not depend on the
+//! thread count either.
 //!
 //! # The method (`/work/shared/reference/oma.md`)
 //!
@@ -206,7 +209,13 @@ pub fn identify(record: &Record, params: &OmaParams) -> Result<Identification, O
     let f_min = params.min_frequency_hz;
     let fs = record.sample_rate_hz();
     let block_rows = block_rows_for(&params.ssi, fs, f_min, record.channels());
-    let poles = ssi_cov(record, &params.ssi, block_rows)?;
+    // SSI and FDD read the record only: the two run side by side.
+    let (poles, spectrum) = rayon::join(
+        || ssi_cov(record, &params.ssi, block_rows),
+        || fdd(record, segment_len_for(&params.fdd, record, f_min)),
+    );
+    let poles = poles?;
+    let spectrum = spectrum?;
     let diagram = stabilize(&poles, &params.stabilization);
     let selected = select_modes(
         &diagram,
@@ -215,7 +224,6 @@ pub fn identify(record: &Record, params: &OmaParams) -> Result<Identification, O
         f_max,
         &params.selection,
     );
-    let spectrum = fdd(record, segment_len_for(&params.fdd, record, f_min))?;
     let modes = selected
         .into_iter()
         .map(|m| IdentifiedMode {

@@ -2,6 +2,8 @@
 //! checked before any work (a NaN, a dead or clipped channel, channels of different lengths),
 //! each refusal naming the channel.
 
+use rayon::prelude::*;
+
 use super::OmaError;
 
 /// The fraction of a channel's samples that may sit at its own extreme values before it counts
@@ -52,16 +54,18 @@ impl Record {
                 });
             }
         }
-        let sd: Vec<f64> = samples.iter().map(|s| demean(s).1).collect();
-        let largest = sd.iter().copied().fold(0.0, f64::max);
-        for ((name, s), &sd) in names.iter().zip(&samples).zip(&sd) {
+        // Each channel's statistics on its own (the same values in any schedule).
+        let stats: Vec<((f64, f64), f64)> = (samples.par_iter())
+            .map(|s| (demean(s), clipped_fraction(s)))
+            .collect();
+        let largest = stats.iter().map(|((_, sd), _)| *sd).fold(0.0, f64::max);
+        for (name, &((_, sd), clipped)) in names.iter().zip(&stats) {
             if sd <= DEAD_FRACTION * largest || sd == 0.0 {
                 return Err(OmaError::Dead {
                     channel: name.clone(),
                     std_dev: sd,
                 });
             }
-            let clipped = clipped_fraction(s);
             if clipped > CLIPPED_FRACTION {
                 return Err(OmaError::Clipped {
                     channel: name.clone(),
@@ -69,8 +73,7 @@ impl Record {
                 });
             }
         }
-        for s in &mut samples {
-            let (mean, _) = demean(s);
+        for (s, ((mean, _), _)) in samples.iter_mut().zip(&stats) {
             s.iter_mut().for_each(|v| *v -= mean);
         }
         Ok(Record {

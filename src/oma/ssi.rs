@@ -15,6 +15,9 @@
 //!    real eigenvalues (no oscillation) are dropped.
 
 use faer::{Mat, c64};
+use rayon::prelude::*;
+
+use crate::kernels;
 
 use super::dense::{least_squares, real_eigen, thin_svd};
 use super::mac::{mpc, normalise_to_largest};
@@ -93,22 +96,35 @@ pub fn block_rows_for(
     (by_lag as usize).max(by_order).max(2)
 }
 
-/// The output correlations R_j (l x r, row-major `r[j][a * refs + b]`) for j = 0 .. max_lag.
+/// The output correlations R_j (l x r, row-major `r[j][a * refs + b]`) for j = 0 .. max_lag:
+/// entry (a, b) is `sum over k of y_a[k + j] y_b[k]` in increasing k, divided by N - j. The sums
+/// run over the samples with every entry of R_j at once (an outer product per sample,
+/// `kernels::add_outer`, on sample-major copies of the channels), each entry's additions in the
+/// same order as its own dot product, so the same bits; the lags are independent and spread
+/// over the rayon pool.
 fn correlations(record: &Record, refs: &[usize], max_lag: usize) -> Vec<Vec<f64>> {
     let y = record.samples();
     let n = record.len();
     let l = y.len();
+    let r = refs.len();
+    let by_sample = |channels: &[usize]| -> Vec<f64> {
+        (0..n)
+            .flat_map(|k| channels.iter().map(move |&c| y[c][k]))
+            .collect()
+    };
+    let outputs = by_sample(&(0..l).collect::<Vec<_>>());
+    let references = by_sample(refs);
     (0..=max_lag)
+        .into_par_iter()
         .map(|j| {
-            let mut r = vec![0.0; l * refs.len()];
-            for (a, ya) in y.iter().enumerate() {
-                for (b, &rb) in refs.iter().enumerate() {
-                    let yb = &y[rb];
-                    let s: f64 = ya[j..].iter().zip(&yb[..n - j]).map(|(p, q)| p * q).sum();
-                    r[a * refs.len() + b] = s / (n - j) as f64;
-                }
+            // -0.0: the start of `Iterator::sum` for floats.
+            let mut acc = vec![-0.0; l * r];
+            for k in 0..n - j {
+                let x = &outputs[(k + j) * l..(k + j + 1) * l];
+                kernels::add_outer(&mut acc, x, &references[k * r..(k + 1) * r]);
             }
-            r
+            acc.iter_mut().for_each(|v| *v /= (n - j) as f64);
+            acc
         })
         .collect()
 }
@@ -134,25 +150,28 @@ pub fn ssi_cov(
         lags[i + p - q][a * r + b]
     });
     let f = thin_svd(toeplitz.as_ref(), "the SVD of the Toeplitz matrix")?;
+    let (u, s) = (&f.u, &f.s);
     let fs = record.sample_rate_hz();
-    let mut orders = Vec::new();
-    let mut poles = Vec::new();
-    let mut n = params.order_step;
-    while n <= params.max_order {
-        let o = Mat::from_fn(l * i, n, |row, col| f.u[(row, col)] * f.s[col].sqrt());
-        let up = o.get(..l * (i - 1), ..);
-        let down = o.get(l.., ..);
-        let a = least_squares(up, down, "the least-squares fit of A")?;
-        let c = o.get(..l, ..);
-        orders.push(n);
-        poles.push(poles_of(a.as_ref(), c, fs, n)?);
-        n += params.order_step;
-    }
+    let orders: Vec<usize> = (1..=params.max_order / params.order_step)
+        .map(|k| k * params.order_step)
+        .collect();
+    // Each order's fit is independent of the others': the same poles in any schedule.
+    let poles = (orders.par_iter())
+        .map(|&n| {
+            let o = Mat::from_fn(l * i, n, |row, col| u[(row, col)] * s[col].sqrt());
+            let up = o.get(..l * (i - 1), ..);
+            let down = o.get(l.., ..);
+            let a = least_squares(up, down, "the least-squares fit of A")?;
+            poles_of(a.as_ref(), o.get(..l, ..), fs, n)
+        })
+        .collect::<Vec<_>>()
+        .into_iter()
+        .collect::<Result<Vec<_>, _>>()?;
     Ok(SsiPoles {
         block_rows: i,
         orders,
         poles,
-        singular_values: f.s.iter().take(params.max_order).copied().collect(),
+        singular_values: s.iter().take(params.max_order).copied().collect(),
     })
 }
 

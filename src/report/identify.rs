@@ -8,6 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
+use rayon::prelude::*;
 
 use super::ReportError;
 use super::chart::{COLORS, Chart, FAMILY, HEIGHT, Series, WIDTH, register_font, tick_label};
@@ -35,10 +36,17 @@ pub fn write_figures(
     })?;
     let mut out = vec![path];
     if let Some((comparison, sensors)) = model {
-        for k in 0..log.identification.modes.len() {
-            let chart = shape_chart(log, k, comparison, sensors);
-            let svg = ["svg".to_string()];
-            out.extend(chart.write(dir, &format!("{}_mode_{}", log.record, k + 1), &svg)?);
+        // One figure per mode, drawn side by side; the files in the modes' order.
+        let shapes = (0..log.identification.modes.len())
+            .into_par_iter()
+            .map(|k| {
+                let chart = shape_chart(log, k, comparison, sensors);
+                let svg = ["svg".to_string()];
+                chart.write(dir, &format!("{}_mode_{}", log.record, k + 1), &svg)
+            })
+            .collect::<Vec<_>>();
+        for paths in shapes {
+            out.extend(paths?);
         }
     }
     Ok(out)
