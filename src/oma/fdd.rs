@@ -2,7 +2,11 @@
 //! cross-spectral density matrix G_yy(f) by Welch (periodic Hann segments, 50 % overlap),
 //! decomposed per frequency line, G = U S U^H. Near a mode the first singular value s_1 peaks
 //! and u_1 estimates the shape; a peak in s_2 flags a close mode. Used here as a cross-check of
-//! the SSI modes: the peak of s_1 within a window around each SSI frequency.
+//! the SSI modes: each mode's own peak within a window around its SSI frequency ([`peak_near`]).
+//! Beside a stronger close mode the highest s_1 in the window is the neighbour's, and the mode
+//! shows in s_2 (or in s_1 on its own side); so the peak is the highest s_1 or s_2 whose singular
+//! vector matches the SSI shape (MAC at least [`FddParams::shape_mac`]), the highest s_1 when
+//! none does.
 
 use faer::{Mat, c64};
 use rayon::prelude::*;
@@ -25,6 +29,9 @@ pub struct FddParams {
     /// Half-width of the search window around an SSI frequency, as a fraction of it (at least
     /// two lines).
     pub window_fraction: f64,
+    /// The least MAC of a line's singular vector with the SSI shape for the line to be the
+    /// mode's (the mode's own peak is the highest such s_1 or s_2 in the window).
+    pub shape_mac: f64,
 }
 
 impl Default for FddParams {
@@ -33,6 +40,7 @@ impl Default for FddParams {
             segment_len: None,
             resolution_fraction: 0.02,
             window_fraction: 0.05,
+            shape_mac: 0.8,
         }
     }
 }
@@ -48,6 +56,8 @@ pub struct FddSpectrum {
     pub singular_values: Vec<Vec<f64>>,
     /// The first singular vector of each line.
     pub first_vector: Vec<Vec<c64>>,
+    /// The second singular vector of each line (empty with one channel).
+    pub second_vector: Vec<Vec<c64>>,
     /// Welch segments averaged.
     pub segments: usize,
 }
@@ -129,16 +139,24 @@ pub fn fdd(record: &Record, segment_len: usize) -> Result<FddSpectrum, OmaError>
             });
             let (values, vectors) = hermitian_eigen(m.as_ref(), "the CSD matrix's decomposition")?;
             let values: Vec<f64> = values.iter().map(|v| v.max(0.0)).collect();
-            let first = normalise_to_largest(&(0..l).map(|a| vectors[(a, 0)]).collect::<Vec<_>>());
-            Ok((values, first))
+            let vector = |j: usize| -> Vec<c64> {
+                if j < l {
+                    normalise_to_largest(&(0..l).map(|a| vectors[(a, j)]).collect::<Vec<_>>())
+                } else {
+                    Vec::new()
+                }
+            };
+            Ok((values, vector(0), vector(1)))
         })
         .collect::<Vec<Result<_, OmaError>>>();
     let mut singular_values = Vec::with_capacity(lines);
     let mut first_vector = Vec::with_capacity(lines);
+    let mut second_vector = Vec::with_capacity(lines);
     for d in decomposed {
-        let (values, first) = d?;
+        let (values, first, second) = d?;
         singular_values.push(values);
         first_vector.push(first);
+        second_vector.push(second);
     }
     let df_hz = fs / segment_len as f64;
     Ok(FddSpectrum {
@@ -146,17 +164,20 @@ pub fn fdd(record: &Record, segment_len: usize) -> Result<FddSpectrum, OmaError>
         frequency_hz: (0..lines).map(|k| k as f64 * df_hz).collect(),
         singular_values,
         first_vector,
+        second_vector,
         segments,
     })
 }
 
-/// The FDD estimate of one mode: the peak of s_1 near a frequency.
+/// The FDD estimate of one mode: its peak near a frequency.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FddPeak {
-    /// The peak's frequency, Hz (parabolic interpolation of s_1 over the peak line and its
-    /// neighbours).
+    /// The peak's frequency, Hz (parabolic interpolation over the peak line and its neighbours
+    /// of the singular value that follows the mode: at each neighbour, the one of s_1, s_2 whose
+    /// vector matches the peak's best).
     pub frequency_hz: f64,
-    /// The first singular vector at the peak line, scaled to its largest entry.
+    /// The singular vector at the peak line (the first, or the second beside a stronger close
+    /// mode), scaled to its largest entry.
     pub shape: Vec<c64>,
     /// MAC of that shape with the mode's (SSI) shape.
     pub mac: f64,
@@ -164,8 +185,9 @@ pub struct FddPeak {
     pub second_ratio: f64,
 }
 
-/// The peak of s_1 within `window_fraction` of `frequency_hz` (at least two lines), compared
-/// with `shape`. None when the window holds no line inside the spectrum.
+/// The mode's peak within `window_fraction` of `frequency_hz` (at least two lines): the highest
+/// s_1 or s_2 whose singular vector has a MAC of at least `shape_mac` with `shape`, or the
+/// highest s_1 when none has. None when the window holds no line inside the spectrum.
 pub fn peak_near(
     spectrum: &FddSpectrum,
     frequency_hz: f64,
@@ -179,24 +201,44 @@ pub fn peak_near(
     if lo > hi {
         return None;
     }
-    let s1 = |k: usize| spectrum.singular_values[k][0];
-    let k = (lo..=hi).max_by(|&a, &b| s1(a).total_cmp(&s1(b)))?;
+    let value = |k: usize, j: usize| spectrum.singular_values[k].get(j).copied().unwrap_or(0.0);
+    let vector = |k: usize, j: usize| match j {
+        0 => &spectrum.first_vector[k][..],
+        _ => &spectrum.second_vector[k][..],
+    };
+    let candidates = (lo..=hi).flat_map(|k| [(k, 0), (k, 1)]);
+    let matching = candidates
+        .filter(|&(k, j)| !vector(k, j).is_empty() && mac(vector(k, j), shape) >= params.shape_mac)
+        .max_by(|&a, &b| value(a.0, a.1).total_cmp(&value(b.0, b.1)));
+    let (k, j) = match matching {
+        Some(kj) => kj,
+        None => (
+            (lo..=hi).max_by(|&a, &b| value(a, 0).total_cmp(&value(b, 0)))?,
+            0,
+        ),
+    };
+    let peak_shape = vector(k, j).to_vec();
+    // At each neighbour, the singular value whose vector is the peak's (s_1 at a separated mode).
+    let follow = |n: usize| {
+        let second = !vector(n, 1).is_empty()
+            && mac(vector(n, 1), &peak_shape) > mac(vector(n, 0), &peak_shape);
+        value(n, usize::from(second))
+    };
     // Parabola through (k-1, k, k+1); the vertex offset lies in [-1/2, 1/2] at a true peak.
-    let (a, b, c) = (s1(k - 1), s1(k), s1(k + 1));
+    let (a, b, c) = (follow(k - 1), value(k, j), follow(k + 1));
     let denom = a - 2.0 * b + c;
     let offset = if denom < 0.0 {
         (0.5 * (a - c) / denom).clamp(-0.5, 0.5)
     } else {
         0.0
     };
-    let peak_shape = spectrum.first_vector[k].clone();
-    let values = &spectrum.singular_values[k];
+    let s1 = value(k, 0);
     Some(FddPeak {
         frequency_hz: (k as f64 + offset) * spectrum.df_hz,
         mac: mac(&peak_shape, shape),
-        second_ratio: values
+        second_ratio: spectrum.singular_values[k]
             .get(1)
-            .map_or(0.0, |s2| s2 / b.max(f64::MIN_POSITIVE)),
+            .map_or(0.0, |s2| s2 / s1.max(f64::MIN_POSITIVE)),
         shape: peak_shape,
     })
 }

@@ -18,7 +18,8 @@
 //!    cut 0.02), one pole per order, damping outliers dropped, small clusters dropped; each
 //!    mode's mean and its standard deviation over its cluster (the uncertainty).
 //! 4. [`fdd`]: the cross-spectral density matrix by Welch, its decomposition per line, and the
-//!    peak of the first singular value near each SSI mode ([`peak_near`]) as a cross-check.
+//!    mode's own peak near each SSI mode ([`peak_near`]: the highest s_1 or s_2 whose singular
+//!    vector matches the SSI shape) as a cross-check.
 //!
 //! [`identify`] runs the four with [`OmaParams`] after checking that the record is long enough
 //! for the lowest mode of interest ([`OmaParams::min_periods`] of its periods; oma.md section 6

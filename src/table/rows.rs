@@ -530,9 +530,9 @@ table! {
         lowest_order: i64,
         /// Modal phase collinearity of the shape (1: a real mode).
         mpc: f64,
-        /// The FDD cross-check: the peak of the first singular value near the mode, Hz (null when outside the spectrum).
+        /// The FDD cross-check: the mode's peak near it (the highest first or second singular value whose vector matches the SSI shape, MAC >= 0.8; else the highest first), Hz (null when outside the spectrum).
         fdd_frequency_hz: Option<f64>,
-        /// MAC of the FDD shape (first singular vector at the peak) with the SSI shape.
+        /// MAC of the FDD shape (the singular vector at the peak: the first, or the second beside a stronger close mode) with the SSI shape.
         fdd_mac: Option<f64>,
         /// The bridge model's mode of the highest MAC with this one (`--bridge`), 1 for its lowest; null without a bridge.
         model_mode: Option<i64>,

@@ -199,3 +199,71 @@ pub fn simulate_at(
     }
     out
 }
+
+/// A mode of a system given by its modes alone (no physical matrices): natural frequency,
+/// damping ratio, shape at the channels, and the rms of the white modal force driving it.
+pub struct Mode {
+    pub omega: f64,
+    pub zeta: f64,
+    pub shape: Vec<f64>,
+    pub force_rms: f64,
+}
+
+/// The accelerations at the channels of a system of uncoupled modes, each driven by its own
+/// white force (independent streams, held over each sample period), simulated exactly as
+/// [`simulate_at`] simulates the chain's: x'' = sum_j phi_j q''_j, plus sensor noise of `noise`
+/// times each channel's rms. With independent modal forces the output spectral matrix is
+/// sum_j |H_j(f)|^2 S_j phi_j phi_j^T exactly: the model FDD assumes.
+pub fn simulate_modes(
+    modes: &[Mode],
+    rate_hz: f64,
+    duration_s: f64,
+    noise: f64,
+    seed: u64,
+) -> Vec<Vec<f64>> {
+    let h = 1.0 / rate_hz;
+    let steps = (duration_s * rate_hz) as usize;
+    let channels = modes[0].shape.len();
+    let mut rng = wvbi::rng::stream(seed, "oma modal force");
+    let systems: Vec<([[f64; 2]; 2], [f64; 2])> = modes
+        .iter()
+        .map(|m| {
+            let ad = transition(m.omega, m.zeta, h);
+            let w = m.omega;
+            let bd = [
+                -2.0 * m.zeta / w * ad[0][1] - (ad[1][1] - 1.0) / (w * w),
+                ad[0][1],
+            ];
+            (ad, bd)
+        })
+        .collect();
+    let mut state = vec![[0.0f64; 2]; modes.len()];
+    let mut out: Vec<Vec<f64>> = (0..channels).map(|_| Vec::with_capacity(steps)).collect();
+    for _ in 0..steps {
+        let mut accel = vec![0.0; channels];
+        for (j, m) in modes.iter().enumerate() {
+            let u = m.force_rms * gaussian(&mut rng);
+            let [q, v] = state[j];
+            let qdd = u - 2.0 * m.zeta * m.omega * v - m.omega * m.omega * q;
+            for (a, p) in accel.iter_mut().zip(&m.shape) {
+                *a += p * qdd;
+            }
+            let (ad, bd) = systems[j];
+            state[j] = [
+                ad[0][0] * q + ad[0][1] * v + bd[0] * u,
+                ad[1][0] * q + ad[1][1] * v + bd[1] * u,
+            ];
+        }
+        for (o, a) in out.iter_mut().zip(accel) {
+            o.push(a);
+        }
+    }
+    let mut noise_rng = wvbi::rng::stream(seed, "oma modal sensor noise");
+    for channel in &mut out {
+        let rms = (channel.iter().map(|v| v * v).sum::<f64>() / channel.len() as f64).sqrt();
+        for v in channel.iter_mut() {
+            *v += noise * rms * gaussian(&mut noise_rng);
+        }
+    }
+    out
+}
