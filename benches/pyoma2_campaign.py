@@ -5,35 +5,47 @@ side by side, with the wall-time ratio.
 
 Run (from the repository root, after a release build, the Python bindings installed and
 `pip install pyOMA-2==1.4.3`):
-    python3 benches/pyoma2_campaign.py [--wvbi PATH] [--repeats 3]
+    python3 benches/pyoma2_campaign.py [--wvbi PATH] [--repeats 5]
 
 - The record: `wvbi run pipelines/monitoring.toml` (once; not timed).
 - wvbi: `wvbi identify LOG --out DIR --min-frequency-hz 0.9 --max-frequency-hz 4.5 --bridge
   data/bridges/wild_bridge.toml` as a whole process (reading the log, decimation by 4 to 12.5 Hz,
   SSI-COV with its block rows, the diagram, automatic selection, FDD, the MAC against the model,
-  writing the tables and SVG figures), the median wall time of `--repeats` runs.
+  writing the tables and SVG figures); and the same without --bridge (no model modes, no shape
+  figures): the like-for-like figure, since pyoma2 is not asked for the model's modes.
 - pyoma2, in this process on the same 38 channels (read with wvbi.read_log, the order of
   identified_modes' channels), decimated the same way (scipy.signal.decimate, q = 4, FIR
   zero-phase), SingleSetup at 12.5 Hz, SSI(method="cov", br = wvbi's block rows, ordmax = 60,
   step = 2) and FDD (512-sample segments, as wvbi's Welch), run, the automatic "Reynders"
   clustering (0.9-4.5 Hz), and mpe at wvbi's frequencies for SSI and FDD (an operator picking
   the diagram's columns): wvbi's whole sequence; the wall time around those calls (decimation
-  and reading are not counted for pyoma2).
+  and reading are not counted for pyoma2, nor Python's start and imports).
+- The three are run in turn `--repeats` times (alternating, so that the load of a shared machine
+  falls on each alike); the medians are compared.
 Printed: per mode the model's frequency, wvbi's (with its spread) and pyoma2's, both damping
 ratios with the model's Rayleigh value, the MAC between wvbi's and pyoma2's shapes; and the
-ratio pyoma2 / wvbi of the wall times.
+ratios pyoma2 / wvbi of the median wall times.
 
 Measured 2026-12-24 (2 cores, a CI run sharing them; seed 0's record, 7501 samples x 38
 channels after decimation, 18 block rows): the same six modes, frequencies within 5e-4
 relative of each other (mode 4: 3.0376 against 3.0391 Hz, inside wvbi's spread of 0.0017 Hz),
 damping ratios within 0.0003, MAC between the two tools' shapes >= 0.998. pyoma2's automatic
 clustering found one mode (3.923 Hz), wvbi's selection all six. Wall time: wvbi 1.02 s for the
-whole process, pyoma2 4.61 s for SSI, FDD, clustering and picking: 4.5x, short of the issue's
-20x (on the chain records of benches/pyoma2_compare.py, 1200 s at 20 Hz with 32 block rows:
-44.7x). pyoma2's SSI and picking alone took 0.96 s against wvbi's whole 0.65 s in a first,
-quieter run: on a decimated record with few block rows the SVD is small and wvbi's fixed costs
-(reading and decimating 38 channels, FDD, the model's modes for --bridge, the SVG figures)
-dominate; they are what to profile next.
+whole process, pyoma2 4.61 s: 4.5x, short of the issue's 20x (on the chain records of
+benches/pyoma2_compare.py, 1200 s at 20 Hz with 32 block rows: 44.7x).
+
+Re-measured after profiling (commit "identify: the same bits in a fraction of the time",
+2026-12-24, 5 alternating runs, both cores shared with another engineer's build and tests, load
+average 3.5-4): wvbi --bridge 0.378 s (0.315-0.390), wvbi without a bridge 0.352 s
+(0.271-0.420), pyoma2 2.353 s (2.141-2.436): 6.2x with --bridge, 6.7x like for like. Still short
+of 20x. The profile before: 43 % of the CPU in the SSI correlations' scalar dot products (now an
+outer product per sample, AVX2, the same bits), 14 % the Toeplitz SVD (684 x 684, sequential
+for bit-reproducibility; now the largest single cost, about 0.1 s), 10 % FDD, 15 % reading the
+log. In a quiet moment the whole --bridge process took 0.22 s (log 0.05 s, checks and decimation
+0.01 s, correlations 0.05 s, SVD 0.08 s, orders and FDD beside them 0.02 s, figures and tables
+0.01 s; the model's modes solved beside the identification). What is left to try: the SVD through the eigenvectors of T T^T (about 2x faster
+in a micro-benchmark, but not the same bits), reading only the deck channels' chunks instead of
+the whole file.
 """
 
 import argparse
@@ -47,42 +59,54 @@ import time
 import numpy as np
 
 
-def wvbi_identify(wvbi, log, out):
+def wvbi_identify(wvbi, log, out, bridge=True):
     t0 = time.perf_counter()
-    p = subprocess.run(
-        [wvbi, "identify", log, "--out", out, "--min-frequency-hz", "0.9", "--max-frequency-hz", "4.5",
-         "--bridge", "data/bridges/wild_bridge.toml"],
-        capture_output=True, text=True)
+    args = [wvbi, "identify", log, "--out", out, "--min-frequency-hz", "0.9", "--max-frequency-hz", "4.5"]
+    if bridge:
+        args += ["--bridge", "data/bridges/wild_bridge.toml"]
+    p = subprocess.run(args, capture_output=True, text=True)
     seconds = time.perf_counter() - t0
     if p.returncode != 0:
         sys.exit(p.stderr)
     return p.stdout + p.stderr, seconds
 
 
+def pyoma2_identify(data, fs, block_rows, frequencies):
+    """pyoma2's SSI, FDD, clustering and picking; returns (ssi, seconds)."""
+    from pyoma2.algorithms import FDD, SSI
+    from pyoma2.algorithms.data.run_params import Clustering
+    from pyoma2.setup.single import SingleSetup
+
+    t0 = time.perf_counter()
+    ss = SingleSetup(data, fs=fs)
+    ssi = SSI(name="cov", method="cov", br=block_rows, ordmax=60, step=2)
+    fdd = FDD(name="fdd", nxseg=512, method_SD="per", pov=0.5)
+    ss.add_algorithms(ssi, fdd)
+    ss.run_all()
+    ssi.add_clustering(Clustering(name="rey", quick="Reynders", freqlim=(0.9, 4.5)))
+    ssi.run_all_clustering()
+    ss.mpe("cov", sel_freq=frequencies, order_in="find_min")
+    ss.mpe("fdd", sel_freq=frequencies, DF=0.05)
+    return ssi, time.perf_counter() - t0
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     target = os.environ.get("CARGO_TARGET_DIR", "target")
     ap.add_argument("--wvbi", default=os.path.join(target, "release", "wvbi"))
-    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--repeats", type=int, default=5)
     args = ap.parse_args()
     import pyarrow.parquet as pq
     import scipy.signal
     import wvbi
-    from pyoma2.algorithms import FDD, SSI
-    from pyoma2.algorithms.data.run_params import Clustering
-    from pyoma2.setup.single import SingleSetup
 
     with tempfile.TemporaryDirectory() as d:
         subprocess.run([args.wvbi, "run", "pipelines/monitoring.toml", "--out", os.path.join(d, "run"),
                         "--quiet"], check=True)
         log = glob.glob(os.path.join(d, "run", "logs", "*.mcap"))[0]
-        times = []
-        for k in range(args.repeats):
-            text, seconds = wvbi_identify(args.wvbi, log, os.path.join(d, f"id{k}"))
-            times.append(seconds)
-        t_ours = float(np.median(times))
+        text, _ = wvbi_identify(args.wvbi, log, os.path.join(d, "id"))
         block_rows = int(text.split(" block rows")[0].split()[-1])
-        modes = pq.read_table(os.path.join(d, "id0", "tables", "identified_modes.parquet")).to_pandas()
+        modes = pq.read_table(os.path.join(d, "id", "tables", "identified_modes.parquet")).to_pandas()
         channels = list(dict.fromkeys(modes["channel"]))
         rec = wvbi.read_log(log)
         series = []
@@ -97,17 +121,14 @@ def main():
         rate = rec.channels["/bridge/control/acceleration"].sample_rate_hz
         data = scipy.signal.decimate(data, 4, ftype="fir", axis=0, zero_phase=True)
         per_mode = modes.groupby("mode").first().sort_index()
-        t0 = time.perf_counter()
-        ss = SingleSetup(data, fs=rate / 4)
-        ssi = SSI(name="cov", method="cov", br=block_rows, ordmax=60, step=2)
-        fdd = FDD(name="fdd", nxseg=512, method_SD="per", pov=0.5)
-        ss.add_algorithms(ssi, fdd)
-        ss.run_all()
-        ssi.add_clustering(Clustering(name="rey", quick="Reynders", freqlim=(0.9, 4.5)))
-        ssi.run_all_clustering()
-        ss.mpe("cov", sel_freq=list(per_mode["frequency_hz"]), order_in="find_min")
-        ss.mpe("fdd", sel_freq=list(per_mode["frequency_hz"]), DF=0.05)
-        t_theirs = time.perf_counter() - t0
+        frequencies = list(per_mode["frequency_hz"])
+        # Alternating, so that the load of a shared machine falls on both alike.
+        t_ours, t_bare, t_pyoma2 = [], [], []
+        for k in range(args.repeats):
+            t_ours.append(wvbi_identify(args.wvbi, log, os.path.join(d, f"id{k}"))[1])
+            t_bare.append(wvbi_identify(args.wvbi, log, os.path.join(d, f"bare{k}"), bridge=False)[1])
+            ssi, seconds = pyoma2_identify(data, rate / 4, block_rows, frequencies)
+            t_pyoma2.append(seconds)
         auto = np.sort(np.atleast_1d(np.asarray(ssi.result.clustering_results["rey"].Fn, dtype=float)))
         f_p, z_p, phi_p = np.asarray(ssi.result.Fn), np.asarray(ssi.result.Xi), np.asarray(ssi.result.Phi)
     print(f"record: {data.shape[0]} samples x {data.shape[1]} channels at {rate / 4} Hz (decimated by 4), "
@@ -123,8 +144,15 @@ def main():
               f"{r['model_damping_ratio']:10.4f}  {r['damping_ratio']:.4f} ({r['damping_ratio_sd']:.4f})   "
               f"{z_p[j]:11.4f} | {mac:.4f}")
     print(f"pyoma2's automatic clustering found {len(auto)} modes: {np.round(auto, 4).tolist()}")
-    print(f"\nwall time: wvbi {t_ours:.2f} s (whole process, median of {args.repeats}), "
-          f"pyoma2 {t_theirs:.2f} s; ratio pyoma2 / wvbi {t_theirs / t_ours:.1f}x")
+    med = lambda t: float(np.median(t))
+    print(f"\nwall time, median of {args.repeats} alternating runs (min-max):")
+    for what, t in [("wvbi identify --bridge (whole process: the log, the model's modes, tables, SVGs)", t_ours),
+                    ("wvbi identify, no bridge (whole process: the log, tables, the diagram's SVG)", t_bare),
+                    ("pyoma2 SSI + FDD + clustering + picking (in process; reading and decimation not counted)",
+                     t_pyoma2)]:
+        print(f"  {med(t):6.3f} s ({min(t):.3f}-{max(t):.3f})  {what}")
+    print(f"ratio pyoma2 / wvbi: {med(t_pyoma2) / med(t_ours):.1f}x with --bridge, "
+          f"{med(t_pyoma2) / med(t_bare):.1f}x like for like (no model modes: pyoma2 computes none)")
 
 
 if __name__ == "__main__":
