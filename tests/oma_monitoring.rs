@@ -59,7 +59,8 @@ fn node_shape(bridge: &Bridge, nodes: &[[f64; 6]], channels: &[&str]) -> Vec<f64
 }
 
 /// The figures: the stabilization diagram draws one circle per physical pole of the
-/// `stabilization` table; one shape figure per identified mode, naming its model partner.
+/// `stabilization` table; one shape figure per identified mode, naming its model partner; the
+/// page `identify.html` shows every figure and each mode's row of the table.
 fn check_figures(id: &Path, rows: &[IdentifiedModeRow]) {
     let record = &rows[0].record;
     let report = id.join("report");
@@ -74,6 +75,31 @@ fn check_figures(id: &Path, rows: &[IdentifiedModeRow]) {
         let r = rows.iter().find(|r| r.mode == m).unwrap();
         let partner = format!("vs model mode {} at", r.model_mode.unwrap());
         assert!(svg.contains(&partner), "mode {m}");
+    }
+    // The page: every figure, and each mode's row with the table's frequency and partner.
+    let page = std::fs::read_to_string(report.join("identify.html")).unwrap();
+    let figures = std::fs::read_dir(&report)
+        .unwrap()
+        .map(|e| e.unwrap().file_name());
+    for f in figures.filter(|f| f.to_string_lossy().ends_with(".svg")) {
+        let img = format!("<img src=\"{}\"", f.to_string_lossy());
+        assert!(page.contains(&img), "{img}");
+    }
+    for m in 1..=rows.iter().map(|r| r.mode).max().unwrap() {
+        let r = rows.iter().find(|r| r.mode == m).unwrap();
+        let row = format!(
+            "<tr><td>{m}</td><td>{:.4} ({:.4})</td>",
+            r.frequency_hz, r.frequency_sd_hz
+        );
+        let partner = format!(
+            "<td>{}</td><td>{}</td>",
+            r.model_mode.unwrap(),
+            r.model_kind.as_deref().unwrap()
+        );
+        assert!(
+            page.contains(&row) && page.contains(&partner),
+            "mode {m}: {row} {partner}"
+        );
     }
 }
 

@@ -21,7 +21,8 @@ pub struct Args {
     #[arg(required = true)]
     pub logs: Vec<std::path::PathBuf>,
     /// Output folder: the tables go to DIR/tables/{identified_modes,stabilization}.parquet, the
-    /// figures (SVG) to DIR/report/: RECORD_stabilization.svg, with --bridge RECORD_mode_K.svg.
+    /// figures (SVG) to DIR/report/: RECORD_stabilization.svg, with --bridge RECORD_mode_K.svg;
+    /// DIR/report/identify.html shows the modes and the figures.
     #[arg(long)]
     pub out: std::path::PathBuf,
     /// Channel map (TOML) for logs wvbi did not write; its `kind = "deck"` signals are used.
@@ -106,6 +107,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let name = bridge.as_ref().map_or("", |(_, n)| n.as_str());
         format!("cannot compare {} with {name}", first.log_path)
     })?;
+    let report = args.out.join("report");
+    let mut sections = Vec::new();
     let mut modes = Vec::new();
     let mut poles = Vec::new();
     for log in std::iter::once(Ok(first)).chain(identified) {
@@ -118,11 +121,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             _ => None,
         };
         let figures = model.as_ref().map(|(c, s)| (c, &s[..]));
-        for path in wvbi::report::identify::write_figures(&args.out.join("report"), &log, figures)?
-        {
+        let written = wvbi::report::identify::write_figures(&report, &log, figures)?;
+        for path in &written {
             eprintln!("wrote {}", path.display());
         }
         let model = model.map(|(c, _)| c);
+        sections.push(wvbi::report::identify::page_section(
+            &log,
+            model.as_ref(),
+            &written,
+        ));
         outln!(
             "{} ({}): {} channels, {:.0} s at {} Hz (decimated by {}), {} block rows, {} modes",
             log.record,
@@ -158,6 +166,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         modes.extend(identify::mode_rows(&log, model.as_ref()));
         poles.extend(identify::stabilization_rows(&log));
     }
+    let page = wvbi::report::identify::write_page(&report, &sections)?;
+    eprintln!("wrote {}", page.display());
     let written = [
         table::write_table(&args.out, &modes),
         table::write_table(&args.out, &poles),

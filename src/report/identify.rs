@@ -3,15 +3,16 @@
 //! every model order, the stable ones filled, and s1 of the FDD cross-spectral matrix on a log
 //! axis on the right), and with `--bridge` each identified mode's shape along the deck beside
 //! its best-MAC model mode's (`<record>_mode_<k>.svg`, one line per direction, the model's
-//! dashed). Same input, same bytes.
+//! dashed); and `identify.html`, each record's modes (beside the model's) and its figures. Same
+//! input, same bytes.
 
 use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 use rayon::prelude::*;
 
-use super::ReportError;
 use super::chart::{COLORS, Chart, FAMILY, HEIGHT, Series, WIDTH, register_font, tick_label};
+use super::{ReportError, escape};
 use crate::analysis::identify::IdentifiedLog;
 use crate::analysis::map::Axis;
 use crate::analysis::model_match::{ModelComparison, Sensor};
@@ -203,4 +204,88 @@ fn shape_chart(
         y_log: false,
         series,
     }
+}
+
+/// One record's section of `identify.html`: its identification, its modes beside the model's
+/// (with `--bridge`) and its figures (`figures`: the files [`write_figures`] wrote).
+pub fn page_section(
+    log: &IdentifiedLog,
+    model: Option<&ModelComparison>,
+    figures: &[PathBuf],
+) -> String {
+    let id = &log.identification;
+    let mut html = format!(
+        "<h2>{}</h2>\n<p><code>{}</code>: {} channels, {:.0} s at {} Hz (decimated by {}), {} block rows, model orders up to {}, {} modes.</p>\n",
+        escape(&log.record),
+        escape(&log.log_path),
+        log.channels.len(),
+        log.duration_s,
+        log.sample_rate_hz,
+        log.decimation,
+        id.block_rows,
+        id.orders.iter().max().copied().unwrap_or(0),
+        id.modes.len()
+    );
+    html.push_str("<table>\n<tr><th>mode</th><th>frequency, Hz (sd)</th><th>damping ratio (sd)</th><th>poles</th><th>MPC</th><th>FDD, Hz</th><th>FDD MAC</th>");
+    if model.is_some() {
+        html.push_str("<th>model mode</th><th>kind</th><th>model, Hz</th><th>error, %</th><th>model damping</th><th>MAC</th>");
+    }
+    html.push_str("</tr>\n");
+    for (k, m) in id.modes.iter().enumerate() {
+        let s = &m.ssi;
+        let (fdd_hz, fdd_mac) = m.fdd.as_ref().map_or((String::new(), String::new()), |p| {
+            (format!("{:.4}", p.frequency_hz), format!("{:.3}", p.mac))
+        });
+        html.push_str(&format!(
+            "<tr><td>{}</td><td>{:.4} ({:.4})</td><td>{:.4} ({:.4})</td><td>{}</td><td>{:.3}</td><td>{fdd_hz}</td><td>{fdd_mac}</td>",
+            k + 1,
+            s.frequency_hz,
+            s.frequency_sd_hz,
+            s.damping_ratio,
+            s.damping_ratio_sd,
+            s.poles,
+            s.mpc
+        ));
+        if let Some(c) = model {
+            match &c.partners[k] {
+                Some(p) => {
+                    let mm = &c.modes[p.index];
+                    html.push_str(&format!(
+                        "<td>{}</td><td>{}</td><td>{:.4}</td><td>{:+.3}</td><td>{:.4}</td><td>{:.3}</td>",
+                        mm.mode,
+                        mm.kind.as_str(),
+                        mm.frequency_hz,
+                        100.0 * (s.frequency_hz / mm.frequency_hz - 1.0),
+                        mm.damping_ratio,
+                        p.mac
+                    ));
+                }
+                None => html.push_str("<td colspan=\"6\">no model mode</td>"),
+            }
+        }
+        html.push_str("</tr>\n");
+    }
+    html.push_str("</table>\n");
+    for f in figures {
+        let name = f
+            .file_name()
+            .map_or(String::new(), |n| n.to_string_lossy().into_owned());
+        html.push_str(&format!(
+            "<figure><img src=\"{0}\" alt=\"{0}\"><figcaption><a href=\"{0}\">{0}</a></figcaption></figure>\n",
+            escape(&name)
+        ));
+    }
+    html
+}
+
+/// Writes `dir/identify.html` from the records' sections ([`page_section`]); returns its path.
+pub fn write_page(dir: &Path, sections: &[String]) -> Result<PathBuf, ReportError> {
+    let mut html = String::from(
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>wvbi identify</title>\n<style>body{font-family:sans-serif;max-width:1100px;margin:auto}figure{margin:2em 0}img{max-width:100%;border:1px solid #ddd}table{border-collapse:collapse}td,th{border:1px solid #ddd;padding:4px;vertical-align:top}</style>\n</head>\n<body>\n<h1>Operational modal analysis</h1>\n<p>SSI-COV with the automatic selection (each mode's spread over its cluster of stable poles), the FDD cross-check and, with <code>--bridge</code>, each mode's best-MAC model mode at the sensors (its Rayleigh damping). Tables in <code>../tables/</code>: <code>identified_modes</code>, <code>stabilization</code> (schemas/tables/).</p>\n",
+    );
+    for s in sections {
+        html.push_str(s);
+    }
+    html.push_str("</body>\n</html>\n");
+    super::write_page(&dir.join("identify.html"), &html)
 }
