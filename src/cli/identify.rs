@@ -21,7 +21,8 @@ pub struct Args {
     #[arg(required = true)]
     pub logs: Vec<std::path::PathBuf>,
     /// Output folder: the tables go to DIR/tables/{identified_modes,stabilization}.parquet, the
-    /// figures (SVG) to DIR/report/: RECORD_stabilization.svg, with --bridge RECORD_mode_K.svg.
+    /// figures (SVG) to DIR/report/: RECORD_stabilization.svg, with --bridge RECORD_mode_K.svg;
+    /// DIR/report/identify.html shows the modes and the figures.
     #[arg(long)]
     pub out: std::path::PathBuf,
     /// Channel map (TOML) for logs wvbi did not write; its `kind = "deck"` signals are used.
@@ -86,24 +87,50 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         )),
         None => None,
     };
+    // The model's modes do not depend on the logs: solved beside the identifications.
+    let (solved, identified) = rayon::join(
+        || {
+            (bridge.as_ref())
+                .map(|(b, name)| model_match::BridgeModes::solve(b, name, args.model_modes))
+                .transpose()
+        },
+        || {
+            (args.logs.iter())
+                .map(|path| identify::identify_log(path, map.as_ref(), &options))
+                .collect::<Vec<_>>()
+        },
+    );
+    let mut identified = identified.into_iter();
+    let first = identified.next().expect("clap requires a log");
+    let first = first.with_context(|| "cannot identify the modes".to_string())?;
+    let solved = solved.with_context(|| {
+        let name = bridge.as_ref().map_or("", |(_, n)| n.as_str());
+        format!("cannot compare {} with {name}", first.log_path)
+    })?;
+    let report = args.out.join("report");
+    let mut sections = Vec::new();
     let mut modes = Vec::new();
     let mut poles = Vec::new();
-    for path in &args.logs {
-        let log = identify::identify_log(path, map.as_ref(), &options)
-            .with_context(|| "cannot identify the modes".to_string())?;
-        let model = match &bridge {
-            Some((b, name)) => Some(
-                compare(&log, b, name, map.as_ref(), args.model_modes)
+    for log in std::iter::once(Ok(first)).chain(identified) {
+        let log = log.with_context(|| "cannot identify the modes".to_string())?;
+        let model = match (&bridge, &solved) {
+            (Some((b, name)), Some(solved)) => Some(
+                compare(&log, b, name, solved, map.as_ref())
                     .with_context(|| format!("cannot compare {} with {name}", log.log_path))?,
             ),
-            None => None,
+            _ => None,
         };
         let figures = model.as_ref().map(|(c, s)| (c, &s[..]));
-        for path in wvbi::report::identify::write_figures(&args.out.join("report"), &log, figures)?
-        {
+        let written = wvbi::report::identify::write_figures(&report, &log, figures)?;
+        for path in &written {
             eprintln!("wrote {}", path.display());
         }
         let model = model.map(|(c, _)| c);
+        sections.push(wvbi::report::identify::page_section(
+            &log,
+            model.as_ref(),
+            &written,
+        ));
         outln!(
             "{} ({}): {} channels, {:.0} s at {} Hz (decimated by {}), {} block rows, {} modes",
             log.record,
@@ -139,6 +166,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         modes.extend(identify::mode_rows(&log, model.as_ref()));
         poles.extend(identify::stabilization_rows(&log));
     }
+    let page = wvbi::report::identify::write_page(&report, &sections)?;
+    eprintln!("wrote {}", page.display());
     let written = [
         table::write_table(&args.out, &modes),
         table::write_table(&args.out, &poles),
@@ -155,12 +184,12 @@ fn compare(
     log: &IdentifiedLog,
     bridge: &Bridge,
     name: &str,
+    solved: &model_match::BridgeModes,
     map: Option<&ChannelMap>,
-    count: usize,
 ) -> anyhow::Result<(ModelComparison, Vec<Sensor>)> {
     let record = (log.log_path.as_str(), &log.channels[..], &log.origins[..]);
     let sensors = model_match::sensors(record, bridge, name, map)?;
-    let modes = model_match::model_modes_at(bridge, name, &sensors, count)?;
+    let modes = solved.at(&sensors)?;
     let partners = (log.identification.modes.iter())
         .map(|m| model_match::best_partner(&m.ssi.shape, &modes))
         .collect();
