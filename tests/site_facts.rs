@@ -118,6 +118,16 @@ fn the_valley_follows_the_pier_heights() {
         e.contains("site.pier_footings_m") && e.contains("has 5 values"),
         "{e}"
     );
+    let e = read(&text.replace(
+        "ground_profile = [[0.0, 23.0], [78.5, -15.0], [157.0, 23.0]]",
+        "ground_z_m = -15.0",
+    ))
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("site.pier_footings_m") && e.contains("expected a ground_profile"),
+        "{e}"
+    );
 }
 
 #[test]

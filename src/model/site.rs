@@ -77,6 +77,12 @@ pub(super) fn site_ground(
     let Some(site) = site else {
         return Ok(Ground::default());
     };
+    if site.pier_footings_m.is_some() && site.ground_profile.is_none() {
+        return Err(err(
+            "site.pier_footings_m",
+            "a flat ground cannot pass through the pier bases: expected a ground_profile".into(),
+        ));
+    }
     let points = match (&site.ground_z_m, &site.ground_profile) {
         (Some(_), Some(_)) => {
             return Err(err(
@@ -95,14 +101,6 @@ pub(super) fn site_ground(
         }
         (None, Some(p)) => p,
     };
-    if site.ground_z_m.is_some() && site.pier_footings_m.is_some() {
-        return Err(err(
-            "site.pier_footings_m",
-            "a flat ground (ground_z_m) cannot pass through the pier bases: expected a \
-             ground_profile"
-                .into(),
-        ));
-    }
     let at = |i: usize| format!("site.ground_profile[{i}]");
     if points.len() < 2 {
         return Err(err(
