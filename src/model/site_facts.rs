@@ -143,27 +143,34 @@ pub(super) fn check(
             "deck's greatest height above the ground ([site])".into(),
         )?;
     }
-    if let Some(f) = &facts.pier_base_above_ground_m {
-        let worst = model.pier_bases().and_then(|b| {
-            b.into_iter()
-                .max_by(|a, b| (a.1 - f.value).abs().total_cmp(&(b.1 - f.value).abs()))
-        });
-        let what = match worst {
-            Some((x, _)) => format!("pier base at x = {x} m: its height above the ground"),
-            None => "approach pier ([arch_bridge])".into(),
+    // A fact about several heights is judged at the point farthest from its value.
+    let judge_farthest =
+        |name: &str, f: &RawFact, heights: Option<Vec<(f64, f64)>>, point: &str| {
+            let farthest = heights.and_then(|h| {
+                h.into_iter()
+                    .max_by(|a, b| (a.1 - f.value).abs().total_cmp(&(b.1 - f.value).abs()))
+            });
+            let what = match farthest {
+                Some((x, _)) => format!("{point} at x = {x} m: its height above the ground"),
+                None => format!("{point} ([arch_bridge])"),
+            };
+            judge(name, f, farthest.map(|w| w.1), what)
         };
-        judge("pier_base_above_ground_m", f, worst.map(|w| w.1), what)?;
+    if let Some(f) = &facts.pier_base_above_ground_m {
+        judge_farthest(
+            "pier_base_above_ground_m",
+            f,
+            model.pier_bases(),
+            "pier base",
+        )?;
     }
     if let Some(f) = &facts.springing_above_ground_m {
-        let worst = model.springings().and_then(|b| {
-            b.into_iter()
-                .max_by(|a, b| (a.1 - f.value).abs().total_cmp(&(b.1 - f.value).abs()))
-        });
-        let what = match worst {
-            Some((x, _)) => format!("arch springing at x = {x} m: its height above the ground"),
-            None => "arch ([arch_bridge])".into(),
-        };
-        judge("springing_above_ground_m", f, worst.map(|w| w.1), what)?;
+        judge_farthest(
+            "springing_above_ground_m",
+            f,
+            model.springings(),
+            "arch springing",
+        )?;
     }
     Ok(())
 }

@@ -160,11 +160,7 @@ pub fn simulate_at(
                     assert!((ad[r][col] - series[r][col]).abs() < 1e-12 * (1.0 + w * w));
                 }
             }
-            let bd = [
-                -2.0 * z / w * ad[0][1] - (ad[1][1] - 1.0) / (w * w),
-                ad[0][1],
-            ];
-            (ad, bd)
+            discrete(w, z, h)
         })
         .collect();
     let mut state = [[0.0f64; 2]; MASSES];
@@ -175,28 +171,20 @@ pub fn simulate_at(
         for j in 0..MASSES {
             let (w, z) = (c.omegas[j], c.zetas[j]);
             let u: f64 = c.shapes[j].iter().zip(&force).map(|(p, f)| p * f).sum();
-            let [q, v] = state[j];
-            let qdd = u - 2.0 * z * w * v - w * w * q;
+            let qdd = step(&mut state[j], systems[j], u, w, z);
             for (a, p) in accel.iter_mut().zip(&c.shapes[j]) {
                 *a += p * qdd;
             }
-            let (ad, bd) = systems[j];
-            state[j] = [
-                ad[0][0] * q + ad[0][1] * v + bd[0] * u,
-                ad[1][0] * q + ad[1][1] * v + bd[1] * u,
-            ];
         }
         for (o, a) in out.iter_mut().zip(accel) {
             o.push(a);
         }
     }
-    let mut noise_rng = wvbi::rng::stream(seed, "oma_chain sensor noise");
-    for channel in &mut out {
-        let rms = (channel.iter().map(|v| v * v).sum::<f64>() / channel.len() as f64).sqrt();
-        for v in channel.iter_mut() {
-            *v += noise * rms * gaussian(&mut noise_rng);
-        }
-    }
+    add_sensor_noise(
+        &mut out,
+        noise,
+        &mut wvbi::rng::stream(seed, "oma_chain sensor noise"),
+    );
     out
 }
 
@@ -225,45 +213,65 @@ pub fn simulate_modes(
     let steps = (duration_s * rate_hz) as usize;
     let channels = modes[0].shape.len();
     let mut rng = wvbi::rng::stream(seed, "oma modal force");
-    let systems: Vec<([[f64; 2]; 2], [f64; 2])> = modes
-        .iter()
-        .map(|m| {
-            let ad = transition(m.omega, m.zeta, h);
-            let w = m.omega;
-            let bd = [
-                -2.0 * m.zeta / w * ad[0][1] - (ad[1][1] - 1.0) / (w * w),
-                ad[0][1],
-            ];
-            (ad, bd)
-        })
-        .collect();
+    let systems: Vec<([[f64; 2]; 2], [f64; 2])> =
+        modes.iter().map(|m| discrete(m.omega, m.zeta, h)).collect();
     let mut state = vec![[0.0f64; 2]; modes.len()];
     let mut out: Vec<Vec<f64>> = (0..channels).map(|_| Vec::with_capacity(steps)).collect();
     for _ in 0..steps {
         let mut accel = vec![0.0; channels];
         for (j, m) in modes.iter().enumerate() {
             let u = m.force_rms * gaussian(&mut rng);
-            let [q, v] = state[j];
-            let qdd = u - 2.0 * m.zeta * m.omega * v - m.omega * m.omega * q;
+            let qdd = step(&mut state[j], systems[j], u, m.omega, m.zeta);
             for (a, p) in accel.iter_mut().zip(&m.shape) {
                 *a += p * qdd;
             }
-            let (ad, bd) = systems[j];
-            state[j] = [
-                ad[0][0] * q + ad[0][1] * v + bd[0] * u,
-                ad[1][0] * q + ad[1][1] * v + bd[1] * u,
-            ];
         }
         for (o, a) in out.iter_mut().zip(accel) {
             o.push(a);
         }
     }
-    let mut noise_rng = wvbi::rng::stream(seed, "oma modal sensor noise");
-    for channel in &mut out {
+    add_sensor_noise(
+        &mut out,
+        noise,
+        &mut wvbi::rng::stream(seed, "oma modal sensor noise"),
+    );
+    out
+}
+
+/// The zero-order-hold discrete system of a mode (omega, zeta) over a step h: the exact
+/// transition of (q, q') and the input column of a force held over the step.
+fn discrete(omega: f64, zeta: f64, h: f64) -> ([[f64; 2]; 2], [f64; 2]) {
+    let ad = transition(omega, zeta, h);
+    let bd = [
+        -2.0 * zeta / omega * ad[0][1] - (ad[1][1] - 1.0) / (omega * omega),
+        ad[0][1],
+    ];
+    (ad, bd)
+}
+
+/// One step of a mode under the held force u: its acceleration at the step's start, and the
+/// state advanced exactly.
+fn step(
+    state: &mut [f64; 2],
+    (ad, bd): ([[f64; 2]; 2], [f64; 2]),
+    u: f64,
+    omega: f64,
+    zeta: f64,
+) -> f64 {
+    let [q, v] = *state;
+    *state = [
+        ad[0][0] * q + ad[0][1] * v + bd[0] * u,
+        ad[1][0] * q + ad[1][1] * v + bd[1] * u,
+    ];
+    u - 2.0 * zeta * omega * v - omega * omega * q
+}
+
+/// White sensor noise of `noise` times each channel's rms.
+fn add_sensor_noise(out: &mut [Vec<f64>], noise: f64, rng: &mut ChaCha20Rng) {
+    for channel in out {
         let rms = (channel.iter().map(|v| v * v).sum::<f64>() / channel.len() as f64).sqrt();
         for v in channel.iter_mut() {
-            *v += noise * rms * gaussian(&mut noise_rng);
+            *v += noise * rms * gaussian(rng);
         }
     }
-    out
 }
