@@ -95,14 +95,15 @@ fn count(dir: &Path, sub: &str) -> usize {
 
 /// A finished folder of the small sweep at 80 km/h (made once, shared).
 fn finished() -> &'static Path {
-    static DIR: std::sync::OnceLock<(tempfile::TempDir, PathBuf)> = std::sync::OnceLock::new();
-    &DIR.get_or_init(|| {
-        let tmp = tempfile::tempdir().unwrap();
-        let dir = tmp.path().join("finished");
+    static DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    DIR.get_or_init(|| {
+        // A static is never dropped, so a TempDir here would leak one folder per test run into
+        // /tmp: the folder lives in cargo's per-target scratch space instead, emptied first.
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("pipeline_archive/finished");
+        let _ = std::fs::remove_dir_all(&dir);
         ok(&run(None, &dir, &small("[80.0]")));
-        (tmp, dir)
+        dir
     })
-    .1
 }
 
 #[test]

@@ -69,15 +69,16 @@ fn same_files(a: &Path, b: &Path, sub: &str) {
 
 /// The reference: one uninterrupted run with 2 jobs (shared by the tests, made once).
 fn reference() -> &'static Path {
-    static DIR: std::sync::OnceLock<(tempfile::TempDir, PathBuf)> = std::sync::OnceLock::new();
-    &DIR.get_or_init(|| {
-        let tmp = tempfile::tempdir().unwrap();
-        let dir = tmp.path().join("reference");
+    static DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    DIR.get_or_init(|| {
+        // A static is never dropped, so a TempDir here would leak one folder per test run into
+        // /tmp: the folder lives in cargo's per-target scratch space instead, emptied first.
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("pipeline_end_to_end/reference");
+        let _ = std::fs::remove_dir_all(&dir);
         let out = run_quick(&dir, 2, &[]);
         ok(&out);
-        (tmp, dir)
+        dir
     })
-    .1
 }
 
 #[test]
