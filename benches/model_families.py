@@ -12,6 +12,11 @@ calibration, with more of what no source gives set free, calibrated with `wvbi c
    other DOFs rigid (they move the vertical modes, which the fixed base already matches).
 2. The footing family's limit: the same two stiffnesses free down to 1e-6 of nominal, i.e. piers laterally
    hinged (bearings or a pinned base), which no soil under a bridge footing gives.
+3. Both unknowns at once: the geometry of 0 free on the soil-bounded footings of 1.
+
+The geometry family's identifiability (`wvbi calibrate --identifiability` at the shipped values:
+the sensitivity of the six frequencies to its 15 parameters, singular values, correlations) is
+printed after the calibrations.
 
 The bridge file is written to a temporary folder; nothing in the repository changes.
 
@@ -49,8 +54,8 @@ def geometry() -> str:
     )
 
 
-def footings(min_ratio: float) -> str:
-    text = SHIPPED.replace(
+def footings(min_ratio: float, base: str = SHIPPED) -> str:
+    text = base.replace(
         "[deck]\nhalf_width_m",
         "[arch_bridge.pier_foundation]\n"
         f"translational_npm = [1e13, {K_Y:e}, 1e13]\n"
@@ -70,13 +75,16 @@ def main() -> int:
         ("the geometry free (fixed bases)", geometry()),
         ("footings, soil-bounded (G >= 50 MPa)", footings(0.25)),
         ("footings to their limit (laterally hinged piers)", footings(1e-6)),
+        ("the geometry free on soil-bounded footings", footings(0.25, geometry())),
     ]
-    for name, text in families:
+    runs = [(name, text, []) for name, text in families]
+    runs.append(("identifiability of the geometry family", geometry(), ["--identifiability"]))
+    for name, text, flags in runs:
         with tempfile.TemporaryDirectory() as d:
             path = pathlib.Path(d) / "wild_family.toml"
             path.write_text(text)
             out = subprocess.run(
-                [str(WVBI), "calibrate", str(path), "--targets", str(ROOT / "data/bridges/wild_bridge_modes.csv")],
+                [str(WVBI), "calibrate", str(path), "--targets", str(ROOT / "data/bridges/wild_bridge_modes.csv"), *flags],
                 capture_output=True, text=True,
             )
             print(f"== {name}\n{out.stdout}{out.stderr}")

@@ -186,6 +186,11 @@ fn print_identifiability(id: &Identifiability) -> anyhow::Result<()> {
         for row in &id.sensitivity {
             line.push_str(&format!(" {:>12.4}", row[j]));
         }
+        match id.steps[j] {
+            (_, 0.0) => line.push_str("  (one-sided: at its upper bound)"),
+            (0.0, _) => line.push_str("  (one-sided: at its lower bound)"),
+            _ => {}
+        }
         outln!("{line}");
     }
     outln!(

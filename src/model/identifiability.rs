@@ -1,7 +1,9 @@
 //! What target frequencies can tell about a bridge file's calibration parameters (issue 25 part
 //! 5): the sensitivity matrix S_ij = d ln f_i / d ln p_j of the targets' partner modes at the
-//! file's values (central differences in ln p; each perturbed model's modes paired with the
-//! file's by MAC, so a mode that changes order keeps its target), its singular values (from the
+//! file's values (central differences in ln p, one-sided at a parameter's calibration bound, so
+//! that no perturbed model leaves the bounds the site facts were checked against; each perturbed
+//! model's modes paired with the file's by MAC, so a mode that changes order keeps its target),
+//! its singular values (from the
 //! symmetric eigen-decomposition of S^T S, so the parameter directions the frequencies cannot see
 //! come out too), the parameters' correlations (the pseudo-inverse of S^T S: the Gauss-Newton
 //! covariance of an equally weighted least-squares fit, up to a scale), and per direction the
@@ -42,6 +44,9 @@ pub struct Identifiability {
     pub correlations: Vec<Vec<f64>>,
     /// How many directions the targets see.
     pub rank: usize,
+    /// Per parameter, the steps in ln p of its difference below and above the file's value:
+    /// `(-step, step)` (central), or 0 on the side of a bound the value is within `step` of.
+    pub steps: Vec<(f64, f64)>,
 }
 
 /// The modes' frequencies and translations of a bridge text named as `source`.
@@ -113,8 +118,30 @@ pub fn identifiability(
     let m = paired.len();
     let n = paths.len();
     let mut s = DMatrix::<f64>::zeros(m, n);
-    for j in 0..n {
-        let (up, down) = (at(j, step.exp())?, at(j, (-step).exp())?);
+    let mut steps = Vec::with_capacity(n);
+    let base_hz: Vec<Option<f64>> = paired.iter().map(|p| Some(p.2)).collect();
+    for (j, p) in bridge.calibration.iter().enumerate() {
+        let (down_ln, up_ln) = inside_bounds(values[j], (p.min(), p.max()), step);
+        if down_ln == up_ln {
+            return Err(CalibrationError::Parameter {
+                path: p.path.clone(),
+                message: format!(
+                    "its bounds {} to {} leave no room for a step of {step} in ln p either side of {}",
+                    p.min(),
+                    p.max(),
+                    values[j]
+                ),
+            });
+        }
+        let side = |ln: f64| {
+            if ln == 0.0 {
+                Ok(base_hz.clone())
+            } else {
+                at(j, ln.exp())
+            }
+        };
+        let (up, down) = (side(up_ln)?, side(down_ln)?);
+        steps.push((down_ln, up_ln));
         for i in 0..m {
             let (Some(fu), Some(fd)) = (up[i], down[i]) else {
                 return Err(CalibrationError::Parameter {
@@ -125,7 +152,7 @@ pub fn identifiability(
                     ),
                 });
             };
-            s[(i, j)] = (fu.ln() - fd.ln()) / (2.0 * step);
+            s[(i, j)] = (fu.ln() - fd.ln()) / (up_ln - down_ln);
         }
     }
     let decomposition = decompose(&s);
@@ -136,8 +163,21 @@ pub fn identifiability(
         sensitivity: (0..m)
             .map(|i| (0..n).map(|j| s[(i, j)]).collect())
             .collect(),
+        steps,
         ..decomposition
     })
+}
+
+/// The steps in ln p below and above `value` that stay within `bounds`: `step` each side, or 0
+/// on the side of a bound closer than `step` (a one-sided difference there).
+fn inside_bounds(value: f64, (min, max): (f64, f64), step: f64) -> (f64, f64) {
+    let up = if value * step.exp() <= max { step } else { 0.0 };
+    let down = if value * (-step).exp() >= min {
+        -step
+    } else {
+        0.0
+    };
+    (down, up)
 }
 
 /// One target predicted out of sample: the file calibrated on the other targets, and the
@@ -269,6 +309,7 @@ fn decompose(s: &DMatrix<f64>) -> Identifiability {
         directions,
         correlations,
         rank,
+        steps: Vec::new(),
     }
 }
 
@@ -337,6 +378,54 @@ mod tests {
         for (got, want) in unseen.iter().zip([r, r, -r]) {
             assert!((got - want).abs() < 1e-2, "{unseen:?}");
         }
+    }
+
+    /// A parameter at its upper bound (E at 2.1e11 with max_ratio 1) is differenced on its
+    /// lower side only, and I_y at its lower bound on its upper side: the slopes stay the closed
+    /// form's (ln f is linear in ln p here, so one side is exact), and no perturbed model leaves
+    /// the bounds (which, for geometry, the site facts were checked against).
+    #[test]
+    fn a_parameter_at_its_bound_is_differenced_inside_it() {
+        let text = beam()
+            .replace(
+                "nominal = 2.1e11 }",
+                "nominal = 2.1e11, min_ratio = 0.5, max_ratio = 1.0 }",
+            )
+            .replace(
+                "second_moment_y_m4\", nominal = 4e-5 }",
+                "second_moment_y_m4\", nominal = 4e-5, min_ratio = 1.0, max_ratio = 2.0 }",
+            );
+        let src = SourceFile::from_text("beam.toml", text);
+        let t = |f: f64, kind: ModeKind| TargetMode {
+            frequency_hz: f,
+            kind,
+            location: None,
+            weight: 1.0,
+        };
+        let targets = [t(1.0, ModeKind::Lateral), t(1.0, ModeKind::Vertical)];
+        let id = identifiability(&src, &targets, 0.02).unwrap();
+        assert_eq!(id.steps, vec![(0.0, 0.02), (-0.02, 0.02), (-0.02, 0.0)]);
+        for (row, target) in id.sensitivity.iter().zip(&id.targets) {
+            let expected = match target.kind {
+                ModeKind::Vertical => [0.5, 0.0, 0.5],
+                _ => [0.0, 0.5, 0.5],
+            };
+            for (got, want) in row.iter().zip(expected) {
+                assert!((got - want).abs() < 2e-3, "{row:?} vs {expected:?}");
+            }
+        }
+        // Bounds narrower than a step either side: an error naming the parameter.
+        let text = beam().replace(
+            "nominal = 2.1e11 }",
+            "nominal = 2.1e11, min_ratio = 0.99, max_ratio = 1.01 }",
+        );
+        let err = identifiability(&SourceFile::from_text("beam.toml", text), &targets, 0.02)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("elastic_modulus_pa") && err.contains("no room"),
+            "{err}"
+        );
     }
 
     /// Out of sample: the beam's second moments perturbed (x1.3, x0.75) and E dropped from the
