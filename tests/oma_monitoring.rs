@@ -5,8 +5,9 @@
 //! The oracles are not the identification's: the model's frequencies from the modal solver
 //! (`wvbi modes`, checked against closed forms in tests/fe_oracles.rs), the damping from the
 //! Rayleigh closed form zeta = alpha / (2 omega) + beta omega / 2 with the bridge's coefficients,
-//! and the model's shape at the sidewalk sensors from the node translations of the deck path
-//! nodes they sit on (vertical u_z + theta_x e at the sidewalk offset e, lateral u_y), not from
+//! and the model's shape at the campaign's sensors (the pipeline's `sensors`, each at a deck path
+//! node, positioned by `wvbi identify` from the log alone) from the node translations of the
+//! nodes they sit on (vertical u_z + theta_x e at the sensor's offset e, lateral u_y), not from
 //! the deck-line rows `--bridge` uses. Bounds (the issue's): the first six modes' frequencies
 //! within 1 %, damping within 30 %, MAC at least 0.95.
 //!
@@ -30,32 +31,46 @@
 use std::path::Path;
 
 use wvbi::config::SourceFile;
-use wvbi::model::{self, Bridge, ModalParams, ModeRequest};
+use wvbi::model::{self, Bridge, DeckSensor, ModalParams, ModeRequest};
+use wvbi::pipeline::Pipeline;
 use wvbi::table::{self, IdentifiedModeRow, StabilizationRow};
 
 mod monitoring_campaign;
 
-/// The model's shape of mode `k` at the sidewalk channels `channels` (`sidewalk[<node id>]
-/// vertical|lateral`), from the node translations.
-fn node_shape(bridge: &Bridge, nodes: &[[f64; 6]], channels: &[&str]) -> Vec<f64> {
-    let e = bridge.deck.as_ref().unwrap().sidewalk_offset_m.unwrap();
+/// The model's shape of a mode (`nodes`: its node translations and rotations) at the sensor
+/// channels `channels` (`<sensor> vertical|lateral`) of `sensors`, from the translations of the
+/// deck node each sensor sits on (within 1 mm).
+fn node_shape(
+    bridge: &Bridge,
+    sensors: &[DeckSensor],
+    nodes: &[[f64; 6]],
+    channels: &[&str],
+) -> Vec<f64> {
+    let path = &bridge.deck.as_ref().unwrap().path;
     channels
         .iter()
         .map(|c| {
-            let (point, axis) = c.split_once(' ').unwrap();
-            let id = point
-                .strip_prefix("sidewalk[")
-                .unwrap()
-                .trim_end_matches(']');
-            let n = bridge.nodes.iter().position(|n| n.id == id).unwrap();
+            let (name, axis) = c.split_once(' ').unwrap();
+            let s = sensors.iter().find(|s| s.name == name).unwrap();
+            let n = *(path.iter())
+                .find(|n| (bridge.nodes[**n].x_m - s.x_m).abs() < 1e-3)
+                .unwrap_or_else(|| panic!("sensor {name} at x = {} m is on no node", s.x_m));
             let u = nodes[n];
             match axis {
-                "vertical" => u[2] + u[3] * e,
+                "vertical" => u[2] + u[3] * s.offset_m,
                 "lateral" => u[1],
                 other => panic!("axis {other}"),
             }
         })
         .collect()
+}
+
+/// The campaign's sensors, as its runs read them (the pipeline's `sensors` in the bridge text).
+fn campaign_sensors() -> Vec<DeckSensor> {
+    let p = Pipeline::read(Path::new("pipelines/monitoring.toml"), &[]).unwrap();
+    let src = SourceFile::from_text("bridge", p.bridge.text);
+    let bridge = Bridge::from_source(&src).unwrap();
+    bridge.deck.unwrap().sensors
 }
 
 /// The figures: the stabilization diagram draws one circle per physical pole of the
@@ -103,38 +118,25 @@ fn check_figures(id: &Path, rows: &[IdentifiedModeRow]) {
     }
 }
 
-/// The log's control point C1 missing from the bridge file: an error naming the file, the
-/// field and the point, no tables.
-fn a_sensor_the_bridge_lacks_is_an_error(log: &Path, dir: &Path) {
+/// The sensors are positioned from the log alone: a bridge file that knows nothing of them (the
+/// shipped one, without sensors, its control point C1 renamed away: the lookup a log without
+/// sensors needs) gives the same channels and model partners.
+fn the_sensors_are_positioned_from_the_log(log: &Path, dir: &Path, rows: &[IdentifiedModeRow]) {
     let text = std::fs::read_to_string("data/bridges/wild_bridge.toml").unwrap();
     let renamed = text.replace("{ name = \"C1\", x_m = 78.5", "{ name = \"C9\", x_m = 78.5");
     assert_ne!(renamed, text);
     let bridge = dir.join("renamed.toml");
     std::fs::write(&bridge, renamed).unwrap();
-    let out = dir.join("refused");
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_wvbi"))
-        .args([
-            "identify",
-            log.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .args([
-            "--min-frequency-hz",
-            "0.9",
-            "--max-frequency-hz",
-            "4.5",
-            "--bridge",
-        ])
-        .arg(&bridge)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "{stderr}");
-    let field =
-        "renamed.toml: deck.control_points (name = \"C1\"): sensor `C1 vertical` has no position";
-    assert!(stderr.contains(field), "{stderr}");
-    assert!(!out.join("tables").exists() && !stderr.contains("panicked"));
+    let again = dir.join("renamed");
+    monitoring_campaign::identify(log, &again, &bridge);
+    let other: Vec<IdentifiedModeRow> =
+        table::read_rows(&table::table_path(&again, "identified_modes")).unwrap();
+    let partners = |r: &[IdentifiedModeRow]| -> Vec<(String, Option<i64>)> {
+        r.iter()
+            .map(|r| (r.channel.clone(), r.model_mode))
+            .collect()
+    };
+    assert_eq!(partners(&other), partners(rows));
 }
 
 #[test]
@@ -148,7 +150,21 @@ fn the_monitoring_campaign_identifies_the_wild_bridge_model_modes() {
     let rows: Vec<IdentifiedModeRow> =
         table::read_rows(&table::table_path(&id, "identified_modes")).unwrap();
     check_figures(&id, &rows);
-    a_sensor_the_bridge_lacks_is_an_error(&log, dir.path());
+    the_sensors_are_positioned_from_the_log(&log, dir.path(), &rows);
+    let sensors = campaign_sensors();
+    // Exactly the campaign's sensor channels, in its order.
+    let channels: Vec<&str> = (rows.iter())
+        .filter(|r| r.mode == 1)
+        .map(|r| r.channel.as_str())
+        .collect();
+    let expected: Vec<String> = (sensors.iter())
+        .flat_map(|s| {
+            s.directions
+                .iter()
+                .map(move |d| format!("{} {}", s.name, d.name()))
+        })
+        .collect();
+    assert_eq!(channels, expected);
 
     let bridge = Bridge::from_source(&SourceFile::read(Path::new(bridge_path)).unwrap()).unwrap();
     let (fe, modes, _) =
@@ -162,17 +178,16 @@ fn the_monitoring_campaign_identifies_the_wild_bridge_model_modes() {
     for (k, f_model) in modes.frequencies_hz().iter().enumerate() {
         let omega = std::f64::consts::TAU * f_model;
         let zeta_model = alpha / (2.0 * omega) + beta * omega / 2.0;
-        // The identified mode of the highest MAC over the sidewalk channels.
+        // The identified mode of the highest MAC over the sensors.
         let (mut best, mut best_mac) = (0, -1.0);
         for m in 1..=identified {
-            let mode: Vec<&IdentifiedModeRow> = (rows.iter())
-                .filter(|r| r.mode == m && r.channel.starts_with("sidewalk["))
-                .collect();
+            let mode: Vec<&IdentifiedModeRow> = (rows.iter()).filter(|r| r.mode == m).collect();
             let channels: Vec<&str> = mode.iter().map(|r| r.channel.as_str()).collect();
             let shape: Vec<faer::c64> = (mode.iter())
                 .map(|r| faer::c64::new(r.shape, r.shape_imag))
                 .collect();
-            let mac = wvbi::oma::mac_real(&shape, &node_shape(&bridge, &nodes[k], &channels));
+            let model_shape = node_shape(&bridge, &sensors, &nodes[k], &channels);
+            let mac = wvbi::oma::mac_real(&shape, &model_shape);
             if mac > best_mac {
                 (best, best_mac) = (m, mac);
             }

@@ -19,6 +19,8 @@ pub struct Point {
     pub label: String,
     /// x along the deck, m.
     pub x_m: Option<f64>,
+    /// Offset across the deck from its axis, m, when the log (or map) gives it (sensors).
+    pub offset_m: Option<f64>,
 }
 
 /// One uniformly sampled acceleration signal, m/s2.
@@ -300,10 +302,61 @@ pub fn from_wvbi_log(
     reserved_of_wvbi_log(reader, target_hz, &ANALYSED)
 }
 
-/// The deck signals of a wvbi log alone (the sidewalk and the control points, whichever the
-/// log has), as [`from_wvbi_log`] gives them, without reading its other channels.
+/// The deck accelerometers of a wvbi log alone, without reading its other channels: the
+/// bridge file's sensors when the log has them (exactly those: the record of a monitoring
+/// system), else the sidewalk and the control points (whichever the log has), as
+/// [`from_wvbi_log`] gives them.
 pub fn deck_of_wvbi_log(reader: &LogReader) -> Result<Extracted, AnalysisError> {
+    let sensors = Reserved::SensorAcceleration;
+    if reader.channel(sensors.topic()).is_some() {
+        return reserved_of_wvbi_log(reader, None, &[sensors]);
+    }
     reserved_of_wvbi_log(reader, None, &DECK)
+}
+
+/// The signals of the sensors channel (`/bridge/sensors/acceleration`): one per entry, at the
+/// sensor named by its label, on its `direction`, with its `x_m` and `offset_m`.
+fn sensor_signals(
+    spec: &crate::log::ChannelSpec,
+    grid: &mut Grid,
+    out: &mut Extracted,
+) -> Result<(), AnalysisError> {
+    let topic = &spec.topic;
+    let (Some(x_m), Some(offset_m), Some(direction)) = (&spec.x_m, &spec.offset_m, &spec.direction)
+    else {
+        return Err(AnalysisError::Data(format!(
+            "{topic}: the channel metadata lacks x_m, offset_m or direction: expected every sensor's position and direction"
+        )));
+    };
+    for (i, label) in spec.labels.iter().enumerate() {
+        let axis = match direction[i].as_str() {
+            "vertical" => Axis::Vertical,
+            "lateral" => Axis::Lateral,
+            other => {
+                return Err(AnalysisError::Data(format!(
+                    "{topic}: entry {i} ({label}): direction `{other}`, expected vertical or lateral"
+                )));
+            }
+        };
+        let index = spec.value_index("values", i).expect("field of the type");
+        out.signals.push(Signal {
+            location: label.clone(),
+            kind: Kind::Deck,
+            axis,
+            point: Some(Point {
+                index: i,
+                label: label.clone(),
+                x_m: Some(x_m[i]),
+                offset_m: Some(offset_m[i]),
+            }),
+            envelope_only: false,
+            sample_rate_hz: grid.sample_rate_hz,
+            start_s: grid.start_s,
+            samples_mps2: std::mem::take(&mut grid.columns[index]),
+            source: format!("{topic} values[{i}] ({label} {})", direction[i]),
+        });
+    }
+    Ok(())
 }
 
 /// The signals of the reserved channels `wanted` that the log has.
@@ -365,6 +418,7 @@ fn reserved_of_wvbi_log(
                                 index: i,
                                 label: label.clone(),
                                 x_m: spec.x_m.as_ref().map(|x| x[i]),
+                                offset_m: None,
                             }),
                             envelope_only: sidewalk,
                             sample_rate_hz: grid.sample_rate_hz,
@@ -375,6 +429,7 @@ fn reserved_of_wvbi_log(
                     }
                 }
             }
+            Reserved::SensorAcceleration => sensor_signals(spec, &mut grid, &mut out)?,
             Reserved::SeatAcceleration => {
                 for (axis, field) in [(Axis::Vertical, "vertical"), (Axis::Lateral, "lateral")] {
                     let index = spec.value_index(field, 0).expect("field of the type");
@@ -632,6 +687,7 @@ pub fn from_map(reader: &LogReader, map: &ChannelMap) -> Result<Extracted, Analy
                     index: 0,
                     label: s.location.clone(),
                     x_m: s.x_m,
+                    offset_m: s.offset_m,
                 }),
                 envelope_only: false,
                 sample_rate_hz: grid.sample_rate_hz,

@@ -1,8 +1,9 @@
 //! `wvbi identify`: a log's deck accelerometers to its modes (`crate::oma`) and the
 //! `identified_modes` and `stabilization` rows.
 //!
-//! The channels: every deck signal of the log (a wvbi log's control and sidewalk points, or a
-//! measured log's `kind = "deck"` signals through its channel map), on the axes asked for, cut
+//! The channels: every deck signal of the log (a wvbi log's `[deck] sensors` when its bridge
+//! declares them, else its control and sidewalk points, or a measured log's `kind = "deck"`
+//! signals through its channel map), on the axes asked for, cut
 //! to the time all of them cover; then decimated by an integer factor (Kaiser FIR,
 //! `signal::Decimator`) when the highest frequency of interest allows, the filter's edge
 //! transients cut off; then checked and identified as one [`Record`] (oma.md section 1: a low
@@ -122,6 +123,7 @@ fn origin(s: &Signal) -> ChannelOrigin {
         axis: s.axis,
         label: s.point.as_ref().map(|p| p.label.clone()),
         x_m: s.point.as_ref().and_then(|p| p.x_m),
+        offset_m: s.point.as_ref().and_then(|p| p.offset_m),
     }
 }
 

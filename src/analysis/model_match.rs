@@ -6,9 +6,10 @@
 //! acceleration with (`simulate::contact::DeckLine::points`: u_z + theta_x e vertically, u_y
 //! laterally), applied to each mode's vector; the modes are the modal solver's
 //! (`model::analyse_modes`, as `wvbi modes`). Positions come from the record: a wvbi log's
-//! channels carry x (its control points' offsets are the bridge file's `[deck] control_points`,
-//! its sidewalk points' the `[deck] sidewalk_offset_m`), a channel map's deck signals give
-//! `x_m` and `offset_m`. Each identified mode is paired with the model mode of the highest MAC
+//! sensors channel (the bridge file's `[deck] sensors`) carries each one's x and offset; its
+//! other channels carry x (its control points' offsets are the bridge file's `[deck]
+//! control_points`, its sidewalk points' the `[deck] sidewalk_offset_m`); a channel map's deck
+//! signals give `x_m` and `offset_m`. Each identified mode is paired with the model mode of the highest MAC
 //! (ties: the lower mode); its damping is compared with the model's Rayleigh ratio at the
 //! model frequency.
 
@@ -34,6 +35,8 @@ pub struct ChannelOrigin {
     pub label: Option<String>,
     /// x along the deck, m, when the log gives it.
     pub x_m: Option<f64>,
+    /// Offset across the deck, m, when the log gives it (the bridge file's `[deck] sensors`).
+    pub offset_m: Option<f64>,
 }
 
 /// The bridge model's modes at a record's sensors and each identified mode's partner.
@@ -129,9 +132,10 @@ pub enum ModelMatchError {
     },
 }
 
-/// The sensors of an identified record (its path, channel names and their origins): each channel's x from the log (or the map's `x_m`),
-/// its offset across from the bridge file (a control point's `offset_m`, the sidewalk line's
-/// `sidewalk_offset_m`) or the map's `offset_m` (0, the deck axis, when left out).
+/// The sensors of an identified record (its path, channel names and their origins): each
+/// channel's x from the log (or the map's `x_m`), its offset across from the log (a sensors
+/// channel's `offset_m`), else from the bridge file (a control point's `offset_m`, the sidewalk
+/// line's `sidewalk_offset_m`), or the map's `offset_m` (0, the deck axis, when left out).
 pub fn sensors(
     (log_path, channels, origins): (&str, &[String], &[ChannelOrigin]),
     bridge: &Bridge,
@@ -164,7 +168,9 @@ pub fn sensors(
                 no_position(log_path, field, channel, "x of every deck point")
             })?;
             let label = origin.label.as_deref().unwrap_or(&origin.location);
-            let offset_m = if origin.location == "sidewalk" {
+            let offset_m = if origin.offset_m.is_some() {
+                origin.offset_m
+            } else if origin.location == "sidewalk" {
                 deck.and_then(|d| d.sidewalk_offset_m)
             } else {
                 (deck.into_iter().flat_map(|d| &d.control_points))

@@ -11,6 +11,8 @@
 //! | `sample_rate_hz` | the nominal rate of the channel, decimal |
 //! | `labels` | JSON array of strings: the name of each entry of the array fields |
 //! | `x_m`, `y_m`, `z_m` | JSON arrays of numbers: the position of each entry (when it has one) |
+//! | `offset_m` | JSON array of numbers: each entry's offset across the deck from its axis, m ([`Reserved::SensorAcceleration`]) |
+//! | `direction` | JSON array of strings, `vertical` or `lateral`: what each entry measures ([`Reserved::SensorAcceleration`]) |
 //! | `entry_units` | JSON array of strings: per-entry units ([`MessageType::BodyState`]) |
 //! | `description` | one line on what the channel holds |
 
@@ -46,6 +48,9 @@ pub enum Reserved {
     ControlAcceleration,
     /// `/bridge/control/displacement`: vertical and lateral displacement at the named control points.
     ControlDisplacement,
+    /// `/bridge/sensors/acceleration`: the bridge file's `[deck] sensors`, one entry per sensor
+    /// and direction (labelled with the sensor's name), with `x_m`, `offset_m` and `direction`.
+    SensorAcceleration,
     /// `/vehicle/seat/acceleration`: the driver's seat, vertical and lateral.
     SeatAcceleration,
     /// `/vehicle/body/state`: displacement, velocity, acceleration of the vehicle's DOFs.
@@ -68,8 +73,11 @@ pub enum Reserved {
 
 const VL_MPS2: &[&str] = &["m/s2", "m/s2"];
 
+/// The directions a deck entry (`direction` metadata) measures.
+pub const DIRECTIONS: [&str; 2] = ["vertical", "lateral"];
+
 /// Every reserved channel, in the order `Reserved` lists them.
-pub const RESERVED: [ReservedChannel; 11] = [
+pub const RESERVED: [ReservedChannel; 12] = [
     ReservedChannel {
         topic: "/bridge/sidewalk/acceleration",
         message: MessageType::VerticalLateral,
@@ -93,6 +101,14 @@ pub const RESERVED: [ReservedChannel; 11] = [
         entry: "control point",
         needs_x: true,
         description: "deck displacement at the named control points: vertical (+z up), lateral (+y leeward)",
+    },
+    ReservedChannel {
+        topic: "/bridge/sensors/acceleration",
+        message: MessageType::FieldValues,
+        field_units: &["m/s2"],
+        entry: "sensor direction",
+        needs_x: true,
+        description: "deck acceleration at the bridge file's sensors, one entry per sensor and direction (direction: vertical +z up, lateral +y leeward; offset_m across the deck)",
     },
     ReservedChannel {
         topic: "/vehicle/seat/acceleration",
@@ -162,10 +178,11 @@ pub const RESERVED: [ReservedChannel; 11] = [
 
 impl Reserved {
     /// Every reserved channel.
-    pub const ALL: [Reserved; 11] = [
+    pub const ALL: [Reserved; 12] = [
         Reserved::SidewalkAcceleration,
         Reserved::ControlAcceleration,
         Reserved::ControlDisplacement,
+        Reserved::SensorAcceleration,
         Reserved::SeatAcceleration,
         Reserved::BodyState,
         Reserved::TyreForce,
@@ -212,6 +229,10 @@ pub struct ChannelSpec {
     pub y_m: Option<Vec<f64>>,
     /// Positions of the entries, m.
     pub z_m: Option<Vec<f64>>,
+    /// Each entry's offset across the deck from its axis, m (the sensors).
+    pub offset_m: Option<Vec<f64>>,
+    /// What each entry measures, `vertical` or `lateral` (the sensors).
+    pub direction: Option<Vec<String>>,
     /// Per-entry units, for types whose entries differ ([`MessageType::BodyState`]).
     pub entry_units: Option<Vec<String>>,
     /// One line on what the channel holds.
@@ -234,6 +255,8 @@ impl ChannelSpec {
             x_m: None,
             y_m: None,
             z_m: None,
+            offset_m: None,
+            direction: None,
             entry_units: None,
             description: info.description.to_string(),
             extra: BTreeMap::new(),
@@ -257,6 +280,8 @@ impl ChannelSpec {
             x_m: None,
             y_m: None,
             z_m: None,
+            offset_m: None,
+            direction: None,
             entry_units: None,
             description: String::new(),
             extra: BTreeMap::new(),
@@ -274,6 +299,13 @@ impl ChannelSpec {
         self.x_m = Some(x_m);
         self.y_m = Some(y_m);
         self.z_m = Some(z_m);
+        self
+    }
+
+    /// Sets each entry's offset across the deck and its direction (`vertical`, `lateral`).
+    pub fn with_deck_layout(mut self, offset_m: Vec<f64>, direction: Vec<String>) -> ChannelSpec {
+        self.offset_m = Some(offset_m);
+        self.direction = Some(direction);
         self
     }
 
@@ -363,6 +395,24 @@ impl ChannelSpec {
                 return Err(bad(format!("{name} has {} entries, labels {n}", p.len())));
             }
         }
+        if let Some(p) = &self.offset_m
+            && p.len() != n
+        {
+            return Err(bad(format!("offset_m has {} entries, labels {n}", p.len())));
+        }
+        if let Some(d) = &self.direction {
+            if d.len() != n {
+                return Err(bad(format!(
+                    "direction has {} entries, labels {n}",
+                    d.len()
+                )));
+            }
+            if let Some(other) = d.iter().find(|d| !DIRECTIONS.contains(&d.as_str())) {
+                return Err(bad(format!(
+                    "direction `{other}`: expected one of {DIRECTIONS:?}"
+                )));
+            }
+        }
         if let Some(u) = &self.entry_units
             && u.len() != n
         {
@@ -385,6 +435,14 @@ impl ChannelSpec {
                     "the reserved channel needs the x position of every {} (with_x_m)",
                     info.entry
                 )));
+            }
+            if reserved == Reserved::SensorAcceleration
+                && (self.offset_m.is_none() || self.direction.is_none())
+            {
+                return Err(bad(
+                    "the sensors need each entry's offset_m and direction (with_deck_layout)"
+                        .into(),
+                ));
             }
             if reserved == Reserved::BodyState && self.entry_units.is_none() {
                 return Err(bad(
@@ -413,6 +471,12 @@ impl ChannelSpec {
             if let Some(p) = pos {
                 m.insert(name.into(), json_numbers(p));
             }
+        }
+        if let Some(p) = &self.offset_m {
+            m.insert("offset_m".into(), json_numbers(p));
+        }
+        if let Some(d) = &self.direction {
+            m.insert("direction".into(), json_strings(d));
         }
         if let Some(u) = &self.entry_units {
             m.insert("entry_units".into(), json_strings(u));
@@ -447,29 +511,15 @@ impl ChannelSpec {
                 .ok_or_else(|| bad(format!("channel metadata has no unit for `{}`", f.name)))?;
             field_units.push(unit);
         }
-        let labels = match take("labels") {
-            Some(s) => serde_json::from_str::<Vec<String>>(&s)
-                .map_err(|e| bad(format!("labels is not a JSON array of strings: {e}")))?,
-            None => Vec::new(),
-        };
-        let mut positions = |key: &str| -> Result<Option<Vec<f64>>, LogError> {
-            match take(key) {
-                Some(s) => serde_json::from_str::<Vec<f64>>(&s)
-                    .map(Some)
-                    .map_err(|e| bad(format!("{key} is not a JSON array of numbers: {e}"))),
-                None => Ok(None),
-            }
-        };
-        let x_m = positions("x_m")?;
-        let y_m = positions("y_m")?;
-        let z_m = positions("z_m")?;
-        let entry_units = match take("entry_units") {
-            Some(s) => Some(
-                serde_json::from_str::<Vec<String>>(&s)
-                    .map_err(|e| bad(format!("entry_units is not a JSON array: {e}")))?,
-            ),
-            None => None,
-        };
+        let strings = |key: &str, text| json_array::<String>(key, text, "strings").map_err(bad);
+        let labels = strings("labels", take("labels"))?.unwrap_or_default();
+        let direction = strings("direction", take("direction"))?;
+        let entry_units = strings("entry_units", take("entry_units"))?;
+        let mut numbers = |key: &str| json_array::<f64>(key, take(key), "numbers").map_err(bad);
+        let x_m = numbers("x_m")?;
+        let y_m = numbers("y_m")?;
+        let z_m = numbers("z_m")?;
+        let offset_m = numbers("offset_m")?;
         let description = take("description").unwrap_or_default();
         extra.remove("wvbi.schema_version");
         Ok(ChannelSpec {
@@ -481,11 +531,26 @@ impl ChannelSpec {
             x_m,
             y_m,
             z_m,
+            offset_m,
+            direction,
             entry_units,
             description,
             extra,
         })
     }
+}
+
+/// The JSON array of `what` in a metadata value `text` (none when the key is absent).
+fn json_array<T: serde::de::DeserializeOwned>(
+    key: &str,
+    text: Option<String>,
+    what: &str,
+) -> Result<Option<Vec<T>>, String> {
+    text.map(|s| {
+        serde_json::from_str::<Vec<T>>(&s)
+            .map_err(|e| format!("{key} is not a JSON array of {what}: {e}"))
+    })
+    .transpose()
 }
 
 fn json_strings(v: &[String]) -> String {

@@ -12,8 +12,9 @@ use super::bridge_check::{
 use super::geometry;
 use super::input::{RawAerodynamics, RawBearing, RawBridge, RawCalibrationParameter, RawDamping};
 pub use super::parts::{
-    CalibrationParameter, ControlPoint, DOF_NAMES, Deck, LumpedMass, Member, MemberGroup,
-    NO_AERO_CLASS, Node, Offset, Rayleigh, RigidLink, SectionAero, Spring, Zone,
+    CalibrationParameter, ControlPoint, DOF_NAMES, Deck, DeckSensor, LumpedMass, Member,
+    MemberGroup, NO_AERO_CLASS, Node, Offset, Rayleigh, RigidLink, SectionAero, SensorDirection,
+    Spring, Zone,
 };
 use super::site::{Ground, site_ground};
 use crate::config::{ConfigError, SourceFile};

@@ -7,9 +7,10 @@ use std::collections::{BTreeMap, HashMap};
 use nalgebra::Vector3;
 
 use super::element::{AxesError, FrameProperties, LocalAxes};
-use super::input::{RawBridge, RawDeck, RawMember};
+use super::input::{RawBridge, RawDeck, RawMember, RawSensor};
 use super::parts::{
-    ControlPoint, Deck, Member, MemberGroup, NO_AERO_CLASS, Node, Offset, RigidLink, Zone,
+    ControlPoint, Deck, DeckSensor, Member, MemberGroup, NO_AERO_CLASS, Node, Offset, RigidLink,
+    SensorDirection, Zone,
 };
 use crate::config::ConfigError;
 
@@ -319,13 +320,14 @@ pub(super) fn deck(
         nodes[*path.last().unwrap_or(&path[0])].x_m,
     );
     for (k, c) in d.control_points.iter().enumerate() {
-        if !(c.x_m >= x0 && c.x_m <= x1) {
-            return Err(err(
-                &format!("deck.control_points[{k}].x_m"),
-                format!("value {} lies outside the deck path [{x0}, {x1}] m", c.x_m),
-            ));
-        }
+        on_path(
+            &format!("deck.control_points[{k}].x_m"),
+            c.x_m,
+            (x0, x1),
+            err,
+        )?;
     }
+    let sensors = sensors(&d.sensors, (x0, x1), err)?;
     non_negative(
         &err,
         "deck.approach_west_length_m",
@@ -383,6 +385,7 @@ pub(super) fn deck(
                 offset_m: c.offset_m,
             })
             .collect(),
+        sensors,
         approach_west_length_m: d.approach_west_length_m,
         approach_east_length_m: d.approach_east_length_m,
         zones: d
@@ -395,6 +398,66 @@ pub(super) fn deck(
             })
             .collect(),
     })
+}
+
+/// A station `x_m` within the deck path `[x0, x1]` (a control point's, a sensor's).
+fn on_path(
+    field: &str,
+    x_m: f64,
+    (x0, x1): (f64, f64),
+    err: &impl Fn(&str, String) -> ConfigError,
+) -> Result<(), ConfigError> {
+    if x_m >= x0 && x_m <= x1 {
+        return Ok(());
+    }
+    Err(err(
+        field,
+        format!("value {x_m} lies outside the deck path [{x0}, {x1}] m"),
+    ))
+}
+
+/// The accelerometers of `[deck] sensors`: each on the deck path (`x_m` in `path`), a unique
+/// non-empty name, a finite offset, and at least one direction, each a known one once.
+fn sensors(
+    raw: &[RawSensor],
+    path: (f64, f64),
+    err: &impl Fn(&str, String) -> ConfigError,
+) -> Result<Vec<DeckSensor>, ConfigError> {
+    let mut out = Vec::with_capacity(raw.len());
+    for (k, s) in raw.iter().enumerate() {
+        let at = |field: &str| format!("deck.sensors[{k}].{field}");
+        if s.name.trim().is_empty() || raw[..k].iter().any(|o| o.name == s.name) {
+            let message = format!("`{}`: expected a unique non-empty sensor name", s.name);
+            return Err(err(&at("name"), message));
+        }
+        on_path(&at("x_m"), s.x_m, path, err)?;
+        if !s.offset_m.is_finite() {
+            let message = format!("value {}: expected a finite offset, m", s.offset_m);
+            return Err(err(&at("offset_m"), message));
+        }
+        if s.directions.is_empty() {
+            let message = "[]: expected at least one of \"vertical\", \"lateral\"".to_string();
+            return Err(err(&at("directions"), message));
+        }
+        let mut directions = Vec::with_capacity(s.directions.len());
+        for (j, name) in s.directions.iter().enumerate() {
+            let known = SensorDirection::parse(name).filter(|d| !directions.contains(d));
+            let Some(direction) = known else {
+                let message = format!(
+                    "`{name}`: expected \"vertical\" or \"lateral\", each once (an accelerometer measuring both is one sensor with both)"
+                );
+                return Err(err(&at(&format!("directions[{j}]")), message));
+            };
+            directions.push(direction);
+        }
+        out.push(DeckSensor {
+            name: s.name.clone(),
+            x_m: s.x_m,
+            offset_m: s.offset_m,
+            directions,
+        });
+    }
+    Ok(out)
 }
 
 /// Field path of the i-th item of a list that may start with generated items: generated items

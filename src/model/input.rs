@@ -266,6 +266,10 @@ pub struct RawDeck {
     /// Named points on the deck surface (e.g. C1).
     #[serde(default)]
     pub control_points: Vec<RawControlPoint>,
+    /// The accelerometers on the deck surface: when any is listed, the log records exactly
+    /// these (left out of the serialized form when none, so no text that feeds a run id moves).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub sensors: Vec<RawSensor>,
     /// Rigid approach platforms before and after the bridge, m.
     #[serde(default)]
     pub approach_west_length_m: f64,
@@ -289,6 +293,17 @@ pub struct RawZone {
 pub struct RawOffset {
     pub name: String,
     pub offset_m: f64,
+}
+
+/// An accelerometer (`[deck] sensors`): its directions as written, checked by the bridge.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSensor {
+    pub name: String,
+    pub x_m: f64,
+    #[serde(default)]
+    pub offset_m: f64,
+    pub directions: Vec<String>,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize)]

@@ -114,6 +114,7 @@ pub use assembly::{FeModel, assemble};
 pub use bridge::Bridge;
 pub use classify::{ModeKind, ModeSummary};
 pub use modal::{ModalError, ModalParams, ModeRequest, Modes};
+pub use parts::{DeckSensor, SensorDirection};
 
 /// Modes of a bridge with their kinds and effective masses.
 pub fn analyse_modes(

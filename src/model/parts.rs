@@ -101,6 +101,45 @@ pub struct ControlPoint {
     pub offset_m: f64,
 }
 
+/// What an accelerometer measures at its deck point: u_z + theta_x e (vertical, +z up) or u_y
+/// (lateral, +y leeward), as the simulator's deck points (`simulate::contact::DeckLine`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SensorDirection {
+    Vertical,
+    Lateral,
+}
+
+impl SensorDirection {
+    /// Every direction, as the bridge file and the log name them.
+    pub const ALL: [SensorDirection; 2] = [SensorDirection::Vertical, SensorDirection::Lateral];
+
+    /// The name in the bridge file and the log (`vertical`, `lateral`).
+    pub fn name(self) -> &'static str {
+        match self {
+            SensorDirection::Vertical => "vertical",
+            SensorDirection::Lateral => "lateral",
+        }
+    }
+
+    /// The direction of this name.
+    pub fn parse(name: &str) -> Option<SensorDirection> {
+        SensorDirection::ALL.into_iter().find(|d| d.name() == name)
+    }
+}
+
+/// An accelerometer on the deck surface (`[deck] sensors`): one channel per direction.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct DeckSensor {
+    pub name: String,
+    /// Along the deck, m (within the deck path).
+    pub x_m: f64,
+    /// Across, from the deck axis (+y), m.
+    pub offset_m: f64,
+    /// At least one, each once, in the file's order.
+    pub directions: Vec<SensorDirection>,
+}
+
 /// The road line over the deck.
 #[derive(Clone, Debug, Serialize)]
 pub struct Deck {
@@ -110,10 +149,22 @@ pub struct Deck {
     pub sidewalk_offset_m: Option<f64>,
     pub half_width_m: f64,
     pub control_points: Vec<ControlPoint>,
+    /// The accelerometers (`[deck] sensors`), in the file's order; none: the log's sidewalk and
+    /// control points are the record.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub sensors: Vec<DeckSensor>,
     pub approach_west_length_m: f64,
     pub approach_east_length_m: f64,
     /// Named ranges of x along the road (`[deck] zones`), within the road (platforms included).
     pub zones: Vec<Zone>,
+}
+
+impl Deck {
+    /// The sensors' channels, in the log's order: the sensors in the file's order, each
+    /// sensor's directions in its order.
+    pub fn sensor_channels(&self) -> impl Iterator<Item = (&DeckSensor, SensorDirection)> {
+        (self.sensors.iter()).flat_map(|s| s.directions.iter().map(move |d| (s, *d)))
+    }
 }
 
 /// A named range of x along the road, m (from < to).

@@ -93,7 +93,9 @@
 //!   around an opening); channels: sidewalk (the deck path nodes at most `simulation.sidewalk_spacing_m`,
 //!   2.5 m, apart, at the sidewalk offset: every node of the shipped mesh, not 10x the entries on a
 //!   10x mesh),
-//!   control points, seat, body state, tyre forces (road on tyre: vertical + up = compression,
+//!   control points, the bridge file's `[deck] sensors` when it declares any (one entry per
+//!   sensor and direction, the deck point's vertical or lateral row as a control point's, with
+//!   `sensor_noise` after the sidewalk's and the control points'), seat, body state, tyre forces (road on tyre: vertical + up = compression,
 //!   lateral +y), position (exact samples), relative wind. Accelerations are absolute. Modes are
 //!   cached per process per bridge text (a sweep computes them once), the modal block per set of
 //!   inputs (the modes' key, Rayleigh, HHT parameters, the aeroelastic matrices' bits: a wind
@@ -104,8 +106,8 @@
 //!   from, the latest few kept, the lock not held while building, a failed build not kept; a
 //!   cached result is the same bits as a rebuilt one, so a run's bytes do not depend on the runs
 //!   before it.
-//! - `record.rs`: what `run::integrate` records and applies each step: `Outputs` (the sidewalk and
-//!   control points as rows of the bridge block, the control points' static deflection;
+//! - `record.rs`: what `run::integrate` records and applies each step: `Outputs` (the sidewalk,
+//!   control points and sensors as rows of the bridge block, the control points' static deflection;
 //!   `Outputs::record` appends one sample of every series to `Records`) and `Buffeting` (the two
 //!   cached wind steps' block forces around t and the linear interpolation between them; the
 //!   per-point unit columns when summing them beats projecting the reduced force). `integrate`

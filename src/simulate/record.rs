@@ -1,5 +1,6 @@
 //! What a run records while it integrates, and the wind force it applies between wind steps:
-//! the bridge's output rows (sidewalk and control points) in block coordinates, the full-rate
+//! the bridge's output rows (sidewalk, control points and the bridge file's sensors, each a
+//! deck point of `DeckLine::points`) in block coordinates, the full-rate
 //! series ([`Records`], decimated into the log by `run::write_log`), and the buffeting force,
 //! linear in time between the two cached wind steps around t ([`Buffeting`]).
 //!
@@ -11,6 +12,7 @@
 //! decimated the rows).
 
 use crate::excitation::Component;
+use crate::model::SensorDirection;
 use crate::model::field::{SparseRow, dot};
 use crate::signal::Decimator;
 use crate::vehicle::{DOF_COUNT, TruckModel};
@@ -38,6 +40,8 @@ pub(super) struct Records {
     pub sidewalk: SidewalkSeries,
     pub control_acceleration: Vec<Vec<f64>>,
     pub control_displacement: Vec<Vec<f64>>,
+    /// One series per sensor channel ([`crate::model::Deck::sensor_channels`]).
+    pub sensor_acceleration: Vec<Vec<f64>>,
     pub seat: Vec<Vec<f64>>,
     pub body: Vec<Vec<f64>>,
     pub tyres: Vec<Vec<f64>>,
@@ -60,6 +64,7 @@ impl Records {
             },
             control_acceleration: series(2 * outputs.control_rows.len(), len),
             control_displacement: series(2 * outputs.control_rows.len(), len),
+            sensor_acceleration: series(outputs.sensor_rows.len(), len),
             seat: series(2, len),
             body: series(3 * DOF_COUNT, len),
             tyres: series(crate::vehicle::CONTACT_COUNT, len),
@@ -71,7 +76,8 @@ impl Records {
 
 /// The bridge's recorded points as rows of the block: the sidewalk nodes
 /// ([`sidewalk_nodes`], at the sidewalk offset) and the deck's control points, vertical and
-/// lateral each, with the control points' static wind deflection.
+/// lateral each, with the control points' static wind deflection, and the deck's sensors (one
+/// row per sensor channel: the vertical or lateral row of its deck point, as a control point's).
 pub(super) struct Outputs<B: BridgeBlock> {
     sidewalk_rows: Vec<[B::Row; 2]>,
     /// The block's dimension when the sidewalk is recorded in block coordinates (fewer series
@@ -79,6 +85,7 @@ pub(super) struct Outputs<B: BridgeBlock> {
     sidewalk_block_dim: Option<usize>,
     control_rows: Vec<[B::Row; 2]>,
     control_static: Vec<[f64; 2]>,
+    sensor_rows: Vec<B::Row>,
 }
 
 impl<B: BridgeBlock> Outputs<B> {
@@ -105,16 +112,25 @@ impl<B: BridgeBlock> Outputs<B> {
             .iter()
             .map(|c| output_point(c.x_m, c.offset_m))
             .collect();
+        let sensors: Vec<SparseRow> = deck
+            .sensor_channels()
+            .map(|(s, direction)| {
+                let p = output_point(s.x_m, s.offset_m);
+                match direction {
+                    SensorDirection::Vertical => p.vertical,
+                    SensorDirection::Lateral => p.lateral,
+                }
+            })
+            .collect();
+        let block_row = |row: &SparseRow| {
+            let mut out = B::Row::default();
+            block.make_row(row, &mut out);
+            out
+        };
         let block_rows = |points: &[OutputPoint]| -> Vec<[B::Row; 2]> {
             points
                 .iter()
-                .map(|p| {
-                    let mut a = B::Row::default();
-                    let mut b = B::Row::default();
-                    block.make_row(&p.vertical, &mut a);
-                    block.make_row(&p.lateral, &mut b);
-                    [a, b]
-                })
+                .map(|p| [block_row(&p.vertical), block_row(&p.lateral)])
                 .collect()
         };
         let static_q = run.wind.as_ref().map(|w| w.static_deflection.clone());
@@ -129,6 +145,7 @@ impl<B: BridgeBlock> Outputs<B> {
                     None => [0.0, 0.0],
                 })
                 .collect(),
+            sensor_rows: sensors.iter().map(block_row).collect(),
         }
     }
 
@@ -166,6 +183,9 @@ impl<B: BridgeBlock> Outputs<B> {
             rec.control_acceleration[n + k].push(a1);
             rec.control_displacement[k].push(self.control_static[k][0] + u0);
             rec.control_displacement[n + k].push(self.control_static[k][1] + u1);
+        }
+        for (s, row) in rec.sensor_acceleration.iter_mut().zip(&self.sensor_rows) {
+            s.push(c.bridge.row_dot(row, &b.acceleration));
         }
         let vs = &c.vehicle_state;
         let seat = tm.seat_motion(&vs.acceleration);

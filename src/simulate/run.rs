@@ -555,7 +555,7 @@ const SENSOR_NOISE_STREAM: &str = "sensor noise";
 /// Adds Gaussian white noise of standard deviation `fraction` times each series' RMS to every
 /// series of `groups`, from the stream (`seed`, [`SENSOR_NOISE_STREAM`]): the groups in order,
 /// each series in order, its samples in time order. Nothing when `fraction` is 0.
-fn add_sensor_noise(seed: u64, fraction: f64, groups: [&mut Vec<Vec<f64>>; 2]) {
+fn add_sensor_noise<const N: usize>(seed: u64, fraction: f64, groups: [&mut Vec<Vec<f64>>; N]) {
     if fraction == 0.0 {
         return;
     }
@@ -567,6 +567,20 @@ fn add_sensor_noise(seed: u64, fraction: f64, groups: [&mut Vec<Vec<f64>>; 2]) {
             *v += fraction * rms * crate::climate::annual::standard_normal(&mut rng);
         }
     }
+}
+
+/// The channel of the deck's sensors (`[deck] sensors`): an entry per sensor channel
+/// ([`crate::model::Deck::sensor_channels`]), labelled with the sensor's name, with its x, offset
+/// and direction.
+fn sensor_channel(deck: &crate::model::bridge::Deck, log_rate_hz: f64) -> ChannelSpec {
+    let channels: Vec<_> = deck.sensor_channels().collect();
+    let labels = channels.iter().map(|(s, _)| s.name.clone()).collect();
+    let x_m = channels.iter().map(|(s, _)| s.x_m).collect();
+    let offset_m = channels.iter().map(|(s, _)| s.offset_m).collect();
+    let direction = channels.iter().map(|(_, d)| d.name().to_string()).collect();
+    ChannelSpec::reserved(Reserved::SensorAcceleration, log_rate_hz, labels)
+        .with_x_m(x_m)
+        .with_deck_layout(offset_m, direction)
 }
 
 /// Writes the log of a run: `rec` at the integration rate and the sidewalk at the log rate
@@ -624,11 +638,17 @@ fn write_log(
     let control_labels: Vec<String> = deck.control_points.iter().map(|c| c.name.clone()).collect();
     let control_x: Vec<f64> = deck.control_points.iter().map(|c| c.x_m).collect();
     let mut control_logged = down(&rec.control_acceleration);
+    let mut sensors_logged = down(&rec.sensor_acceleration);
     let noise = config.simulation.sensor_noise;
+    // The sensors last: without them the draws are those of the logs before them.
     add_sensor_noise(
         config.seed,
         noise,
-        [&mut sidewalk_logged, &mut control_logged],
+        [
+            &mut sidewalk_logged,
+            &mut control_logged,
+            &mut sensors_logged,
+        ],
     );
     let mut channels: Vec<(crate::log::ChannelId, Vec<Vec<f64>>)> = Vec::new();
     let mut add = |spec: ChannelSpec, data: Vec<Vec<f64>>| -> Result<(), SimulateError> {
@@ -656,6 +676,9 @@ fn write_log(
                 .with_x_m(control_x),
             down(&rec.control_displacement),
         )?;
+    }
+    if !deck.sensors.is_empty() {
+        add(sensor_channel(deck, log_rate), sensors_logged)?;
     }
     add(
         ChannelSpec::reserved(Reserved::SeatAcceleration, log_rate, vec![]),

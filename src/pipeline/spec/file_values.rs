@@ -192,6 +192,22 @@ pub fn run_text(text: &str) -> String {
     doc.to_string()
 }
 
+/// The bridge file's field the pipeline's `sensors` replaces.
+pub const SENSORS_PATH: &str = "deck.sensors";
+
+/// The bridge text `text` (shown as `shown`) with its `[deck] sensors` replaced by `sensors`
+/// (the pipeline's `sensors`, an array of the bridge format's sensor tables), validated whole.
+pub fn with_sensors(text: &str, shown: &str, sensors: &toml::Value) -> Result<String, String> {
+    let key = FileKey {
+        file: InputFile::Bridge,
+        path: FieldPath::parse(SENSORS_PATH).expect("a field path"),
+        scale: false,
+    };
+    let text = apply(text, &[(&key, sensors)]).map_err(|m| format!("{shown}: {m}"))?;
+    check(InputFile::Bridge, shown, text.clone())?;
+    Ok(text)
+}
+
 /// Validates a file's text as the run reads it; the error names the file as `shown`.
 pub fn check(file: InputFile, shown: &str, text: String) -> Result<(), String> {
     let source = SourceFile::from_text(shown, text);

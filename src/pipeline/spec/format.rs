@@ -45,6 +45,9 @@ struct RawPipeline {
     #[serde(default)]
     description: String,
     bridge: String,
+    /// The accelerometers of every run: the bridge file's `[deck] sensors`, replaced.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    sensors: Option<toml::Value>,
     /// One file, or the fleet (`crate::pipeline::spec::fleet`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     vehicle: Option<toml::Value>,
@@ -502,7 +505,8 @@ fn check_name(name: &str, f: &Fields<'_>) -> Result<(), PipelineError> {
 /// The bridge (with the path errors show) and the vehicles the pipeline names, read and
 /// validated, and whether the vehicles are a fleet axis. The run configurations name the
 /// inputs by their place in the run folder, whatever their place here, so that the folder's
-/// own pipeline.toml plans the same runs: `raw.bridge` becomes that place.
+/// own pipeline.toml plans the same runs: `raw.bridge` becomes that place. The pipeline's
+/// `sensors` replace the bridge's `[deck] sensors` in the text every run embeds.
 fn read_inputs(
     raw: &mut RawPipeline,
     base: &Base,
@@ -510,6 +514,11 @@ fn read_inputs(
 ) -> Result<Inputs, PipelineError> {
     let mut bridge = embed(base, &raw.bridge).map_err(|m| f.at("bridge", m))?;
     let bridge_shown = shown_path(base, &raw.bridge);
+    if let Some(sensors) = &raw.sensors {
+        bridge.text =
+            crate::pipeline::spec::file_values::with_sensors(&bridge.text, &bridge_shown, sensors)
+                .map_err(|m| f.at("sensors", m))?;
+    }
     bridge.file = input_path("bridge", &raw.bridge);
     raw.bridge = bridge.file.clone();
     let (entries, fleet_axis) =
