@@ -30,7 +30,9 @@ fn spec_for(r: Reserved, rate: f64) -> ChannelSpec {
         spec = spec.with_x_m(vec![0.0, 12.5, 25.0]);
     }
     if r == Reserved::SensorAcceleration {
-        let direction = ["vertical", "lateral", "vertical"].map(String::from).to_vec();
+        let direction = ["vertical", "lateral", "vertical"]
+            .map(String::from)
+            .to_vec();
         spec = spec.with_deck_layout(vec![5.5, 5.5, -5.5], direction);
     }
     if r == Reserved::BodyState {

@@ -18,8 +18,10 @@
 //! (stiffness and damping of their own), the HHT-alpha scheme's period error at dt = 2 ms
 //! (below 0.02 % at 4 Hz) and its algorithmic damping.
 //!
-//! The pipeline's seed 0 is the test; the same campaign over seeds 1-9 (measured by hand, not a
-//! test): every frequency within 0.35 % in all ten records, but 3 of the 60 mode checks miss a
+//! The pipeline's seed 0 is the test: with its 27 sensor channels the six MACs are 0.9998,
+//! 0.9999, 0.952 (the second lateral mode, 3 % above the first vertical one: the closest to the
+//! bound), 0.9998, 0.998, 0.999. The figures that follow were measured by hand (not a test) with
+//! the campaign's former sensors, the sidewalk nodes every 10 m and C1; over seeds 1-9: every frequency within 0.35 % in all ten records, but 3 of the 60 mode checks miss a
 //! bound: damping +38 % (seed 3, mode 6) and +57 % (seed 7, mode 4), and mode 3's MAC with C1
 //! among the sensors 0.943 (seed 1). Mode 4's damping is above the model's in 9 of the 10
 //! records (median +15 %). At U_b = 5 m/s the same seeds 0-4 give mode 4 +12, +9, -1, +21, -2 %
