@@ -13,10 +13,7 @@ use std::path::Path;
 use wvbi::config::SourceFile;
 use wvbi::log::{LogReader, Reserved};
 use wvbi::model::Bridge;
-use wvbi::pipeline::{Override, Pipeline, plan};
-
-mod monitoring_campaign;
-use monitoring_campaign::wvbi;
+use wvbi::pipeline::{self, NoProgress, Override, Pipeline, RunOptions, plan};
 
 const BRIDGE: &str = "data/bridges/wild_bridge.toml";
 
@@ -182,12 +179,8 @@ fn the_simulator_records_the_sensors_as_the_nodes_and_the_control_points() {
     let file = dir.path().join("sensors.toml");
     std::fs::write(&file, pipeline(dir.path(), xa, between)).unwrap();
     let out = dir.path().join("out");
-    wvbi(&[
-        "run",
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let p = Pipeline::read(&file, &[]).unwrap();
+    pipeline::run_sweep(&p, &out, &RunOptions::default(), &NoProgress).unwrap();
 
     // The folder's own pipeline plans the same runs (its bridge copy carries the sensors).
     let ids = |p: &Path| -> Vec<String> {
