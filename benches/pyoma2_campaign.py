@@ -50,6 +50,7 @@ the whole file.
 
 import argparse
 import glob
+import json
 import os
 import subprocess
 import sys
@@ -69,6 +70,25 @@ def wvbi_identify(wvbi, log, out, bridge=True):
     if p.returncode != 0:
         sys.exit(p.stderr)
     return p.stdout + p.stderr, seconds
+
+
+def deck_series(rec, channel):
+    """The samples of an identified_modes channel ("S1L vertical", "sidewalk[12] lateral", "C3
+    vertical") from the log as the Python bindings read it: the sensors channel's entry of that
+    label and direction when the bridge declares `[deck] sensors`, else the sidewalk or control
+    point's field of that axis."""
+    name, axis = channel.rsplit(" ", 1)
+    sensors = rec.channels.get("/bridge/sensors/acceleration")
+    if sensors is not None:
+        directions = json.loads(sensors.metadata["direction"])
+        entry = [k for k, (lab, d) in enumerate(zip(sensors.labels, directions))
+                 if lab == name and d == axis]
+        return np.asarray(sensors.fields["values"])[:, entry[0]]
+    if name.startswith("sidewalk["):
+        c, label = rec.channels["/bridge/sidewalk/acceleration"], name[len("sidewalk["):-1]
+    else:
+        c, label = rec.channels["/bridge/control/acceleration"], name
+    return np.asarray(c.fields[axis])[:, list(c.labels).index(label)]
 
 
 def pyoma2_identify(data, fs, block_rows, frequencies):
@@ -109,15 +129,7 @@ def main():
         modes = pq.read_table(os.path.join(d, "id", "tables", "identified_modes.parquet")).to_pandas()
         channels = list(dict.fromkeys(modes["channel"]))
         rec = wvbi.read_log(log)
-        series = []
-        for ch in channels:
-            name, axis = ch.rsplit(" ", 1)
-            if name.startswith("sidewalk["):
-                c, label = rec.channels["/bridge/sidewalk/acceleration"], name[len("sidewalk["):-1]
-            else:
-                c, label = rec.channels["/bridge/control/acceleration"], name
-            series.append(np.asarray(c.fields[axis])[:, list(c.labels).index(label)])
-        data = np.column_stack(series)
+        data = np.column_stack([deck_series(rec, ch) for ch in channels])
         rate = rec.channels["/bridge/control/acceleration"].sample_rate_hz
         data = scipy.signal.decimate(data, 4, ftype="fir", axis=0, zero_phase=True)
         per_mode = modes.groupby("mode").first().sort_index()
