@@ -261,42 +261,6 @@ unsafe fn axpy_avx2(y: &mut [f64], scale: f64, x: &[f64]) {
     axpy_plain(y, scale, x);
 }
 
-/// `acc[a * y.len() + b] += x[a] * y[b]` for every `a`, `b`: the outer product of `x` and `y`
-/// added to the row-major `acc` (`x.len()` rows of `y.len()`), one multiply and one add per entry
-/// as the plain loop, with AVX2 when the processor has it. Called once per term of a sum, it
-/// gives every entry the bits of that entry's own sum in the terms' order.
-#[inline]
-pub fn add_outer(acc: &mut [f64], x: &[f64], y: &[f64]) {
-    assert_eq!(
-        acc.len(),
-        x.len() * y.len(),
-        "add_outer: acc is not x.len() x y.len()"
-    );
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the processor has AVX2 (checked above).
-        return unsafe { add_outer_avx2(acc, x, y) };
-    }
-    add_outer_plain(acc, x, y);
-}
-
-#[inline(always)]
-fn add_outer_plain(acc: &mut [f64], x: &[f64], y: &[f64]) {
-    for (row, &scale) in acc.chunks_exact_mut(y.len().max(1)).zip(x) {
-        axpy_plain(row, scale, y);
-    }
-}
-
-/// [`add_outer_plain`] compiled for AVX2.
-///
-/// # Safety
-/// The processor must have AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn add_outer_avx2(acc: &mut [f64], x: &[f64], y: &[f64]) {
-    add_outer_plain(acc, x, y);
-}
-
 /// `out = sum over l of c_l x_l` for the terms `term(l) = Some((c_l, x_l))`, l in 0..`terms`
 /// (`None`: no term), with the bits of `out.fill(0.0)` followed by
 /// [`axpy`]`(out, c_l, x_l)` for each term in order (every x at least as long as `out`), but
@@ -439,24 +403,6 @@ mod tests {
         let shared: Vec<f64> = (1..=9).map(f64::from).collect();
         let ones = [1.0; 9];
         assert_eq!(accumulate4(&shared, [&ones[..]]), [[6.0, 8.0, 10.0, 12.0]]);
-    }
-
-    #[test]
-    fn add_outer_gives_each_entry_its_own_sums_bits() {
-        for (rows, cols, terms) in [(1, 1, 3), (3, 5, 7), (38, 38, 9), (4, 0, 2)] {
-            let xs: Vec<Vec<f64>> = (0..terms).map(|t| values(rows, 60 + t as u64)).collect();
-            let ys: Vec<Vec<f64>> = (0..terms).map(|t| values(cols, 90 + t as u64)).collect();
-            let mut acc = vec![-0.0; rows * cols];
-            for (x, y) in xs.iter().zip(&ys) {
-                add_outer(&mut acc, x, y);
-            }
-            for a in 0..rows {
-                for b in 0..cols {
-                    let own: f64 = xs.iter().zip(&ys).map(|(x, y)| x[a] * y[b]).sum();
-                    assert_eq!(acc[a * cols + b].to_bits(), own.to_bits(), "({a}, {b})");
-                }
-            }
-        }
     }
 
     #[test]

@@ -3,11 +3,20 @@
 //! depends on the thread count; these give the same bits on every machine and thread count.
 
 use faer::diag::Diag;
+use faer::dyn_stack::StackReq;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::{self, ComputeEigenvectors};
+use faer::linalg::householder::{
+    apply_block_householder_sequence_transpose_on_the_left_in_place_scratch,
+    apply_block_householder_sequence_transpose_on_the_left_in_place_with_conj,
+};
 use faer::linalg::matmul::matmul;
+use faer::linalg::qr::no_pivoting::factor::{
+    qr_in_place, qr_in_place_scratch, recommended_block_size,
+};
 use faer::linalg::svd::{self, ComputeSvdVectors};
-use faer::{Accum, Mat, MatRef, Par, c64};
+use faer::traits::ComplexField;
+use faer::{Accum, Conj, Mat, MatRef, Par, c64};
 
 use super::OmaError;
 
@@ -20,17 +29,45 @@ pub(crate) struct ThinSvd {
 
 /// The thin SVD of a real matrix.
 pub(crate) fn thin_svd(a: MatRef<'_, f64>, what: &'static str) -> Result<ThinSvd, OmaError> {
+    let (s, u, v) = svd_thin(a, true, what)?;
+    Ok(ThinSvd {
+        u,
+        s: s.column_vector().iter().copied().collect(),
+        v: v.expect("V asked for"),
+    })
+}
+
+/// The singular values (non-increasing) and the thin left singular vectors (by column) of a
+/// complex matrix, without V.
+pub(crate) fn left_singular(
+    a: MatRef<'_, c64>,
+    what: &'static str,
+) -> Result<(Vec<f64>, Mat<c64>), OmaError> {
+    let (s, u, _) = svd_thin(a, false, what)?;
+    Ok((s.column_vector().iter().map(|v| v.re).collect(), u))
+}
+
+/// faer's thin SVD, sequential: s, U and (when `with_v`) V.
+fn svd_thin<T: ComplexField>(
+    a: MatRef<'_, T>,
+    with_v: bool,
+    what: &'static str,
+) -> Result<(Diag<T>, Mat<T>, Option<Mat<T>>), OmaError> {
     let (m, n) = a.shape();
     let size = m.min(n);
     let mut u = Mat::zeros(m, size);
-    let mut v = Mat::zeros(n, size);
-    let mut s = Diag::<f64>::zeros(size);
+    let mut v = with_v.then(|| Mat::zeros(n, size));
+    let mut s = Diag::<T>::zeros(size);
     let par = Par::Seq;
-    let mut buffer = MemBuffer::new(svd::svd_scratch::<f64>(
+    let v_vectors = match with_v {
+        true => ComputeSvdVectors::Thin,
+        false => ComputeSvdVectors::No,
+    };
+    let mut buffer = MemBuffer::new(svd::svd_scratch::<T>(
         m,
         n,
         ComputeSvdVectors::Thin,
-        ComputeSvdVectors::Thin,
+        v_vectors,
         par,
         Default::default(),
     ));
@@ -38,17 +75,13 @@ pub(crate) fn thin_svd(a: MatRef<'_, f64>, what: &'static str) -> Result<ThinSvd
         a,
         s.as_mut(),
         Some(u.as_mut()),
-        Some(v.as_mut()),
+        v.as_mut().map(|v| v.as_mut()),
         par,
         MemStack::new(&mut buffer),
         Default::default(),
     )
     .map_err(|_| OmaError::NoConvergence { what })?;
-    Ok(ThinSvd {
-        u,
-        s: s.column_vector().iter().copied().collect(),
-        v,
-    })
+    Ok((s, u, v))
 }
 
 /// The eigenvalues and right eigenvectors of a real square matrix, as complex numbers (a
@@ -106,17 +139,17 @@ pub(crate) fn real_eigen(
     Ok((values, vectors))
 }
 
-/// The eigenvalues (non-increasing) and eigenvectors of a Hermitian matrix (its lower half
-/// is read).
-pub(crate) fn hermitian_eigen(
-    a: MatRef<'_, c64>,
+/// The eigen-decomposition of a self-adjoint matrix (its lower half is read) as faer gives
+/// it: the eigenvalues non-decreasing (real, on the diagonal), the eigenvectors by column.
+fn self_adjoint<T: ComplexField>(
+    a: MatRef<'_, T>,
     what: &'static str,
-) -> Result<(Vec<f64>, Mat<c64>), OmaError> {
+) -> Result<(Diag<T>, Mat<T>), OmaError> {
     let n = a.nrows();
-    let mut s = Diag::<c64>::zeros(n);
-    let mut u = Mat::<c64>::zeros(n, n);
+    let mut s = Diag::<T>::zeros(n);
+    let mut u = Mat::<T>::zeros(n, n);
     let par = Par::Seq;
-    let mut buffer = MemBuffer::new(evd::self_adjoint_evd_scratch::<c64>(
+    let mut buffer = MemBuffer::new(evd::self_adjoint_evd_scratch::<T>(
         n,
         ComputeEigenvectors::Yes,
         par,
@@ -131,10 +164,66 @@ pub(crate) fn hermitian_eigen(
         Default::default(),
     )
     .map_err(|_| OmaError::NoConvergence { what })?;
-    // faer sorts them non-decreasing; the largest first here.
-    let values: Vec<f64> = s.column_vector().iter().rev().map(|v| v.re).collect();
-    let vectors = Mat::from_fn(n, n, |i, j| u[(i, n - 1 - j)]);
-    Ok((values, vectors))
+    Ok((s, u))
+}
+
+/// The `k` leading left singular vectors (by column) and singular values (non-increasing) of
+/// a real matrix, from the eigen-decomposition of a a^T: its eigenvalues are the squared
+/// singular values, its eigenvectors the left singular vectors (each up to its sign, which
+/// SSI's poles do not depend on). About half the work of the SVD, which also reduces a
+/// bidiagonal form's right side and accumulates V. Squaring loses the relative precision of
+/// singular values below sqrt(eps) of the largest (1e-8): SSI uses only the leading ones.
+pub(crate) fn leading_left_singular(
+    a: MatRef<'_, f64>,
+    k: usize,
+    what: &'static str,
+) -> Result<(Mat<f64>, Vec<f64>), OmaError> {
+    let m = a.nrows();
+    let k = k.min(m);
+    let gram = product(a, a.transpose());
+    let (values, vectors) = self_adjoint(gram.as_ref(), what)?;
+    let values = values.column_vector();
+    let s = (0..k).map(|j| values[m - 1 - j].max(0.0).sqrt()).collect();
+    Ok((Mat::from_fn(m, k, |i, j| vectors[(i, m - 1 - j)]), s))
+}
+
+/// The Householder QR of `a` (at least as many rows as columns, n columns) applied to `b`:
+/// R (n x n, upper triangular) and the first n rows of Q^T b. Since R's leading j x j block
+/// and Q's first j columns are the QR of a's first j columns, one factorisation serves the
+/// least squares of every leading block: min |a_j x - b_j| has R_j x = (Q^T b)_j.
+pub(crate) fn qr_applied(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> (Mat<f64>, Mat<f64>) {
+    let (m, n) = a.shape();
+    let block = recommended_block_size::<f64>(m, n);
+    let par = Par::Seq;
+    let mut qr = a.to_owned();
+    let mut householder = Mat::<f64>::zeros(block, n);
+    let mut buffer = MemBuffer::new(StackReq::any_of(&[
+        qr_in_place_scratch::<f64>(m, n, block, par, Default::default()),
+        apply_block_householder_sequence_transpose_on_the_left_in_place_scratch::<f64>(
+            m,
+            block,
+            b.ncols(),
+        ),
+    ]));
+    let stack = MemStack::new(&mut buffer);
+    qr_in_place(
+        qr.as_mut(),
+        householder.as_mut(),
+        par,
+        stack,
+        Default::default(),
+    );
+    let mut qt_b = b.to_owned();
+    apply_block_householder_sequence_transpose_on_the_left_in_place_with_conj(
+        qr.as_ref(),
+        householder.as_ref(),
+        Conj::No,
+        qt_b.as_mut(),
+        par,
+        stack,
+    );
+    let r = Mat::from_fn(n, n, |i, j| if i <= j { qr[(i, j)] } else { 0.0 });
+    (r, qt_b.get(..n, ..).to_owned())
 }
 
 /// a b, sequential.
@@ -200,18 +289,71 @@ mod tests {
     }
 
     #[test]
-    fn hermitian_eigenvalues_come_largest_first() {
-        let a = Mat::from_fn(2, 2, |i, j| match (i, j) {
-            (0, 0) => c64::new(2.0, 0.0),
-            (1, 1) => c64::new(2.0, 0.0),
-            (1, 0) => c64::new(0.0, 1.0),
-            _ => c64::new(0.0, -1.0),
+    fn leading_left_singular_vectors_are_the_svds_up_to_sign() {
+        let a = Mat::from_fn(7, 6, |i, j| {
+            ((i * 7 + 3 * j) as f64).cos() + 2.0 * ((i == j) as u8 as f64) / (1.0 + j as f64)
         });
-        let (values, vectors) = hermitian_eigen(a.as_ref(), "test").unwrap();
-        assert!((values[0] - 3.0).abs() < 1e-14 && (values[1] - 1.0).abs() < 1e-14);
-        for i in 0..2 {
-            let av = a[(i, 0)] * vectors[(0, 0)] + a[(i, 1)] * vectors[(1, 0)];
-            assert!((av - vectors[(i, 0)] * 3.0).norm() < 1e-14);
+        let f = thin_svd(a.as_ref(), "test").unwrap();
+        let (u, s) = leading_left_singular(a.as_ref(), 4, "test").unwrap();
+        assert_eq!((u.nrows(), u.ncols(), s.len()), (7, 4, 4));
+        for j in 0..4 {
+            assert!((s[j] - f.s[j]).abs() < 1e-12 * f.s[0], "s_{j}");
+            let sign = (0..7)
+                .map(|i| u[(i, j)] * f.u[(i, j)])
+                .sum::<f64>()
+                .signum();
+            for i in 0..7 {
+                assert!(
+                    (u[(i, j)] - sign * f.u[(i, j)]).abs() < 1e-10,
+                    "u ({i}, {j})"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn one_qr_solves_the_least_squares_of_every_leading_block() {
+        let a = Mat::from_fn(9, 5, |i, j| {
+            ((i * 5 + j) as f64).sin() + (i == j) as u8 as f64
+        });
+        let b = Mat::from_fn(9, 5, |i, j| ((2 * i + 3 * j) as f64).cos());
+        let (r, qt_b) = qr_applied(a.as_ref(), b.as_ref());
+        for n in 1..=5 {
+            let mut x = qt_b.get(..n, ..n).to_owned();
+            faer::linalg::triangular_solve::solve_upper_triangular_in_place(
+                r.get(..n, ..n),
+                x.as_mut(),
+                Par::Seq,
+            );
+            let expected = least_squares(a.get(.., ..n), b.get(.., ..n), "test").unwrap();
+            assert!((&x - &expected).norm_max() < 1e-12, "order {n}");
+        }
+    }
+
+    #[test]
+    fn left_singular_vectors_are_the_gram_matrixs_eigenvectors() {
+        let x = Mat::from_fn(5, 3, |i, j| {
+            c64::new((i + j) as f64 - 2.0, (i * j) as f64 * 0.3)
+        });
+        let (s, u) = left_singular(x.as_ref(), "test").unwrap();
+        let gram = Mat::from_fn(5, 5, |a, b| {
+            (0..3)
+                .map(|k| x[(a, k)] * x[(b, k)].conj())
+                .fold(c64::new(0.0, 0.0), |t, v| t + v)
+        });
+        // The squared singular values sum to G's trace, and G u_k = s_k^2 u_k.
+        let trace: f64 = (0..5).map(|a| gram[(a, a)].re).sum();
+        let squares: f64 = s.iter().map(|v| v * v).sum();
+        assert!((trace - squares).abs() < 1e-12 * trace);
+        assert!(s.windows(2).all(|w| w[0] >= w[1]));
+        for k in 0..3 {
+            let value = s[k] * s[k];
+            for a in 0..5 {
+                let gu = (0..5)
+                    .map(|b| gram[(a, b)] * u[(b, k)])
+                    .fold(c64::new(0.0, 0.0), |t, v| t + v);
+                assert!((gu - u[(a, k)] * value).norm() < 1e-11 * trace);
+            }
         }
     }
 }

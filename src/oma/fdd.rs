@@ -13,7 +13,7 @@ use rayon::prelude::*;
 
 use crate::signal::real_fft;
 
-use super::dense::hermitian_eigen;
+use super::dense::left_singular;
 use super::mac::{mac, normalise_to_largest};
 use super::{OmaError, Record};
 
@@ -56,7 +56,7 @@ pub struct FddSpectrum {
     pub singular_values: Vec<Vec<f64>>,
     /// The first singular vector of each line.
     pub first_vector: Vec<Vec<c64>>,
-    /// The second singular vector of each line (empty with one channel).
+    /// The second singular vector of each line (empty with one channel or one segment).
     pub second_vector: Vec<Vec<c64>>,
     /// Welch segments averaged.
     pub segments: usize,
@@ -116,31 +116,20 @@ pub fn fdd(record: &Record, segment_len: usize) -> Result<FddSpectrum, OmaError>
     let fs = record.sample_rate_hz();
     // One-sided density: 2 / (fs sum w^2 segments), 1 at DC and Nyquist.
     let scale = 1.0 / (fs * sum_w2 * segments as f64);
-    // Each line on its own (G = sum over segments, in order, of X_a X_b^*; then its
-    // decomposition): the same bits in any schedule.
+    // Each line on its own: G = X X^H (scaled), X the l x segments matrix of the line's
+    // transforms, so G's eigenvalues are X's squared singular values (zero beyond the
+    // segments' count) and its eigenvectors X's left singular vectors: the thin SVD of X
+    // (without V) decomposes G without forming it, the same bits in any schedule.
     let decomposed = (0..lines)
         .into_par_iter()
         .map(|k| {
-            let mut gk = vec![c64::new(0.0, 0.0); l * l];
-            for segment in &spectra {
-                for a in 0..l {
-                    for b in 0..=a {
-                        gk[a * l + b] += segment[a][k] * segment[b][k].conj();
-                    }
-                }
-            }
+            let x = Mat::from_fn(l, segments, |a, s| spectra[s][a][k]);
+            let (sigma, vectors) = left_singular(x.as_ref(), "the CSD matrix's decomposition")?;
             let factor = if k == 0 || k == lines - 1 { 1.0 } else { 2.0 };
-            let m = Mat::from_fn(l, l, |a, b| {
-                if a >= b {
-                    gk[a * l + b] * (factor * scale)
-                } else {
-                    gk[b * l + a].conj() * (factor * scale)
-                }
-            });
-            let (values, vectors) = hermitian_eigen(m.as_ref(), "the CSD matrix's decomposition")?;
-            let values: Vec<f64> = values.iter().map(|v| v.max(0.0)).collect();
+            let mut values: Vec<f64> = sigma.iter().map(|s| s * s * (factor * scale)).collect();
+            values.resize(l, 0.0);
             let vector = |j: usize| -> Vec<c64> {
-                if j < l {
+                if j < vectors.ncols() {
                     normalise_to_largest(&(0..l).map(|a| vectors[(a, j)]).collect::<Vec<_>>())
                 } else {
                     Vec::new()

@@ -7,19 +7,20 @@
 //!    (which holds the noise covariance) is not used.
 //! 2. The block Toeplitz matrix of i block rows and columns, block (p, q) = R_{i+p-q}
 //!    (p, q = 0 .. i-1): T = O_i Gamma_i, (l i) x (r i).
-//! 3. T = U S V^T; for order n (even): O = U_n S_n^(1/2).
-//! 4. C = the first l rows of O; A = O_up^+ O_down (O without its last / first block row; least
-//!    squares through the SVD of O_up).
+//! 3. T = U S V^T; for order n (even): O = U_n S_n^(1/2). Only U's first `max_order` columns
+//!    and S are used: they come from the eigen-decomposition of T T^T (`dense.rs`,
+//!    `leading_left_singular`), about half the work of the SVD.
+//! 4. C = the first l rows of O; A = O_up^+ O_down (O without its last / first block row;
+//!    least squares, every order's from one QR of the largest order's U_up: `OrderFit`).
 //! 5. A psi = mu psi; lambda = ln(mu) fs; f = |lambda| / (2 pi); zeta = -Re(lambda) / |lambda|;
 //!    shape phi = C psi scaled to its largest entry. One pole per conjugate pair (Im mu > 0);
 //!    real eigenvalues (no oscillation) are dropped.
 
-use faer::{Mat, c64};
+use faer::linalg::triangular_solve::solve_upper_triangular_in_place;
+use faer::{Mat, Par, c64};
 use rayon::prelude::*;
 
-use crate::kernels;
-
-use super::dense::{least_squares, real_eigen, thin_svd};
+use super::dense::{leading_left_singular, least_squares, product, qr_applied, real_eigen};
 use super::mac::{mpc, normalise_to_largest};
 use super::{OmaError, Record};
 
@@ -97,36 +98,77 @@ pub fn block_rows_for(
 }
 
 /// The output correlations R_j (l x r, row-major `r[j][a * refs + b]`) for j = 0 .. max_lag:
-/// entry (a, b) is `sum over k of y_a[k + j] y_b[k]` in increasing k, divided by N - j. The sums
-/// run over the samples with every entry of R_j at once (an outer product per sample,
-/// `kernels::add_outer`, on sample-major copies of the channels), each entry's additions in the
-/// same order as its own dot product, so the same bits; the lags are independent and spread
-/// over the rayon pool.
+/// entry (a, b) is `sum over k of y_a[k + j] y_b[k]`, divided by N - j. Each lag is one
+/// matrix product Y_(j..N)^T Y_ref,(0..N-j) of the sample-major outputs and references
+/// (sequential, so its bits do not depend on the thread count); the lags are independent and
+/// spread over the rayon pool.
 fn correlations(record: &Record, refs: &[usize], max_lag: usize) -> Vec<Vec<f64>> {
     let y = record.samples();
     let n = record.len();
     let l = y.len();
     let r = refs.len();
-    let by_sample = |channels: &[usize]| -> Vec<f64> {
-        (0..n)
-            .flat_map(|k| channels.iter().map(move |&c| y[c][k]))
-            .collect()
-    };
-    let outputs = by_sample(&(0..l).collect::<Vec<_>>());
-    let references = by_sample(refs);
+    let outputs = Mat::from_fn(n, l, |k, a| y[a][k]);
+    let references = Mat::from_fn(n, r, |k, b| y[refs[b]][k]);
     (0..=max_lag)
         .into_par_iter()
         .map(|j| {
-            // -0.0: the start of `Iterator::sum` for floats.
-            let mut acc = vec![-0.0; l * r];
-            for k in 0..n - j {
-                let x = &outputs[(k + j) * l..(k + j + 1) * l];
-                kernels::add_outer(&mut acc, x, &references[k * r..(k + 1) * r]);
-            }
-            acc.iter_mut().for_each(|v| *v /= (n - j) as f64);
-            acc
+            let sums = product(
+                outputs.get(j.., ..).transpose(),
+                references.get(..n - j, ..),
+            );
+            let count = (n - j) as f64;
+            (0..l * r).map(|e| sums[(e / r, e % r)] / count).collect()
         })
         .collect()
+}
+
+/// The least-squares fits of A for every order from one QR (step 4 of the module doc).
+/// O_n = U_n S_n^(1/2), so O_up,n = U_up,n S_n^(1/2) and the fit of O_up,n A = O_down,n is
+/// A = S_n^(-1/2) R_n^(-1) (Q^T U_down)_n S_n^(1/2), where U_up = Q R is the QR of the
+/// largest order's U_up and `_n` its leading n x n blocks (the first n columns' QR). An order
+/// whose R_n is nearly singular (a diagonal entry below 1e-12 of the largest) is fitted through
+/// the SVD of its own O_up instead, dropping the small singular values.
+struct OrderFit<'a> {
+    u: &'a Mat<f64>,
+    s: &'a [f64],
+    l: usize,
+    block_rows: usize,
+    r_up: Mat<f64>,
+    qt_down: Mat<f64>,
+}
+
+impl<'a> OrderFit<'a> {
+    fn new(u: &'a Mat<f64>, s: &'a [f64], l: usize, block_rows: usize) -> OrderFit<'a> {
+        let rows = l * (block_rows - 1);
+        let (r_up, qt_down) = qr_applied(u.get(..rows, ..), u.get(l.., ..));
+        OrderFit {
+            u,
+            s,
+            l,
+            block_rows,
+            r_up,
+            qt_down,
+        }
+    }
+
+    /// A of order n (n at most the columns of U).
+    fn state_matrix(&self, n: usize) -> Result<Mat<f64>, OmaError> {
+        let r = self.r_up.get(..n, ..n);
+        let diagonal = || (0..n).map(|k| r[(k, k)].abs());
+        let largest = diagonal().fold(0.0, f64::max);
+        if diagonal().any(|d| d <= 1e-12 * largest) {
+            let (s, rows) = (self.s, self.l * self.block_rows);
+            let o = Mat::from_fn(rows, n, |row, col| self.u[(row, col)] * s[col].sqrt());
+            let (up, down) = (o.get(..rows - self.l, ..), o.get(self.l.., ..));
+            return least_squares(up, down, "the least-squares fit of A");
+        }
+        let mut x = self.qt_down.get(..n, ..n).to_owned();
+        solve_upper_triangular_in_place(r, x.as_mut(), Par::Seq);
+        let s = self.s;
+        Ok(Mat::from_fn(n, n, |row, col| {
+            x[(row, col)] * (s[col] / s[row]).sqrt()
+        }))
+    }
 }
 
 /// Runs SSI-COV for block rows `block_rows` over the orders of `params`.
@@ -149,20 +191,22 @@ pub fn ssi_cov(
         let (q, b) = (col / r, col % r);
         lags[i + p - q][a * r + b]
     });
-    let f = thin_svd(toeplitz.as_ref(), "the SVD of the Toeplitz matrix")?;
-    let (u, s) = (&f.u, &f.s);
+    let (u, s) = leading_left_singular(
+        toeplitz.as_ref(),
+        params.max_order,
+        "the SVD of the Toeplitz matrix",
+    )?;
     let fs = record.sample_rate_hz();
     let orders: Vec<usize> = (1..=params.max_order / params.order_step)
         .map(|k| k * params.order_step)
         .collect();
+    let fit = OrderFit::new(&u, &s, l, i);
     // Each order's fit is independent of the others': the same poles in any schedule.
     let poles = (orders.par_iter())
         .map(|&n| {
-            let o = Mat::from_fn(l * i, n, |row, col| u[(row, col)] * s[col].sqrt());
-            let up = o.get(..l * (i - 1), ..);
-            let down = o.get(l.., ..);
-            let a = least_squares(up, down, "the least-squares fit of A")?;
-            poles_of(a.as_ref(), o.get(..l, ..), fs, n)
+            let a = fit.state_matrix(n)?;
+            let c = Mat::from_fn(l, n, |row, col| u[(row, col)] * s[col].sqrt());
+            poles_of(a.as_ref(), c.as_ref(), fs, n)
         })
         .collect::<Vec<_>>()
         .into_iter()
