@@ -47,12 +47,15 @@ pub(crate) fn left_singular(
     Ok((s.column_vector().iter().map(|v| v.re).collect(), u))
 }
 
+/// The singular values, U and (when asked for) V of a thin SVD.
+type SvdParts<T> = (Diag<T>, Mat<T>, Option<Mat<T>>);
+
 /// faer's thin SVD, sequential: s, U and (when `with_v`) V.
 fn svd_thin<T: ComplexField>(
     a: MatRef<'_, T>,
     with_v: bool,
     what: &'static str,
-) -> Result<(Diag<T>, Mat<T>, Option<Mat<T>>), OmaError> {
+) -> Result<SvdParts<T>, OmaError> {
     let (m, n) = a.shape();
     let size = m.min(n);
     let mut u = Mat::zeros(m, size);
