@@ -1,6 +1,7 @@
 """Issue 27 part 5 on the Wild Bridge: wvbi's identification against pyOMA-2 (1.4.3) on the
 simulated monitoring campaign's record (pipelines/monitoring.toml: 600 s of the bridge in
-turbulent wind at U_b = 15 m/s, 38 deck accelerometer channels at 50 Hz, 2 % sensor noise),
+turbulent wind at U_b = 15 m/s, the campaign's 27 declared sensor channels at 50 Hz (38 deck
+channels before `[deck] sensors`), 2 % sensor noise),
 side by side, with the wall-time ratio.
 
 Run (from the repository root, after a release build, the Python bindings installed and
@@ -13,8 +14,8 @@ Run (from the repository root, after a release build, the Python bindings instal
   SSI-COV with its block rows, the diagram, automatic selection, FDD, the MAC against the model,
   writing the tables and SVG figures); and the same without --bridge (no model modes, no shape
   figures): the like-for-like figure, since pyoma2 is not asked for the model's modes.
-- pyoma2, in this process on the same 38 channels (read with wvbi.read_log, the order of
-  identified_modes' channels), decimated the same way (scipy.signal.decimate, q = 4, FIR
+- pyoma2, in this process on the same channels (read with wvbi.read_log, the order of
+  identified_modes' channels: `deck_series`), decimated the same way (scipy.signal.decimate, q = 4, FIR
   zero-phase), SingleSetup at 12.5 Hz, SSI(method="cov", br = wvbi's block rows, ordmax = 60,
   step = 2) and FDD (512-sample segments, as wvbi's Welch), run, the automatic "Reynders"
   clustering (0.9-4.5 Hz), and mpe at wvbi's frequencies for SSI and FDD (an operator picking
@@ -46,6 +47,22 @@ log. In a quiet moment the whole --bridge process took 0.22 s (log 0.05 s, check
 0.01 s; the model's modes solved beside the identification). What is left to try: the SVD through the eigenvectors of T T^T (about 2x faster
 in a micro-benchmark, but not the same bits), reading only the deck channels' chunks instead of
 the whole file.
+
+Re-measured 2026-12-24 23:15-23:16 UTC after commit "oma: the same modes in half the CPU" (the
+record now the campaign's 27 declared sensor channels, `[deck] sensors`: 7501 samples x 27
+channels, 18 block rows; both cores shared with another engineer's build and tests, load
+average 4.1-4.8), 5 alternating runs each, the previous binary (main at c7a53e5) and the new
+one in turn: before, wvbi --bridge 0.263 s (0.238-0.310), without a bridge 0.240 s
+(0.209-0.252), pyoma2 2.291 s: 8.7x and 9.6x; after, wvbi --bridge 0.218 s (0.172-0.224),
+without a bridge 0.168 s (0.155-0.220), pyoma2 2.295 s: 10.5x and 13.6x (a run a minute
+earlier, load 3.9-4.1: 0.199 s, 0.178 s, pyoma2 2.782 s: 14.0x and 15.6x). The same six modes
+as before (the printed table unchanged to its last digit). Still short of 20x, which needs the
+whole process near 0.11 s: the CPU (perf) is now a third reading the log (the whole 33 MB file
+read into memory, then the sensors channel's chunks decoded), SSI 14 % (the eigen-decomposition
+of T T^T and each order's eigenvalues), FDD 12 %, the bridge's modes 6 % (beside the
+identification), process start, exit and the synced writes of the figures and tables the
+rest. The next levers: read only the chunks of the channels identified (pread through the
+chunk index, about 6 of the 33 MB), and write the report's files without a sync each.
 """
 
 import argparse
