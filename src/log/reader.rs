@@ -22,6 +22,8 @@ use super::registry::ChannelSpec;
 use super::run::{CONFIG_ATTACHMENT_NAME, RUN_METADATA_NAME, RunRecord};
 use super::schema::{MESSAGE_ENCODING, MessageType, check_log_schema_version};
 
+mod lazy;
+
 /// No record or chunk of a log may claim more than this (a damaged length must not allocate).
 const RECORD_LIMIT: usize = 1 << 30;
 
@@ -178,10 +180,13 @@ enum Source {
     },
 }
 
-/// An open MCAP log (the whole file in memory).
+/// An open MCAP log: the whole file in memory, or (a complete, indexed log opened from its
+/// path: `lazy.rs`) its summary, metadata, attachments and message indexes at their offsets in a
+/// buffer of the file's length, the chunks read from `file` when a read asks for them.
 pub struct LogReader {
     path: PathBuf,
     bytes: Vec<u8>,
+    file: Option<std::fs::File>,
     source: Source,
     channels: Vec<ChannelInfo>,
     metadata: Vec<MetadataRecord>,
@@ -190,11 +195,17 @@ pub struct LogReader {
 }
 
 fn read_summary(bytes: &[u8]) -> Result<Option<mcap::Summary>, mcap::McapError> {
-    use std::io::{Read, Seek};
-    let mut cursor = std::io::Cursor::new(bytes);
+    read_summary_from(std::io::Cursor::new(bytes), bytes.len() as u64)
+}
+
+/// The summary of a log of `size` bytes read through `cursor`.
+fn read_summary_from(
+    mut cursor: impl std::io::Read + std::io::Seek,
+    size: u64,
+) -> Result<Option<mcap::Summary>, mcap::McapError> {
     let mut reader = SummaryReader::new_with_options(
         SummaryReaderOptions::default()
-            .with_file_size(bytes.len() as u64)
+            .with_file_size(size)
             .with_record_length_limit(RECORD_LIMIT),
     );
     while let Some(event) = reader.next_event() {
@@ -214,13 +225,20 @@ fn read_summary(bytes: &[u8]) -> Result<Option<mcap::Summary>, mcap::McapError> 
 
 impl LogReader {
     /// Opens a log: through its summary when it is complete, by a scan (with a truncation notice)
-    /// when it has no end.
+    /// when it has no end. A complete, chunk-indexed log reads from the file only its summary,
+    /// metadata, attachments and message indexes here, and each chunk when a read asks for it
+    /// (`lazy.rs`); any other log, or one whose indexes do not hold, is read whole.
     pub fn open(path: impl AsRef<Path>) -> Result<LogReader, LogError> {
         let path = path.as_ref().to_path_buf();
-        let bytes = std::fs::read(&path).map_err(|source| LogError::Io {
+        let io = |source| LogError::Io {
             path: path.clone(),
             source,
-        })?;
+        };
+        let file = std::fs::File::open(&path).map_err(io)?;
+        if let Some(reader) = LogReader::open_indexed(&path, file).map_err(io)? {
+            return reader.check_version();
+        }
+        let bytes = std::fs::read(&path).map_err(io)?;
         LogReader::from_bytes(path, bytes)
     }
 
@@ -351,6 +369,7 @@ impl LogReader {
         Ok(LogReader {
             path,
             bytes,
+            file: None,
             source: Source::Indexed(summary),
             channels,
             metadata,
@@ -474,6 +493,7 @@ impl LogReader {
         Ok(LogReader {
             path,
             bytes: Vec::new(),
+            file: None,
             source: Source::Scanned {
                 messages,
                 attachments,
@@ -671,8 +691,9 @@ impl LogReader {
                                         "a chunk index points past the end of the file ({offset} + {length})"
                                     ),
                                 })?;
+                            let read = self.chunk_from_file(offset, length)?;
                             reader
-                                .insert_chunk_record_data(offset, chunk)
+                                .insert_chunk_record_data(offset, read.as_deref().unwrap_or(chunk))
                                 .map_err(corrupt)?;
                         }
                         IndexedReadEvent::Message { header, data } => {
