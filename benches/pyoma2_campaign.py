@@ -48,27 +48,33 @@ log. In a quiet moment the whole --bridge process took 0.22 s (log 0.05 s, check
 in a micro-benchmark, but not the same bits), reading only the deck channels' chunks instead of
 the whole file.
 
-Re-measured 2026-12-24 23:15-23:16 UTC after commit "oma: the same modes in half the CPU" (the
-record now the campaign's 27 declared sensor channels, `[deck] sensors`: 7501 samples x 27
-channels, 18 block rows; both cores shared with another engineer's build and tests, load
-average 4.1-4.8), 5 alternating runs each, the previous binary (main at c7a53e5) and the new
-one in turn: before, wvbi --bridge 0.263 s (0.238-0.310), without a bridge 0.240 s
-(0.209-0.252), pyoma2 2.291 s: 8.7x and 9.6x; after, wvbi --bridge 0.218 s (0.172-0.224),
-without a bridge 0.168 s (0.155-0.220), pyoma2 2.295 s: 10.5x and 13.6x (a run a minute
-earlier, load 3.9-4.1: 0.199 s, 0.178 s, pyoma2 2.782 s: 14.0x and 15.6x). The same six modes
-as before (the printed table unchanged to its last digit). Still short of 20x, which needs the
-whole process near 0.11 s: the CPU (perf) is now a third reading the log (the whole 33 MB file
-read into memory, then the sensors channel's chunks decoded), SSI 14 % (the eigen-decomposition
-of T T^T and each order's eigenvalues), FDD 12 %, the bridge's modes 6 % (beside the
-identification), process start, exit and the synced writes of the figures and tables the
-rest. The next levers: read only the chunks of the channels identified (pread through the
-chunk index, about 6 of the 33 MB), and write the report's files without a sync each.
+Re-measured 2026-12-24 23:32-23:34 UTC after the commits "oma: the same modes in half the CPU"
+and "log: an indexed log opened from its path reads only ..." (the record now the campaign's 27
+declared sensor channels, `[deck] sensors`: 7501 samples x 27 channels, 18 block rows; both
+cores shared with another engineer's build and tests, load average 3.5-3.7), 5 alternating
+runs, the previous binary (c7a53e5) and the new one in turn. Wall time, then CPU (user + sys,
+which the load does not stretch; printed since this commit):
+  before: wvbi --bridge 0.407 s (0.376-0.507), no bridge 0.365 s, pyoma2 3.479 s: 8.6x and
+          9.5x; CPU 0.357 s, 0.300 s, pyoma2 3.143 s: 8.8x and 10.5x;
+  after:  wvbi --bridge 0.219-0.233 s (0.191-0.302), no bridge 0.220-0.230 s, pyoma2 3.42-3.88 s:
+          14.7-17.7x and 14.9-17.7x; CPU 0.181-0.187 s, 0.170-0.184 s, pyoma2 3.15-3.59 s:
+          17.4-19.3x and 18.6-19.5x (two runs).
+The same six modes as before (the printed table unchanged to its last digit). Not yet 20x on
+wall time: the whole process needs to be near 0.11 s of wall on these loaded cores, about
+0.16 s of CPU. Where the CPU goes now (perf; benches/README.md has the table): the sensors
+channel decoded, aligned and checked 15 %, SSI 14 % (the eigen-decomposition of T T^T and
+each order's eigenvalues), FDD 12 % (513 line decompositions), the bridge's modes 6 % (beside
+the identification), decimation 2 %, the synced writes of six figures, a page and two tables
+4 %, process start and exit the rest. The next levers: decode the sensors channel straight into
+columns (CDR per message, then a transpose, now), FDD on the band's lines only, and the report's
+files written without a sync each.
 """
 
 import argparse
 import glob
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -77,7 +83,15 @@ import time
 import numpy as np
 
 
+def children_cpu_s():
+    """The CPU seconds (user + sys) of this process's finished children."""
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
 def wvbi_identify(wvbi, log, out, bridge=True):
+    """wvbi's output text, wall seconds and CPU seconds."""
+    cpu0 = children_cpu_s()
     t0 = time.perf_counter()
     args = [wvbi, "identify", log, "--out", out, "--min-frequency-hz", "0.9", "--max-frequency-hz", "4.5"]
     if bridge:
@@ -86,7 +100,7 @@ def wvbi_identify(wvbi, log, out, bridge=True):
     seconds = time.perf_counter() - t0
     if p.returncode != 0:
         sys.exit(p.stderr)
-    return p.stdout + p.stderr, seconds
+    return p.stdout + p.stderr, seconds, children_cpu_s() - cpu0
 
 
 def deck_series(rec, channel):
@@ -109,11 +123,13 @@ def deck_series(rec, channel):
 
 
 def pyoma2_identify(data, fs, block_rows, frequencies):
-    """pyoma2's SSI, FDD, clustering and picking; returns (ssi, seconds)."""
+    """pyoma2's SSI, FDD, clustering and picking; returns (ssi, wall seconds, CPU seconds of the
+    process, all its threads)."""
     from pyoma2.algorithms import FDD, SSI
     from pyoma2.algorithms.data.run_params import Clustering
     from pyoma2.setup.single import SingleSetup
 
+    cpu0 = time.process_time()
     t0 = time.perf_counter()
     ss = SingleSetup(data, fs=fs)
     ssi = SSI(name="cov", method="cov", br=block_rows, ordmax=60, step=2)
@@ -124,7 +140,7 @@ def pyoma2_identify(data, fs, block_rows, frequencies):
     ssi.run_all_clustering()
     ss.mpe("cov", sel_freq=frequencies, order_in="find_min")
     ss.mpe("fdd", sel_freq=frequencies, DF=0.05)
-    return ssi, time.perf_counter() - t0
+    return ssi, time.perf_counter() - t0, time.process_time() - cpu0
 
 
 def main():
@@ -141,7 +157,7 @@ def main():
         subprocess.run([args.wvbi, "run", "pipelines/monitoring.toml", "--out", os.path.join(d, "run"),
                         "--quiet"], check=True)
         log = glob.glob(os.path.join(d, "run", "logs", "*.mcap"))[0]
-        text, _ = wvbi_identify(args.wvbi, log, os.path.join(d, "id"))
+        text, _, _ = wvbi_identify(args.wvbi, log, os.path.join(d, "id"))
         block_rows = int(text.split(" block rows")[0].split()[-1])
         modes = pq.read_table(os.path.join(d, "id", "tables", "identified_modes.parquet")).to_pandas()
         channels = list(dict.fromkeys(modes["channel"]))
@@ -153,11 +169,17 @@ def main():
         frequencies = list(per_mode["frequency_hz"])
         # Alternating, so that the load of a shared machine falls on both alike.
         t_ours, t_bare, t_pyoma2 = [], [], []
+        c_ours, c_bare, c_pyoma2 = [], [], []
         for k in range(args.repeats):
-            t_ours.append(wvbi_identify(args.wvbi, log, os.path.join(d, f"id{k}"))[1])
-            t_bare.append(wvbi_identify(args.wvbi, log, os.path.join(d, f"bare{k}"), bridge=False)[1])
-            ssi, seconds = pyoma2_identify(data, rate / 4, block_rows, frequencies)
+            _, seconds, cpu = wvbi_identify(args.wvbi, log, os.path.join(d, f"id{k}"))
+            t_ours.append(seconds)
+            c_ours.append(cpu)
+            _, seconds, cpu = wvbi_identify(args.wvbi, log, os.path.join(d, f"bare{k}"), bridge=False)
+            t_bare.append(seconds)
+            c_bare.append(cpu)
+            ssi, seconds, cpu = pyoma2_identify(data, rate / 4, block_rows, frequencies)
             t_pyoma2.append(seconds)
+            c_pyoma2.append(cpu)
         auto = np.sort(np.atleast_1d(np.asarray(ssi.result.clustering_results["rey"].Fn, dtype=float)))
         f_p, z_p, phi_p = np.asarray(ssi.result.Fn), np.asarray(ssi.result.Xi), np.asarray(ssi.result.Phi)
     print(f"record: {data.shape[0]} samples x {data.shape[1]} channels at {rate / 4} Hz (decimated by 4), "
@@ -182,6 +204,10 @@ def main():
         print(f"  {med(t):6.3f} s ({min(t):.3f}-{max(t):.3f})  {what}")
     print(f"ratio pyoma2 / wvbi: {med(t_pyoma2) / med(t_ours):.1f}x with --bridge, "
           f"{med(t_pyoma2) / med(t_bare):.1f}x like for like (no model modes: pyoma2 computes none)")
+    # CPU seconds: what a shared machine's load does not stretch (wall time waits for the cores).
+    print(f"CPU (user + sys), median: wvbi --bridge {med(c_ours):.3f} s, no bridge {med(c_bare):.3f} s, "
+          f"pyoma2 {med(c_pyoma2):.3f} s: {med(c_pyoma2) / med(c_ours):.1f}x with --bridge, "
+          f"{med(c_pyoma2) / med(c_bare):.1f}x like for like")
 
 
 if __name__ == "__main__":
