@@ -62,10 +62,10 @@ which the load does not stretch; printed since this commit):
 The same six modes as before (the printed table unchanged to its last digit). Not yet 20x on
 wall time: the whole process needs to be near 0.11 s of wall on these loaded cores, about
 0.16 s of CPU. Where the CPU goes now (perf; benches/README.md has the table): the sensors
-channel decoded, aligned and checked 15 %, SSI 14 % (the eigen-decomposition of T T^T and
-each order's eigenvalues), FDD 12 % (513 line decompositions), the bridge's modes 6 % (beside
-the identification), decimation 2 %, the synced writes of six figures, a page and two tables
-4 %, process start and exit the rest. The next levers: decode the sensors channel straight into
+channel read (its chunks only), decoded, aligned and checked 18 %, the log's summary and
+records 3 %, SSI 15 % (the eigen-decomposition of T T^T and each order's eigenvalues), FDD 12 %
+(513 line decompositions), the bridge's modes 6 % (beside the identification), decimation 3 %,
+the synced writes of six figures, a page and two tables 4 %, process start and exit the rest. The next levers: decode the sensors channel straight into
 columns (CDR per message, then a transpose, now), FDD on the band's lines only, and the report's
 files written without a sync each.
 """
