@@ -126,8 +126,10 @@ fn correlations(record: &Record, refs: &[usize], max_lag: usize) -> Vec<Vec<f64>
 /// O_n = U_n S_n^(1/2), so O_up,n = U_up,n S_n^(1/2) and the fit of O_up,n A = O_down,n is
 /// A = S_n^(-1/2) R_n^(-1) (Q^T U_down)_n S_n^(1/2), where U_up = Q R is the QR of the
 /// largest order's U_up and `_n` its leading n x n blocks (the first n columns' QR). An order
-/// whose R_n is nearly singular (a diagonal entry below 1e-12 of the largest) is fitted through
-/// the SVD of its own O_up instead, dropping the small singular values.
+/// whose R_n is nearly singular (a diagonal entry below 1e-12 of the largest), or that holds a
+/// zero singular value (T T^T's eigenvalues at round-off clamp to zero: a noise-free record of
+/// fewer modes than the order), is fitted through the SVD of its own O_up instead, dropping the
+/// small singular values.
 struct OrderFit<'a> {
     u: &'a Mat<f64>,
     s: &'a [f64],
@@ -156,7 +158,7 @@ impl<'a> OrderFit<'a> {
         let r = self.r_up.get(..n, ..n);
         let diagonal = || (0..n).map(|k| r[(k, k)].abs());
         let largest = diagonal().fold(0.0, f64::max);
-        if diagonal().any(|d| d <= 1e-12 * largest) {
+        if diagonal().any(|d| d <= 1e-12 * largest) || self.s[n - 1] <= 0.0 {
             let (s, rows) = (self.s, self.l * self.block_rows);
             let o = Mat::from_fn(rows, n, |row, col| self.u[(row, col)] * s[col].sqrt());
             let (up, down) = (o.get(..rows - self.l, ..), o.get(self.l.., ..));
@@ -305,4 +307,52 @@ fn poles_of(
     }
     out.sort_by(|p, q| p.frequency_hz.total_cmp(&q.frequency_hz));
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A noise-free free decay of one mode (f, zeta) on two channels: T has rank 3 (the mode's
+    /// pair and the demeaning's constant), so T T^T's other eigenvalues are round-off, some
+    /// clamped to zero; every order still fits and holds the mode. Not exactly: a decay is not
+    /// stationary, and R_j's division by N - j (not N) multiplies the lags by about
+    /// e^(j / N), which slows the decay rate zeta omega by fs / N (here 0.005 /s of 0.163 /s:
+    /// 3 % of zeta); the frequency moves by the square of that.
+    #[test]
+    fn a_noise_free_single_mode_is_found_at_every_order_that_holds_it() {
+        let (f_hz, zeta, fs): (f64, f64, f64) = (1.3, 0.02, 20.0);
+        let omega = std::f64::consts::TAU * f_hz;
+        let omega_d = omega * (1.0 - zeta * zeta).sqrt();
+        let y: Vec<f64> = (0..4000)
+            .map(|k| {
+                let t = k as f64 / fs;
+                (-zeta * omega * t).exp() * (omega_d * t).sin()
+            })
+            .collect();
+        let second: Vec<f64> = y.iter().map(|v| -0.5 * v).collect();
+        let record = Record::new(vec!["a".into(), "b".into()], vec![y, second], fs).unwrap();
+        let params = SsiParams {
+            max_order: 10,
+            ..SsiParams::default()
+        };
+        let poles = ssi_cov(&record, &params, 12).unwrap();
+        for (order, found) in poles.orders.iter().zip(&poles.poles).skip(1) {
+            let best = found
+                .iter()
+                .min_by(|p, q| {
+                    let d = |p: &Pole| (p.frequency_hz - f_hz).abs();
+                    d(p).total_cmp(&d(q))
+                })
+                .unwrap_or_else(|| panic!("order {order}: no pole"));
+            assert!(
+                (best.frequency_hz / f_hz - 1.0).abs() < 1e-4,
+                "order {order}: {best:?}"
+            );
+            assert!(
+                (best.damping_ratio / zeta - 1.0).abs() < 0.05,
+                "order {order}: {best:?}"
+            );
+        }
+    }
 }
