@@ -1,6 +1,7 @@
 """Issue 27 part 5 on the Wild Bridge: wvbi's identification against pyOMA-2 (1.4.3) on the
 simulated monitoring campaign's record (pipelines/monitoring.toml: 600 s of the bridge in
-turbulent wind at U_b = 15 m/s, 38 deck accelerometer channels at 50 Hz, 2 % sensor noise),
+turbulent wind at U_b = 15 m/s, the campaign's 27 declared sensor channels at 50 Hz (38 deck
+channels before `[deck] sensors`), 2 % sensor noise),
 side by side, with the wall-time ratio.
 
 Run (from the repository root, after a release build, the Python bindings installed and
@@ -13,8 +14,8 @@ Run (from the repository root, after a release build, the Python bindings instal
   SSI-COV with its block rows, the diagram, automatic selection, FDD, the MAC against the model,
   writing the tables and SVG figures); and the same without --bridge (no model modes, no shape
   figures): the like-for-like figure, since pyoma2 is not asked for the model's modes.
-- pyoma2, in this process on the same 38 channels (read with wvbi.read_log, the order of
-  identified_modes' channels), decimated the same way (scipy.signal.decimate, q = 4, FIR
+- pyoma2, in this process on the same channels (read with wvbi.read_log, the order of
+  identified_modes' channels: `deck_series`), decimated the same way (scipy.signal.decimate, q = 4, FIR
   zero-phase), SingleSetup at 12.5 Hz, SSI(method="cov", br = wvbi's block rows, ordmax = 60,
   step = 2) and FDD (512-sample segments, as wvbi's Welch), run, the automatic "Reynders"
   clustering (0.9-4.5 Hz), and mpe at wvbi's frequencies for SSI and FDD (an operator picking
@@ -46,11 +47,34 @@ log. In a quiet moment the whole --bridge process took 0.22 s (log 0.05 s, check
 0.01 s; the model's modes solved beside the identification). What is left to try: the SVD through the eigenvectors of T T^T (about 2x faster
 in a micro-benchmark, but not the same bits), reading only the deck channels' chunks instead of
 the whole file.
+
+Re-measured 2026-12-24 23:32-23:34 UTC after the commits "oma: the same modes in half the CPU"
+and "log: an indexed log opened from its path reads only ..." (the record now the campaign's 27
+declared sensor channels, `[deck] sensors`: 7501 samples x 27 channels, 18 block rows; both
+cores shared with another engineer's build and tests, load average 3.5-3.7), 5 alternating
+runs, the previous binary (c7a53e5) and the new one in turn. Wall time, then CPU (user + sys,
+which the load does not stretch; printed since this commit):
+  before: wvbi --bridge 0.407 s (0.376-0.507), no bridge 0.365 s, pyoma2 3.479 s: 8.6x and
+          9.5x; CPU 0.357 s, 0.300 s, pyoma2 3.143 s: 8.8x and 10.5x;
+  after:  wvbi --bridge 0.219-0.233 s (0.191-0.302), no bridge 0.220-0.230 s, pyoma2 3.42-3.88 s:
+          14.7-17.7x and 14.9-17.7x; CPU 0.181-0.187 s, 0.170-0.184 s, pyoma2 3.15-3.59 s:
+          17.4-19.3x and 18.6-19.5x (two runs).
+The same six modes as before (the printed table unchanged to its last digit). Not yet 20x on
+wall time: the whole process needs to be near 0.11 s of wall on these loaded cores, about
+0.16 s of CPU. Where the CPU goes now (perf; benches/README.md has the table): the sensors
+channel read (its chunks only), decoded, aligned and checked 18 %, the log's summary and
+records 3 %, SSI 15 % (the eigen-decomposition of T T^T and each order's eigenvalues), FDD 12 %
+(513 line decompositions), the bridge's modes 6 % (beside the identification), decimation 3 %,
+the synced writes of six figures, a page and two tables 4 %, process start and exit the rest. The next levers: decode the sensors channel straight into
+columns (CDR per message, then a transpose, now), FDD on the band's lines only, and the report's
+files written without a sync each.
 """
 
 import argparse
 import glob
+import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -59,7 +83,15 @@ import time
 import numpy as np
 
 
+def children_cpu_s():
+    """The CPU seconds (user + sys) of this process's finished children."""
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
 def wvbi_identify(wvbi, log, out, bridge=True):
+    """wvbi's output text, wall seconds and CPU seconds."""
+    cpu0 = children_cpu_s()
     t0 = time.perf_counter()
     args = [wvbi, "identify", log, "--out", out, "--min-frequency-hz", "0.9", "--max-frequency-hz", "4.5"]
     if bridge:
@@ -68,15 +100,36 @@ def wvbi_identify(wvbi, log, out, bridge=True):
     seconds = time.perf_counter() - t0
     if p.returncode != 0:
         sys.exit(p.stderr)
-    return p.stdout + p.stderr, seconds
+    return p.stdout + p.stderr, seconds, children_cpu_s() - cpu0
+
+
+def deck_series(rec, channel):
+    """The samples of an identified_modes channel ("S1L vertical", "sidewalk[12] lateral", "C3
+    vertical") from the log as the Python bindings read it: the sensors channel's entry of that
+    label and direction when the bridge declares `[deck] sensors`, else the sidewalk or control
+    point's field of that axis."""
+    name, axis = channel.rsplit(" ", 1)
+    sensors = rec.channels.get("/bridge/sensors/acceleration")
+    if sensors is not None:
+        directions = json.loads(sensors.metadata["direction"])
+        entry = [k for k, (lab, d) in enumerate(zip(sensors.labels, directions))
+                 if lab == name and d == axis]
+        return np.asarray(sensors.fields["values"])[:, entry[0]]
+    if name.startswith("sidewalk["):
+        c, label = rec.channels["/bridge/sidewalk/acceleration"], name[len("sidewalk["):-1]
+    else:
+        c, label = rec.channels["/bridge/control/acceleration"], name
+    return np.asarray(c.fields[axis])[:, list(c.labels).index(label)]
 
 
 def pyoma2_identify(data, fs, block_rows, frequencies):
-    """pyoma2's SSI, FDD, clustering and picking; returns (ssi, seconds)."""
+    """pyoma2's SSI, FDD, clustering and picking; returns (ssi, wall seconds, CPU seconds of the
+    process, all its threads)."""
     from pyoma2.algorithms import FDD, SSI
     from pyoma2.algorithms.data.run_params import Clustering
     from pyoma2.setup.single import SingleSetup
 
+    cpu0 = time.process_time()
     t0 = time.perf_counter()
     ss = SingleSetup(data, fs=fs)
     ssi = SSI(name="cov", method="cov", br=block_rows, ordmax=60, step=2)
@@ -87,7 +140,7 @@ def pyoma2_identify(data, fs, block_rows, frequencies):
     ssi.run_all_clustering()
     ss.mpe("cov", sel_freq=frequencies, order_in="find_min")
     ss.mpe("fdd", sel_freq=frequencies, DF=0.05)
-    return ssi, time.perf_counter() - t0
+    return ssi, time.perf_counter() - t0, time.process_time() - cpu0
 
 
 def main():
@@ -104,31 +157,29 @@ def main():
         subprocess.run([args.wvbi, "run", "pipelines/monitoring.toml", "--out", os.path.join(d, "run"),
                         "--quiet"], check=True)
         log = glob.glob(os.path.join(d, "run", "logs", "*.mcap"))[0]
-        text, _ = wvbi_identify(args.wvbi, log, os.path.join(d, "id"))
+        text, _, _ = wvbi_identify(args.wvbi, log, os.path.join(d, "id"))
         block_rows = int(text.split(" block rows")[0].split()[-1])
         modes = pq.read_table(os.path.join(d, "id", "tables", "identified_modes.parquet")).to_pandas()
         channels = list(dict.fromkeys(modes["channel"]))
         rec = wvbi.read_log(log)
-        series = []
-        for ch in channels:
-            name, axis = ch.rsplit(" ", 1)
-            if name.startswith("sidewalk["):
-                c, label = rec.channels["/bridge/sidewalk/acceleration"], name[len("sidewalk["):-1]
-            else:
-                c, label = rec.channels["/bridge/control/acceleration"], name
-            series.append(np.asarray(c.fields[axis])[:, list(c.labels).index(label)])
-        data = np.column_stack(series)
+        data = np.column_stack([deck_series(rec, ch) for ch in channels])
         rate = rec.channels["/bridge/control/acceleration"].sample_rate_hz
         data = scipy.signal.decimate(data, 4, ftype="fir", axis=0, zero_phase=True)
         per_mode = modes.groupby("mode").first().sort_index()
         frequencies = list(per_mode["frequency_hz"])
         # Alternating, so that the load of a shared machine falls on both alike.
         t_ours, t_bare, t_pyoma2 = [], [], []
+        c_ours, c_bare, c_pyoma2 = [], [], []
         for k in range(args.repeats):
-            t_ours.append(wvbi_identify(args.wvbi, log, os.path.join(d, f"id{k}"))[1])
-            t_bare.append(wvbi_identify(args.wvbi, log, os.path.join(d, f"bare{k}"), bridge=False)[1])
-            ssi, seconds = pyoma2_identify(data, rate / 4, block_rows, frequencies)
+            _, seconds, cpu = wvbi_identify(args.wvbi, log, os.path.join(d, f"id{k}"))
+            t_ours.append(seconds)
+            c_ours.append(cpu)
+            _, seconds, cpu = wvbi_identify(args.wvbi, log, os.path.join(d, f"bare{k}"), bridge=False)
+            t_bare.append(seconds)
+            c_bare.append(cpu)
+            ssi, seconds, cpu = pyoma2_identify(data, rate / 4, block_rows, frequencies)
             t_pyoma2.append(seconds)
+            c_pyoma2.append(cpu)
         auto = np.sort(np.atleast_1d(np.asarray(ssi.result.clustering_results["rey"].Fn, dtype=float)))
         f_p, z_p, phi_p = np.asarray(ssi.result.Fn), np.asarray(ssi.result.Xi), np.asarray(ssi.result.Phi)
     print(f"record: {data.shape[0]} samples x {data.shape[1]} channels at {rate / 4} Hz (decimated by 4), "
@@ -153,6 +204,10 @@ def main():
         print(f"  {med(t):6.3f} s ({min(t):.3f}-{max(t):.3f})  {what}")
     print(f"ratio pyoma2 / wvbi: {med(t_pyoma2) / med(t_ours):.1f}x with --bridge, "
           f"{med(t_pyoma2) / med(t_bare):.1f}x like for like (no model modes: pyoma2 computes none)")
+    # CPU seconds: what a shared machine's load does not stretch (wall time waits for the cores).
+    print(f"CPU (user + sys), median: wvbi --bridge {med(c_ours):.3f} s, no bridge {med(c_bare):.3f} s, "
+          f"pyoma2 {med(c_pyoma2):.3f} s: {med(c_pyoma2) / med(c_ours):.1f}x with --bridge, "
+          f"{med(c_pyoma2) / med(c_bare):.1f}x like for like")
 
 
 if __name__ == "__main__":
