@@ -338,27 +338,19 @@ mod tests {
         s + "[[supports]]\nnode = \"n0\"\nfixed = [\"ux\", \"uy\", \"uz\", \"rx\"]\n[[supports]]\nnode = \"n10\"\nfixed = [\"uy\", \"uz\"]\n[calibration]\nparameters = [\n  { path = \"sections.s.second_moment_y_m4\", nominal = 4e-5 },\n  { path = \"sections.s.second_moment_z_m4\", nominal = 1e-5 },\n  { path = \"materials.steel.elastic_modulus_pa\", nominal = 2.1e11 },\n]\n"
     }
 
-    /// The closed form: with two lateral and two vertical targets, S has rows (0, 1/2, 1/2)
-    /// and (1/2, 0, 1/2); S^T S has the eigenvalues 3/2, 1/2 and 0, so the singular values are
-    /// sqrt(3/2), sqrt(1/2) and 0, and the unseen direction is (1, 1, -1) / sqrt(3): raising
-    /// both second moments and lowering E by as much (E I alone is seen).
-    #[test]
-    fn the_product_e_i_is_seen_and_its_factors_are_not() {
-        let src = SourceFile::from_text("beam.toml", beam());
-        let t = |f: f64, kind: ModeKind| TargetMode {
-            frequency_hz: f,
+    /// A target of weight 1 with no location.
+    fn target(frequency_hz: f64, kind: ModeKind) -> TargetMode {
+        TargetMode {
+            frequency_hz,
             kind,
             location: None,
             weight: 1.0,
-        };
-        let targets = [
-            t(1.0, ModeKind::Lateral),
-            t(1.0, ModeKind::Vertical),
-            t(4.0, ModeKind::Lateral),
-            t(4.0, ModeKind::Vertical),
-        ];
-        let id = identifiability(&src, &targets, 0.02).unwrap();
-        assert_eq!(id.targets.len(), 4);
+        }
+    }
+
+    /// The beam's closed-form slopes (I_y, I_z, E): (1/2, 0, 1/2) for a vertical target,
+    /// (0, 1/2, 1/2) for a lateral one.
+    fn assert_beam_slopes(id: &Identifiability) {
         for (row, target) in id.sensitivity.iter().zip(&id.targets) {
             let expected = match target.kind {
                 ModeKind::Vertical => [0.5, 0.0, 0.5],
@@ -368,6 +360,24 @@ mod tests {
                 assert!((got - want).abs() < 2e-3, "{row:?} vs {expected:?}");
             }
         }
+    }
+
+    /// The closed form: with two lateral and two vertical targets, S has rows (0, 1/2, 1/2)
+    /// and (1/2, 0, 1/2); S^T S has the eigenvalues 3/2, 1/2 and 0, so the singular values are
+    /// sqrt(3/2), sqrt(1/2) and 0, and the unseen direction is (1, 1, -1) / sqrt(3): raising
+    /// both second moments and lowering E by as much (E I alone is seen).
+    #[test]
+    fn the_product_e_i_is_seen_and_its_factors_are_not() {
+        let src = SourceFile::from_text("beam.toml", beam());
+        let targets = [
+            target(1.0, ModeKind::Lateral),
+            target(1.0, ModeKind::Vertical),
+            target(4.0, ModeKind::Lateral),
+            target(4.0, ModeKind::Vertical),
+        ];
+        let id = identifiability(&src, &targets, 0.02).unwrap();
+        assert_eq!(id.targets.len(), 4);
+        assert_beam_slopes(&id);
         let want = [1.5f64.sqrt(), 0.5f64.sqrt(), 0.0];
         for (got, want) in id.singular_values.iter().zip(want) {
             assert!((got - want).abs() < 3e-3, "{:?}", id.singular_values);
@@ -396,24 +406,13 @@ mod tests {
                 "second_moment_y_m4\", nominal = 4e-5, min_ratio = 1.0, max_ratio = 2.0 }",
             );
         let src = SourceFile::from_text("beam.toml", text);
-        let t = |f: f64, kind: ModeKind| TargetMode {
-            frequency_hz: f,
-            kind,
-            location: None,
-            weight: 1.0,
-        };
-        let targets = [t(1.0, ModeKind::Lateral), t(1.0, ModeKind::Vertical)];
+        let targets = [
+            target(1.0, ModeKind::Lateral),
+            target(1.0, ModeKind::Vertical),
+        ];
         let id = identifiability(&src, &targets, 0.02).unwrap();
         assert_eq!(id.steps, vec![(0.0, 0.02), (-0.02, 0.02), (-0.02, 0.0)]);
-        for (row, target) in id.sensitivity.iter().zip(&id.targets) {
-            let expected = match target.kind {
-                ModeKind::Vertical => [0.5, 0.0, 0.5],
-                _ => [0.0, 0.5, 0.5],
-            };
-            for (got, want) in row.iter().zip(expected) {
-                assert!((got - want).abs() < 2e-3, "{row:?} vs {expected:?}");
-            }
-        }
+        assert_beam_slopes(&id);
         // Bounds narrower than a step either side: an error naming the parameter.
         let text = beam().replace(
             "nominal = 2.1e11 }",
@@ -443,12 +442,7 @@ mod tests {
         let targets: Vec<TargetMode> = (summary.iter())
             .filter(|m| matches!(m.kind, ModeKind::Lateral | ModeKind::Vertical))
             .take(4)
-            .map(|m| TargetMode {
-                frequency_hz: m.frequency_hz,
-                kind: m.kind,
-                location: None,
-                weight: 1.0,
-            })
+            .map(|m| target(m.frequency_hz, m.kind))
             .collect();
         let perturbed = truth
             .replace("second_moment_y_m4 = 4e-5", "second_moment_y_m4 = 5.2e-5")
