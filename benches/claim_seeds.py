@@ -10,6 +10,13 @@ not been shown to move it. Not a timing; each run's wall time is printed.
     python3 benches/claim_seeds.py pipelines/engineering.toml --seeds 0 1 2 3 4
 
 Existing run folders under --out are reused (a finished folder is not run again).
+
+On the ladder (pipelines/ladder.toml, a `replication_ladder` table in each folder) it also
+prints every rung x claim at each seed, and each rung's shift of a claim from the rung before it,
+paired by seed (the rungs of one seed share its wind and road realisation): a rung has moved a
+claim beyond the realisations' spread when its shift has one sign at every seed.
+
+    python3 benches/claim_seeds.py pipelines/ladder.toml --seeds 0 1 2 3 4 --out /tmp/ladder_seeds
 """
 import argparse, pathlib, subprocess, sys, time
 
@@ -56,7 +63,44 @@ def main() -> int:
         print(f"{claim:<48} {c['tolerance']:<22} {sum(c['flags']):>5} of {n}  {each}  ({span})")
     totals = [sum(c["flags"][i] for c in rows.values()) for i in range(n)]
     print("claims reproduced per seed: " + ", ".join(f"seed {s} {t} of {len(rows)}" for s, t in zip(a.seeds, totals)))
+    ladders = [out / f"{pathlib.Path(a.pipeline).stem}_seed{s}/tables/replication_ladder.parquet" for s in a.seeds]
+    if all(t.exists() for t in ladders):
+        ladder_spread([pq.read_table(t).to_pylist() for t in ladders], a.seeds)
     return 0
+
+
+def finite(v) -> bool:
+    return v is not None and v == v
+
+
+def ladder_spread(per_seed: list[list[dict]], seeds: list[int]) -> None:
+    """Every rung x claim over the seeds, and each rung's shift from the rung before it, paired
+    by seed: 'moved' when the shift has one sign at every seed where both are measured."""
+    cells: dict[tuple, dict] = {}
+    for rows in per_seed:
+        for r in rows:
+            c = cells.setdefault((r["rung_index"], r["claim_id"]), {"rung": r["rung"], "values": [], "flags": []})
+            c["values"].append(r["value"])
+            c["flags"].append(r["reproduced"])
+    n = len(seeds)
+    print(f"\nladder, seeds {seeds}: rung, claim, reproduced, value at each seed; shift from the rung before, paired by seed")
+    for (i, claim), c in sorted(cells.items()):
+        each = " ".join(f"{v:.3g}" if finite(v) else "-" for v in c["values"])
+        yes = sum(1 for f in c["flags"] if f)
+        line = f"{i} {c['rung']:<30} {claim:<44} {yes} of {n}  {each}"
+        before = cells.get((i - 1, claim))
+        if before is not None:
+            shifts = [v - b for v, b in zip(c["values"], before["values"]) if finite(v) and finite(b)]
+            if shifts:
+                lo, hi = min(shifts), max(shifts)
+                moved = "moved" if (lo > 0 or hi < 0) else "within the spread"
+                line += f"  | shift {lo:+.3g} .. {hi:+.3g} ({moved})"
+        print(line)
+    rungs = sorted({i for i, _ in cells})
+    for i in rungs:
+        per = [sum(1 for (j, _), c in cells.items() if j == i and c["flags"][k]) for k in range(n)]
+        name = next(c["rung"] for (j, _), c in cells.items() if j == i)
+        print(f"rung {i} {name}: reproduced per seed " + ", ".join(map(str, per)))
 
 
 if __name__ == "__main__":

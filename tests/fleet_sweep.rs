@@ -12,7 +12,9 @@ use wvbi::table::{ColumnType, ParameterBlock, ParameterValue};
 /// before issue 13 part 2: the fleet, lane and direction settings must not move them. `paper`
 /// re-pinned on 2026-12-24, deliberately: pipelines/paper.toml became the paper's model (guided
 /// contact, the wind at the vehicle point, the field at 0.002 s; issue 25 part 1), so its runs
-/// are other runs; quick and monte_carlo keep the pins of issue 13.
+/// are other runs; again on 2026-12-25, when its mean wind's heights became the ground's under
+/// each point (`wind.exposure` back to its default, from the paper's l. 348-350 and 472-474);
+/// quick and monte_carlo keep the pins of issue 13.
 const SHIPPED_RUN_IDS: [(&str, usize, &str); 3] = [
     (
         "quick",
@@ -22,7 +24,7 @@ const SHIPPED_RUN_IDS: [(&str, usize, &str); 3] = [
     (
         "paper",
         364,
-        "c4e31b1cb4b76f269012b9b6bf0fbc74b3ef6f40fc0e7e1dbf3602563874f767",
+        "37ed67cb8dcbc3d68b18d04930c64381db5e658830ecb55be4d5b3cb7d139aca",
     ),
     (
         "monte_carlo",

@@ -385,8 +385,8 @@ fn safety_settings_resolve_and_bad_ones_are_named() {
 fn the_ladder_starts_at_the_paper_model_and_switches_one_key_per_rung() {
     let ladder = read("ladder.toml", &[]).unwrap();
     let plan = pipeline::plan(&ladder).unwrap();
-    assert_eq!(plan.runs.len(), 6 * (26 * 3 + 3));
-    assert_eq!(ladder.ladder.len(), 7);
+    assert_eq!(plan.runs.len(), 5 * (26 * 3 + 3));
+    assert_eq!(ladder.ladder.len(), 6);
     let paper = pipeline::plan(&read("paper.toml", &[]).unwrap()).unwrap();
     let rung = |r: &pipeline::PlannedRun| r.parameter_texts()["ladder_rung"].clone();
     let rung0: Vec<_> = plan.runs.iter().filter(|r| rung(r) == "0").collect();
@@ -409,7 +409,7 @@ fn the_ladder_starts_at_the_paper_model_and_switches_one_key_per_rung() {
         assert_eq!(a.road, b.road);
         assert_eq!(a.simulation, b.simulation);
     }
-    // Rung 5 (unilateral contact) against rung 4 at one wind and speed: the contact alone.
+    // Rung 4 (unilateral contact) against rung 3 at one wind and speed: the contact alone.
     let at = |k: &str| {
         plan.runs
             .iter()
@@ -420,8 +420,8 @@ fn the_ladder_starts_at_the_paper_model_and_switches_one_key_per_rung() {
             })
             .unwrap()
     };
-    let (four, five) = (at("4"), at("5"));
-    let (p3, p4) = (four.parameter_texts(), five.parameter_texts());
+    let (three, four) = (at("3"), at("4"));
+    let (p3, p4) = (three.parameter_texts(), four.parameter_texts());
     let differ: Vec<&String> = p4
         .iter()
         .filter(|(k, v)| p3.get(*k) != Some(v))
@@ -442,7 +442,7 @@ fn a_ladder_rung_whose_setting_does_not_exist_names_its_field() {
     ));
     assert!(
         e.contains("t.toml")
-            && e.contains("ladder.rung[4].key")
+            && e.contains("ladder.rung[3].key")
             && e.contains("simulation.contacts"),
         "{e}"
     );
@@ -451,7 +451,7 @@ fn a_ladder_rung_whose_setting_does_not_exist_names_its_field() {
         &[],
     ));
     assert!(
-        e.contains("ladder.rung[4].key") && e.contains("sticky"),
+        e.contains("ladder.rung[3].key") && e.contains("sticky"),
         "{e}"
     );
     let e = err(from_text(
@@ -464,7 +464,7 @@ fn a_ladder_rung_whose_setting_does_not_exist_names_its_field() {
         &[],
     ));
     assert!(
-        e.contains("ladder.rung[5].criterion") && e.contains("`eq15`"),
+        e.contains("ladder.rung[4].criterion") && e.contains("`eq15`"),
         "{e}"
     );
 }

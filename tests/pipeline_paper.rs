@@ -81,7 +81,7 @@ fn ladder_starts_at_the_paper_model(paper: &[wvbi::table::PaperComparisonRow]) {
     let rows: Vec<wvbi::table::ReplicationLadderRow> =
         wvbi::table::read_rows(&dir.join("tables/replication_ladder.parquet")).unwrap();
     let claims = paper.len();
-    assert_eq!(rows.len(), 7 * claims);
+    assert_eq!(rows.len(), 6 * claims);
     assert!(dir.join("report/ladder.html").is_file());
     for p in paper.iter().filter(|p| {
         // Claims on the three speeds and the integer winds of both grids.
