@@ -283,6 +283,58 @@ mod tests {
         }
     }
 
+    /// The Hermite oracle of every row built on `member_field` (a control point's, a deck
+    /// sensor's, a wheel's): a cubic transverse field p(xi) n across a member (n normal to its
+    /// axis e), its nodes carrying p n and the rotation p' e x n, is reproduced exactly between
+    /// the nodes, with its slope and rotation, for members along the axes and skewed, rolled or
+    /// not: cubic Hermite interpolation is exact for cubics.
+    #[test]
+    fn a_cubic_bending_field_is_reproduced_between_the_nodes() {
+        let p = |x: f64| 0.3 - 0.05 * x + 0.02 * x * x - 0.0011 * x * x * x;
+        let dp = |x: f64| -0.05 + 0.04 * x - 0.0033 * x * x;
+        for ((xi, xj), roll) in [
+            (([0.0, 0.0, 0.0], [8.0, 0.0, 0.0]), 0.0),
+            (([0.0, 0.0, 0.0], [8.0, 0.0, 0.0]), 0.4),
+            (([3.0, -1.4, 12.0], [11.5, -0.4, 14.3]), 0.7),
+        ] {
+            let (a, b) = (Vector3::from(xi), Vector3::from(xj));
+            let ax = LocalAxes::new(a, b, LocalAxes::default_reference(a, b), roll).unwrap();
+            let l = ax.length_m;
+            let e = (b - a) / l;
+            let other = if e.z.abs() < 0.9 {
+                Vector3::z()
+            } else {
+                Vector3::x()
+            };
+            for n in [
+                e.cross(&other).normalize(),
+                e.cross(&e.cross(&other)).normalize(),
+            ] {
+                let spin = e.cross(&n);
+                let mut d = [0.0; 12];
+                for (k, x) in [0.0, l].into_iter().enumerate() {
+                    for i in 0..3 {
+                        d[6 * k + i] = p(x) * n[i];
+                        d[6 * k + 3 + i] = dp(x) * spin[i];
+                    }
+                }
+                let d = SMatrix::<f64, 12, 1>::from_column_slice(&d);
+                for s in [0.13, 0.37, 0.5, 0.81] {
+                    let f = member_field(&ax, s);
+                    let x = s * l;
+                    let cases = [
+                        (f.translation * d, n * p(x)),
+                        (f.translation_slope * d, n * dp(x)),
+                        (f.rotation * d, spin * dp(x)),
+                    ];
+                    for (got, expect) in cases {
+                        assert!((got - expect).norm() < 1e-12, "s {s}: {got} vs {expect}");
+                    }
+                }
+            }
+        }
+    }
+
     /// The surface rows are `attached_point` on `member_field` at the offset (0, e, 0), entry
     /// for entry to the bit (a zero of either sign is a zero: reduced rows drop it), for members
     /// along the axes (the deck's, with many exact zeros) and skewed ones, rolled or not.
