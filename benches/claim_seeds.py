@@ -14,7 +14,9 @@ Existing run folders under --out are reused (a finished folder is not run again)
 On the ladder (pipelines/ladder.toml, a `replication_ladder` table in each folder) it also
 prints every rung x claim at each seed, and each rung's shift of a claim from the rung before it,
 paired by seed (the rungs of one seed share its wind and road realisation): a rung has moved a
-claim beyond the realisations' spread when its shift has one sign at every seed.
+claim when its shift has one sign at every seed (by chance, with a symmetric effect of the seed
+alone, at 2 of 2^n sign patterns: 1 in 16 for five seeds), and by how much against the spread of
+the claim's value over the seeds on the rung before.
 
     python3 benches/claim_seeds.py pipelines/ladder.toml --seeds 0 1 2 3 4 --out /tmp/ladder_seeds
 """
@@ -75,7 +77,7 @@ def finite(v) -> bool:
 
 def ladder_spread(per_seed: list[list[dict]], seeds: list[int]) -> None:
     """Every rung x claim over the seeds, and each rung's shift from the rung before it, paired
-    by seed: 'moved' when the shift has one sign at every seed where both are measured."""
+    by seed: of one sign at every seed where both are measured, or not."""
     cells: dict[tuple, dict] = {}
     for rows in per_seed:
         for r in rows:
@@ -93,7 +95,7 @@ def ladder_spread(per_seed: list[list[dict]], seeds: list[int]) -> None:
             shifts = [v - b for v, b in zip(c["values"], before["values"]) if finite(v) and finite(b)]
             if shifts:
                 lo, hi = min(shifts), max(shifts)
-                moved = "moved" if (lo > 0 or hi < 0) else "within the spread"
+                moved = "one sign at every seed" if (lo > 0 or hi < 0) else "its sign varies by seed"
                 line += f"  | shift {lo:+.3g} .. {hi:+.3g} ({moved})"
         print(line)
     rungs = sorted({i for i, _ in cells})

@@ -93,9 +93,31 @@ fn a_pipelines_sensors_are_checked_with_the_bridge() {
     )
     .unwrap_err();
     let e = wvbi::error_text(&e);
-    assert!(e.contains("sensors"), "{e}");
     assert!(
-        e.contains("field `deck.sensors[0].x_m`: value 300 lies outside the deck path"),
+        e.contains("--set sensors=")
+            && e.contains("field `sensors[0].x_m`: value 300 lies outside the deck path")
+            && e.contains("checked with the bridge"),
+        "{e}"
+    );
+    // In the pipeline file: the error points at the sensor's own field there (its line and
+    // column), not into the bridge text the sensors were written into.
+    let text = std::fs::read_to_string("pipelines/monitoring.toml")
+        .unwrap()
+        .replace(
+            "\"../data/",
+            &format!("\"{}/data/", env!("CARGO_MANIFEST_DIR")),
+        );
+    let line = 1 + text.lines().position(|l| l.contains("\"S2L\"")).unwrap();
+    let bad = text.replacen("x_m = 36.25", "x_m = 2100.0", 1);
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("layout.toml");
+    std::fs::write(&file, &bad).unwrap();
+    let e = wvbi::error_text(&Pipeline::read(&file, &[]).unwrap_err());
+    let column = 1 + bad.lines().nth(line - 1).unwrap().find("2100.0").unwrap();
+    assert!(
+        e.contains(&format!(
+            "layout.toml:{line}:{column}: field `sensors[2].x_m`: value 2100 lies outside"
+        )),
         "{e}"
     );
 }

@@ -14,7 +14,7 @@
 
 use toml_edit::DocumentMut;
 
-use crate::config::{FieldPath, SourceFile, field_path::edit_value};
+use crate::config::{ConfigError, FieldPath, SourceFile, field_path::edit_value};
 
 /// The key suffix of a multiplying axis.
 pub const SCALE_SUFFIX: &str = ":scale";
@@ -195,17 +195,49 @@ pub fn run_text(text: &str) -> String {
 /// The bridge file's field the pipeline's `sensors` replaces.
 pub const SENSORS_PATH: &str = "deck.sensors";
 
+/// Why the pipeline's `sensors` cannot stand in the bridge: at one of its own fields (the
+/// path below `sensors`, e.g. `[1].x_m`, empty for the whole array), or elsewhere in the bridge.
+#[derive(Debug)]
+pub enum SensorsError {
+    /// A sensor's own field is wrong: `field` below the pipeline's `sensors`, the message
+    /// naming the bridge it was checked with.
+    Own { field: String, message: String },
+    /// The bridge with these sensors fails elsewhere (its whole error text).
+    Bridge(String),
+}
+
 /// The bridge text `text` (shown as `shown`) with its `[deck] sensors` replaced by `sensors`
 /// (the pipeline's `sensors`, an array of the bridge format's sensor tables), validated whole.
-pub fn with_sensors(text: &str, shown: &str, sensors: &toml::Value) -> Result<String, String> {
+/// An error in a sensor's field is told by its place in the pipeline's `sensors`, so that the
+/// pipeline's error points into the pipeline file, not into the rewritten bridge text.
+pub fn with_sensors(
+    text: &str,
+    shown: &str,
+    sensors: &toml::Value,
+) -> Result<String, SensorsError> {
     let key = FileKey {
         file: InputFile::Bridge,
         path: FieldPath::parse(SENSORS_PATH).expect("a field path"),
         scale: false,
     };
-    let text = apply(text, &[(&key, sensors)]).map_err(|m| format!("{shown}: {m}"))?;
-    check(InputFile::Bridge, shown, text.clone())?;
-    Ok(text)
+    let text = apply(text, &[(&key, sensors)])
+        .map_err(|m| SensorsError::Bridge(format!("{shown}: {m}")))?;
+    let source = SourceFile::from_text(shown, text.clone());
+    let below = |field: &str| {
+        (field.strip_prefix(SENSORS_PATH))
+            .filter(|rest| rest.is_empty() || rest.starts_with(['[', '.']))
+            .map(str::to_string)
+    };
+    match crate::model::Bridge::from_source(&source) {
+        Ok(_) => Ok(text),
+        Err(ConfigError::Field { field, message, .. }) if below(&field).is_some() => {
+            Err(SensorsError::Own {
+                field: below(&field).expect("checked"),
+                message: format!("{message} (checked with the bridge {shown})"),
+            })
+        }
+        Err(e) => Err(SensorsError::Bridge(crate::error_text(&e))),
+    }
 }
 
 /// Validates a file's text as the run reads it; the error names the file as `shown`.

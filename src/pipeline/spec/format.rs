@@ -515,9 +515,11 @@ fn read_inputs(
     let mut bridge = embed(base, &raw.bridge).map_err(|m| f.at("bridge", m))?;
     let bridge_shown = shown_path(base, &raw.bridge);
     if let Some(sensors) = &raw.sensors {
-        bridge.text =
-            crate::pipeline::spec::file_values::with_sensors(&bridge.text, &bridge_shown, sensors)
-                .map_err(|m| f.at("sensors", m))?;
+        use crate::pipeline::spec::file_values::{SensorsError, with_sensors};
+        bridge.text = with_sensors(&bridge.text, &bridge_shown, sensors).map_err(|e| match e {
+            SensorsError::Own { field, message } => f.at(&format!("sensors{field}"), message),
+            SensorsError::Bridge(m) => f.at("sensors", m),
+        })?;
     }
     bridge.file = input_path("bridge", &raw.bridge);
     raw.bridge = bridge.file.clone();
