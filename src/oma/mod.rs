@@ -25,6 +25,11 @@
 //! for the lowest mode of interest ([`OmaParams::min_periods`] of its periods; oma.md section 6
 //! asks for 1000-2000, fewer than about 500 give damping scattered by more than 20 %).
 //!
+//! [`merge_setups`] glues the identifications of a multi-setup survey (roving sensors moved
+//! between setups, reference sensors in all of them) into one set of modes over every sensor:
+//! the modes paired by frequency and by MAC at the references, each setup's shape scaled to the
+//! first's at the references by least squares (PoSER, `multisetup.rs`).
+//!
 //! # Accuracy (tests/oma_chain.rs)
 //!
 //! A chain of five masses with exact modes and Rayleigh damping, its response to white noise
@@ -39,6 +44,7 @@
 mod dense;
 mod fdd;
 mod mac;
+mod multisetup;
 mod record;
 mod select;
 mod ssi;
@@ -46,6 +52,10 @@ mod stabilization;
 
 pub use fdd::{FddParams, FddPeak, FddSpectrum, fdd, peak_near, segment_len_for};
 pub use mac::{mac, mac_real, mpc, normalise_to_largest};
+pub use multisetup::{
+    Merged, MergedChannel, MergedMode, MultiSetupError, PairingParams, SetupModes, SetupPart,
+    merge_setups, poser_scale,
+};
 pub use record::{CLIPPED_FRACTION, DEAD_FRACTION, Record};
 pub use select::{SelectedMode, SelectionParams, select_modes};
 pub use ssi::{Pole, SsiParams, SsiPoles, block_rows_for, ssi_cov};
