@@ -400,7 +400,7 @@ fn check_tables(folder: &Path) {
         .args([
             "--optional",
             &format!(
-                "{},{},{},identified_modes,stabilization",
+                "{},{},{},identified_modes,stabilization,setup_modes",
                 wvbi::table::WIND_MANAGEMENT_TABLES.join(","),
                 wvbi::table::YEAR_TABLES.join(","),
                 wvbi::table::LADDER_TABLES.join(",")

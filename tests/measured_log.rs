@@ -592,7 +592,7 @@ fn cli_analyze_writes_every_table() {
     assert_eq!(o.status.code(), Some(3), "{err}");
     assert!(err.contains("2 logs analysed, 1 failed"), "{err}");
     // Every table of the analyze stage (the tables over a sweep's runs are the aggregate
-    // stage's; `identified_modes` and `stabilization` are `wvbi identify`'s).
+    // stage's; `identified_modes`, `stabilization` and `setup_modes` are `wvbi identify`'s).
     for (name, _) in table::all_tables() {
         if [
             "critical_wind",
@@ -602,6 +602,7 @@ fn cli_analyze_writes_every_table() {
             "paper_comparison",
             "identified_modes",
             "stabilization",
+            "setup_modes",
             // A sweep's runs' bridge modes, from their bridge files (a log has none).
             "modes",
         ]

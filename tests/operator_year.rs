@@ -298,7 +298,7 @@ fn the_year_of_a_small_study_is_the_hand_integral_of_its_tables() {
         .args([
             "--optional",
             &format!(
-                "{},{},{},identified_modes,stabilization",
+                "{},{},{},identified_modes,stabilization,setup_modes",
                 wvbi::table::DESIGN_TABLES.join(","),
                 wvbi::table::SEARCH_TABLES.join(","),
                 wvbi::table::LADDER_TABLES.join(",")

@@ -279,7 +279,7 @@ fn every_reader_opens_the_sweep_tables_with_their_parameter_columns() {
         .args([
             "--optional",
             &format!(
-                "{},{},{},{},{},identified_modes,stabilization",
+                "{},{},{},{},{},identified_modes,stabilization,setup_modes",
                 wvbi::table::WIND_MANAGEMENT_TABLES.join(","),
                 wvbi::table::DESIGN_TABLES.join(","),
                 wvbi::table::SEARCH_TABLES.join(","),

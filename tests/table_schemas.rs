@@ -73,7 +73,9 @@ fn code_and_documents_agree() {
 /// `paper_comparison.model` and `.criterion` (the model a claim was measured on, the criterion it
 /// was judged on), `safety`'s saturation-proof location of the largest LTR (`ltr_window_x_m`,
 /// `ltr_window_mean`, `ltr_high_from_m`, `ltr_high_to_m`), `design_outputs.claim_id` and `.reproduced`
-/// (a design measure that is a claim) and the table `replication_ladder`.
+/// (a design measure that is a claim) and the table `replication_ladder`; `setup_modes` (`wvbi
+/// identify --setups`, the setups of a multi-setup record) is new in version 3: no existing
+/// file's columns changed.
 #[test]
 fn golden_columns_of_schema_version_3() {
     assert_eq!(table::TABLE_SCHEMA_VERSION, "3");
@@ -149,6 +151,10 @@ fn golden_columns_of_schema_version_3() {
         (
             "stabilization",
             "record:string model_order:int64 frequency_hz:double damping_ratio:double mpc:double physical:bool frequency_change:double? damping_change:double? mac_previous:double? stable:bool",
+        ),
+        (
+            "setup_modes",
+            "record:string mode:int64 setup:int64 setup_record:string setup_log_path:string setup_duration_s:double setup_mode:int64 frequency_hz:double frequency_sd_hz:double damping_ratio:double damping_ratio_sd:double reference_mac:double scale:double scale_imag:double channel:string reference:bool shape:double shape_imag:double",
         ),
         (
             "inputs",

@@ -6,6 +6,8 @@
 //! - [`identify`]: a log's deck signals to its modes (`crate::oma`) and their rows (`wvbi identify`).
 //! - [`model_match`]: the bridge model's modes at the record's sensors and each identified mode's
 //!   partner by MAC (`wvbi identify --bridge`).
+//! - [`multisetup`]: a survey's setups (roving and reference sensors) merged into one record by
+//!   PoSER (`wvbi identify --setups`).
 //!
 //! One log's failure never stops the others: [`analyze_logs`] gives every log a `runs` row, `ok`,
 //! `partial` or `failed` with its error. `partial`: the rows were computed but cover less than the
@@ -47,6 +49,7 @@ pub mod limits;
 pub mod map;
 pub mod metrics;
 pub mod model_match;
+pub mod multisetup;
 pub mod safety;
 
 use std::path::{Path, PathBuf};

@@ -74,8 +74,9 @@ pub use read::{
 pub use rows::{
     ComfortRow, CriticalSearchRow, CriticalWindRow, DesignOutputRow, FragilityRow,
     IdentifiedModeRow, InputRow, ModeRow, OverturningProbabilityRow, PeakEnvelopeRow,
-    RunParameterRow, RunRow, SafetyRow, SensitivityRow, SpectrumRow, StabilizationRow,
-    ThirdOctaveRow, WindManagementPointRow, WindManagementRow, WindRestrictionRow,
+    RunParameterRow, RunRow, SafetyRow, SensitivityRow, SetupModeRow, SpectrumRow,
+    StabilizationRow, ThirdOctaveRow, WindManagementPointRow, WindManagementRow,
+    WindRestrictionRow,
 };
 
 /// The table schema version: bumped when a column is added, removed, renamed or retyped.
@@ -745,6 +746,7 @@ pub fn all_tables() -> Vec<(&'static str, Vec<ColumnDef>)> {
         (WindRestrictionRow::NAME, WindRestrictionRow::columns()),
         (IdentifiedModeRow::NAME, IdentifiedModeRow::columns()),
         (StabilizationRow::NAME, StabilizationRow::columns()),
+        (SetupModeRow::NAME, SetupModeRow::columns()),
         (InputRow::NAME, InputRow::columns()),
         (SensitivityRow::NAME, SensitivityRow::columns()),
         (DesignOutputRow::NAME, DesignOutputRow::columns()),

@@ -583,6 +583,50 @@ table! {
 }
 
 table! {
+    /// `setup_modes`: the setups of a multi-setup record (`wvbi identify --setups`), one row per
+    /// merged mode, setup and channel of the setup: the setup's own estimate of the mode and its
+    /// shape brought onto the merged one (PoSER).
+    SetupModeRow, "setup_modes", parameters: false, {
+        /// The merged record (as in `identified_modes`).
+        record: String,
+        /// The merged mode's number (as in `identified_modes`).
+        mode: i64,
+        /// The setup's number, 1 for the first (the one the others are scaled to).
+        setup: i64,
+        /// The setup's record: its log's run id (a wvbi log) or file stem (as in `stabilization`).
+        setup_record: String,
+        /// The setup's log path as given.
+        setup_log_path: String,
+        /// The setup's record duration, s.
+        setup_duration_s: f64,
+        /// The mode's number among the setup's own modes.
+        setup_mode: i64,
+        /// The setup's natural frequency of the mode (the mean over its cluster), Hz.
+        frequency_hz: f64,
+        /// Its standard deviation over the setup's cluster, Hz.
+        frequency_sd_hz: f64,
+        /// The setup's damping ratio of the mode.
+        damping_ratio: f64,
+        /// Its standard deviation over the setup's cluster.
+        damping_ratio_sd: f64,
+        /// MAC of the setup's shape with the first setup's at the reference channels (1 for the first setup).
+        reference_mac: f64,
+        /// The PoSER factor (real part) that scales the setup's shape to the first setup's at the reference channels (least squares).
+        scale: f64,
+        /// Its imaginary part.
+        scale_imag: f64,
+        /// The channel (sensor) of the setup.
+        channel: String,
+        /// Whether the channel is a reference (in every setup at the same position and direction).
+        reference: bool,
+        /// The setup's shape at the channel, scaled by the PoSER factor and the merged shape's normalisation (real part): on the merged shape's scale.
+        shape: f64,
+        /// Its imaginary part.
+        shape_imag: f64,
+    }
+}
+
+table! {
     /// `inputs`: what the results stand on: every input the bridge file, the vehicle files or
     /// the pipeline declare (`[uncertainty]`), every calibrated parameter and every swept key,
     /// with its nominal value, status, range and source. One row per input and file.
