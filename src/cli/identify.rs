@@ -20,9 +20,18 @@ pub struct Args {
     /// MCAP logs (wvbi's own, or any through --map); each is identified on its own.
     #[arg(required = true)]
     pub logs: Vec<std::path::PathBuf>,
+    /// The LOGs are the setups of one survey (roving sensors moved between setups, reference
+    /// sensors in all of them, at the same place under the same name): each is identified on
+    /// its own, its modes paired with the first LOG's (frequency within 5 %, MAC at the
+    /// references >= 0.9), their shapes scaled to the first's at the references (PoSER) and
+    /// merged into one record over every sensor: identified_modes holds the merged modes (with
+    /// --bridge compared with the model at every sensor), setup_modes each setup's part.
+    #[arg(long)]
+    pub setups: bool,
     /// Output folder: the tables go to DIR/tables/{identified_modes,stabilization}.parquet, the
     /// figures (SVG) to DIR/report/: RECORD_stabilization.svg, with --bridge RECORD_mode_K.svg;
-    /// DIR/report/identify.html shows the modes and the figures.
+    /// DIR/report/identify.html shows the modes and the figures; with --setups also
+    /// DIR/tables/setup_modes.parquet.
     #[arg(long)]
     pub out: std::path::PathBuf,
     /// Channel map (TOML) for logs wvbi did not write; its `kind = "deck"` signals are used.
@@ -64,12 +73,15 @@ fn axis(name: &str) -> anyhow::Result<Axis> {
     }
 }
 
-/// Runs `wvbi identify`.
-pub fn run(args: Args) -> anyhow::Result<()> {
-    let map = match &args.map {
-        Some(p) => Some(ChannelMap::read(p)?),
-        None => None,
-    };
+/// What every log's report needs: the bridge and its solved modes, the map, the figures' folder.
+pub(super) struct Shared<'a> {
+    pub bridge: Option<&'a (Bridge, String)>,
+    pub solved: Option<&'a model_match::BridgeModes<'a>>,
+    pub map: Option<&'a ChannelMap>,
+    pub report: std::path::PathBuf,
+}
+
+fn options(args: &Args) -> anyhow::Result<IdentifyOptions> {
     let mut oma = OmaParams::new(args.min_frequency_hz);
     oma.max_frequency_hz = args.max_frequency_hz;
     oma.ssi.max_order = args.max_order;
@@ -80,6 +92,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .iter()
         .map(|a| axis(a))
         .collect::<Result<_, _>>()?;
+    Ok(options)
+}
+
+/// Runs `wvbi identify`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let map = match &args.map {
+        Some(p) => Some(ChannelMap::read(p)?),
+        None => None,
+    };
+    let options = options(&args)?;
+    if args.setups && args.logs.len() < 2 {
+        let e = wvbi::oma::MultiSetupError::TooFewSetups {
+            setups: args.logs.iter().map(|p| p.display().to_string()).collect(),
+        };
+        return Err(e).context("--setups");
+    }
     let bridge = match &args.bridge {
         Some(p) => Some((
             Bridge::from_source(&SourceFile::read(p)?)?,
@@ -107,76 +135,107 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let name = bridge.as_ref().map_or("", |(_, n)| n.as_str());
         format!("cannot compare {} with {name}", first.log_path)
     })?;
-    let report = args.out.join("report");
+    let logs = (std::iter::once(Ok(first)).chain(identified))
+        .collect::<Result<Vec<_>, _>>()
+        .with_context(|| "cannot identify the modes".to_string())?;
+    let ctx = Shared {
+        bridge: bridge.as_ref(),
+        solved: solved.as_ref(),
+        map: map.as_ref(),
+        report: args.out.join("report"),
+    };
     let mut sections = Vec::new();
     let mut modes = Vec::new();
     let mut poles = Vec::new();
-    for log in std::iter::once(Ok(first)).chain(identified) {
-        let log = log.with_context(|| "cannot identify the modes".to_string())?;
-        let model = match (&bridge, &solved) {
-            (Some((b, name)), Some(solved)) => Some(
-                compare(&log, b, name, solved, map.as_ref())
-                    .with_context(|| format!("cannot compare {} with {name}", log.log_path))?,
-            ),
-            _ => None,
-        };
-        let figures = model.as_ref().map(|(c, s)| (c, &s[..]));
-        let written = wvbi::report::identify::write_figures(&report, &log, figures)?;
-        for path in &written {
-            eprintln!("wrote {}", path.display());
+    for log in &logs {
+        let model = report_log(&ctx, log, &mut sections)?;
+        if !args.setups {
+            modes.extend(identify::mode_rows(log, model.as_ref()));
         }
-        let model = model.map(|(c, _)| c);
-        sections.push(wvbi::report::identify::page_section(
-            &log,
-            model.as_ref(),
-            &written,
-        ));
-        outln!(
-            "{} ({}): {} channels, {:.0} s at {} Hz (decimated by {}), {} block rows, {} modes",
-            log.record,
-            log.log_path,
-            log.channels.len(),
-            log.duration_s,
-            log.sample_rate_hz,
-            log.decimation,
-            log.identification.block_rows,
-            log.identification.modes.len()
-        );
-        outln!("  mode  frequency_hz (sd)      damping_ratio (sd)   poles  fdd_hz   fdd_mac");
-        for (k, m) in log.identification.modes.iter().enumerate() {
-            let (fdd_hz, fdd_mac) = m
-                .fdd
-                .as_ref()
-                .map_or((f64::NAN, f64::NAN), |p| (p.frequency_hz, p.mac));
-            outln!(
-                "  {:>4}  {:>8.4} ({:.4})     {:.4} ({:.4})      {:>5}  {:>7.4}  {:.3}",
-                k + 1,
-                m.ssi.frequency_hz,
-                m.ssi.frequency_sd_hz,
-                m.ssi.damping_ratio,
-                m.ssi.damping_ratio_sd,
-                m.ssi.poles,
-                fdd_hz,
-                fdd_mac
-            );
-        }
-        if let Some(c) = &model {
-            print_comparison(&log, c)?;
-        }
-        modes.extend(identify::mode_rows(&log, model.as_ref()));
-        poles.extend(identify::stabilization_rows(&log));
+        poles.extend(identify::stabilization_rows(log));
     }
-    let page = wvbi::report::identify::write_page(&report, &sections)?;
+    let mut setup_rows = Vec::new();
+    if args.setups {
+        let merged = super::identify_setups::merge(logs, &ctx)?;
+        modes = merged.modes;
+        setup_rows = merged.setups;
+        sections.push(merged.section);
+    }
+    let page = wvbi::report::identify::write_page(&ctx.report, &sections)?;
     eprintln!("wrote {}", page.display());
-    let written = [
+    let mut written = vec![
         table::write_table(&args.out, &modes),
         table::write_table(&args.out, &poles),
     ];
+    if args.setups {
+        written.push(table::write_table(&args.out, &setup_rows));
+    }
     for path in written {
         let path = path.with_context(|| format!("cannot write under {}", args.out.display()))?;
         eprintln!("wrote {}", path.display());
     }
     Ok(())
+}
+
+/// One log's figures, page section (into `sections`) and printout; its comparison with the
+/// model when a bridge was given.
+fn report_log(
+    ctx: &Shared,
+    log: &IdentifiedLog,
+    sections: &mut Vec<String>,
+) -> anyhow::Result<Option<ModelComparison>> {
+    let model = match (ctx.bridge, ctx.solved) {
+        (Some((b, name)), Some(solved)) => Some(
+            compare(log, b, name, solved, ctx.map)
+                .with_context(|| format!("cannot compare {} with {name}", log.log_path))?,
+        ),
+        _ => None,
+    };
+    let figures = model.as_ref().map(|(c, s)| (c, &s[..]));
+    let written = wvbi::report::identify::write_figures(&ctx.report, log, figures)?;
+    for path in &written {
+        eprintln!("wrote {}", path.display());
+    }
+    let model = model.map(|(c, _)| c);
+    sections.push(wvbi::report::identify::page_section(
+        log,
+        model.as_ref(),
+        &written,
+    ));
+    outln!(
+        "{} ({}): {} channels, {:.0} s at {} Hz (decimated by {}), {} block rows, {} modes",
+        log.record,
+        log.log_path,
+        log.channels.len(),
+        log.duration_s,
+        log.sample_rate_hz,
+        log.decimation,
+        log.identification.block_rows,
+        log.identification.modes.len()
+    );
+    outln!("  mode  frequency_hz (sd)      damping_ratio (sd)   poles  fdd_hz   fdd_mac");
+    for (k, m) in log.identification.modes.iter().enumerate() {
+        let (fdd_hz, fdd_mac) = m
+            .fdd
+            .as_ref()
+            .map_or((f64::NAN, f64::NAN), |p| (p.frequency_hz, p.mac));
+        outln!(
+            "  {:>4}  {:>8.4} ({:.4})     {:.4} ({:.4})      {:>5}  {:>7.4}  {:.3}",
+            k + 1,
+            m.ssi.frequency_hz,
+            m.ssi.frequency_sd_hz,
+            m.ssi.damping_ratio,
+            m.ssi.damping_ratio_sd,
+            m.ssi.poles,
+            fdd_hz,
+            fdd_mac
+        );
+    }
+    if let Some(c) = &model {
+        let modes = log.identification.modes.iter();
+        print_comparison(modes.map(|m| (m.ssi.frequency_hz, m.ssi.damping_ratio)), c)?;
+    }
+    Ok(model)
 }
 
 /// The model's modes at the log's sensors and each identified mode's partner.
@@ -196,12 +255,15 @@ fn compare(
     Ok((ModelComparison { modes, partners }, sensors))
 }
 
-fn print_comparison(log: &IdentifiedLog, c: &ModelComparison) -> anyhow::Result<()> {
+/// Each identified mode's (frequency, damping) beside its model partner's.
+pub(super) fn print_comparison(
+    modes: impl Iterator<Item = (f64, f64)>,
+    c: &ModelComparison,
+) -> anyhow::Result<()> {
     outln!("  mode  model  kind        model_hz  error_%  damping  model_damping  error_%  mac");
-    for (k, (m, p)) in log.identification.modes.iter().zip(&c.partners).enumerate() {
+    for (k, ((f, z), p)) in modes.zip(&c.partners).enumerate() {
         let Some(p) = p else { continue };
         let mm = &c.modes[p.index];
-        let (f, z) = (m.ssi.frequency_hz, m.ssi.damping_ratio);
         outln!(
             "  {:>4}  {:>5}  {:<10}  {:>8.4}  {:>7.3}  {:.4}   {:.4}        {:>7.1}  {:.3}",
             k + 1,

@@ -18,6 +18,7 @@ mod aggregate;
 mod analyze;
 mod calibrate;
 mod identify;
+mod identify_setups;
 mod inspect;
 mod mesh;
 mod modes;

@@ -16,6 +16,7 @@ use super::{ReportError, escape};
 use crate::analysis::identify::IdentifiedLog;
 use crate::analysis::map::Axis;
 use crate::analysis::model_match::{ModelComparison, Sensor};
+use crate::analysis::multisetup::MergedLogs;
 
 /// Writes the figures of `log` (and of its comparison with the model at `sensors`) into `dir`;
 /// returns the files written.
@@ -278,10 +279,77 @@ pub fn page_section(
     html
 }
 
+/// A multi-setup record's section of `identify.html`: the setups and their sensors (each
+/// channel's setups, the references), the merged modes with each setup's frequency and
+/// reference MAC, and with `--bridge` each merged mode's model partner at every sensor.
+pub fn setups_section(m: &MergedLogs, model: Option<&ModelComparison>) -> String {
+    let mut html = format!(
+        "<h2>{} (merged, PoSER)</h2>\n<p>{} setups: {}. {} channels, references (in every setup): {}.</p>\n",
+        escape(&m.record),
+        m.setups.len(),
+        escape(&m.log_paths()),
+        m.channels.len(),
+        escape(&m.merged.references.join(", "))
+    );
+    html.push_str("<table>\n<tr><th>channel</th><th>setups</th></tr>\n");
+    for c in &m.merged.channels {
+        let setups: Vec<String> = c.setups.iter().map(|k| (k + 1).to_string()).collect();
+        html.push_str(&format!(
+            "<tr><td>{}</td><td>{}</td></tr>\n",
+            escape(&c.name),
+            setups.join(", ")
+        ));
+    }
+    html.push_str("</table>\n<table>\n<tr><th>mode</th><th>frequency, Hz (spread)</th><th>damping ratio (spread)</th><th>MPC</th>");
+    for k in 1..=m.setups.len() {
+        html.push_str(&format!("<th>setup {k}: Hz (reference MAC)</th>"));
+    }
+    if model.is_some() {
+        html.push_str(
+            "<th>model mode</th><th>kind</th><th>model, Hz</th><th>error, %</th><th>MAC</th>",
+        );
+    }
+    html.push_str("</tr>\n");
+    for (j, mode) in m.merged.modes.iter().enumerate() {
+        html.push_str(&format!(
+            "<tr><td>{}</td><td>{:.4} ({:.4})</td><td>{:.4} ({:.4})</td><td>{:.3}</td>",
+            j + 1,
+            mode.frequency_hz,
+            mode.frequency_spread_hz,
+            mode.damping_ratio,
+            mode.damping_spread,
+            mode.mpc
+        ));
+        for (k, p) in mode.parts.iter().enumerate() {
+            let f = m.setup_mode(j, k).ssi.frequency_hz;
+            html.push_str(&format!("<td>{f:.4} ({:.3})</td>", p.reference_mac));
+        }
+        if let Some(c) = model {
+            match &c.partners[j] {
+                Some(p) => {
+                    let mm = &c.modes[p.index];
+                    html.push_str(&format!(
+                        "<td>{}</td><td>{}</td><td>{:.4}</td><td>{:+.3}</td><td>{:.3}</td>",
+                        mm.mode,
+                        mm.kind.as_str(),
+                        mm.frequency_hz,
+                        100.0 * (mode.frequency_hz / mm.frequency_hz - 1.0),
+                        p.mac
+                    ));
+                }
+                None => html.push_str("<td colspan=\"5\">no model mode</td>"),
+            }
+        }
+        html.push_str("</tr>\n");
+    }
+    html.push_str("</table>\n");
+    html
+}
+
 /// Writes `dir/identify.html` from the records' sections ([`page_section`]); returns its path.
 pub fn write_page(dir: &Path, sections: &[String]) -> Result<PathBuf, ReportError> {
     let mut html = String::from(
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>wvbi identify</title>\n<style>body{font-family:sans-serif;max-width:1100px;margin:auto}figure{margin:2em 0}img{max-width:100%;border:1px solid #ddd}table{border-collapse:collapse}td,th{border:1px solid #ddd;padding:4px;vertical-align:top}</style>\n</head>\n<body>\n<h1>Operational modal analysis</h1>\n<p>SSI-COV with the automatic selection (each mode's spread over its cluster of stable poles), the FDD cross-check and, with <code>--bridge</code>, each mode's best-MAC model mode at the sensors (its Rayleigh damping). Tables in <code>../tables/</code>: <code>identified_modes</code>, <code>stabilization</code> (schemas/tables/).</p>\n",
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>wvbi identify</title>\n<style>body{font-family:sans-serif;max-width:1100px;margin:auto}figure{margin:2em 0}img{max-width:100%;border:1px solid #ddd}table{border-collapse:collapse}td,th{border:1px solid #ddd;padding:4px;vertical-align:top}</style>\n</head>\n<body>\n<h1>Operational modal analysis</h1>\n<p>SSI-COV with the automatic selection (each mode's spread over its cluster of stable poles), the FDD cross-check and, with <code>--bridge</code>, each mode's best-MAC model mode at the sensors (its Rayleigh damping). Tables in <code>../tables/</code>: <code>identified_modes</code>, <code>stabilization</code>, with <code>--setups</code> <code>setup_modes</code> (schemas/tables/).</p>\n",
     );
     for s in sections {
         html.push_str(s);
