@@ -24,7 +24,8 @@
 //! tests/oma_monitoring.rs): not well identified there, so not an oracle for the merge (whose
 //! MAC with the model is 0.988; its reference MACs in setups 2 and 3 are 0.964, 0.967, the
 //! others' above 0.997). The simulations take about 5 s each (two at a time), the whole test
-//! about 17 s (release).
+//! about 21 s (release), a fourth setup whose reference S3L moved under its name (an error
+//! naming both setups) among them.
 
 use std::path::{Path, PathBuf};
 
@@ -279,6 +280,48 @@ fn setups_merged_by_poser_give_the_all_sensor_shapes_and_the_model_frequencies()
             "--bridge pairs it with its model mode"
         );
     }
+    a_moved_reference_is_an_error_naming_both_setups(dir.path(), &all, &logs[0]);
+}
+
+/// A reference sensor moved under its name (S3L to S2's station) in a fourth setup: merging it
+/// with setup 1 is an error naming the channel, both logs and both positions, after each log
+/// was identified (no tables written).
+fn a_moved_reference_is_an_error_naming_both_setups(dir: &Path, all: &[DeckSensor], first: &Path) {
+    let moved = sensors_override(all, &["S3", "S5", "S8"]).replace("x_m = 55.1667", "x_m = 36.25");
+    let log = simulate_setup(&dir.join("moved"), "moved", &moved, 4);
+    let out = dir.join("id_moved");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_wvbi"))
+        .args([
+            "identify",
+            "--setups",
+            first.to_str().unwrap(),
+            log.to_str().unwrap(),
+        ])
+        .args([
+            "--min-frequency-hz",
+            "0.9",
+            "--max-frequency-hz",
+            "4.5",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    eprintln!("{stderr}");
+    let (a, b) = (first.display().to_string(), log.display().to_string());
+    for part in [
+        "channel `S3L vertical`",
+        "x = 55.1667 m",
+        "x = 36.25 m",
+        &a,
+        &b,
+    ] {
+        assert!(stderr.contains(part), "{part}: {stderr}");
+    }
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(!table::table_path(&out, "identified_modes").exists());
 }
 
 #[test]
