@@ -27,7 +27,10 @@ impl LogReader {
         if head != mcap::MAGIC || tail != mcap::MAGIC {
             return Ok(None);
         }
-        let summary = match read_summary_from(&file, size) {
+        // Buffered: the summary's thousands of small records (a chunk index each, about 90
+        // bytes) would otherwise cost two read calls apiece.
+        let buffered = std::io::BufReader::with_capacity(1 << 18, &file);
+        let summary = match read_summary_from(buffered, size) {
             Ok(Some(s)) if !s.chunk_indexes.is_empty() => s,
             _ => return Ok(None),
         };
