@@ -80,19 +80,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .iter()
         .map(|a| axis(a))
         .collect::<Result<_, _>>()?;
-    let bridge = match &args.bridge {
-        Some(p) => Some((
-            Bridge::from_source(&SourceFile::read(p)?)?,
-            p.display().to_string(),
-        )),
-        None => None,
-    };
-    // The model's modes do not depend on the logs: solved beside the identifications.
+    // The model (its file read and parsed, its modes solved) does not depend on the logs: done
+    // beside the identifications.
+    let parsed = std::sync::OnceLock::<anyhow::Result<(Bridge, String)>>::new();
     let (solved, identified) = rayon::join(
         || {
-            (bridge.as_ref())
-                .map(|(b, name)| model_match::BridgeModes::solve(b, name, args.model_modes))
-                .transpose()
+            let p = args.bridge.as_ref()?;
+            let read = || -> anyhow::Result<_> {
+                Ok((
+                    Bridge::from_source(&SourceFile::read(p)?)?,
+                    p.display().to_string(),
+                ))
+            };
+            let (b, name) = parsed.get_or_init(read).as_ref().ok()?;
+            Some(model_match::BridgeModes::solve(b, name, args.model_modes))
         },
         || {
             (args.logs.iter())
@@ -100,6 +101,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 .collect::<Vec<_>>()
         },
     );
+    // A bridge file that cannot be read is reported first, as before the identifications.
+    if let Some(Err(_)) = parsed.get() {
+        drop(solved);
+        let error = parsed.into_inner().and_then(Result::err);
+        return Err(error.unwrap_or_else(|| anyhow::anyhow!("cannot read the bridge")));
+    }
+    let bridge = parsed.get().and_then(|r| r.as_ref().ok());
+    let solved = solved.transpose();
     let mut identified = identified.into_iter();
     let first = identified.next().expect("clap requires a log");
     let first = first.with_context(|| "cannot identify the modes".to_string())?;
@@ -108,12 +117,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         format!("cannot compare {} with {name}", first.log_path)
     })?;
     let report = args.out.join("report");
+    // Every file is written unsynced first and all are synced together at the end: their waits
+    // on the disk overlap (a few ms each on a shared disk) instead of adding up.
+    let batch = wvbi::config::SyncBatch::default();
+    let mut files = Vec::new();
     let mut sections = Vec::new();
     let mut modes = Vec::new();
     let mut poles = Vec::new();
     for log in std::iter::once(Ok(first)).chain(identified) {
         let log = log.with_context(|| "cannot identify the modes".to_string())?;
-        let model = match (&bridge, &solved) {
+        let model = match (bridge, &solved) {
             (Some((b, name)), Some(solved)) => Some(
                 compare(&log, b, name, solved, map.as_ref())
                     .with_context(|| format!("cannot compare {} with {name}", log.log_path))?,
@@ -121,10 +134,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             _ => None,
         };
         let figures = model.as_ref().map(|(c, s)| (c, &s[..]));
-        let written = wvbi::report::identify::write_figures(&report, &log, figures)?;
-        for path in &written {
-            eprintln!("wrote {}", path.display());
-        }
+        let written = wvbi::report::identify::write_figures(&batch, &report, &log, figures)?;
+        files.extend(written.iter().cloned());
         let model = model.map(|(c, _)| c);
         sections.push(wvbi::report::identify::page_section(
             &log,
@@ -166,14 +177,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         modes.extend(identify::mode_rows(&log, model.as_ref()));
         poles.extend(identify::stabilization_rows(&log));
     }
-    let page = wvbi::report::identify::write_page(&report, &sections)?;
-    eprintln!("wrote {}", page.display());
-    let written = [
-        table::write_table(&args.out, &modes),
-        table::write_table(&args.out, &poles),
-    ];
-    for path in written {
-        let path = path.with_context(|| format!("cannot write under {}", args.out.display()))?;
+    files.push(wvbi::report::identify::write_page(
+        &batch, &report, &sections,
+    )?);
+    for path in [
+        table::write_table_into(&batch, &args.out, &modes),
+        table::write_table_into(&batch, &args.out, &poles),
+    ] {
+        files.push(path.with_context(|| format!("cannot write under {}", args.out.display()))?);
+    }
+    (batch.persist())
+        .map_err(|(path, e)| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
+    for path in files {
         eprintln!("wrote {}", path.display());
     }
     Ok(())

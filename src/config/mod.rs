@@ -251,6 +251,88 @@ pub fn write_atomic_streamed(
     result
 }
 
+/// Files written to their temporaries and not yet synced: [`SyncBatch::persist`] syncs them
+/// all at once (one thread each, so that their waits on the disk overlap instead of adding up)
+/// and then renames each over its target, so each file stays atomic as with [`write_atomic`].
+/// A batch dropped without `persist` removes its temporaries.
+#[derive(Debug, Default)]
+pub struct SyncBatch {
+    files: std::sync::Mutex<Vec<(std::fs::File, PathBuf, PathBuf)>>,
+}
+
+impl SyncBatch {
+    /// Writes `bytes` to the temporary of `path` (in the same folder), unsynced.
+    pub fn write(&self, path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+        let tmp = temporary(path);
+        let written = std::fs::File::create(&tmp).and_then(|mut f| {
+            std::io::Write::write_all(&mut f, bytes)?;
+            Ok(f)
+        });
+        match written {
+            Ok(file) => {
+                self.add(file, tmp, path.to_path_buf());
+                Ok(())
+            }
+            Err(e) => {
+                let _ = std::fs::remove_file(&tmp);
+                Err(e)
+            }
+        }
+    }
+
+    /// Adds a temporary already written (`file`, its handle) that becomes `path`.
+    pub fn add(&self, file: std::fs::File, tmp: PathBuf, path: PathBuf) {
+        let mut files = self.files.lock().unwrap_or_else(|e| e.into_inner());
+        files.push((file, tmp, path));
+    }
+
+    /// Syncs every file (side by side), then renames each synced one over its target in the
+    /// order added; the first error is returned (with its target), its temporary removed.
+    pub fn persist(self) -> Result<(), (PathBuf, std::io::Error)> {
+        let files = std::mem::take(&mut *self.files.lock().unwrap_or_else(|e| e.into_inner()));
+        let synced: Vec<std::io::Result<()>> = std::thread::scope(|scope| {
+            let syncs: Vec<_> = (files.iter())
+                .map(|(file, _, _)| scope.spawn(|| file.sync_all()))
+                .collect();
+            (syncs.into_iter())
+                .map(|h| {
+                    h.join()
+                        .unwrap_or_else(|_| Err(std::io::Error::other("sync")))
+                })
+                .collect()
+        });
+        let mut first = None;
+        for ((_, tmp, path), sync) in files.into_iter().zip(synced) {
+            match sync.and_then(|()| std::fs::rename(&tmp, &path)) {
+                Ok(()) => {}
+                Err(e) => {
+                    let _ = std::fs::remove_file(&tmp);
+                    first.get_or_insert((path, e));
+                }
+            }
+        }
+        first.map_or(Ok(()), Err)
+    }
+}
+
+impl Drop for SyncBatch {
+    fn drop(&mut self) {
+        let files = self.files.get_mut().unwrap_or_else(|e| e.into_inner());
+        for (_, tmp, _) in files.drain(..) {
+            let _ = std::fs::remove_file(tmp);
+        }
+    }
+}
+
+/// The temporary of `path`: hidden, in the same folder, named by the process.
+fn temporary(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    path.with_file_name(format!(".{name}.tmp.{}", std::process::id()))
+}
+
 /// Whether two files hold the same bytes (false when `b` does not exist), read in blocks.
 fn same_content(a: &Path, b: &Path) -> std::io::Result<bool> {
     use std::io::Read;

@@ -128,6 +128,22 @@ impl Chart {
         stem: &str,
         formats: &[String],
     ) -> Result<Vec<PathBuf>, ReportError> {
+        let batch = crate::config::SyncBatch::default();
+        let out = self.write_into(&batch, dir, stem, formats)?;
+        batch
+            .persist()
+            .map_err(|(path, source)| ReportError::Io { path, source })?;
+        Ok(out)
+    }
+
+    /// As [`Chart::write`], the files into `batch` (synced and renamed by its `persist`).
+    pub fn write_into(
+        &self,
+        batch: &crate::config::SyncBatch,
+        dir: &Path,
+        stem: &str,
+        formats: &[String],
+    ) -> Result<Vec<PathBuf>, ReportError> {
         register_font();
         let mut out = Vec::new();
         for f in formats {
@@ -158,10 +174,12 @@ impl Chart {
                     encode_png(&rgb).map_err(|m| ReportError::draw(stem, m))?
                 }
             };
-            crate::config::write_atomic(&path, &bytes).map_err(|source| ReportError::Io {
-                path: path.clone(),
-                source,
-            })?;
+            batch
+                .write(&path, &bytes)
+                .map_err(|source| ReportError::Io {
+                    path: path.clone(),
+                    source,
+                })?;
             out.push(path);
         }
         Ok(out)

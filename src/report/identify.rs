@@ -17,9 +17,10 @@ use crate::analysis::identify::IdentifiedLog;
 use crate::analysis::map::Axis;
 use crate::analysis::model_match::{ModelComparison, Sensor};
 
-/// Writes the figures of `log` (and of its comparison with the model at `sensors`) into `dir`;
-/// returns the files written.
+/// Writes the figures of `log` (and of its comparison with the model at `sensors`) into `dir`
+/// through `batch` (synced and renamed by its `persist`); returns the files.
 pub fn write_figures(
+    batch: &crate::config::SyncBatch,
     dir: &Path,
     log: &IdentifiedLog,
     model: Option<(&ModelComparison, &[Sensor])>,
@@ -31,10 +32,12 @@ pub fn write_figures(
     let stem = format!("{}_stabilization", log.record);
     let svg = stabilization_svg(log).map_err(|m| ReportError::draw(&stem, m))?;
     let path = dir.join(format!("{stem}.svg"));
-    crate::config::write_atomic(&path, svg.as_bytes()).map_err(|source| ReportError::Io {
-        path: path.clone(),
-        source,
-    })?;
+    batch
+        .write(&path, svg.as_bytes())
+        .map_err(|source| ReportError::Io {
+            path: path.clone(),
+            source,
+        })?;
     let mut out = vec![path];
     if let Some((comparison, sensors)) = model {
         // One figure per mode, drawn side by side; the files in the modes' order.
@@ -43,7 +46,7 @@ pub fn write_figures(
             .map(|k| {
                 let chart = shape_chart(log, k, comparison, sensors);
                 let svg = ["svg".to_string()];
-                chart.write(dir, &format!("{}_mode_{}", log.record, k + 1), &svg)
+                chart.write_into(batch, dir, &format!("{}_mode_{}", log.record, k + 1), &svg)
             })
             .collect::<Vec<_>>();
         for paths in shapes {
@@ -278,8 +281,13 @@ pub fn page_section(
     html
 }
 
-/// Writes `dir/identify.html` from the records' sections ([`page_section`]); returns its path.
-pub fn write_page(dir: &Path, sections: &[String]) -> Result<PathBuf, ReportError> {
+/// Writes `dir/identify.html` from the records' sections ([`page_section`]) through `batch`;
+/// returns its path.
+pub fn write_page(
+    batch: &crate::config::SyncBatch,
+    dir: &Path,
+    sections: &[String],
+) -> Result<PathBuf, ReportError> {
     let mut html = String::from(
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>wvbi identify</title>\n<style>body{font-family:sans-serif;max-width:1100px;margin:auto}figure{margin:2em 0}img{max-width:100%;border:1px solid #ddd}table{border-collapse:collapse}td,th{border:1px solid #ddd;padding:4px;vertical-align:top}</style>\n</head>\n<body>\n<h1>Operational modal analysis</h1>\n<p>SSI-COV with the automatic selection (each mode's spread over its cluster of stable poles), the FDD cross-check and, with <code>--bridge</code>, each mode's best-MAC model mode at the sensors (its Rayleigh damping). Tables in <code>../tables/</code>: <code>identified_modes</code>, <code>stabilization</code> (schemas/tables/).</p>\n",
     );
@@ -287,5 +295,12 @@ pub fn write_page(dir: &Path, sections: &[String]) -> Result<PathBuf, ReportErro
         html.push_str(s);
     }
     html.push_str("</body>\n</html>\n");
-    super::write_page(&dir.join("identify.html"), &html)
+    let path = dir.join("identify.html");
+    batch
+        .write(&path, html.as_bytes())
+        .map_err(|source| ReportError::Io {
+            path: path.clone(),
+            source,
+        })?;
+    Ok(path)
 }

@@ -485,6 +485,18 @@ pub fn write_table_with<T: Table>(
     Ok(path)
 }
 
+/// As [`write_table`], into a [`SyncBatch`](crate::config::SyncBatch): the file is written to
+/// its temporary now, synced and renamed with the batch's other files by its `persist`.
+pub fn write_table_into<T: Table>(
+    batch: &crate::config::SyncBatch,
+    out_dir: &Path,
+    rows: &[T],
+) -> Result<PathBuf, TableError> {
+    let path = table_path(out_dir, T::NAME);
+    write_rows::<T>(&path, rows, &FileContext::none(), FileKind::Batch(batch))?;
+    Ok(path)
+}
+
 /// Writes a table to a given file atomically (a part of a partitioned table, for example).
 pub fn write_table_to<T: Table>(path: &Path, rows: &[T]) -> Result<(), TableError> {
     write_table_to_with(path, rows, &FileContext::none())
@@ -513,8 +525,8 @@ pub fn write_part_to<T: Table>(
 }
 
 /// How a Parquet file is written.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum FileKind {
+#[derive(Clone, Copy, Debug)]
+enum FileKind<'a> {
     /// A table someone reads: zstd, synced to the disk before the rename.
     Table,
     /// A run's part, an intermediate file of a few rows that aggregate reads once:
@@ -522,13 +534,15 @@ enum FileKind {
     /// than the bytes saved: 100,000 runs' parts are 7 million column chunks) and not synced.
     /// Its rows are the table's; the sweep tables made from parts have the same bytes.
     Part,
+    /// A table (zstd) written into a batch, which syncs and renames it with its other files.
+    Batch(&'a crate::config::SyncBatch),
 }
 
 fn write_rows<T: Table>(
     path: &Path,
     rows: &[T],
     ctx: &FileContext,
-    kind: FileKind,
+    kind: FileKind<'_>,
 ) -> Result<(), TableError> {
     let schema = Arc::new(file_schema::<T>(ctx)?);
     let batch = T::to_batch(rows)?;
@@ -626,10 +640,12 @@ fn concat_with<T: Table>(
 /// dictionary (full-mantissa values: a dictionary only adds a page), dictionary encoding for
 /// the other columns (falling back to PLAIN); data page v1, Parquet format 1.0 logical types.
 /// No BYTE_STREAM_SPLIT: fastparquet cannot decode it ("Encoding 9").
-fn writer_properties(schema: &Schema, kind: FileKind) -> WriterProperties {
+fn writer_properties(schema: &Schema, kind: FileKind<'_>) -> WriterProperties {
     let mut props = WriterProperties::builder()
         .set_compression(match kind {
-            FileKind::Table => Compression::ZSTD(ZstdLevel::try_new(3).expect("zstd level 3")),
+            FileKind::Table | FileKind::Batch(_) => {
+                Compression::ZSTD(ZstdLevel::try_new(3).expect("zstd level 3"))
+            }
             FileKind::Part => Compression::UNCOMPRESSED,
         })
         // The same keys as the Arrow schema's, as the file's own key-value metadata too (the
@@ -653,12 +669,12 @@ fn writer_properties(schema: &Schema, kind: FileKind) -> WriterProperties {
     props.build()
 }
 
-/// Opens `path.tmp`, lets `fill` write batches, closes, syncs (a table) and renames; removes
-/// the temporary file on error.
+/// Opens `path.tmp`, lets `fill` write batches, closes, syncs (a table) and renames, or hands
+/// the temporary to its batch (which syncs and renames it); removes the temporary on error.
 fn write_atomically(
     path: &Path,
     schema: Arc<Schema>,
-    kind: FileKind,
+    kind: FileKind<'_>,
     fill: impl FnOnce(&mut ArrowWriter<&File>, &Path) -> Result<usize, TableError>,
 ) -> Result<usize, TableError> {
     let io = |source| TableError::Io {
@@ -682,14 +698,17 @@ fn write_atomically(
         let rows = fill(&mut writer, &tmp)?;
         // Always close (it writes the footer) and propagate its error.
         writer.close().map_err(pq)?;
-        if kind == FileKind::Table {
+        if let FileKind::Table = kind {
             file.sync_all().map_err(io)?;
         }
-        Ok(rows)
+        Ok((rows, file))
     })();
     match result {
-        Ok(rows) => {
-            std::fs::rename(&tmp, path).map_err(io)?;
+        Ok((rows, file)) => {
+            match kind {
+                FileKind::Batch(batch) => batch.add(file, tmp, path.to_path_buf()),
+                _ => std::fs::rename(&tmp, path).map_err(io)?,
+            }
             Ok(rows)
         }
         Err(e) => {
