@@ -68,6 +68,24 @@ records 3 %, SSI 15 % (the eigen-decomposition of T T^T and each order's eigenva
 the synced writes of six figures, a page and two tables 4 %, process start and exit the rest. The next levers: decode the sensors channel straight into
 columns (CDR per message, then a transpose, now), FDD on the band's lines only, and the report's
 files written without a sync each.
+
+Re-measured 2026-12-25 02:30-02:34 UTC after "log: the summary of an indexed log read through
+a 256 kB buffer" and "identify: the report's and tables' files synced together at the end, the
+bridge file parsed beside the identification" (strace had shown 10,700 read calls of 9 and 78
+bytes for the summary's chunk indexes, and nine fsyncs one after the other on the main thread,
+3-4 ms each, plus 5 ms of bridge parsing before the pool started). The previous binary (a2c48b3)
+and the new one in turn, three script runs each, 5 alternating repeats per run, load average
+3.3 falling to 2.3 (other tenants' builds); wall medians, then CPU medians, --bridge / no bridge:
+  before: wvbi 0.214 / 0.204, 0.274 / 0.234, 0.182 / 0.147 s; pyoma2 4.11, 3.07, 3.13 s:
+          19.2 / 20.1x, 11.2 / 13.1x, 17.2 / 21.2x; CPU 0.156-0.193 / 0.144-0.166 s;
+  after:  wvbi 0.129 / 0.098, 0.169 / 0.177, 0.137 / 0.111 s; pyoma2 2.57, 2.93, 2.02 s:
+          20.0 / 26.2x, 17.3 / 16.6x, 14.7 / 18.2x; CPU 0.157-0.171 / 0.133-0.160 s.
+Every output byte unchanged. wvbi's wall time fell by about a third (CPU by a few %: the
+syscalls); the ratio is at 20x in one run of three and moves with pyoma2's own time, which
+swings 2.0-4.1 s with the load. The goal, >= 20x in every run, is not reached: the CPU (about
+0.16 s) is the floor now, and pyoma2 on a quieter machine (2.0 s) asks for 0.10 s of wall.
+The python bindings installed on this machine predate channel metadata: the script reads the
+sensors' directions from the MCAP file then (`channel_metadata`).
 """
 
 import argparse
@@ -103,6 +121,17 @@ def wvbi_identify(wvbi, log, out, bridge=True):
     return p.stdout + p.stderr, seconds, children_cpu_s() - cpu0
 
 
+def channel_metadata(rec, topic="/bridge/sensors/acceleration"):
+    """A channel's metadata from the MCAP file itself (Python bindings built before they
+    exposed it return an empty dict)."""
+    from mcap.reader import make_reader
+    with open(rec.path, "rb") as f:
+        for ch in make_reader(f).get_summary().channels.values():
+            if ch.topic == topic:
+                return ch.metadata
+    return {}
+
+
 def deck_series(rec, channel):
     """The samples of an identified_modes channel ("S1L vertical", "sidewalk[12] lateral", "C3
     vertical") from the log as the Python bindings read it: the sensors channel's entry of that
@@ -111,7 +140,7 @@ def deck_series(rec, channel):
     name, axis = channel.rsplit(" ", 1)
     sensors = rec.channels.get("/bridge/sensors/acceleration")
     if sensors is not None:
-        directions = json.loads(sensors.metadata["direction"])
+        directions = json.loads(sensors.metadata.get("direction") or channel_metadata(rec)["direction"])
         entry = [k for k, (lab, d) in enumerate(zip(sensors.labels, directions))
                  if lab == name and d == axis]
         return np.asarray(sensors.fields["values"])[:, entry[0]]
