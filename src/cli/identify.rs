@@ -73,12 +73,14 @@ fn axis(name: &str) -> anyhow::Result<Axis> {
     }
 }
 
-/// What every log's report needs: the bridge and its solved modes, the map, the figures' folder.
+/// What every log's report needs: the bridge and its solved modes, the map, the figures' folder,
+/// and the batch every file is written through (synced together at the end).
 pub(super) struct Shared<'a> {
     pub bridge: Option<&'a (Bridge, String)>,
     pub solved: Option<&'a model_match::BridgeModes<'a>>,
     pub map: Option<&'a ChannelMap>,
     pub report: std::path::PathBuf,
+    pub batch: &'a wvbi::config::SyncBatch,
 }
 
 fn options(args: &Args) -> anyhow::Result<IdentifyOptions> {
@@ -108,19 +110,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         };
         return Err(e).context("--setups");
     }
-    let bridge = match &args.bridge {
-        Some(p) => Some((
-            Bridge::from_source(&SourceFile::read(p)?)?,
-            p.display().to_string(),
-        )),
-        None => None,
-    };
-    // The model's modes do not depend on the logs: solved beside the identifications.
+    // The model (its file read and parsed, its modes solved) does not depend on the logs: done
+    // beside the identifications.
+    let parsed = std::sync::OnceLock::<anyhow::Result<(Bridge, String)>>::new();
     let (solved, identified) = rayon::join(
         || {
-            (bridge.as_ref())
-                .map(|(b, name)| model_match::BridgeModes::solve(b, name, args.model_modes))
-                .transpose()
+            let p = args.bridge.as_ref()?;
+            let read = || -> anyhow::Result<_> {
+                Ok((
+                    Bridge::from_source(&SourceFile::read(p)?)?,
+                    p.display().to_string(),
+                ))
+            };
+            let (b, name) = parsed.get_or_init(read).as_ref().ok()?;
+            Some(model_match::BridgeModes::solve(b, name, args.model_modes))
         },
         || {
             (args.logs.iter())
@@ -128,6 +131,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 .collect::<Vec<_>>()
         },
     );
+    // A bridge file that cannot be read is reported first, as before the identifications.
+    if let Some(Err(_)) = parsed.get() {
+        drop(solved);
+        let error = parsed.into_inner().and_then(Result::err);
+        return Err(error.unwrap_or_else(|| anyhow::anyhow!("cannot read the bridge")));
+    }
+    let bridge = parsed.get().and_then(|r| r.as_ref().ok());
+    let solved = solved.transpose();
     let mut identified = identified.into_iter();
     let first = identified.next().expect("clap requires a log");
     let first = first.with_context(|| "cannot identify the modes".to_string())?;
@@ -138,17 +149,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let logs = (std::iter::once(Ok(first)).chain(identified))
         .collect::<Result<Vec<_>, _>>()
         .with_context(|| "cannot identify the modes".to_string())?;
+    // Every file is written unsynced first and all are synced together at the end: their waits
+    // on the disk overlap (a few ms each on a shared disk) instead of adding up.
+    let batch = wvbi::config::SyncBatch::default();
     let ctx = Shared {
-        bridge: bridge.as_ref(),
+        bridge,
         solved: solved.as_ref(),
         map: map.as_ref(),
         report: args.out.join("report"),
+        batch: &batch,
     };
+    let mut files = Vec::new();
     let mut sections = Vec::new();
     let mut modes = Vec::new();
     let mut poles = Vec::new();
     for log in &logs {
-        let model = report_log(&ctx, log, &mut sections)?;
+        let model = report_log(&ctx, log, &mut sections, &mut files)?;
         if !args.setups {
             modes.extend(identify::mode_rows(log, model.as_ref()));
         }
@@ -161,28 +177,36 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         setup_rows = merged.setups;
         sections.push(merged.section);
     }
-    let page = wvbi::report::identify::write_page(&ctx.report, &sections)?;
-    eprintln!("wrote {}", page.display());
-    let mut written = vec![
-        table::write_table(&args.out, &modes),
-        table::write_table(&args.out, &poles),
+    files.push(wvbi::report::identify::write_page(
+        &batch,
+        &ctx.report,
+        &sections,
+    )?);
+    let mut tables = vec![
+        table::write_table_into(&batch, &args.out, &modes),
+        table::write_table_into(&batch, &args.out, &poles),
     ];
     if args.setups {
-        written.push(table::write_table(&args.out, &setup_rows));
+        tables.push(table::write_table_into(&batch, &args.out, &setup_rows));
     }
-    for path in written {
-        let path = path.with_context(|| format!("cannot write under {}", args.out.display()))?;
+    for path in tables {
+        files.push(path.with_context(|| format!("cannot write under {}", args.out.display()))?);
+    }
+    (batch.persist())
+        .map_err(|(path, e)| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
+    for path in files {
         eprintln!("wrote {}", path.display());
     }
     Ok(())
 }
 
-/// One log's figures, page section (into `sections`) and printout; its comparison with the
+/// One log's figures (their paths into `files`), page section (into `sections`) and printout; its comparison with the
 /// model when a bridge was given.
 fn report_log(
     ctx: &Shared,
     log: &IdentifiedLog,
     sections: &mut Vec<String>,
+    files: &mut Vec<std::path::PathBuf>,
 ) -> anyhow::Result<Option<ModelComparison>> {
     let model = match (ctx.bridge, ctx.solved) {
         (Some((b, name)), Some(solved)) => Some(
@@ -192,10 +216,8 @@ fn report_log(
         _ => None,
     };
     let figures = model.as_ref().map(|(c, s)| (c, &s[..]));
-    let written = wvbi::report::identify::write_figures(&ctx.report, log, figures)?;
-    for path in &written {
-        eprintln!("wrote {}", path.display());
-    }
+    let written = wvbi::report::identify::write_figures(ctx.batch, &ctx.report, log, figures)?;
+    files.extend(written.iter().cloned());
     let model = model.map(|(c, _)| c);
     sections.push(wvbi::report::identify::page_section(
         log,
