@@ -13,6 +13,12 @@ calibration, with more of what no source gives set free, calibrated with `wvbi c
 2. The footing family's limit: the same two stiffnesses free down to 1e-6 of nominal, i.e. piers laterally
    hinged (bearings or a pinned base), which no soil under a bridge footing gives.
 3. Both unknowns at once: the geometry of 0 free on the soil-bounded footings of 1.
+4. The abutment bearings as the paper states them (l. 125-128: four elastomeric bearings "that
+   allow vertical and horizontal displacements", linear springs both ways, EN 1337-3): the
+   lateral spring the EN 1337-3 shear stiffness the longitudinal one already has (4 x 0.984
+   MN/m) instead of the shipped file's ASSUMED rigid lateral guide (1e10 N/m).
+5. The lateral bearing free between that shear stiffness and the rigid guide (ratio 1-2540).
+6. The geometry free on soil-bounded footings and the paper's bearings: 3 and 4 at once.
 
 The geometry family's identifiability (`wvbi calibrate --identifiability` at the shipped values:
 the sensitivity of the six frequencies to its 15 parameters, singular values, correlations) is
@@ -20,7 +26,9 @@ printed after the calibrations.
 
 The bridge file is written to a temporary folder; nothing in the repository changes.
 
-    cargo build --release && python3 benches/model_families.py
+    cargo build --release && python3 benches/model_families.py [FAMILY ...]
+
+(FAMILY: the numbers above, to run only those; all of them and the identifiability without.)
 """
 import pathlib, subprocess, sys, tempfile
 
@@ -70,15 +78,35 @@ def footings(min_ratio: float, base: str = SHIPPED) -> str:
     )
 
 
+GUIDE = "translational_npm = [3937500.0, 10000000000.0, 809400000.0]"
+K_H = 3937500.0  # 4 bearings x G A / t = 0.984 MN/m (the shipped file's derivation)
+
+
+def paper_bearings(base: str = SHIPPED, free: bool = False) -> str:
+    assert GUIDE in base, "the shipped abutment springs moved: update GUIDE"
+    text = base.replace(GUIDE, f"translational_npm = [{K_H}, {K_H}, 809400000.0]")
+    if not free:
+        return text
+    return with_parameters(
+        text,
+        [f'{{ path = "arch_bridge.abutment_bearing.translational_npm[1]", nominal = {K_H}, min_ratio = 1.0, max_ratio = 2540.0, source = "EB shear (paper l. 125-128) up to a rigid guide" }}'],
+    )
+
+
 def main() -> int:
     families = [
         ("the geometry free (fixed bases)", geometry()),
         ("footings, soil-bounded (G >= 50 MPa)", footings(0.25)),
         ("footings to their limit (laterally hinged piers)", footings(1e-6)),
         ("the geometry free on soil-bounded footings", footings(0.25, geometry())),
+        ("the paper's abutment bearings (no lateral guide)", paper_bearings()),
+        ("the lateral bearing free (EB shear to a rigid guide)", paper_bearings(free=True)),
+        ("the geometry on footings and the paper's bearings", paper_bearings(footings(0.25, geometry()))),
     ]
-    runs = [(name, text, []) for name, text in families]
-    runs.append(("identifiability of the geometry family", geometry(), ["--identifiability"]))
+    only = [int(a) for a in sys.argv[1:]]
+    runs = [(name, text, []) for k, (name, text) in enumerate(families) if not only or k in only]
+    if not only:
+        runs.append(("identifiability of the geometry family", geometry(), ["--identifiability"]))
     for name, text, flags in runs:
         with tempfile.TemporaryDirectory() as d:
             path = pathlib.Path(d) / "wild_family.toml"
