@@ -372,34 +372,63 @@ fn every_reader_reads_every_table_with_the_documented_types() {
     run_script("check_tables.py", &refs);
 }
 
-/// `wvbi identify`'s two tables from a real identification: the oracle chain of
-/// tests/oma_chain.rs (700 s at 20 Hz, 2 % sensor noise).
-fn write_identification_tables(out: &std::path::Path) {
-    use wvbi::analysis::identify::{IdentifiedLog, mode_rows, stabilization_rows};
+/// The chain of tests/oma_chain.rs (700 s at 20 Hz, 2 % sensor noise, realisation `seed`)
+/// identified at the masses `masses` (1-based), as record `record`.
+fn chain_log(record: &str, masses: &[usize], seed: u64) -> wvbi::analysis::identify::IdentifiedLog {
+    use wvbi::analysis::map::Axis;
+    use wvbi::analysis::model_match::ChannelOrigin;
     let c = chain_oracle::chain();
-    let names: Vec<String> = (1..=chain_oracle::MASSES)
+    let all = chain_oracle::simulate(&c, 700.0, 0.02, seed);
+    let names: Vec<String> = masses
+        .iter()
         .map(|i| format!("mass_{i} vertical"))
         .collect();
-    let samples = chain_oracle::simulate(&c, 700.0, 0.02, 27);
-    let record =
+    let samples = masses.iter().map(|i| all[i - 1].clone()).collect();
+    let record_data =
         wvbi::oma::Record::new(names.clone(), samples, chain_oracle::SAMPLE_RATE_HZ).unwrap();
     let params = wvbi::oma::OmaParams {
         max_frequency_hz: Some(9.0),
         ..wvbi::oma::OmaParams::new(0.8)
     };
-    let log = IdentifiedLog {
-        record: "chain".into(),
-        log_path: "chain.mcap".into(),
-        origins: Vec::new(),
+    let origins = (masses.iter())
+        .map(|i| ChannelOrigin {
+            location: format!("mass_{i}"),
+            axis: Axis::Vertical,
+            label: None,
+            x_m: Some(*i as f64),
+            offset_m: None,
+        })
+        .collect();
+    wvbi::analysis::identify::IdentifiedLog {
+        record: record.into(),
+        log_path: format!("{record}.mcap"),
+        origins,
         channels: names,
-        duration_s: record.duration_s(),
-        sample_rate_hz: record.sample_rate_hz(),
+        duration_s: record_data.duration_s(),
+        sample_rate_hz: record_data.sample_rate_hz(),
         decimation: 1,
-        identification: wvbi::oma::identify(&record, &params).unwrap(),
-    };
+        identification: wvbi::oma::identify(&record_data, &params).unwrap(),
+    }
+}
+
+/// `wvbi identify`'s tables from real identifications: the oracle chain of tests/oma_chain.rs
+/// (`identified_modes`, `stabilization`), and the same chain measured in two setups (masses 1,
+/// 2 and 3 roving, 4 and 5 the references, each setup its own realisation) merged by PoSER
+/// (`setup_modes`).
+fn write_identification_tables(out: &std::path::Path) {
+    use wvbi::analysis::identify::{mode_rows, stabilization_rows};
+    let log = chain_log("chain", &[1, 2, 3, 4, 5], 27);
     let (modes, poles) = (mode_rows(&log, None), stabilization_rows(&log));
     // Rows, and nulls in the nullable columns (the first order has no previous one).
     assert!(!modes.is_empty() && poles.iter().any(|p| p.frequency_change.is_none()));
     wvbi::table::write_table(out, &modes).unwrap();
     wvbi::table::write_table(out, &poles).unwrap();
+    let setups = vec![
+        chain_log("chain_a", &[1, 2, 4, 5], 28),
+        chain_log("chain_b", &[3, 4, 5], 29),
+    ];
+    let merged = wvbi::analysis::multisetup::merge_logs(setups, &Default::default()).unwrap();
+    let rows = wvbi::analysis::multisetup::setup_rows(&merged);
+    assert!(rows.iter().any(|r| r.reference) && rows.iter().any(|r| !r.reference));
+    wvbi::table::write_table(out, &rows).unwrap();
 }
