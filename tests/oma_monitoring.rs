@@ -33,47 +33,11 @@
 use std::path::Path;
 
 use wvbi::config::SourceFile;
-use wvbi::model::{self, Bridge, DeckSensor, ModalParams, ModeRequest};
-use wvbi::pipeline::Pipeline;
+use wvbi::model::{self, Bridge, ModalParams, ModeRequest};
 use wvbi::table::{self, IdentifiedModeRow, StabilizationRow};
 
 mod monitoring_campaign;
-
-/// The model's shape of a mode (`nodes`: its node translations and rotations) at the sensor
-/// channels `channels` (`<sensor> vertical|lateral`) of `sensors`, from the translations of the
-/// deck node each sensor sits on (within 1 mm).
-fn node_shape(
-    bridge: &Bridge,
-    sensors: &[DeckSensor],
-    nodes: &[[f64; 6]],
-    channels: &[&str],
-) -> Vec<f64> {
-    let path = &bridge.deck.as_ref().unwrap().path;
-    channels
-        .iter()
-        .map(|c| {
-            let (name, axis) = c.split_once(' ').unwrap();
-            let s = sensors.iter().find(|s| s.name == name).unwrap();
-            let n = *(path.iter())
-                .find(|n| (bridge.nodes[**n].x_m - s.x_m).abs() < 1e-3)
-                .unwrap_or_else(|| panic!("sensor {name} at x = {} m is on no node", s.x_m));
-            let u = nodes[n];
-            match axis {
-                "vertical" => u[2] + u[3] * s.offset_m,
-                "lateral" => u[1],
-                other => panic!("axis {other}"),
-            }
-        })
-        .collect()
-}
-
-/// The campaign's sensors, as its runs read them (the pipeline's `sensors` in the bridge text).
-fn campaign_sensors() -> Vec<DeckSensor> {
-    let p = Pipeline::read(Path::new("pipelines/monitoring.toml"), &[]).unwrap();
-    let src = SourceFile::from_text("bridge", p.bridge.text);
-    let bridge = Bridge::from_source(&src).unwrap();
-    bridge.deck.unwrap().sensors
-}
+use monitoring_campaign::{campaign_sensors, node_shape};
 
 /// The figures: the stabilization diagram draws one circle per physical pole of the
 /// `stabilization` table; one shape figure per identified mode, naming its model partner; the

@@ -31,11 +31,10 @@ use std::path::{Path, PathBuf};
 
 use wvbi::config::SourceFile;
 use wvbi::model::{self, Bridge, DeckSensor, ModalParams, ModeRequest};
-use wvbi::pipeline::Pipeline;
 use wvbi::table::{self, IdentifiedModeRow, SetupModeRow};
 
 mod monitoring_campaign;
-use monitoring_campaign::wvbi;
+use monitoring_campaign::{campaign_sensors, node_shape, wvbi};
 
 const BRIDGE: &str = "data/bridges/wild_bridge.toml";
 const REFERENCES: [&str; 2] = ["S3", "S8"];
@@ -46,13 +45,6 @@ const SETUPS: [(&[&str], u64); 3] = [
 ];
 /// The model modes checked: L1, V1, L2, V2, V3, T1 (the single-setup test's six).
 const MODES: usize = 6;
-
-/// The campaign's sensors (the pipeline's `sensors`).
-fn campaign_sensors() -> Vec<DeckSensor> {
-    let p = Pipeline::read(Path::new("pipelines/monitoring.toml"), &[]).unwrap();
-    let src = SourceFile::from_text("bridge", p.bridge.text);
-    Bridge::from_source(&src).unwrap().deck.unwrap().sensors
-}
 
 /// The `sensors = [...]` override of the stations `stations` (`S1` holds S1L and S1W).
 fn sensors_override(all: &[DeckSensor], stations: &[&str]) -> String {
@@ -98,32 +90,6 @@ fn band(args: &mut Vec<&str>) {
 fn shape_of(rows: &[IdentifiedModeRow], m: i64) -> Vec<(String, faer::c64)> {
     (rows.iter().filter(|r| r.mode == m))
         .map(|r| (r.channel.clone(), faer::c64::new(r.shape, r.shape_imag)))
-        .collect()
-}
-
-/// The model's shape of mode `nodes` at `channels` (the translations of the deck node each
-/// sensor sits on: vertical u_z + theta_x e, lateral u_y).
-fn node_shape(
-    bridge: &Bridge,
-    sensors: &[DeckSensor],
-    nodes: &[[f64; 6]],
-    channels: &[String],
-) -> Vec<f64> {
-    let path = &bridge.deck.as_ref().unwrap().path;
-    (channels.iter())
-        .map(|c| {
-            let (name, axis) = c.split_once(' ').unwrap();
-            let s = sensors.iter().find(|s| s.name == name).unwrap();
-            let n = *(path.iter())
-                .find(|n| (bridge.nodes[**n].x_m - s.x_m).abs() < 1e-3)
-                .unwrap();
-            let u = nodes[n];
-            match axis {
-                "vertical" => u[2] + u[3] * s.offset_m,
-                "lateral" => u[1],
-                other => panic!("axis {other}"),
-            }
-        })
         .collect()
 }
 

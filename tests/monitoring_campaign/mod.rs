@@ -1,9 +1,16 @@
 //! The simulated monitoring campaign of `pipelines/monitoring.toml` and its identification, as
-//! tests/oma_monitoring.rs and tests/oma_closed_loop.rs run them: the shipped binary on the
+//! tests/oma_monitoring.rs, tests/oma_closed_loop.rs and tests/oma_multisetup.rs run
+//! them (with the campaign's sensors and the model's shape at them): the shipped binary on the
 //! shipped pipeline, the log the simulator writes.
+
+#![allow(dead_code)] // each test binary uses its part
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
+
+use wvbi::config::SourceFile;
+use wvbi::model::{Bridge, DeckSensor};
+use wvbi::pipeline::Pipeline;
 
 /// Runs `wvbi ARGS`, requires success, returns stdout (stdout and stderr are echoed).
 pub fn wvbi(args: &[&str]) -> String {
@@ -52,4 +59,38 @@ pub fn identify(log: &Path, out: &Path, bridge: &Path) {
         "--bridge",
         bridge.to_str().unwrap(),
     ]);
+}
+
+/// The campaign's sensors, as its runs read them (the pipeline's `sensors` in the bridge text).
+pub fn campaign_sensors() -> Vec<DeckSensor> {
+    let p = Pipeline::read(Path::new("pipelines/monitoring.toml"), &[]).unwrap();
+    let src = SourceFile::from_text("bridge", p.bridge.text);
+    Bridge::from_source(&src).unwrap().deck.unwrap().sensors
+}
+
+/// The model's shape of a mode (`nodes`: its node translations and rotations) at the sensor
+/// channels `channels` (`<sensor> vertical|lateral`) of `sensors`, from the translations of the
+/// deck node each sensor sits on (within 1 mm): vertical u_z + theta_x e, lateral u_y.
+pub fn node_shape(
+    bridge: &Bridge,
+    sensors: &[DeckSensor],
+    nodes: &[[f64; 6]],
+    channels: &[impl AsRef<str>],
+) -> Vec<f64> {
+    let path = &bridge.deck.as_ref().unwrap().path;
+    (channels.iter())
+        .map(|c| {
+            let (name, axis) = c.as_ref().split_once(' ').unwrap();
+            let s = sensors.iter().find(|s| s.name == name).unwrap();
+            let n = *(path.iter())
+                .find(|n| (bridge.nodes[**n].x_m - s.x_m).abs() < 1e-3)
+                .unwrap_or_else(|| panic!("sensor {name} at x = {} m is on no node", s.x_m));
+            let u = nodes[n];
+            match axis {
+                "vertical" => u[2] + u[3] * s.offset_m,
+                "lateral" => u[1],
+                other => panic!("axis {other}"),
+            }
+        })
+        .collect()
 }
