@@ -75,17 +75,6 @@ fn simulate_setup(out: &Path, name: &str, sensors: &str, seed: u64) -> PathBuf {
     monitoring_campaign::simulate(out, &[&name, sensors, &seed])
 }
 
-fn band(args: &mut Vec<&str>) {
-    args.extend([
-        "--min-frequency-hz",
-        "0.9",
-        "--max-frequency-hz",
-        "4.5",
-        "--bridge",
-        BRIDGE,
-    ]);
-}
-
 /// The rows of mode `m`, as (channel, complex shape) pairs.
 fn shape_of(rows: &[IdentifiedModeRow], m: i64) -> Vec<(String, faer::c64)> {
     (rows.iter().filter(|r| r.mode == m))
@@ -182,7 +171,9 @@ fn setups_merged_by_poser_give_the_all_sensor_shapes_and_the_model_frequencies()
     let mut args = vec!["identify", "--setups"];
     args.extend(logs.iter().map(|p| p.to_str().unwrap()));
     args.extend(["--out", merged_out.to_str().unwrap()]);
-    band(&mut args);
+    let [min, max] = monitoring_campaign::band_hz();
+    args.extend(["--min-frequency-hz", &min, "--max-frequency-hz", &max]);
+    args.extend(["--bridge", BRIDGE]);
     let stdout = wvbi(&args);
     assert!(stdout.contains("3 setups merged"), "{stdout}");
     // The page: each setup's section and figures, and the merged record's section.
@@ -256,6 +247,7 @@ fn a_moved_reference_is_an_error_naming_both_setups(dir: &Path, all: &[DeckSenso
     let moved = sensors_override(all, &["S3", "S5", "S8"]).replace("x_m = 55.1667", "x_m = 36.25");
     let log = simulate_setup(&dir.join("moved"), "moved", &moved, 4);
     let out = dir.join("id_moved");
+    let [min, max] = monitoring_campaign::band_hz();
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_wvbi"))
         .args([
             "identify",
@@ -265,9 +257,9 @@ fn a_moved_reference_is_an_error_naming_both_setups(dir: &Path, all: &[DeckSenso
         ])
         .args([
             "--min-frequency-hz",
-            "0.9",
+            &min,
             "--max-frequency-hz",
-            "4.5",
+            &max,
             "--out",
         ])
         .arg(&out)

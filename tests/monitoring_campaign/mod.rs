@@ -44,18 +44,36 @@ pub fn simulate(out: &Path, sets: &[&str]) -> PathBuf {
     logs[0].clone()
 }
 
-/// Identifies `log` into `out` against `bridge` (the band of the first six Wild Bridge modes:
-/// 0.9 to 4.5 Hz).
+/// The band the campaign is identified in, as pipelines/monitoring.toml's comment gives it to
+/// `wvbi identify` (`--min-frequency-hz A --max-frequency-hz B`): the tests run the documented
+/// command, so a band the record cannot hold (500 periods of A) fails here.
+pub fn band_hz() -> [String; 2] {
+    let text = std::fs::read_to_string("pipelines/monitoring.toml").unwrap();
+    let value = |flag: &str| {
+        let at = text
+            .find(flag)
+            .unwrap_or_else(|| panic!("no {flag} in the comment"))
+            + flag.len();
+        let v = text[at..].split_whitespace().next().unwrap().to_string();
+        v.parse::<f64>()
+            .unwrap_or_else(|e| panic!("{flag} {v}: {e}"));
+        v
+    };
+    [value("--min-frequency-hz"), value("--max-frequency-hz")]
+}
+
+/// Identifies `log` into `out` against `bridge` in the documented band ([`band_hz`]).
 pub fn identify(log: &Path, out: &Path, bridge: &Path) {
+    let [min, max] = band_hz();
     wvbi(&[
         "identify",
         log.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
         "--min-frequency-hz",
-        "0.9",
+        &min,
         "--max-frequency-hz",
-        "4.5",
+        &max,
         "--bridge",
         bridge.to_str().unwrap(),
     ]);
