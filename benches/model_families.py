@@ -169,9 +169,10 @@ BLADE = "area_m2 = 4.8\nsecond_moment_y_m4 = 3.20011\nsecond_moment_z_m4 = 0.288
 
 def twin_columns(base: str) -> str:
     """Each column 0.6 m across x 4.0 m along (half the blade): A = 2.4 m2, I_y = 3.2 m4,
-    I_z = 4.0 * 0.6^3 / 12 = 0.072 m4, J = 4.0 * 0.6^3 (1/3 - 0.21 * 0.6 / 4.0) = 0.2653 m4."""
+    I_z = 4.0 * 0.6^3 / 12 = 0.072 m4, J = 4.0 * 0.6^3 (1/3 - 0.21 * 0.6 / 4.0) = 0.26078 m4
+    (until 2026-12-25 0.2653, an arithmetic slip: the families measured before used it)."""
     assert base.count(BLADE) == 1, "the shipped pier section moved: update BLADE"
-    text = base.replace(BLADE, "area_m2 = 2.4\nsecond_moment_y_m4 = 1.6\nsecond_moment_z_m4 = 0.072\ntorsion_constant_m4 = 0.2653\n")
+    text = base.replace(BLADE, "area_m2 = 2.4\nsecond_moment_y_m4 = 1.6\nsecond_moment_z_m4 = 0.072\ntorsion_constant_m4 = 0.26078\n")
     if BLADE_POLAR in text:  # each column's own geometry: 3.2 + 0.072
         text = text.replace(BLADE_POLAR, "mass_polar_moment_m4 = 3.272\n")
     text = text.replace("shear_area_y_m2 = 4.0\nshear_area_z_m2 = 4.0\n", "shear_area_y_m2 = 2.0\nshear_area_z_m2 = 2.0\n")
