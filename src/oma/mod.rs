@@ -15,8 +15,8 @@
 //!    damping, MAC: [`StabilizationCriteria`], defaults 1 %, 10 %, 0.98) plus hard criteria
 //!    (0 < zeta <= 0.2, MPC >= 0.5).
 //! 3. [`select_modes`]: the stable poles clustered by d = df/f + (1 - MAC) (single linkage,
-//!    cut 0.02), one pole per order, damping outliers dropped, small clusters dropped; each
-//!    mode's mean and its standard deviation over its cluster (the uncertainty).
+//!    cut 0.02), one pole per order, small clusters dropped, then damping outliers dropped;
+//!    each mode's mean and its standard deviation over its cluster (the uncertainty).
 //! 4. [`fdd`]: the cross-spectral density matrix by Welch, its decomposition per line (the
 //!    singular vectors only on the lines the cross-check looks at), and the
 //!    mode's own peak near each SSI mode ([`peak_near`]: the highest s_1 or s_2 whose singular

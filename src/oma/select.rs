@@ -5,13 +5,20 @@
 //!    (1 - MAC_ij), cut at `distance_cut` (the connected components of the graph d_ij <= cut;
 //!    pyoma2's "Magalhaes" uses 0.02);
 //! 3. in each cluster at most one pole per model order (the one nearest the cluster's median
-//!    frequency), then the poles outside the Tukey fences (1.5 IQR) of the cluster's damping
-//!    dropped (spurious damping values);
+//!    frequency);
 //! 4. clusters with fewer poles than `min_cluster_fraction` of the model orders are spurious;
-//! 5. each kept cluster is one mode: its mean frequency and damping, their standard deviations
+//! 5. in each kept cluster the poles outside the Tukey fences (1.5 IQR) of its damping are
+//!    dropped (spurious damping values; pyoma2's `damp_IQR`);
+//! 6. each kept cluster is one mode: its mean frequency and damping, their standard deviations
 //!    over the cluster's poles (the spread reported as the mode's uncertainty), and its shape:
 //!    the poles' shapes scaled onto the medoid's (least squares), averaged, scaled to the largest
 //!    entry.
+//!
+//! The size test comes before the fences: how many orders see a mode says whether it is
+//! physical, the fences only which of its poles' damping to average. The other way round, a mode
+//! whose damping agrees to 0.3 % over 17 orders lost the 7 poles outside its near-zero IQR and
+//! was dropped as spurious below the 12 of 30 orders (2026-12-25: the Wild Bridge's first
+//! lateral mode in a 20 min record).
 
 use faer::c64;
 
@@ -79,8 +86,8 @@ pub fn select_modes(
     let mut modes: Vec<SelectedMode> = clusters(&stable, params.distance_cut)
         .into_iter()
         .map(|c| one_per_order(&stable, c))
-        .map(damping_fences)
         .filter(|c| c.len() >= min_poles)
+        .map(damping_fences)
         .map(|c| mode_of(&c))
         .collect();
     modes.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
@@ -228,5 +235,67 @@ fn mode_of(cluster: &[&Pole]) -> SelectedMode {
         shape,
         poles: cluster.len(),
         lowest_order: cluster.iter().map(|p| p.order).min().unwrap_or(0),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::oma::stabilization::MarkedPole;
+
+    fn stable(order: usize, frequency_hz: f64, damping_ratio: f64) -> MarkedPole {
+        MarkedPole {
+            pole: Pole {
+                order,
+                frequency_hz,
+                damping_ratio,
+                shape: vec![c64::new(1.0, 0.0), c64::new(0.5, 0.0)],
+                mpc: 1.0,
+            },
+            physical: true,
+            frequency_change: None,
+            damping_change: None,
+            mac_previous: None,
+            stable: true,
+        }
+    }
+
+    /// A mode seen at 17 of 30 orders whose damping agrees to 0.3 % (the Wild Bridge's L1 in a
+    /// 20 min record): the Tukey fences of its near-zero IQR drop 7 poles, which must not make
+    /// it spurious; the fences still clean the average of a pole 4x off.
+    #[test]
+    fn a_mode_of_consistent_damping_is_kept_and_its_outlier_dropped() {
+        let zetas = [
+            0.011708, 0.011704, 0.011703, 0.011701, 0.011683, 0.011683, 0.011685, 0.011681,
+            0.011681, 0.011680, 0.011680, 0.011679, 0.011680, 0.011672, 0.011670, 0.011670,
+            0.011669,
+        ];
+        let mut orders: Vec<Vec<MarkedPole>> = (0..30).map(|_| Vec::new()).collect();
+        for (k, z) in zetas.iter().enumerate() {
+            orders[k + 13].push(stable(2 * (k + 13) + 2, 0.8779, *z));
+        }
+        let params = SelectionParams::default();
+        let modes = select_modes(&orders, 30, 0.5, 5.0, &params);
+        assert_eq!(modes.len(), 1, "{modes:?}");
+        assert!(
+            modes[0].poles < zetas.len(),
+            "the fences dropped the far poles"
+        );
+        // One pole with 4x the damping: outside the fences, out of the average.
+        orders[12].push(stable(26, 0.8779, 0.0467));
+        let modes = select_modes(&orders, 30, 0.5, 5.0, &params);
+        assert_eq!(modes.len(), 1);
+        assert!((modes[0].damping_ratio - 0.01168).abs() < 2e-5, "{modes:?}");
+        // Seen at 11 orders only: spurious, fences or not.
+        let few: Vec<Vec<MarkedPole>> = (0..30)
+            .map(|k| {
+                if (13..24).contains(&k) {
+                    vec![stable(2 * k + 2, 0.8779, zetas[k - 13])]
+                } else {
+                    Vec::new()
+                }
+            })
+            .collect();
+        assert!(select_modes(&few, 30, 0.5, 5.0, &params).is_empty());
     }
 }
