@@ -41,6 +41,26 @@ fn a_perturbed_deck_stiffness_comes_back_from_the_monitoring_campaign() {
     let id = dir.path().join("identify");
     monitoring_campaign::identify(&log, &id, &bridge);
     let table = id.join("tables").join("identified_modes.parquet");
+    comes_back(&bridge, &table, "all six identified");
+    // A record that misses a mode: the second lateral one (model mode 3, which the parameter
+    // moves by 5.5 %) taken out of the table. Its absence is no evidence against the model's
+    // mode, so the calibration must not push that mode out of the band to hide it (before
+    // 2026-12-25 it did: an unpaired model mode below the highest target was penalised as
+    // spurious, and the deck's lateral I came back at +114 % on the corrected bridge's campaign,
+    // which missed its L2).
+    let rows: Vec<wvbi::table::IdentifiedModeRow> = wvbi::table::read_rows(&table).unwrap();
+    let missed = (rows.iter().find(|r| r.model_mode == Some(3)))
+        .expect("the campaign identifies model mode 3")
+        .mode;
+    let kept: Vec<_> = rows.into_iter().filter(|r| r.mode != missed).collect();
+    let fewer = dir.path().join("identified_without_mode_3.parquet");
+    wvbi::table::write_table_to(&fewer, &kept).unwrap();
+    comes_back(&bridge, &fewer, "model mode 3 not identified");
+}
+
+/// `wvbi calibrate --identified TABLE` on `bridge` brings `PARAMETER` back within 5 % of the
+/// simulated bridge's value, inside its bounds.
+fn comes_back(bridge: &std::path::Path, table: &std::path::Path, label: &str) {
     let json = wvbi(&[
         "calibrate",
         bridge.to_str().unwrap(),
@@ -56,9 +76,9 @@ fn a_perturbed_deck_stiffness_comes_back_from_the_monitoring_campaign() {
     let truth = FACTOR * start;
     let error = calibrated / truth - 1.0;
     eprintln!(
-        "{PARAMETER}: file {start}, simulated {truth}, calibrated {calibrated} ({:+.2} %)",
+        "{label}: {PARAMETER}: file {start}, simulated {truth}, calibrated {calibrated} ({:+.2} %)",
         100.0 * error
     );
-    assert!(error.abs() < 0.05);
-    assert!(p["at_bound"].is_null());
+    assert!(error.abs() < 0.05, "{label}");
+    assert!(p["at_bound"].is_null(), "{label}");
 }

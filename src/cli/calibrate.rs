@@ -327,7 +327,12 @@ fn calibrate_identified(
         );
     }
     let count = calibrate::mode_count(found.targets.len()).max(highest);
-    let references = (&found.references[..], &[][..]);
+    // A model mode no identified mode pairs with is not evidence of its absence (a record
+    // misses weakly excited modes): neither scored nor penalised as spurious.
+    let unidentified: Vec<usize> = (0..count)
+        .filter(|i| !found.references.contains(&Some(*i)))
+        .collect();
+    let references = (&found.references[..], &unidentified[..]);
     Ok(calibrate::calibrate_following(
         source,
         &found.targets,

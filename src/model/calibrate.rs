@@ -13,7 +13,9 @@
 //! by their uncertainty ([`weights_from_spreads`]). Objective: the sum of the weighted squared relative frequency errors of the pairs, plus
 //! 1 for every target without a partner, plus, for every computed mode that is not paired but lies
 //! below the highest target, its squared relative distance below 1.05 times that target (so that
-//! modes of other kinds are pushed out of the band and the targets keep their order). The
+//! modes of other kinds are pushed out of the band and the targets keep their order; not for
+//! identified targets, whose unpaired model modes the caller leaves unscored: a record that
+//! misses a weakly excited mode is no evidence of its absence). The
 //! parameters move in log space, normalised to [0, 1] between their bounds, by a deterministic
 //! Nelder-Mead search with restarts.
 //!
