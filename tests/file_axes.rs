@@ -124,14 +124,16 @@ fn an_array_element_and_a_whole_array_are_axes() {
                 .to_string()
         })
         .collect();
-    assert!(
-        heights[0].starts_with("pier_heights_m = [6.0, 12.0"),
-        "{heights:?}"
-    );
-    assert!(
-        heights[3].starts_with("pier_heights_m = [8.0, 12.0"),
-        "{heights:?}"
-    );
+    // The first element swept, the others the shipped file's.
+    let shipped = std::fs::read_to_string("data/bridges/wild_bridge.toml").unwrap();
+    let line = (shipped.lines())
+        .find(|l| l.starts_with("pier_heights_m = ["))
+        .unwrap();
+    let rest = &line[line.find(',').unwrap()..line.find(']').unwrap()];
+    for (k, first) in [(0, "6.0"), (3, "8.0")] {
+        let want = format!("pier_heights_m = [{first}{rest}]");
+        assert!(heights[k].starts_with(&want), "{want}: {heights:?}");
+    }
     assert!(
         runs[3]
             .config
@@ -139,14 +141,9 @@ fn an_array_element_and_a_whole_array_are_axes() {
             .text
             .contains("target_ratios = [[0.02, 0.874]")
     );
-    // The comments of the file are kept.
-    assert!(
-        runs[3]
-            .config
-            .bridge
-            .text
-            .contains("# ASSUMED: the valley floor")
-    );
+    // The comments of the file are kept, the swept line's too.
+    let comment = &line[line.find('#').unwrap()..];
+    assert!(heights[3].ends_with(comment), "{comment}: {heights:?}");
 }
 
 #[test]

@@ -15,6 +15,21 @@ fn shipped() -> String {
     .unwrap()
 }
 
+/// `text` with the approach piers at their assumed heights (the valley these tests compute by
+/// hand), whatever heights and comment the shipped line has.
+fn assumed_heights(text: &str) -> String {
+    let at = text
+        .find("\npier_heights_m = ")
+        .expect("a pier_heights_m line")
+        + 1;
+    let end = at + text[at..].find('\n').unwrap();
+    format!(
+        "{}pier_heights_m = [7.0, 12.0, 16.0, 16.0, 12.0, 7.0]{}",
+        &text[..at],
+        &text[end..]
+    )
+}
+
 fn read(text: &str) -> Result<Bridge, wvbi::config::ConfigError> {
     Bridge::from_source(&SourceFile::from_text("wild.toml", text))
 }
@@ -26,7 +41,7 @@ fn the_shipped_bridge_agrees_with_the_site() {
 
 #[test]
 fn a_model_that_breaks_a_fact_is_an_error_naming_it() {
-    let text = shipped();
+    let text = assumed_heights(&shipped());
     // The arch span: 60 m against the site's 70 +- 0.5 m.
     let e = read(&text.replace("arch_span_m = 70.0   ", "arch_span_m = 60.0   "))
         .unwrap_err()
@@ -74,7 +89,7 @@ fn a_model_that_breaks_a_fact_is_an_error_naming_it() {
 /// its arch leaves the arch springing off the ground, which the site rules out.
 #[test]
 fn the_valley_follows_the_pier_heights() {
-    let text = shipped();
+    let text = assumed_heights(&shipped());
     let shorter = text.replace(
         "pier_heights_m = [7.0, 12.0, 16.0, 16.0, 12.0, 7.0]",
         "pier_heights_m = [7.0, 8.0, 16.0, 16.0, 12.0, 7.0]",

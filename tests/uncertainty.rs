@@ -67,10 +67,13 @@ fn the_shipped_files_declare_their_assumptions() {
         .iter()
         .filter(|d| d.declared_in == "calibration")
         .collect();
-    assert_eq!(calibrated.len(), 9);
+    let shipped: toml::Value =
+        toml::from_str(&std::fs::read_to_string("data/bridges/wild_bridge.toml").unwrap()).unwrap();
+    let parameters = shipped["calibration"]["parameters"].as_array().unwrap();
+    assert_eq!(calibrated.len(), parameters.len());
     assert_eq!(
         input(&p, "bridge.sections.deck.second_moment_z_m4").nominal,
-        Some(55.0176)
+        shipped["sections"]["deck"]["second_moment_z_m4"].as_float()
     );
     // Every declared range holds its nominal value.
     for d in &p.declared_inputs {

@@ -115,19 +115,25 @@ fn bridge_of(text: &str) -> Bridge {
     Bridge::from_source(&SourceFile::from_text("wild_bridge.toml", text.to_string())).unwrap()
 }
 
-/// The generated approach piers stand straight: their members add up to the stated pier heights
-/// (a folded pier is longer), and every pier member is vertical.
+/// The generated approach piers stand straight: their members add up to the stated pier heights,
+/// once per column (twin columns with `pier_column_spacing_m`; a folded pier is longer), and
+/// every pier member is vertical.
 #[test]
 fn pier_members_sum_to_the_pier_heights() {
     use wvbi::model::bridge::MemberGroup;
     let text = wild_text();
     let raw: toml::Value = toml::from_str(&text).unwrap();
-    let heights: f64 = raw["arch_bridge"]["pier_heights_m"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|h| h.as_float().unwrap())
-        .sum();
+    let columns = match raw["arch_bridge"].get("pier_column_spacing_m") {
+        Some(_) => 2.0,
+        None => 1.0,
+    };
+    let heights: f64 = columns
+        * raw["arch_bridge"]["pier_heights_m"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|h| h.as_float().unwrap())
+            .sum::<f64>();
     let bridge = bridge_of(&text);
     let piers: Vec<_> = bridge
         .members

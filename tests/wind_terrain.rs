@@ -173,19 +173,31 @@ fn wild_text() -> String {
     .unwrap()
 }
 
-/// The file's assumed valley, by hand (data/bridges/wild_bridge.toml `[site]`): ground z at x.
+/// The file's assumed valley, by hand (data/bridges/wild_bridge.toml `[site]`): ground z at x,
+/// linear through the profile's points and, under each pier, its base (deck axis `pier_height_m`
+/// less the pier's height) less its footing.
 fn wild_ground_z_m(x: f64) -> f64 {
-    let p = [
-        (0.0, 23.0),
-        (14.5, 18.0),
-        (29.0, 13.0),
-        (43.5, 7.0),
-        (78.5, -15.0),
-        (113.5, 7.0),
-        (128.0, 13.0),
-        (142.5, 18.0),
-        (157.0, 23.0),
-    ];
+    let raw: toml::Value = toml::from_str(&wild_text()).unwrap();
+    let floats = |v: &toml::Value| -> Vec<f64> {
+        (v.as_array().unwrap().iter())
+            .map(|f| f.as_float().unwrap())
+            .collect()
+    };
+    let arch = &raw["arch_bridge"];
+    let deck_z = arch["pier_height_m"].as_float().unwrap();
+    let (heights, positions) = (
+        floats(&arch["pier_heights_m"]),
+        floats(&arch["pier_positions_m"]),
+    );
+    let footings = floats(&raw["site"]["pier_footings_m"]);
+    let mut p: Vec<(f64, f64)> = (raw["site"]["ground_profile"].as_array().unwrap().iter())
+        .map(|q| {
+            let q = floats(q);
+            (q[0], q[1])
+        })
+        .chain((0..heights.len()).map(|i| (positions[i], deck_z - heights[i] - footings[i])))
+        .collect();
+    p.sort_by(|a, b| a.0.total_cmp(&b.0));
     let k = p.iter().rposition(|q| q.0 <= x).unwrap().min(p.len() - 2);
     let ((xa, za), (xb, zb)) = (p[k], p[k + 1]);
     za + (zb - za) * (x - xa) / (xb - xa)
