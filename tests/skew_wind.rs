@@ -34,7 +34,13 @@ fn config(wind: WindSettings) -> RunConfig {
 
 #[test]
 fn at_ninety_degrees_the_run_is_todays_byte_for_byte() {
-    let default = config(WindSettings::default());
+    // A run the truck completes (at 20 m/s and 120 km/h it stays up on the shipped bridge but
+    // not on the family-8 candidate of benches/families, where it rolls past its tip angle by
+    // 0.05 degrees): this test is about the default direction, not about the wind.
+    let default = RunConfig {
+        basic_wind_speed_mps: 15.0,
+        ..config(WindSettings::default())
+    };
     // The same run with `direction_deg = 90` written out, read back as a run.toml.
     let text = default
         .to_toml()
