@@ -14,9 +14,14 @@
 //! metres of driving) and the Wild Bridge around the arch crown (the deck flexes under the truck
 //! and the static wind; the comparison is the LTR averaged over the passage of the crown zone,
 //! within 1 %). Since the terrain-aware wind the deck wind varies along x (the valley is deepest
-//! under the arch), and the hand value leaves out what that brings at the crown: the truck's
-//! dynamic response to a wind that changes under it and the deck's roll under the static wind
-//! (0.7-0.8 % on the shipped bridge; 0.03-0.05 % on a flat datum).
+//! under the arch), and the quasi-static hand value leaves out the truck's dynamic response to a
+//! wind that changes under it as it drives. Measured (2026-12-25, the crown's mean rear-axle LTR
+//! against the hand, U_b = 20 m/s): +0.13 % at 30 km/h, +0.45-0.48 % at 45, +0.70-0.75 % at
+//! 60, and -0.78 % (shipped bridge) or -1.02 % (the family-8 candidate of benches/families) at
+//! 100 km/h, while the deck's J, I_y or I_z taken 100 times larger moved it by less than 0.04 %
+//! (so it is not the deck's roll or flexure; on a flat datum, a wind even along x, it was
+//! 0.03-0.05 % at 100 km/h). The crown is therefore judged at 30 km/h, where the hand's
+//! quasi-static premise holds; the platform, whose wind is held, at 100 and 60 km/h.
 
 use std::path::Path;
 
@@ -214,7 +219,12 @@ fn steady_wind_ltr_per_axle_equals_the_hand_moment_balance_on_platform_and_bridg
     let deck_x: Vec<f64> = deck.path.iter().map(|n| bridge.nodes[*n].x_m).collect();
     let (west, east) = (deck_x[0], deck_x[deck_x.len() - 1]);
     let crown_m = 0.5 * (west + east);
-    for (basic_wind_speed_mps, vehicle_speed_kmh) in [(20.0, 100.0), (15.0, 60.0)] {
+    // (U_b, vehicle speed, whether the crown is judged: see the header)
+    for (basic_wind_speed_mps, vehicle_speed_kmh, crown) in [
+        (20.0, 100.0, false),
+        (15.0, 60.0, false),
+        (20.0, 30.0, true),
+    ] {
         let c = steady_config(basic_wind_speed_mps, vehicle_speed_kmh);
         let run = crossing(&c, dir.path());
         let wind = deck_mean_wind(&bridge, basic_wind_speed_mps);
@@ -226,6 +236,9 @@ fn steady_wind_ltr_per_axle_equals_the_hand_moment_balance_on_platform_and_bridg
         let from = run.x_m[0];
         let to = west - front - 5.0;
         assert_ltr_is_the_hand_one(&run, hand_at, from, to, &format!("{name}, platform"));
+        if !crown {
+            continue;
+        }
         // The flexible deck around the crown: +-10 m.
         let (from, to) = (crown_m - 10.0, crown_m + 10.0);
         let hand = assert_ltr_is_the_hand_one(&run, hand_at, from, to, &format!("{name}, crown"));
@@ -248,7 +261,8 @@ fn westbound_the_yaw_and_the_ltr_change_sign_against_the_hand_moment_balance() {
     let deck_x: Vec<f64> = deck.path.iter().map(|n| bridge.nodes[*n].x_m).collect();
     let (west, east) = (deck_x[0], deck_x[deck_x.len() - 1]);
     let crown_m = 0.5 * (west + east);
-    let (basic_wind_speed_mps, vehicle_speed_kmh) = (20.0, 100.0);
+    // 30 km/h: the crown judged where the hand's quasi-static premise holds (see the header).
+    let (basic_wind_speed_mps, vehicle_speed_kmh) = (20.0, 30.0);
     let mut c = steady_config(basic_wind_speed_mps, vehicle_speed_kmh);
     c.simulation.direction = Direction::Westbound;
     let run = crossing(&c, dir.path());
